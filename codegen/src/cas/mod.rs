@@ -1,0 +1,1 @@
+//! The computer algebra kernel.

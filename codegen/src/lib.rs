@@ -1,0 +1,4 @@
+//! gaitspline-codegen: a small exact computer algebra system, the symbolic derivation of planar
+//! N-link swimmer physics and geometry, and the emitter of specialized allocation-free Rust.
+
+pub mod cas;

@@ -1,0 +1,1 @@
+//! Committed generated geometry of the bundled swimmers.

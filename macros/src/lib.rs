@@ -1,0 +1,1 @@
+//! The `swimmer!` proc-macro (a thin layer over `gaitspline-codegen`).

@@ -1,0 +1,131 @@
+//! The geometry trait: what the solver needs to know about a shape space.
+//!
+//! Implemented by the generated swimmers (`gaitspline-generated`, the `swimmer!` macro, the
+//! `build.rs` path) and by the closed-form test geometries in [`crate::testgeom`]. Everything is
+//! generic over the [`Scalar`] so that dual numbers flow through the same code.
+//!
+//! Index conventions (Lee; see `shared/math/SPLINES.md`):
+//! - `christoffel[k][i][j]` = Γᵏᵢⱼ = ½ gᵏˡ(∂ᵢgⱼₗ + ∂ⱼgᵢₗ − ∂ₗgᵢⱼ);
+//! - `riemann[l][i][j][k]` = R_ijkˡ with R(∂ᵢ,∂ⱼ)∂ₖ = R_ijkˡ ∂ₗ,
+//!   R_ijkˡ = ∂ᵢΓˡⱼₖ − ∂ⱼΓˡᵢₖ + Γᵐⱼₖ Γˡᵢₘ − Γᵐᵢₖ Γˡⱼₘ;
+//! - `h_inv[i][j]` = hⁱʲ, the inverse of the induced metric h = M g̃ M;
+//! - `nabla_h_inv[k][i][j]` = (∇ₖh*)ⁱʲ = ∂ₖhⁱʲ + Γⁱₖₘ hᵐʲ + Γʲₖₘ hⁱᵐ.
+
+use crate::scalar::Scalar;
+
+/// An `N × N` matrix as nested arrays (row-major: `m[row][col]`).
+pub type Mat<S, const N: usize> = [[S; N]; N];
+/// A rank-3 array `t[a][b][c]`.
+pub type Tensor3<S, const N: usize> = [[[S; N]; N]; N];
+/// A rank-4 array `t[a][b][c][d]`.
+pub type Tensor4<S, const N: usize> = [[[[S; N]; N]; N]; N];
+
+/// How much of the geometry an evaluation must fill in. Levels are cumulative.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Level {
+    /// `g`, `g_inv`.
+    Metric,
+    /// … and Γ.
+    Christoffel,
+    /// … and R.
+    Curvature,
+    /// … and h*, ∇h* (the torque / effort problem).
+    Effort,
+}
+
+/// The fluid model a system was derived for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Fluid {
+    /// Drag-dominated (resistive force theory): the metric is the drag metric D.
+    Viscous,
+    /// Inertia-dominated (potential flow): the metric is the reduced mass metric M.
+    Perfect,
+    /// A hand-written or closed-form test geometry.
+    Synthetic,
+}
+
+/// Static facts about a system.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SystemInfo<const N: usize> {
+    /// The spec's name, e.g. `three_link_perfect`.
+    pub name: &'static str,
+    /// Number of links (`N + 1` for a swimmer; 0 for synthetic geometries).
+    pub links: usize,
+    /// Which fluid model.
+    pub fluid: Fluid,
+    /// Per-joint `[lo, hi]` limits, if the spec gives any.
+    pub joint_limits: Option<[[f64; 2]; N]>,
+}
+
+/// The geometry at one shape, to the requested [`Level`].
+#[derive(Clone, Copy, Debug)]
+pub struct GeometryJet<S, const N: usize> {
+    /// The metric gᵢⱼ.
+    pub g: Mat<S, N>,
+    /// Its inverse gⁱʲ.
+    pub g_inv: Mat<S, N>,
+    /// `christoffel[k][i][j]` = Γᵏᵢⱼ.
+    pub christoffel: Tensor3<S, N>,
+    /// `riemann[l][i][j][k]` = R_ijkˡ.
+    pub riemann: Tensor4<S, N>,
+    /// `h_inv[i][j]` = hⁱʲ.
+    pub h_inv: Mat<S, N>,
+    /// `nabla_h_inv[k][i][j]` = (∇ₖh*)ⁱʲ.
+    pub nabla_h_inv: Tensor3<S, N>,
+}
+
+impl<S: Scalar, const N: usize> Default for GeometryJet<S, N> {
+    fn default() -> Self {
+        let z = S::zero();
+        Self {
+            g: [[z; N]; N],
+            g_inv: [[z; N]; N],
+            christoffel: [[[z; N]; N]; N],
+            riemann: [[[[z; N]; N]; N]; N],
+            h_inv: [[z; N]; N],
+            nabla_h_inv: [[[z; N]; N]; N],
+        }
+    }
+}
+
+/// Why a geometry could not be evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum GeometryError {
+    /// The metric (or the induced metric) is not positive definite at this shape: the
+    /// `pivot`-th pivot of its factorization is `value`.
+    #[error("{which} is not positive definite at the shape: pivot {pivot} is {value:e}")]
+    NotPositiveDefinite {
+        /// `"metric"` or `"induced metric"`.
+        which: &'static str,
+        /// Index of the failing pivot.
+        pivot: usize,
+        /// The pivot's value.
+        value: f64,
+    },
+    /// A non-finite number (NaN or infinity) appeared, e.g. from a non-finite shape.
+    #[error("non-finite value in {quantity} at the shape")]
+    NonFinite {
+        /// Which quantity.
+        quantity: &'static str,
+    },
+}
+
+/// A shape space with a Riemannian metric, its derived geometry and (for swimmers) a local
+/// connection. `N` is the shape dimension (number of joints).
+pub trait Geometry<const N: usize> {
+    /// Static facts about the system.
+    fn info(&self) -> SystemInfo<N>;
+
+    /// Fill `out` up to `level` at the shape `r`. Entries above `level` are left untouched.
+    fn eval<S: Scalar>(
+        &self,
+        r: &[S; N],
+        level: Level,
+        out: &mut GeometryJet<S, N>,
+    ) -> Result<(), GeometryError>;
+
+    /// The local connection `A(r)` (3 × N, rows x, y, θ), with body twist ξ = −A(r) ṙ.
+    /// Synthetic geometries return zeros.
+    fn connection<S: Scalar>(&self, r: &[S; N]) -> [[S; N]; 3];
+}
