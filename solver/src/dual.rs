@@ -87,7 +87,10 @@ impl<const M: usize> Mul for Dual<M> {
         for ((d, a), b) in du.iter_mut().zip(self.du).zip(o.du) {
             *d = a * o.re + self.re * b;
         }
-        Self { re: self.re * o.re, du }
+        Self {
+            re: self.re * o.re,
+            du,
+        }
     }
 }
 impl<const M: usize> MulAssign for Dual<M> {

@@ -4,9 +4,18 @@
 //! The solver depends only on the [`geometry::Geometry`] trait, never on the code generator.
 
 pub mod dual;
+pub mod gait;
 pub mod geometry;
+pub mod jet;
+pub mod ode;
 pub mod scalar;
+pub mod se2;
+pub mod testgeom;
 
 pub use dual::Dual;
+pub use gait::{DynGait, Gait, GaitError, GaitLibrary};
 pub use geometry::{Fluid, Geometry, GeometryError, GeometryJet, Level, SystemInfo};
+pub use jet::{jet_from_metric_derivatives, sym_inverse};
+pub use ode::{integrate, OdeError, OdeStats, OdeVector, Step, Tolerances};
 pub use scalar::Scalar;
+pub use se2::{compose, exp_twist, reconstruct, Pose};
