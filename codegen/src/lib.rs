@@ -2,3 +2,4 @@
 //! N-link swimmer physics and geometry, and the emitter of specialized allocation-free Rust.
 
 pub mod cas;
+pub mod spec;
