@@ -10,3 +10,4 @@ pub use gaitspline_solver as solver;
 pub mod atomic;
 pub mod demo;
 pub mod error;
+pub mod tape_geometry;

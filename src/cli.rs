@@ -1,0 +1,192 @@
+//! The command line (clap): `gaitspline inspect | transition | demo | codegen-stats`.
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+
+/// Optimal gait transitions for planar N-link swimmers (Riemannian splines, shooting solver).
+#[derive(Debug, Parser)]
+#[command(name = "gaitspline", version, about, long_about = None)]
+pub struct Cli {
+    /// The command.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Print a swimmer's local connection and metric (and Γ, R, scalar curvature) at a shape.
+    Inspect(InspectArgs),
+    /// Solve one optimal gait transition and print the result.
+    Transition(TransitionArgs),
+    /// Run the paper's Fig. 3 scenario for both three-link swimmers and write results + figures.
+    Demo(DemoArgs),
+    /// Print the instruction counts of every derived quantity of a spec.
+    CodegenStats(CodegenStatsArgs),
+}
+
+/// `gaitspline inspect SPEC --shape a1,a2,… [--json]`.
+#[derive(Debug, Args)]
+pub struct InspectArgs {
+    /// The swimmer spec file (TOML).
+    pub spec: PathBuf,
+    /// The shape: comma-separated joint angles in radians (N−1 of them), e.g. `0.5,-0.3`.
+    #[arg(long, allow_hyphen_values = true)]
+    pub shape: String,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The three transition problems.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, ValueEnum, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum CostKind {
+    /// Path-optimal (geodesic): pathlength ∫|ṙ|_g dt (viscous: dissipated energy).
+    Path,
+    /// Acceleration-optimal (Riemannian cubic): ∫ g(∇ṙ ṙ, ∇ṙ ṙ) dt.
+    Acceleration,
+    /// Torque-optimal (effort spline): ∫ |τ|²_g̃ dt.
+    Torque,
+}
+
+impl CostKind {
+    /// The lowercase name used in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            CostKind::Path => "path",
+            CostKind::Acceleration => "acceleration",
+            CostKind::Torque => "torque",
+        }
+    }
+}
+
+/// Which boundary value problem to solve for the spline costs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FormulationArg {
+    /// Minimize J + c·T: a square shooting system with transversality conditions (default).
+    #[default]
+    WellPosed,
+    /// The paper's: minimize boundary error + cost over (t_f, T, initial conditions).
+    Paper,
+}
+
+/// `gaitspline transition …`.
+#[derive(Debug, Args)]
+pub struct TransitionArgs {
+    /// A bundled system (see `--system help` in the error message), e.g. `three_link_perfect`.
+    #[arg(long, conflicts_with = "spec", required_unless_present = "spec")]
+    pub system: Option<String>,
+    /// A swimmer spec file instead of a bundled system (geometry built at run time).
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// A gaits file (TOML); default: the bundled three-link gaits (`forward`, `turning`).
+    #[arg(long)]
+    pub gaits: Option<PathBuf>,
+    /// The cost to minimize.
+    #[arg(long, value_enum)]
+    pub cost: CostKind,
+    /// The current gait's name.
+    #[arg(long, default_value = "forward")]
+    pub from: String,
+    /// The target gait's name.
+    #[arg(long, default_value = "turning")]
+    pub to: String,
+    /// Start phase t₀ on the current gait, in gait periods, in [0, 1).
+    #[arg(long, default_value_t = 0.0)]
+    pub start_phase: f64,
+    /// Time penalty c of the well-posed formulation (default: the target gait's mean cost rate).
+    #[arg(long)]
+    pub time_penalty: Option<f64>,
+    /// Fix the transition duration T instead of penalizing it.
+    #[arg(long, conflicts_with = "time_penalty")]
+    pub duration: Option<f64>,
+    /// Which formulation to solve.
+    #[arg(long, value_enum, default_value_t = FormulationArg::WellPosed)]
+    pub formulation: FormulationArg,
+    /// Number of samples of the trajectory in the JSON output.
+    #[arg(long, default_value_t = 101)]
+    pub samples: usize,
+    /// Print JSON (status, t_f, T, cost, residuals, samples of t, r, ṙ, effort, body pose).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `gaitspline demo [--out DIR] [--points 12] [--formulation …] [--jobs N]`.
+#[derive(Debug, Args)]
+pub struct DemoArgs {
+    /// Output directory.
+    #[arg(long, default_value = "out/demo")]
+    pub out: PathBuf,
+    /// Number of start points, evenly spaced in phase on the forward gait.
+    #[arg(long, default_value_t = 12)]
+    pub points: usize,
+    /// Which formulation to solve for the spline costs.
+    #[arg(long, value_enum, default_value_t = FormulationArg::WellPosed)]
+    pub formulation: FormulationArg,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Skip drawing the figures.
+    #[arg(long)]
+    pub no_figures: bool,
+}
+
+/// `gaitspline codegen-stats SPEC [--json]`.
+#[derive(Debug, Args)]
+pub struct CodegenStatsArgs {
+    /// The swimmer spec file (TOML).
+    pub spec: PathBuf,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn transition_flags_parse() {
+        let cli = Cli::try_parse_from([
+            "gaitspline",
+            "transition",
+            "--system",
+            "three_link_perfect",
+            "--cost",
+            "torque",
+            "--from",
+            "forward",
+            "--to",
+            "turning",
+            "--start-phase",
+            "0.25",
+            "--time-penalty",
+            "0.1",
+            "--formulation",
+            "paper",
+            "--json",
+        ])
+        .unwrap();
+        let Command::Transition(t) = cli.command else {
+            panic!("not a transition")
+        };
+        assert_eq!(t.cost, CostKind::Torque);
+        assert_eq!(t.start_phase, 0.25);
+        assert_eq!(t.formulation, FormulationArg::Paper);
+        assert!(t.json);
+        // --system and --spec are exclusive; one is required.
+        assert!(Cli::try_parse_from(["gaitspline", "transition", "--cost", "path"]).is_err());
+        let shape = Cli::try_parse_from(["gaitspline", "inspect", "s.toml", "--shape", "-0.5,0.2"]);
+        assert!(shape.is_ok(), "{shape:?}");
+    }
+}
