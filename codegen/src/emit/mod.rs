@@ -1,0 +1,345 @@
+//! Emission: derived stages → one formatted Rust file implementing the solver's `Geometry`.
+//!
+//! Architecture invariants: the output is a pure function of its inputs (same spec, same bytes);
+//! emitted code is generic over `S: Scalar`, allocation-free and panic-free; every tape becomes
+//! straight-line SSA code, split into parts of at most [`EmitOptions::max_instructions_per_fn`]
+//! instructions. The file contains no inner attributes, so it can be `include!`d.
+
+pub mod literal;
+pub mod stagefn;
+
+use crate::geometry::{DerivedGeometry, Field};
+use literal::float;
+use proc_macro2::{Literal, TokenStream};
+use quote::quote;
+use stagefn::{emit_stage, StageEmitError};
+
+/// Version written into the `@generated` header.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Options of the emitter.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EmitOptions {
+    /// Path of the solver crate in the emitted code: `::gaitspline_solver` for the `generated`
+    /// crate and `build.rs` users, `::gaitspline::solver` for users of the umbrella crate.
+    pub solver_path: String,
+    /// Upper bound on instructions in one emitted function (larger stages are split).
+    pub max_instructions_per_fn: usize,
+    /// How the spec is named in the header; `None`: the spec file's name.
+    pub spec_label: Option<String>,
+}
+
+impl Default for EmitOptions {
+    fn default() -> Self {
+        Self {
+            solver_path: "::gaitspline_solver".to_string(),
+            max_instructions_per_fn: 1500,
+            spec_label: None,
+        }
+    }
+}
+
+impl EmitOptions {
+    /// Options for code that names the solver as `path` (e.g. `"::gaitspline::solver"`).
+    pub fn with_solver_path(mut self, path: impl Into<String>) -> Self {
+        self.solver_path = path.into();
+        self
+    }
+    /// Split functions above `n` instructions.
+    pub fn with_max_instructions_per_fn(mut self, n: usize) -> Self {
+        self.max_instructions_per_fn = n;
+        self
+    }
+    /// Name the spec `label` in the header.
+    pub fn with_spec_label(mut self, label: impl Into<String>) -> Self {
+        self.spec_label = Some(label.into());
+        self
+    }
+}
+
+/// The fluid model, as emitted into `SystemInfo`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FluidKind {
+    /// `Fluid::Viscous`.
+    Viscous,
+    /// `Fluid::Perfect`.
+    Perfect,
+    /// `Fluid::Synthetic`.
+    Synthetic,
+}
+
+/// Static facts about the system, emitted into `Geometry::info`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SystemMeta {
+    /// The spec's name (`three_link_perfect`).
+    pub name: String,
+    /// The Rust type name (`ThreeLinkPerfect`).
+    pub type_name: String,
+    /// Number of links.
+    pub links: usize,
+    /// Fluid model.
+    pub fluid: FluidKind,
+    /// One `[lo, hi]` per joint, if given.
+    pub joint_limits: Option<Vec<[f64; 2]>>,
+    /// The spec's description, if any.
+    pub description: Option<String>,
+    /// What the header names as the source.
+    pub spec_label: String,
+}
+
+/// Why emission failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EmitError {
+    /// A stage could not be emitted.
+    #[error(transparent)]
+    Stage(#[from] StageEmitError),
+    /// The solver path is not a Rust path.
+    #[error("emit option solver_path `{path}` is not a Rust path: {message}")]
+    SolverPath {
+        /// The option's value.
+        path: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A name is not a Rust identifier.
+    #[error("`{name}` is not a valid Rust identifier for the {what}")]
+    Ident {
+        /// The name.
+        name: String,
+        /// What it names.
+        what: &'static str,
+    },
+    /// A joint limit is not finite.
+    #[error("joint limit {value} of joint {joint} is not finite")]
+    JointLimit {
+        /// The joint.
+        joint: usize,
+        /// The value.
+        value: f64,
+    },
+    /// Wrong number of joint limits.
+    #[error("{got} joint limits for {expected} joints")]
+    JointLimitCount {
+        /// Joints.
+        expected: usize,
+        /// Given.
+        got: usize,
+    },
+    /// The emitted tokens did not parse as a file (a bug in the emitter).
+    #[error("internal error: emitted code does not parse: {message}")]
+    Parse {
+        /// The parser's message.
+        message: String,
+    },
+}
+
+fn ident(name: &str, what: &'static str) -> Result<proc_macro2::Ident, EmitError> {
+    syn::parse_str::<proc_macro2::Ident>(name).map_err(|_| EmitError::Ident {
+        name: name.to_string(),
+        what,
+    })
+}
+
+/// Emit the whole file for one system.
+pub fn emit_system(
+    meta: &SystemMeta,
+    geo: &DerivedGeometry,
+    opts: &EmitOptions,
+) -> Result<String, EmitError> {
+    let solver: TokenStream = syn::parse_str::<syn::Path>(&opts.solver_path)
+        .map(|p| quote!(#p))
+        .map_err(|e| EmitError::SolverPath {
+            path: opts.solver_path.clone(),
+            message: e.to_string(),
+        })?;
+    let n = geo.n;
+    let cx = stagefn::Ctx {
+        solver: &solver,
+        n,
+        max_instructions: opts.max_instructions_per_fn,
+    };
+    let ty = ident(&meta.type_name, "type name")?;
+    let nl = Literal::usize_unsuffixed(n);
+
+    let mut items = Vec::new();
+    let mut calls = std::collections::BTreeMap::new();
+    for st in geo.stages() {
+        let e = emit_stage(st, &cx)?;
+        items.extend(e.items);
+        calls.insert(st.name, e.call);
+    }
+    let call = |k: &str| calls.get(k).cloned().unwrap_or_default();
+    let (c_metric, c_d1, c_d2, c_inv, c_gam, c_riem, c_eff, c_conn) = (
+        call("metric"),
+        call("metric_d1"),
+        call("metric_d2"),
+        call("inverse"),
+        call("christoffel"),
+        call("curvature"),
+        call("effort"),
+        call("connection"),
+    );
+    let ndg = Literal::usize_unsuffixed(Field::Dg.len(n));
+    let nddg = Literal::usize_unsuffixed(Field::Ddg.len(n));
+
+    let name = &meta.name;
+    let links = Literal::usize_unsuffixed(meta.links);
+    let fluid = match meta.fluid {
+        FluidKind::Viscous => quote!(#solver::Fluid::Viscous),
+        FluidKind::Perfect => quote!(#solver::Fluid::Perfect),
+        FluidKind::Synthetic => quote!(#solver::Fluid::Synthetic),
+    };
+    let limits = match &meta.joint_limits {
+        None => quote!(::core::option::Option::None),
+        Some(l) => {
+            if l.len() != n {
+                return Err(EmitError::JointLimitCount {
+                    expected: n,
+                    got: l.len(),
+                });
+            }
+            let mut pairs = Vec::new();
+            for (joint, [lo, hi]) in l.iter().enumerate() {
+                let f =
+                    |value: f64| float(value).map_err(|_| EmitError::JointLimit { joint, value });
+                let (lo, hi) = (f(*lo)?, f(*hi)?);
+                pairs.push(quote!([#lo, #hi]));
+            }
+            quote!(::core::option::Option::Some([#(#pairs),*]))
+        }
+    };
+
+    let stats = geo.stats();
+    let total: usize = stats.values().map(|s| s.instructions).sum();
+    let fluid_text = match meta.fluid {
+        FluidKind::Viscous => "a viscous fluid (drag metric)",
+        FluidKind::Perfect => "a perfect fluid (mass metric)",
+        FluidKind::Synthetic => "a synthetic geometry",
+    };
+    let mut docs = vec![
+        format!(
+            " Shape-space geometry of the `{}` swimmer: {} links in {}, {} joint angles.",
+            name, meta.links, fluid_text, n
+        ),
+        String::new(),
+    ];
+    if let Some(d) = &meta.description {
+        docs.push(format!(" {}", d.trim()));
+        docs.push(String::new());
+    }
+    docs.push(format!(
+        " Generated from `{}` by gaitspline-codegen {}; metric inverse by {:?}; {} instructions in all:",
+        meta.spec_label, VERSION, geo.inverse_method, total
+    ));
+    for (k, s) in &stats {
+        docs.push(format!(" - `{}`: {}", k, s.instructions));
+    }
+    let docs: Vec<TokenStream> = docs.iter().map(|d| quote!(#[doc = #d])).collect();
+
+    let file = quote! {
+        #(#docs)*
+        #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+        pub struct #ty;
+
+        #[allow(clippy::all, clippy::pedantic, clippy::nursery, unused_variables, unused_mut)]
+        impl #ty {
+            /// `true` if every value is finite.
+            #[inline]
+            fn all_finite<S: #solver::Scalar>(xs: &[S]) -> bool {
+                xs.iter().all(|x| x.re().is_finite())
+            }
+
+            #(#items)*
+        }
+
+        #[allow(clippy::all, clippy::pedantic, clippy::nursery, unused_variables, unused_mut)]
+        impl #solver::Geometry<#nl> for #ty {
+            fn info(&self) -> #solver::SystemInfo<#nl> {
+                #solver::SystemInfo {
+                    name: #name,
+                    links: #links,
+                    fluid: #fluid,
+                    joint_limits: #limits,
+                }
+            }
+
+            fn eval<S: #solver::Scalar>(
+                &self,
+                r: &[S; #nl],
+                level: #solver::Level,
+                jet: &mut #solver::GeometryJet<S, #nl>,
+            ) -> ::core::result::Result<(), #solver::GeometryError> {
+                let mut dg = [S::zero(); #ndg];
+                let mut ddg = [S::zero(); #nddg];
+                let mut pivot = [S::zero(); #nl];
+                match level {
+                    #solver::Level::Metric => #c_metric,
+                    #solver::Level::Christoffel => #c_d1,
+                    #solver::Level::Curvature | #solver::Level::Effort => #c_d2,
+                }
+                if !(Self::all_finite(jet.g.as_flattened()) && Self::all_finite(&dg) && Self::all_finite(&ddg)) {
+                    return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "metric" });
+                }
+                #c_inv;
+                for (k, p) in pivot.iter().enumerate() {
+                    let value = p.re();
+                    if value.is_nan() {
+                        return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "metric" });
+                    }
+                    if value <= 0.0 {
+                        return ::core::result::Result::Err(#solver::GeometryError::NotPositiveDefinite {
+                            which: "metric",
+                            pivot: k,
+                            value,
+                        });
+                    }
+                }
+                if !Self::all_finite(jet.g_inv.as_flattened()) {
+                    return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "metric inverse" });
+                }
+                if level >= #solver::Level::Christoffel {
+                    #c_gam;
+                    if !Self::all_finite(jet.christoffel.as_flattened().as_flattened()) {
+                        return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "Christoffel symbols" });
+                    }
+                }
+                if level >= #solver::Level::Curvature {
+                    #c_riem;
+                    if !Self::all_finite(jet.riemann.as_flattened().as_flattened().as_flattened()) {
+                        return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "Riemann tensor" });
+                    }
+                }
+                if level >= #solver::Level::Effort {
+                    #c_eff;
+                    if !(Self::all_finite(jet.h_inv.as_flattened())
+                        && Self::all_finite(jet.nabla_h_inv.as_flattened().as_flattened()))
+                    {
+                        return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "effort metric" });
+                    }
+                }
+                ::core::result::Result::Ok(())
+            }
+
+            fn connection<S: #solver::Scalar>(&self, r: &[S; #nl]) -> [[S; #nl]; 3] {
+                let mut a = [[S::zero(); #nl]; 3];
+                #c_conn;
+                a
+            }
+        }
+    };
+    let parsed: syn::File = syn::parse2(file).map_err(|e| EmitError::Parse {
+        message: e.to_string(),
+    })?;
+    let body = prettyplease::unparse(&parsed);
+    Ok(format!("{}\n{}", header(&meta.spec_label), body))
+}
+
+/// The `@generated` header line.
+pub fn header(spec_label: &str) -> String {
+    format!("// @generated by gaitspline-codegen {VERSION} from {spec_label} — do not edit")
+}
+
+/// The snake-case module name and a sanity check of an identifier (used by the front end).
+pub fn module_ident(name: &str) -> Result<proc_macro2::Ident, EmitError> {
+    ident(name, "module name")
+}
