@@ -1,0 +1,116 @@
+//! Shooting: the square nonlinear systems of SPLINES.md §4, their exact Jacobians by forward-mode
+//! dual numbers through the whole integration, and the globalized Newton / Levenberg–Marquardt
+//! solver with multistart, a cubic-Hermite initial guess and continuation.
+//!
+//! * [`systems`]: the residual maps R(z) (generic over the scalar, so `Dual<M>` gives ∂R/∂z);
+//! * [`newton`]: damped Newton with backtracking and Levenberg–Marquardt on nalgebra matrices;
+//! * [`guess`]: cubic-Hermite initial data and the multistart grid in (t_f, T);
+//! * [`paper`]: the paper's own (penalty) formulation, for reproduction.
+
+pub mod guess;
+pub mod newton;
+pub mod paper;
+pub mod systems;
+
+use crate::geometry::GeometryError;
+use crate::ode::OdeError;
+
+/// How an integration failed, as plain data.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, thiserror::Error)]
+pub enum IntegratorFailure {
+    /// The geometry could not be evaluated at the shape reached at time `t` (rescaled τ).
+    #[error("geometry failed at tau = {t}: {message}")]
+    Geometry {
+        /// Rescaled time τ ∈ [0, 1].
+        t: f64,
+        /// The geometry's error message.
+        message: String,
+    },
+    /// The step-size controller gave up.
+    #[error("step size {h:e} too small at tau = {t}")]
+    StepSizeTooSmall {
+        /// Rescaled time.
+        t: f64,
+        /// The refused step.
+        h: f64,
+    },
+    /// Too many steps.
+    #[error("more than {max_steps} steps, stopped at tau = {t}")]
+    TooManySteps {
+        /// Rescaled time.
+        t: f64,
+        /// The limit.
+        max_steps: usize,
+    },
+    /// The state became NaN or infinite.
+    #[error("non-finite state at tau = {t}")]
+    NonFinite {
+        /// Rescaled time.
+        t: f64,
+    },
+}
+
+impl From<OdeError<GeometryError>> for IntegratorFailure {
+    fn from(e: OdeError<GeometryError>) -> Self {
+        match e {
+            OdeError::Rhs { t, source } => Self::Geometry {
+                t,
+                message: source.to_string(),
+            },
+            OdeError::StepSizeTooSmall { t, h } => Self::StepSizeTooSmall { t, h },
+            OdeError::TooManySteps { t, max_steps } => Self::TooManySteps { t, max_steps },
+            OdeError::NonFinite { t } => Self::NonFinite { t },
+        }
+    }
+}
+
+/// Why one evaluation of a shooting residual failed.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, thiserror::Error)]
+pub enum EvalError {
+    /// The integration failed.
+    #[error("integration failed: {0}")]
+    Integrator(IntegratorFailure),
+    /// The geometry failed at an end point (outside the integration).
+    #[error("geometry failed at an end point: {message}")]
+    Geometry {
+        /// The geometry's error message.
+        message: String,
+    },
+    /// The duration unknown is not positive.
+    #[error("non-positive duration T = {duration}")]
+    NonPositiveDuration {
+        /// The offending value.
+        duration: f64,
+    },
+    /// The residual is not finite.
+    #[error("non-finite residual")]
+    NonFinite,
+}
+
+impl From<OdeError<GeometryError>> for EvalError {
+    fn from(e: OdeError<GeometryError>) -> Self {
+        Self::Integrator(e.into())
+    }
+}
+
+impl From<GeometryError> for EvalError {
+    fn from(e: GeometryError) -> Self {
+        Self::Geometry {
+            message: e.to_string(),
+        }
+    }
+}
+
+/// A square system `R(z) = 0` evaluated by shooting, generic over the scalar so that dual
+/// numbers give its exact Jacobian.
+pub trait System {
+    /// The number of unknowns (= residuals).
+    fn dim(&self) -> usize;
+    /// Write `R(z)` into `out` (both of length [`System::dim`]).
+    ///
+    /// # Errors
+    /// [`EvalError`] when the integration or the geometry fails.
+    fn residual<S: crate::Scalar>(&self, z: &[S], out: &mut [S]) -> Result<(), EvalError>;
+    /// Right-hand-side evaluations so far (any scalar type).
+    fn rhs_evals(&self) -> usize;
+}

@@ -1,0 +1,273 @@
+//! Globalized Newton iterations for square shooting systems, with exact Jacobians.
+//!
+//! The Jacobian is one evaluation of the residual in `Dual<M>` (one derivative lane per unknown)
+//! through the whole integration; `M` must equal [`System::dim`] (checked at run time, since
+//! stable Rust cannot compute `M = 2N + 2` from `N`). Trial points are evaluated in `f64`.
+//!
+//! * [`Method::Newton`]: full Newton step (LU), backtracking (halving) on ½‖R‖² with the Armijo
+//!   condition;
+//! * [`Method::LevenbergMarquardt`]: (JᵀJ + μ diag(JᵀJ)) δ = −JᵀR with Nielsen's update of μ; as
+//!   μ → 0 near the solution it becomes Newton's method and converges quadratically.
+//!
+//! Both cap each step component by [`NewtonOptions::max_step`] (scaled down as a whole) and keep
+//! the duration unknown positive by [`NewtonOptions::positive`].
+
+use super::{EvalError, System};
+use crate::dual::Dual;
+use nalgebra::{DMatrix, DVector};
+
+/// The iteration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum Method {
+    /// Damped Newton with backtracking.
+    Newton,
+    /// Levenberg–Marquardt.
+    LevenbergMarquardt,
+}
+
+/// Settings of one Newton / LM solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NewtonOptions {
+    /// Which iteration.
+    pub method: Method,
+    /// Converged when the max-norm of the (weighted) residual is below this.
+    pub tol: f64,
+    /// Jacobian evaluations allowed.
+    pub max_iterations: usize,
+    /// Per-unknown step caps (`f64::INFINITY` for none); empty for none.
+    pub max_step: Vec<f64>,
+    /// Unknowns that must stay positive: a step may shrink each by at most 70 %.
+    pub positive: Vec<usize>,
+}
+
+impl NewtonOptions {
+    /// Defaults: tolerance 1e-10, 60 iterations, no caps.
+    pub fn new(method: Method) -> Self {
+        Self {
+            method,
+            tol: 1e-10,
+            max_iterations: 60,
+            max_step: Vec::new(),
+            positive: Vec::new(),
+        }
+    }
+}
+
+/// Why an iteration stopped.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub enum Outcome {
+    /// The residual is below the tolerance.
+    Converged,
+    /// The iteration limit was reached.
+    IterationLimit,
+    /// The Jacobian could not be factorized.
+    SingularJacobian,
+    /// No step along the search direction reduced the residual.
+    LineSearchFailed,
+    /// The residual could not be evaluated at the current point.
+    Eval(EvalError),
+}
+
+/// The result of one solve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NewtonReport {
+    /// The final point.
+    pub z: Vec<f64>,
+    /// The weighted residual there (empty if it could not be evaluated).
+    pub residual: Vec<f64>,
+    /// Its max-norm.
+    pub norm: f64,
+    /// Jacobian evaluations.
+    pub iterations: usize,
+    /// Why it stopped.
+    pub outcome: Outcome,
+}
+
+/// The dual dimension does not match the system.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error, serde::Serialize)]
+#[error("dual dimension M = {m} does not match the {unknowns} unknowns of the system")]
+pub struct DimensionMismatch {
+    /// The const generic M.
+    pub m: usize,
+    /// The system's dimension.
+    pub unknowns: usize,
+}
+
+/// Residual and exact Jacobian at `z`.
+///
+/// # Errors
+/// [`EvalError`] from the residual.
+pub fn jacobian<Sys: System, const M: usize>(
+    sys: &Sys,
+    z: &[f64],
+) -> Result<(DVector<f64>, DMatrix<f64>), EvalError> {
+    let zd: Vec<Dual<M>> = z
+        .iter()
+        .enumerate()
+        .map(|(k, &x)| Dual::variable(x, k))
+        .collect();
+    let mut out = vec![Dual::<M>::constant(0.0); M];
+    sys.residual(&zd, &mut out)?;
+    let r = DVector::from_iterator(M, out.iter().map(|d| d.re));
+    let j = DMatrix::from_fn(M, M, |i, k| out[i].du[k]);
+    if j.iter().any(|x| !x.is_finite()) {
+        return Err(EvalError::NonFinite);
+    }
+    Ok((r, j))
+}
+
+fn residual_f64<Sys: System>(sys: &Sys, z: &[f64]) -> Result<DVector<f64>, EvalError> {
+    let mut out = vec![0.0; z.len()];
+    sys.residual(z, &mut out)?;
+    Ok(DVector::from_vec(out))
+}
+
+/// Scale `step` so that it respects the caps and keeps the positive unknowns positive.
+fn limit_step(step: &mut DVector<f64>, z: &[f64], opts: &NewtonOptions) {
+    let mut factor: f64 = 1.0;
+    for (k, &cap) in opts.max_step.iter().enumerate() {
+        if k < step.len() && cap.is_finite() && cap > 0.0 && step[k].abs() > cap {
+            factor = factor.min(cap / step[k].abs());
+        }
+    }
+    for &k in &opts.positive {
+        if k < step.len() && step[k] < 0.0 && z[k] > 0.0 {
+            let most = 0.7 * z[k];
+            if -step[k] > most {
+                factor = factor.min(most / -step[k]);
+            }
+        }
+    }
+    if factor < 1.0 {
+        *step *= factor;
+    }
+}
+
+fn max_norm(r: &DVector<f64>) -> f64 {
+    r.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+}
+
+/// Solve `sys(z) = 0` from `z0`.
+///
+/// # Errors
+/// [`DimensionMismatch`] when `M != sys.dim()` or `z0.len() != sys.dim()`.
+pub fn solve<Sys: System, const M: usize>(
+    sys: &Sys,
+    z0: &[f64],
+    opts: &NewtonOptions,
+) -> Result<NewtonReport, DimensionMismatch> {
+    if M != sys.dim() || z0.len() != M {
+        return Err(DimensionMismatch {
+            m: M,
+            unknowns: sys.dim(),
+        });
+    }
+    let mut z = z0.to_vec();
+    let mut mu = 0.0_f64;
+    let mut nu = 2.0_f64;
+    let mut iterations = 0;
+    let finish = |z: Vec<f64>, r: &DVector<f64>, iterations, outcome| NewtonReport {
+        norm: max_norm(r),
+        residual: r.iter().copied().collect(),
+        z,
+        iterations,
+        outcome,
+    };
+    loop {
+        let (r, j) = match jacobian::<Sys, M>(sys, &z) {
+            Ok(rj) => rj,
+            Err(e) => {
+                return Ok(NewtonReport {
+                    z,
+                    residual: Vec::new(),
+                    norm: f64::INFINITY,
+                    iterations,
+                    outcome: Outcome::Eval(e),
+                })
+            }
+        };
+        if max_norm(&r) < opts.tol {
+            return Ok(finish(z, &r, iterations, Outcome::Converged));
+        }
+        if iterations >= opts.max_iterations {
+            return Ok(finish(z, &r, iterations, Outcome::IterationLimit));
+        }
+        iterations += 1;
+        let f0 = r.norm_squared();
+        match opts.method {
+            Method::Newton => {
+                let Some(mut step) = j.clone().lu().solve(&(-&r)) else {
+                    return Ok(finish(z, &r, iterations, Outcome::SingularJacobian));
+                };
+                if step.iter().any(|x| !x.is_finite()) {
+                    return Ok(finish(z, &r, iterations, Outcome::SingularJacobian));
+                }
+                limit_step(&mut step, &z, opts);
+                let mut alpha = 1.0;
+                let mut accepted = false;
+                for _ in 0..12 {
+                    let trial: Vec<f64> = z
+                        .iter()
+                        .zip(step.iter())
+                        .map(|(a, b)| a + alpha * b)
+                        .collect();
+                    if let Ok(rt) = residual_f64(sys, &trial) {
+                        if rt.norm_squared() <= (1.0 - 1e-4 * alpha) * f0 {
+                            z = trial;
+                            accepted = true;
+                            break;
+                        }
+                    }
+                    alpha *= 0.5;
+                }
+                if !accepted {
+                    return Ok(finish(z, &r, iterations, Outcome::LineSearchFailed));
+                }
+            }
+            Method::LevenbergMarquardt => {
+                let jt = j.transpose();
+                let jtj = &jt * &j;
+                let g = &jt * &r;
+                let dmax = jtj.diagonal().iter().fold(0.0_f64, |m, x| m.max(*x));
+                if mu == 0.0 {
+                    mu = 1e-3;
+                }
+                let mut accepted = false;
+                for _ in 0..30 {
+                    let mut a = jtj.clone();
+                    for k in 0..M {
+                        a[(k, k)] += mu * jtj[(k, k)].max(1e-12 * dmax.max(1e-300));
+                    }
+                    let Some(mut step) = a.cholesky().map(|c| c.solve(&(-&g))) else {
+                        mu *= nu;
+                        nu *= 2.0;
+                        continue;
+                    };
+                    limit_step(&mut step, &z, opts);
+                    let predicted = f0 - (&r + &j * &step).norm_squared();
+                    let trial: Vec<f64> = z.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+                    let rho = match residual_f64(sys, &trial) {
+                        Ok(rt) if predicted > 0.0 => (f0 - rt.norm_squared()) / predicted,
+                        _ => -1.0,
+                    };
+                    if rho > 0.0 {
+                        z = trial;
+                        mu *= (1.0_f64 / 3.0).max(1.0 - (2.0 * rho - 1.0).powi(3));
+                        mu = mu.max(1e-12);
+                        nu = 2.0;
+                        accepted = true;
+                        break;
+                    }
+                    mu *= nu;
+                    nu *= 2.0;
+                    if !mu.is_finite() {
+                        break;
+                    }
+                }
+                if !accepted {
+                    return Ok(finish(z, &r, iterations, Outcome::LineSearchFailed));
+                }
+            }
+        }
+    }
+}
