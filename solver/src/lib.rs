@@ -8,9 +8,12 @@ pub mod gait;
 pub mod geometry;
 pub mod jet;
 pub mod ode;
+pub mod problem;
 pub mod scalar;
 pub mod se2;
+pub mod shoot;
 pub mod testgeom;
+pub mod transition;
 
 pub use dual::Dual;
 pub use gait::{DynGait, Gait, GaitError, GaitLibrary};
@@ -19,3 +22,6 @@ pub use jet::{jet_from_metric_derivatives, sym_inverse};
 pub use ode::{integrate, OdeError, OdeStats, OdeVector, Step, Tolerances};
 pub use scalar::Scalar;
 pub use se2::{compose, exp_twist, reconstruct, Pose};
+pub use transition::{
+    solve_transition, CostKind, Formulation, Status, Transition, TransitionError, TransitionOptions,
+};
