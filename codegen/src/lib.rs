@@ -3,3 +3,4 @@
 
 pub mod cas;
 pub mod spec;
+pub mod physics;
