@@ -13,6 +13,9 @@ use super::expr::{Ctx, Expr, Node};
 use super::hash::FastMap;
 use super::rational::{Num, Rational};
 
+/// A `(sin-term index, cos-term index, remaining factors)` match of the Pythagoras rule.
+type PythagorasHit = (usize, usize, Box<[(Expr, i64)]>);
+
 impl Ctx {
     /// A numeric constant node.
     pub fn number(&mut self, n: Num) -> Expr {
@@ -280,7 +283,7 @@ impl Ctx {
                 return;
             }
             match coefs.get_mut(&t) {
-                Some(v) => *v = v.add(c),
+                Some(v) => *v = *v + c,
                 None => {
                     coefs.insert(t, c);
                     order.push(t);
@@ -292,17 +295,17 @@ impl Ctx {
                 continue;
             }
             match self.node(e) {
-                Node::Num(v) => konst = konst.add(c.mul(*v)),
+                Node::Num(v) => konst = konst + c * *v,
                 Node::Add { konst: k, terms } => {
-                    konst = konst.add(c.mul(*k));
+                    konst = konst + c * *k;
                     let terms = terms.clone();
                     for &(ci, ti) in terms.iter() {
-                        push(&mut coefs, c.mul(ci), ti);
+                        push(&mut coefs, c * ci, ti);
                     }
                 }
                 _ => {
                     let (ci, m) = self.split_coef(e);
-                    push(&mut coefs, c.mul(ci), m);
+                    push(&mut coefs, c * ci, m);
                 }
             }
         }
@@ -344,7 +347,7 @@ impl Ctx {
     /// coefficient). Each rewrite removes two trigonometric squares, so this terminates.
     fn pythagoras(&mut self, konst: &mut Num, terms: &mut Vec<(Num, Expr)>) {
         loop {
-            let mut found: Option<(usize, usize, Box<[(Expr, i64)]>)> = None;
+            let mut found: Option<PythagorasHit> = None;
             'outer: for (i, &(c, t)) in terms.iter().enumerate() {
                 let factors: Box<[(Expr, i64)]> = match self.node(t) {
                     Node::Mul { factors, .. } => factors.clone(),
@@ -392,13 +395,13 @@ impl Ctx {
             terms.remove(hi);
             terms.remove(lo);
             if rest.is_empty() {
-                *konst = konst.add(c);
+                *konst = *konst + c;
                 continue;
             }
             let r = self.monomial(rest);
             match terms.iter_mut().find(|(_, t)| *t == r) {
                 Some(slot) => {
-                    slot.0 = slot.0.add(c);
+                    slot.0 = slot.0 + c;
                     if slot.0.is_zero() {
                         terms.retain(|(cc, _)| !cc.is_zero());
                     }
@@ -422,14 +425,14 @@ impl Ctx {
                     continue;
                 }
                 match self.node(e) {
-                    Node::Num(v) if !(v.is_zero() && n < 0) => coef = coef.mul(v.pow(n)),
+                    Node::Num(v) if !(v.is_zero() && n < 0) => coef = coef * v.pow(n),
                     Node::Mul { coef: c, factors } => {
                         let (c, factors) = (*c, factors.clone());
                         if n < 0 && c.is_zero() {
                             extra.push((e, n));
                             continue;
                         }
-                        coef = coef.mul(c.pow(n));
+                        coef = coef * c.pow(n);
                         for &(b, k) in factors.iter() {
                             match k.checked_mul(n) {
                                 Some(kn) => work.push((b, kn)),

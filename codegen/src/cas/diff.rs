@@ -65,7 +65,7 @@ impl Ctx {
                     let mut fs: Vec<(Expr, i64)> = factors.to_vec();
                     fs[i].1 = k - 1;
                     fs.push((db, 1));
-                    let c = coef.mul(Num::Rat(Rational::int(i128::from(k))));
+                    let c = coef * Num::Rat(Rational::int(i128::from(k)));
                     items.push(self.build_product(c, fs));
                 }
                 self.sum(&items)

@@ -111,7 +111,7 @@ impl Num {
     /// Absolute value.
     pub(crate) fn abs_num(self) -> Num {
         if self.is_negative() {
-            self.neg()
+            -self
         } else {
             self
         }

@@ -87,6 +87,14 @@ impl Node {
     }
 }
 
+/// Hash of a node for the intern table (ids of children are fine here: it never leaks).
+fn intern_hash(node: &Node) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = super::hash::FastHasher::default();
+    node.hash(&mut h);
+    h.finish()
+}
+
 /// Per-node data computed at construction.
 #[derive(Clone, Debug)]
 pub(crate) struct NodeData {
@@ -103,7 +111,10 @@ pub(crate) struct NodeData {
 #[derive(Clone, Debug, Default)]
 pub struct Ctx {
     pub(crate) nodes: Vec<NodeData>,
-    pub(crate) interned: FastMap<Node, Expr>,
+    /// Intern table keyed by a 64-bit hash of the node (the node itself lives only in `nodes`);
+    /// the rare second node with an already-used hash goes to `collisions`.
+    pub(crate) interned: FastMap<u64, Expr>,
+    pub(crate) collisions: FastMap<Node, Expr>,
     pub(crate) names: Vec<String>,
     pub(crate) name_ids: FastMap<String, u32>,
     /// Memo of derivatives: `(node, var) -> derivative`.
@@ -127,12 +138,22 @@ impl Ctx {
 
     /// Looks a node up without creating it.
     pub(crate) fn lookup(&self, node: &Node) -> Option<Expr> {
-        self.interned.get(node).copied()
+        self.lookup_hashed(node, intern_hash(node))
+    }
+
+    fn lookup_hashed(&self, node: &Node, h: u64) -> Option<Expr> {
+        let &e = self.interned.get(&h)?;
+        if self.nodes[e.index()].node == *node {
+            Some(e)
+        } else {
+            self.collisions.get(node).copied()
+        }
     }
 
     /// Interns a node (which must already be canonical).
     pub(crate) fn intern(&mut self, node: Node) -> Expr {
-        if let Some(&e) = self.interned.get(&node) {
+        let ih = intern_hash(&node);
+        if let Some(e) = self.lookup_hashed(&node, ih) {
             return e;
         }
         let (weight, hash, has_symbols) = self.summarize(&node);
@@ -140,13 +161,20 @@ impl Ctx {
             // 4 billion nodes would exhaust memory long before; keep the invariant loud.
             panic!("CAS arena exceeded u32::MAX nodes")
         }));
+        match self.interned.entry(ih) {
+            std::collections::hash_map::Entry::Occupied(_) => {
+                self.collisions.insert(node.clone(), id);
+            }
+            std::collections::hash_map::Entry::Vacant(v) => {
+                v.insert(id);
+            }
+        }
         self.nodes.push(NodeData {
-            node: node.clone(),
+            node,
             weight,
             hash,
             has_symbols,
         });
-        self.interned.insert(node, id);
         id
     }
 
@@ -385,35 +413,64 @@ impl Node {
 }
 
 impl Ctx {
-    /// Post-order (children first) of the nodes reachable from `roots`, visiting roots in the
-    /// given order and children in their canonical structural order; nodes for which `stop` is
-    /// true are included but not descended into. Deterministic and independent of ids. Iterative.
+    fn heavier_first(&self, a: Expr, b: Expr) -> Ordering {
+        self.data(b)
+            .weight
+            .cmp(&self.data(a).weight)
+            .then_with(|| self.cmp_structural(a, b))
+    }
+
+    /// Post-order (children first) of the nodes reachable from `roots`, visiting roots and
+    /// children heaviest (largest tree size) first, ties in structural order — the Sethi–Ullman
+    /// heuristic, which keeps few values live (a chain of derivatives interleaves with its
+    /// primal chain). Nodes for which `stop` is true are included but not descended into.
+    /// Deterministic and independent of ids. Iterative.
     pub fn postorder(&self, roots: &[Expr], stop: impl Fn(Expr) -> bool) -> Vec<Expr> {
         let mut seen: FastSet<Expr> = FastSet::default();
         let mut out = Vec::new();
-        let mut stack: Vec<(Expr, usize)> = Vec::new();
-        for &r in roots {
+        // (node, start of its sorted children in `kids`, next child index); `kids` is a stack
+        // of child lists, truncated when a node is finished.
+        let mut stack: Vec<(Expr, usize, usize)> = Vec::new();
+        let mut kids: Vec<Expr> = Vec::new();
+        let mut roots = roots.to_vec();
+        roots.sort_by(|&a, &b| self.heavier_first(a, b));
+        for r in roots {
             if !seen.insert(r) {
                 continue;
             }
-            stack.push((r, 0));
+            self.open(r, &stop, &mut stack, &mut kids);
             while let Some(top) = stack.last_mut() {
-                let (e, i) = *top;
-                top.1 += 1;
-                let next = if stop(e) { None } else { self.node(e).child(i) };
-                match next {
-                    Some(c) => {
-                        if seen.insert(c) {
-                            stack.push((c, 0));
-                        }
+                let (e, start, i) = *top;
+                if start + i < kids.len() {
+                    top.2 += 1;
+                    let c = kids[start + i];
+                    if seen.insert(c) {
+                        self.open(c, &stop, &mut stack, &mut kids);
                     }
-                    None => {
-                        out.push(e);
-                        stack.pop();
-                    }
+                } else {
+                    out.push(e);
+                    kids.truncate(start);
+                    stack.pop();
                 }
             }
         }
         out
+    }
+
+    fn open(
+        &self,
+        e: Expr,
+        stop: &impl Fn(Expr) -> bool,
+        stack: &mut Vec<(Expr, usize, usize)>,
+        kids: &mut Vec<Expr>,
+    ) {
+        let start = kids.len();
+        if !stop(e) {
+            self.node(e).for_each_child(|c| kids.push(c));
+            if kids.len() - start > 1 {
+                kids[start..].sort_by(|&a, &b| self.heavier_first(a, b));
+            }
+        }
+        stack.push((e, start, 0));
     }
 }

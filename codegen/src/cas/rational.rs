@@ -295,34 +295,6 @@ impl Num {
         }
     }
 
-    /// Sum; exact if possible, float on overflow.
-    pub fn add(self, o: Num) -> Num {
-        if let (Num::Rat(a), Num::Rat(b)) = (self, o) {
-            if let Ok(r) = a.checked_add(b) {
-                return Num::Rat(r);
-            }
-        }
-        Num::float(self.to_f64() + o.to_f64())
-    }
-
-    /// Product; exact if possible, float on overflow.
-    pub fn mul(self, o: Num) -> Num {
-        if self.is_zero() || o.is_zero() {
-            return Num::ZERO;
-        }
-        if let (Num::Rat(a), Num::Rat(b)) = (self, o) {
-            if let Ok(r) = a.checked_mul(b) {
-                return Num::Rat(r);
-            }
-        }
-        Num::float(self.to_f64() * o.to_f64())
-    }
-
-    /// Negation.
-    pub fn neg(self) -> Num {
-        self.mul(Num::MINUS_ONE)
-    }
-
     /// Integer power; the caller must exclude `0^negative`. Float on overflow.
     pub fn pow(self, n: i64) -> Num {
         if let Num::Rat(a) = self {
@@ -353,6 +325,43 @@ impl Num {
             ),
             Num::Float(b) => super::hash::combine(2, b),
         }
+    }
+}
+
+impl std::ops::Add for Num {
+    type Output = Num;
+    /// Sum; exact if possible, float on overflow.
+    fn add(self, o: Num) -> Num {
+        if let (Num::Rat(a), Num::Rat(b)) = (self, o) {
+            if let Ok(r) = a.checked_add(b) {
+                return Num::Rat(r);
+            }
+        }
+        Num::float(self.to_f64() + o.to_f64())
+    }
+}
+
+impl std::ops::Mul for Num {
+    type Output = Num;
+    /// Product; exact if possible, float on overflow.
+    fn mul(self, o: Num) -> Num {
+        if self.is_zero() || o.is_zero() {
+            return Num::ZERO;
+        }
+        if let (Num::Rat(a), Num::Rat(b)) = (self, o) {
+            if let Ok(r) = a.checked_mul(b) {
+                return Num::Rat(r);
+            }
+        }
+        Num::float(self.to_f64() * o.to_f64())
+    }
+}
+
+impl std::ops::Neg for Num {
+    type Output = Num;
+    /// Negation (exact unless it overflows).
+    fn neg(self) -> Num {
+        self * Num::MINUS_ONE
     }
 }
 

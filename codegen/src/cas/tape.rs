@@ -141,11 +141,14 @@ fn op_key(op: Op) -> (u8, i32) {
     }
 }
 
+/// Hash key of an instruction: (op, a, b).
+type InstrKey = ((u8, i32), OpKey, Option<OpKey>);
+
 /// Builds SSA instructions with instruction-level CSE.
 #[derive(Default)]
 struct Builder {
     instrs: Vec<Instr>,
-    cse: FastMap<((u8, i32), OpKey, Option<OpKey>), Operand>,
+    cse: FastMap<InstrKey, Operand>,
 }
 
 impl Builder {
