@@ -1,11 +1,12 @@
 //! Hot paths allocate nothing: DOPRI5 integration (with dense output in the observer) of
-//! geodesics in `f64` and in dual numbers, and jet evaluation at every level.
+//! geodesics in `f64` and in dual numbers, jet evaluation at every level, gait evaluation.
 //!
 //! Runs without the test harness (`harness = false`), on the main thread only, so the
 //! process-wide allocation counter of `stats_alloc` sees nothing but the code under test.
 
 #![allow(clippy::needless_range_loop)] // tensor index arithmetic reads best with indices
 
+use gaitspline_solver::gait::{Gait, GaitLibrary};
 use gaitspline_solver::geometry::{Geometry, GeometryError, GeometryJet, Level};
 use gaitspline_solver::ode::{integrate, OdeError, Tolerances};
 use gaitspline_solver::testgeom::{ClosedForm, Sphere};
@@ -127,6 +128,18 @@ fn main() {
         println!("{name}: ok = {ok}, allocations = {n}");
         failed |= !ok || n != 0;
     }
+    // Gait evaluation (the gait itself is built outside the counted region).
+    let lib = GaitLibrary::bundled_three_link();
+    let gait: Gait<2> = lib.get("forward").unwrap_or_else(|e| panic!("{e}"));
+    let (sum, n) = allocations(|| {
+        let mut s = 0.0;
+        for d in 0..4 {
+            s += gait.eval(0.3, d)[0] + gait.eval(Dual::<3>::variable(0.3, 0), d)[1].du[0];
+        }
+        s
+    });
+    println!("gait evaluation (f64 and Dual<3>, d = 0..3): allocations = {n}");
+    failed |= n != 0 || !sum.is_finite();
     assert!(!failed, "a hot path failed or allocated");
     println!("core_alloc: all hot paths allocation-free");
 }
