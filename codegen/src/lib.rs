@@ -2,5 +2,8 @@
 //! N-link swimmer physics and geometry, and the emitter of specialized allocation-free Rust.
 
 pub mod cas;
+pub mod emit;
+pub mod frontend;
+pub mod geometry;
 pub mod spec;
 pub mod physics;

@@ -1,0 +1,228 @@
+//! The one front end shared by the `swimmer!` macro, the `build.rs` builder, the `regen` binary
+//! and the CLI: parse → validate → derive the physics → derive the geometry → emit. All entry
+//! points accept and reject exactly the same specs.
+
+use crate::cas::{Ctx, TapeStats};
+use crate::emit::{self, EmitError, EmitOptions, FluidKind, SystemMeta};
+use crate::geometry::{self, DeriveError, DerivedGeometry, GeometryInput};
+use crate::physics::{self, Physics, PhysicsError};
+use crate::spec::{FluidSpec, Spec, SpecError};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// One system's generated code and its statistics.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Generated {
+    /// The formatted Rust source (starts with the `@generated` header).
+    pub code: String,
+    /// The emitted type, e.g. `ThreeLinkPerfect`.
+    pub type_name: String,
+    /// The module name, e.g. `three_link_perfect` (the spec's name).
+    pub module_name: String,
+    /// Instruction statistics per derived quantity (`metric`, `metric_d1`, `metric_d2`,
+    /// `inverse`, `christoffel`, `curvature`, `effort`, `connection`).
+    pub stats: BTreeMap<String, TapeStats>,
+}
+
+/// Why code generation failed. Each variant names the spec.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CodegenError {
+    /// The spec was rejected.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// The physics could not be derived.
+    #[error(transparent)]
+    Physics(#[from] PhysicsError),
+    /// The geometry could not be derived.
+    #[error("deriving the geometry of `{spec}` failed: {source}")]
+    Geometry {
+        /// The spec's name.
+        spec: String,
+        /// Why.
+        #[source]
+        source: DeriveError,
+    },
+    /// The code could not be emitted.
+    #[error("emitting code for `{spec}` failed: {source}")]
+    Emit {
+        /// The spec's name.
+        spec: String,
+        /// Why.
+        #[source]
+        source: EmitError,
+    },
+    /// A file or directory could not be read.
+    #[error("{path}: {message}")]
+    Io {
+        /// The path.
+        path: String,
+        /// The operating system's message.
+        message: String,
+    },
+}
+
+/// The symbolic physics and derived geometry of a spec, with the context holding them.
+pub struct Derivation {
+    /// The expression arena of the physics.
+    pub ctx: Ctx,
+    /// Connection and metric.
+    pub physics: Physics,
+    /// Every derived stage.
+    pub geometry: DerivedGeometry,
+}
+
+/// Derive physics and geometry (no emission): for statistics, `inspect` and tests.
+pub fn derive(spec: &Spec) -> Result<Derivation, CodegenError> {
+    let mut ctx = Ctx::new();
+    let physics = physics::derive(&mut ctx, spec)?;
+    let input = GeometryInput {
+        shape: &physics.shape,
+        metric: &physics.metric,
+        connection: &physics.connection,
+        cometric: &spec.actuation.cometric,
+    };
+    let geometry = geometry::derive(&mut ctx, &input).map_err(|source| CodegenError::Geometry {
+        spec: spec.name.clone(),
+        source,
+    })?;
+    Ok(Derivation {
+        ctx,
+        physics,
+        geometry,
+    })
+}
+
+fn meta(spec: &Spec, label: String) -> SystemMeta {
+    SystemMeta {
+        name: spec.name.clone(),
+        type_name: spec.type_name(),
+        links: spec.body.links,
+        fluid: match spec.fluid {
+            FluidSpec::Viscous { .. } => FluidKind::Viscous,
+            FluidSpec::Perfect { .. } => FluidKind::Perfect,
+        },
+        joint_limits: spec.actuation.joint_limits.clone(),
+        description: spec.description.clone(),
+        spec_label: label,
+    }
+}
+
+fn generate_labelled(
+    spec: &Spec,
+    opts: &EmitOptions,
+    label: String,
+) -> Result<Generated, CodegenError> {
+    let d = derive(spec)?;
+    let meta = meta(spec, label);
+    let code =
+        emit::emit_system(&meta, &d.geometry, opts).map_err(|source| CodegenError::Emit {
+            spec: spec.name.clone(),
+            source,
+        })?;
+    Ok(Generated {
+        code,
+        type_name: meta.type_name,
+        module_name: spec.name.clone(),
+        stats: d.geometry.stats(),
+    })
+}
+
+/// Generate the code of a validated spec. The header names `opts.spec_label`, or
+/// `<name>.toml` when unset.
+pub fn generate(spec: &Spec, opts: &EmitOptions) -> Result<Generated, CodegenError> {
+    let label = opts
+        .spec_label
+        .clone()
+        .unwrap_or_else(|| format!("{}.toml", spec.name));
+    generate_labelled(spec, opts, label)
+}
+
+/// Load, validate and generate a spec file. The header names `opts.spec_label`, or the file's
+/// name when unset (never an absolute path, so the output does not depend on the checkout).
+pub fn generate_from_path(path: &Path, opts: &EmitOptions) -> Result<Generated, CodegenError> {
+    let spec = Spec::load(path)?;
+    let label = opts.spec_label.clone().unwrap_or_else(|| {
+        path.file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_else(|| format!("{}.toml", spec.name))
+    });
+    generate_labelled(&spec, opts, label)
+}
+
+/// One file of the committed `generated` crate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BundleFile {
+    /// Path relative to the workspace root (`generated/src/three_link_perfect.rs`).
+    pub path: PathBuf,
+    /// Contents.
+    pub contents: String,
+}
+
+/// The bundled specs (`specs/*.toml`), sorted by file name.
+pub fn bundled_specs(workspace_root: &Path) -> Result<Vec<PathBuf>, CodegenError> {
+    let dir = workspace_root.join("specs");
+    let io = |e: std::io::Error| CodegenError::Io {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    };
+    let mut v = Vec::new();
+    for entry in std::fs::read_dir(&dir).map_err(io)? {
+        let p = entry.map_err(io)?.path();
+        if p.extension().is_some_and(|e| e == "toml") && p.is_file() {
+            v.push(p);
+        }
+    }
+    v.sort();
+    Ok(v)
+}
+
+/// Everything `regen` writes into `generated/src/`: one module per bundled spec and `lib.rs`.
+/// The drift test calls this too, so what is committed is exactly what this returns.
+pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
+    let opts = EmitOptions::default().with_solver_path("::gaitspline_solver");
+    let mut files = Vec::new();
+    let mut lib = String::new();
+    lib.push_str(&format!(
+        "// @generated by gaitspline-codegen {} from specs/*.toml — do not edit; run `cargo run -p gaitspline-codegen --bin regen`\n",
+        emit::VERSION
+    ));
+    lib.push_str("//! Committed generated geometry of gaitspline's bundled swimmers.\n//!\n");
+    lib.push_str(
+        "//! Every module is emitted by `gaitspline-codegen` from the spec of the same name in\n",
+    );
+    lib.push_str("//! `specs/`; each type implements `gaitspline_solver::Geometry<N>`. Never edit these files:\n");
+    lib.push_str("//! run `cargo run -p gaitspline-codegen --bin regen` after changing a spec or the generator.\n\n");
+    let mut reexports = String::new();
+    for path in bundled_specs(workspace_root)? {
+        let file = path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let g = generate_from_path(
+            &path,
+            &opts.clone().with_spec_label(format!("specs/{file}")),
+        )?;
+        let spec = Spec::load(&path)?;
+        lib.push_str(&format!(
+            "/// `{}`: {} links, {} fluid, {} joint angles (from `specs/{}`).\npub mod {};\n",
+            spec.name,
+            spec.body.links,
+            spec.fluid.model_name(),
+            spec.shape_dim(),
+            file,
+            g.module_name
+        ));
+        reexports.push_str(&format!("pub use {}::{};\n", g.module_name, g.type_name));
+        files.push(BundleFile {
+            path: PathBuf::from("generated/src").join(format!("{}.rs", g.module_name)),
+            contents: g.code,
+        });
+    }
+    lib.push('\n');
+    lib.push_str(&reexports);
+    files.push(BundleFile {
+        path: PathBuf::from("generated/src/lib.rs"),
+        contents: lib,
+    });
+    Ok(files)
+}

@@ -1,0 +1,105 @@
+//! Shared helpers of the generated-code tests: the list of bundled systems, the interpreter
+//! oracle, random shapes and conversions between the solver's nested arrays and flat vectors.
+#![allow(dead_code)]
+
+use gaitspline_codegen::frontend::{self, Derivation};
+use gaitspline_codegen::spec::Spec;
+use gaitspline_solver::{GeometryJet, Scalar};
+use std::path::{Path, PathBuf};
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// Derive a bundled spec with the CAS (the oracle side).
+pub fn derive(spec_name: &str) -> Derivation {
+    let path = root().join("specs").join(format!("{spec_name}.toml"));
+    let spec = Spec::load(&path).expect("bundled spec loads");
+    frontend::derive(&spec).expect("bundled spec derives")
+}
+
+/// Invoke `$m!(Type, "spec_name", N)` for every bundled system.
+#[macro_export]
+macro_rules! for_each_system {
+    ($m:ident) => {
+        $m!(ThreeLinkViscous, "three_link_viscous", 2);
+        $m!(ThreeLinkPerfect, "three_link_perfect", 2);
+        $m!(FourLinkViscous, "four_link_viscous", 3);
+        $m!(FourLinkPerfect, "four_link_perfect", 3);
+        $m!(FiveLinkViscous, "five_link_viscous", 4);
+        $m!(FiveLinkPerfect, "five_link_perfect", 4);
+        $m!(SixLinkViscous, "six_link_viscous", 5);
+        $m!(SixLinkPerfect, "six_link_perfect", 5);
+    };
+}
+
+/// A deterministic pseudo-random generator (64-bit LCG, top 53 bits).
+pub struct Lcg(pub u64);
+impl Lcg {
+    /// Uniform in `[lo, hi)`.
+    pub fn next(&mut self, lo: f64, hi: f64) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+    /// A random shape.
+    pub fn shape<const N: usize>(&mut self, lo: f64, hi: f64) -> [f64; N] {
+        core::array::from_fn(|_| self.next(lo, hi))
+    }
+}
+
+/// Flatten the fields of a jet (row-major), in the order g, g_inv, Γ, R, h*, ∇h*.
+pub fn flat<S: Scalar, const N: usize>(j: &GeometryJet<S, N>) -> [Vec<f64>; 6] {
+    [
+        j.g.iter().flatten().map(|x| x.re()).collect(),
+        j.g_inv.iter().flatten().map(|x| x.re()).collect(),
+        j.christoffel
+            .iter()
+            .flatten()
+            .flatten()
+            .map(|x| x.re())
+            .collect(),
+        j.riemann
+            .iter()
+            .flatten()
+            .flatten()
+            .flatten()
+            .map(|x| x.re())
+            .collect(),
+        j.h_inv.iter().flatten().map(|x| x.re()).collect(),
+        j.nabla_h_inv
+            .iter()
+            .flatten()
+            .flatten()
+            .map(|x| x.re())
+            .collect(),
+    ]
+}
+
+/// Names of the six fields of [`flat`].
+pub const FIELDS: [&str; 6] = [
+    "g",
+    "g_inv",
+    "christoffel",
+    "riemann",
+    "h_inv",
+    "nabla_h_inv",
+];
+
+/// Largest absolute value.
+pub fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+/// Largest error of `a` against `b`, relative to `b`'s largest entry (a field-wise relative
+/// error, meaningful also for entries that cancel to ~0).
+pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let scale = max_abs(b).max(f64::MIN_POSITIVE);
+    a.iter()
+        .zip(b)
+        .fold(0.0, |m, (x, y)| m.max((x - y).abs() / scale))
+}
