@@ -513,7 +513,9 @@ fn failure_of(outcome: &Outcome) -> FailureReason {
         Outcome::LineSearchFailed => FailureReason::LineSearchFailed,
         Outcome::Eval(EvalError::Integrator(f)) => FailureReason::Integrator(f.clone()),
         Outcome::Eval(EvalError::NonFinite) => FailureReason::NonFinite,
-        Outcome::Eval(EvalError::NonPositiveDuration { .. }) => FailureReason::IterationLimit,
+        Outcome::Eval(
+            EvalError::NonPositiveDuration { .. } | EvalError::DurationTooLong { .. },
+        ) => FailureReason::IterationLimit,
         Outcome::Eval(EvalError::Geometry { message }) => FailureReason::Geometry {
             message: message.clone(),
         },
@@ -578,6 +580,23 @@ fn newton_then_lm<Sys: System, const M: usize>(
     let mut second = newton::solve::<Sys, M>(sys, z0, &o)?;
     second.iterations += first.iterations;
     Ok((second, Method::LevenbergMarquardt))
+}
+
+/// The residual tolerance of the loose first phase of every solve.
+const LOOSE_RESIDUAL: f64 = 1e-6;
+/// Iterations allowed to polish a loose solution.
+const POLISH_ITERATIONS: usize = 12;
+/// Durations beyond this many target periods are rejected during the iteration.
+const MAX_DURATION_PERIODS: f64 = 8.0;
+
+/// Integration tolerances of the loose phase: at most 1e-8 relative, fewer steps allowed.
+fn loose_tolerances(tight: &Tolerances) -> Tolerances {
+    Tolerances {
+        rtol: tight.rtol.max(1e-8),
+        atol: tight.atol.max(1e-10),
+        max_steps: tight.max_steps.min(20_000),
+        ..*tight
+    }
 }
 
 fn wrap_phase(tf: f64, period: f64) -> f64 {
@@ -846,10 +865,12 @@ impl<const N: usize> SplineSetup<'_, N> {
             target: self.to,
             c,
             fixed_duration: fixed,
+            fixed_phase: None,
             tol: self.opts.ode,
             w_x: 1.0,
             w_v: self.w_v,
             w_h: self.w_h * if c > 0.0 { self.c / c } else { 1.0 },
+            t_max: MAX_DURATION_PERIODS * self.to.period,
             evals: Cell::new(0),
         }
     }
@@ -862,8 +883,23 @@ impl<const N: usize> SplineSetup<'_, N> {
         fixed: Option<f64>,
         z0: &[f64],
     ) -> Result<(NewtonReport, Method), DimensionMismatch> {
+        // Phase 1: loose integration tolerance to a loose residual; phase 2: polish.
+        let mut sys = self.system(geom, c, fixed);
+        sys.tol = loose_tolerances(&self.opts.ode);
+        let mut loose = self.nopts.clone();
+        loose.tol = self.nopts.tol.max(LOOSE_RESIDUAL);
+        let (first, method) = newton_then_lm::<_, M>(&sys, z0, &loose)?;
+        self.evals.set(self.evals.get() + sys.rhs_evals());
+        if first.outcome != Outcome::Converged || loose.tol <= self.nopts.tol {
+            return Ok((first, method));
+        }
         let sys = self.system(geom, c, fixed);
-        let out = newton_then_lm::<_, M>(&sys, z0, &self.nopts);
+        let mut polish = self.nopts.clone();
+        polish.max_iterations = POLISH_ITERATIONS;
+        let out = newton_then_lm::<_, M>(&sys, &first.z, &polish).map(|(mut rep, m2)| {
+            rep.iterations += first.iterations;
+            (rep, if m2 == Method::Newton { method } else { m2 })
+        });
         self.evals.set(self.evals.get() + sys.rhs_evals());
         out
     }

@@ -82,6 +82,14 @@ pub enum EvalError {
         /// The offending value.
         duration: f64,
     },
+    /// The duration unknown exceeds the allowed range.
+    #[error("duration T = {duration} exceeds the limit {limit}")]
+    DurationTooLong {
+        /// The offending value.
+        duration: f64,
+        /// The limit.
+        limit: f64,
+    },
     /// The residual is not finite.
     #[error("non-finite residual")]
     NonFinite,

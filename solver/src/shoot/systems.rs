@@ -5,7 +5,8 @@
 //! * [`SplineSystem`]: unknowns `z = (t_f, T, p₀, q₀)` (2n + 2) with `(p, q) = (a, D_t a)` for the
 //!   cubic or `(E, D_t E)` for the effort spline; residuals `x(T) − φ_d(t_f)`, `v(T) − φ̇_d(t_f)`,
 //!   `2H + c` (H at t = 0) and `⟨E, a_d⟩ − ⟨P, v⟩` at T. With a fixed duration the third row is
-//!   replaced by `(T − T_fixed)/T_fixed`, which keeps the system square.
+//!   replaced by `(T − T_fixed)/T_fixed`, which keeps the system square; likewise a fixed
+//!   target phase replaces the fourth row by `t_f − t_f,fixed`.
 //!
 //! Every row is multiplied by a constant weight (fixed when the system is built) so that rows are
 //! of comparable size; the unweighted values are available from [`SplineSystem::end_report`].
@@ -131,6 +132,8 @@ pub struct SplineSystem<'a, G, const N: usize> {
     pub c: f64,
     /// A fixed duration replaces the `2H + c` row by `(T − T_fixed)/T_fixed`.
     pub fixed_duration: Option<f64>,
+    /// A fixed target phase replaces the t_f transversality row by `t_f − t_f,fixed`.
+    pub fixed_phase: Option<f64>,
     /// Integrator tolerances.
     pub tol: Tolerances,
     /// Weight of the position rows.
@@ -139,6 +142,8 @@ pub struct SplineSystem<'a, G, const N: usize> {
     pub w_v: f64,
     /// Weight of the two transversality rows.
     pub w_h: f64,
+    /// Durations above this are rejected ([`EvalError::DurationTooLong`]).
+    pub t_max: f64,
     /// Right-hand-side evaluations so far.
     pub evals: Cell<usize>,
 }
@@ -268,6 +273,12 @@ impl<G: Geometry<N>, const N: usize> System for SplineSystem<'_, G, N> {
         if t.re().is_nan() || t.re() <= 0.0 {
             return Err(EvalError::NonPositiveDuration { duration: t.re() });
         }
+        if t.re() > self.t_max {
+            return Err(EvalError::DurationTooLong {
+                duration: t.re(),
+                limit: self.t_max,
+            });
+        }
         let (y, _) = self.shoot(t, p0, q0, |_: &Step<'_, cubic::State<S, N>>| {})?;
         let phi = self.target.eval(tf, 0);
         let phid = self.target.eval(tf, 1);
@@ -282,7 +293,10 @@ impl<G: Geometry<N>, const N: usize> System for SplineSystem<'_, G, N> {
                 (h0.scale(2.0) + S::from_f64(self.c)).scale(self.w_h)
             }
         };
-        out[2 * N + 1] = self.tf_condition(&y, tf)?.scale(self.w_h);
+        out[2 * N + 1] = match self.fixed_phase {
+            Some(p) => tf - S::from_f64(p),
+            None => self.tf_condition(&y, tf)?.scale(self.w_h),
+        };
         if out.iter().any(|r| !r.re().is_finite()) {
             return Err(EvalError::NonFinite);
         }
