@@ -10,7 +10,7 @@ use super::hash::FastMap;
 use super::rational::Num;
 
 /// Longest text printed for one node before it is replaced by `…`.
-pub const MAX_DISPLAY_LEN: usize = 1 << 20;
+pub const MAX_DISPLAY_LEN: usize = 1 << 17;
 
 /// Binding strength of a printed piece: 0 = sum, 1 = product/quotient/negative, 2 = atom.
 #[derive(Clone)]
