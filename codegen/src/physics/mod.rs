@@ -154,10 +154,7 @@ fn derive_inner(ctx: &mut Ctx, spec: &Spec) -> Result<Physics, CasError> {
 
 /// Derive `spec`'s physics and evaluate it at `shape` (through a lowered [`Tape`]): returns
 /// `(A, metric)` as row-major nested vectors, A being 3 × (N−1).
-pub fn evaluate(
-    spec: &Spec,
-    shape: &[f64],
-) -> Result<(Matrix, Matrix), PhysicsError> {
+pub fn evaluate(spec: &Spec, shape: &[f64]) -> Result<(Matrix, Matrix), PhysicsError> {
     let m = spec.shape_dim();
     if shape.len() != m {
         return Err(PhysicsError::ShapeLength {

@@ -4,6 +4,8 @@
 //! frames, the base frame B and its Jacobian J_B from the table of §1.3, and the reduction is a
 //! numeric 3×3 solve. It shares nothing with `codegen::physics` but the spec types.
 #![allow(dead_code)]
+// Index loops mirror the matrix formulas of SWIMMERS.md one to one.
+#![allow(clippy::needless_range_loop)]
 
 use gaitspline_codegen::spec::{Actuation, BaseFrame, Body, FluidSpec, Spec};
 
@@ -298,7 +300,7 @@ pub fn random_spec(rng: &mut Rng, n: usize, perfect: bool, frame: BaseFrame) -> 
     // Mix short decimals (exact rationals) and full-precision values (which may fall back to
     // inexact constants in the CAS) to exercise both paths.
     let full = rng.next_f64() < 0.3;
-    let mut draw = |rng: &mut Rng, lo: f64, hi: f64| {
+    let draw = |rng: &mut Rng, lo: f64, hi: f64| {
         if full {
             rng.uniform(lo, hi)
         } else {
