@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use gaitspline_codegen::cas::Ctx;
 use gaitspline_codegen::physics::{derive, lower};
-use gaitspline_codegen::spec::Spec;
+use gaitspline_codegen::spec::{Spec, MAX_LINKS};
 
 #[test]
 fn tape_sizes_n3_to_n6() {
@@ -55,4 +55,28 @@ fn tape_sizes_n3_to_n6() {
     }
     println!("{report}");
     insta::assert_json_snapshot!("physics_tape_sizes", rows);
+}
+
+#[test]
+fn the_largest_allowed_chain_derives_quickly() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/six_link_perfect.toml");
+    let text = std::fs::read_to_string(path).expect("readable");
+    let text = text
+        .replace("links = 6", &format!("links = {MAX_LINKS}"))
+        .replace("link_lengths = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0]", "");
+    let spec = Spec::from_toml_str(&text, "max.toml").unwrap_or_else(|e| panic!("{e}"));
+    let start = Instant::now();
+    let mut ctx = Ctx::new();
+    let phys = derive(&mut ctx, &spec).expect("derives");
+    let tape = lower(&ctx, &phys).expect("lowers");
+    let elapsed = start.elapsed();
+    println!(
+        "N = {MAX_LINKS}: {} instructions, derive+lower {elapsed:.2?}",
+        tape.stats().instructions
+    );
+    assert_eq!(
+        tape.outputs.len(),
+        3 * (MAX_LINKS - 1) + (MAX_LINKS - 1).pow(2)
+    );
+    assert!(elapsed.as_secs() < 20, "derivation took {elapsed:?}");
 }
