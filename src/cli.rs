@@ -133,6 +133,9 @@ pub struct DemoArgs {
     /// Skip drawing the figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Exit with code 1 when any transition did not converge (outputs are still written).
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// `gaitspline codegen-stats SPEC [--json]`.

@@ -1,0 +1,441 @@
+//! The demo's work: the scenario jobs, solving them in parallel, and the Fig. 3 protocol's time
+//! series (one cycle of the current gait from phase 0, on to the start point, the transition,
+//! then one cycle of the target gait from the target phase).
+
+use crate::cli::{CostKind, FormulationArg};
+use crate::demo::figures::Segment;
+use crate::systems::SystemMeta;
+use crate::transition_cmd::{solver_cost, solver_formulation, status_of};
+use gaitspline_solver::shoot::systems::{cost_rate, SplineKind};
+use gaitspline_solver::transition::{solve_transition, Transition, TransitionOptions};
+use gaitspline_solver::{exp_twist, Gait, Geometry, Pose};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// One transition to solve.
+#[derive(Clone, Debug)]
+pub struct Job {
+    /// Position in the sweep (stable output order).
+    pub index: usize,
+    /// Index of the start point on the current gait (0..points).
+    pub point: usize,
+    /// Start phase in gait periods.
+    pub start_phase: f64,
+    /// The cost.
+    pub cost: CostKind,
+}
+
+/// The per-transition record: one row of `summary.csv`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Record {
+    /// The system's name.
+    pub swimmer: String,
+    /// The cost kind.
+    pub cost_kind: CostKind,
+    /// Index of the start point.
+    pub point: usize,
+    /// Start phase t₀ (gait periods).
+    pub start_phase: f64,
+    /// `converged` / `not_converged` / `error`.
+    pub status: String,
+    /// Why not converged (empty when converged).
+    pub reason: String,
+    /// Target phase t_f (time on the target gait).
+    pub t_f: f64,
+    /// Transition duration T.
+    pub duration: f64,
+    /// The transition's cost J.
+    pub cost: f64,
+    /// Time penalty c used.
+    pub time_penalty: f64,
+    /// Boundary residuals `x(T) − φ_d(t_f)`, then `v(T) − φ̇_d(t_f)` (path: orthogonality).
+    pub residuals: Vec<f64>,
+    /// Max-norm of the boundary residuals.
+    pub boundary_error: f64,
+    /// Transversality residuals.
+    pub transversality: [f64; 2],
+    /// The transition leaves the spec's joint limits.
+    pub leaves_joint_limits: bool,
+    /// Net displacement of the whole scenario: x (body lengths), y, θ (rad).
+    pub net_x: f64,
+    /// Net y.
+    pub net_y: f64,
+    /// Net θ.
+    pub net_theta: f64,
+    /// Net displacement over the transition alone (x, y, θ in the frame at its start).
+    pub transition_displacement: [f64; 3],
+    /// Newton / LM iterations.
+    pub iterations: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: usize,
+    /// The globalization that produced the solution.
+    pub method: String,
+    /// Wall time of this solve, seconds.
+    pub wall_seconds: f64,
+}
+
+impl Record {
+    /// Converged and within the joint limits.
+    pub fn ok(&self) -> bool {
+        self.status == "converged" && !self.leaves_joint_limits
+    }
+}
+
+/// Samples of the transition itself (transition-local time).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct TransitionSamples {
+    /// Time since the transition's start, 0..T.
+    pub t: Vec<f64>,
+    /// Shape r.
+    pub r: Vec<Vec<f64>>,
+    /// Shape velocity ṙ.
+    pub rdot: Vec<Vec<f64>>,
+    /// Joint torque F = M a.
+    pub torque: Vec<Vec<f64>>,
+    /// Cost rate.
+    pub cost_rate: Vec<f64>,
+}
+
+/// The whole scenario's time series.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct ScenarioSeries {
+    /// Scenario time (0 at the start of the first forward cycle).
+    pub t: Vec<f64>,
+    /// Which part each sample belongs to.
+    pub segment: Vec<Segment>,
+    /// Shape.
+    pub r: Vec<Vec<f64>>,
+    /// World pose of the base frame (x, y, θ).
+    pub pose: Vec<[f64; 3]>,
+    /// Accumulated cost.
+    pub cost: Vec<f64>,
+}
+
+/// One transition's file: the record, the boundary data and the sampled trajectories.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TransitionFile {
+    /// The summary row.
+    pub record: Record,
+    /// The current and target gait names.
+    pub gaits: [String; 2],
+    /// Start time on the current gait (t₀ · period).
+    pub t0: f64,
+    /// Scenario time at which the transition starts and ends.
+    pub transition_window: Option<[f64; 2]>,
+    /// The transition's own samples.
+    pub transition: TransitionSamples,
+    /// The scenario.
+    pub scenario: ScenarioSeries,
+}
+
+/// Solve-level settings shared by all jobs.
+#[derive(Clone, Copy, Debug)]
+pub struct SweepSettings {
+    /// The formulation.
+    pub formulation: FormulationArg,
+    /// Samples per transition.
+    pub samples: usize,
+    /// Samples per gait period in the scenario series.
+    pub gait_samples: usize,
+}
+
+fn arr<const N: usize>(v: &[f64]) -> [f64; N] {
+    let mut a = [0.0; N];
+    for (d, s) in a.iter_mut().zip(v) {
+        *d = *s;
+    }
+    a
+}
+
+fn spline_kind(c: CostKind) -> Option<SplineKind> {
+    match c {
+        CostKind::Path => None,
+        CostKind::Acceleration => Some(SplineKind::Cubic),
+        CostKind::Torque => Some(SplineKind::Effort),
+    }
+}
+
+/// Append samples of `gait` on `[s0, s0 + span]` (gait time) at scenario time offset `t_off`.
+#[allow(clippy::too_many_arguments)]
+fn push_gait<const N: usize, G: Geometry<N>>(
+    geom: &G,
+    gait: &Gait<N>,
+    cost: CostKind,
+    s0: f64,
+    span: f64,
+    t_off: f64,
+    per_period: usize,
+    seg: Segment,
+    out: &mut Vec<Sample<N>>,
+) {
+    if span <= 0.0 {
+        return;
+    }
+    let m = ((span / gait.period) * per_period as f64).ceil().max(2.0) as usize;
+    for i in 0..=m {
+        let s = s0 + span * i as f64 / m as f64;
+        let (x, xd, xdd) = (gait.eval(s, 0), gait.eval(s, 1), gait.eval(s, 2));
+        let rate = cost_rate(geom, spline_kind(cost), &x, &xd, &xdd).unwrap_or(f64::NAN);
+        out.push(Sample {
+            t: t_off + (s - s0),
+            r: x,
+            rate,
+            seg,
+        });
+    }
+}
+
+/// One scenario sample.
+#[derive(Clone, Copy, Debug)]
+struct Sample<const N: usize> {
+    t: f64,
+    r: [f64; N],
+    rate: f64,
+    seg: Segment,
+}
+
+/// The body twist ξ = −A(r) ṙ.
+fn twist<const N: usize, G: Geometry<N>>(geom: &G, r: &[f64; N], rdot: &[f64; N]) -> [f64; 3] {
+    let a = geom.connection(r);
+    let mut xi = [0.0; 3];
+    for (x, row) in xi.iter_mut().zip(&a) {
+        *x = -row.iter().zip(rdot).map(|(p, q)| p * q).sum::<f64>();
+    }
+    xi
+}
+
+/// Integrate ġ = g ξ̂ over consecutive samples with the exponential midpoint rule and the cost
+/// rate with the trapezoid rule.
+fn integrate_series<const N: usize, G: Geometry<N>>(
+    geom: &G,
+    samples: &[Sample<N>],
+) -> ScenarioSeries {
+    let mut out = ScenarioSeries::default();
+    let mut pose = Pose::IDENTITY;
+    let mut cost = 0.0;
+    for (k, s) in samples.iter().enumerate() {
+        if k > 0 {
+            let p = &samples[k - 1];
+            let dt = s.t - p.t;
+            if dt > 0.0 {
+                let mut mid = [0.0; N];
+                let mut vel = [0.0; N];
+                for i in 0..N {
+                    mid[i] = 0.5 * (p.r[i] + s.r[i]);
+                    vel[i] = (s.r[i] - p.r[i]) / dt;
+                }
+                let xi = twist(geom, &mid, &vel);
+                pose = gaitspline_solver::compose(
+                    pose,
+                    exp_twist([xi[0] * dt, xi[1] * dt, xi[2] * dt]),
+                );
+                cost += 0.5 * (p.rate + s.rate) * dt;
+            }
+        }
+        out.t.push(s.t);
+        out.segment.push(s.seg);
+        out.r.push(s.r.to_vec());
+        out.pose.push([pose.x, pose.y, pose.theta]);
+        out.cost.push(cost);
+    }
+    out
+}
+
+/// The Fig. 3 protocol's time series for a solved transition (or, when it failed, the current
+/// gait up to the start point only).
+pub fn scenario<const N: usize, G: Geometry<N>>(
+    geom: &G,
+    from: &Gait<N>,
+    to: &Gait<N>,
+    t0: f64,
+    cost: CostKind,
+    tr: Option<&Transition>,
+    per_period: usize,
+) -> (ScenarioSeries, Option<[f64; 2]>) {
+    let mut s: Vec<Sample<N>> = Vec::new();
+    // One full cycle from phase 0, then on to the start point.
+    push_gait(
+        geom,
+        from,
+        cost,
+        0.0,
+        from.period + t0,
+        0.0,
+        per_period,
+        Segment::Before,
+        &mut s,
+    );
+    let t_start = from.period + t0;
+    let Some(tr) = tr else {
+        return (integrate_series(geom, &s), None);
+    };
+    let traj = &tr.trajectory;
+    for (k, &t) in traj.t.iter().enumerate() {
+        let (Some(r), Some(rate)) = (traj.r.get(k), traj.cost_rate.get(k)) else {
+            continue;
+        };
+        s.push(Sample {
+            t: t_start + t,
+            r: arr(r),
+            rate: *rate,
+            seg: Segment::Transition,
+        });
+    }
+    let t_end = t_start + tr.duration;
+    push_gait(
+        geom,
+        to,
+        cost,
+        tr.t_f,
+        to.period,
+        t_end,
+        per_period,
+        Segment::After,
+        &mut s,
+    );
+    (integrate_series(geom, &s), Some([t_start, t_end]))
+}
+
+/// Net displacement over the transition alone, in the frame at its start.
+fn transition_displacement(series: &ScenarioSeries) -> [f64; 3] {
+    let idx: Vec<usize> = series
+        .segment
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| **s == Segment::Transition)
+        .map(|(i, _)| i)
+        .collect();
+    let (Some(&a), Some(&b)) = (idx.first(), idx.last()) else {
+        return [0.0; 3];
+    };
+    let p = series.pose[a];
+    let q = series.pose[b];
+    let (c, s) = (p[2].cos(), p[2].sin());
+    let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+    [c * dx + s * dy, -s * dx + c * dy, q[2] - p[2]]
+}
+
+/// Solve one job and assemble its file.
+#[allow(clippy::too_many_arguments)]
+pub fn run_job<const N: usize, G: Geometry<N>>(
+    geom: &G,
+    meta: &SystemMeta,
+    from: &Gait<N>,
+    to: &Gait<N>,
+    time_penalty: Option<f64>,
+    job: &Job,
+    settings: SweepSettings,
+) -> TransitionFile {
+    let clock = Instant::now();
+    let mut opts = TransitionOptions::new(solver_cost(job.cost))
+        .with_formulation(solver_formulation(settings.formulation))
+        .with_samples(settings.samples);
+    if let Some(c) = time_penalty {
+        opts = opts.with_time_penalty(c);
+    }
+    let t0 = job.start_phase * from.period;
+    let solved = solve_transition(geom, from, t0, to, &opts);
+    let wall_seconds = clock.elapsed().as_secs_f64();
+    let mut record = Record {
+        swimmer: meta.name.clone(),
+        cost_kind: job.cost,
+        point: job.point,
+        start_phase: job.start_phase,
+        status: "error".into(),
+        reason: String::new(),
+        t_f: f64::NAN,
+        duration: f64::NAN,
+        cost: f64::NAN,
+        time_penalty: f64::NAN,
+        residuals: Vec::new(),
+        boundary_error: f64::NAN,
+        transversality: [f64::NAN; 2],
+        leaves_joint_limits: false,
+        net_x: f64::NAN,
+        net_y: f64::NAN,
+        net_theta: f64::NAN,
+        transition_displacement: [f64::NAN; 3],
+        iterations: 0,
+        rhs_evals: 0,
+        method: String::new(),
+        wall_seconds,
+    };
+    let (tr, transition) = match solved {
+        Ok(tr) => {
+            let (status, reason) = status_of(&tr);
+            record.status = status.to_string();
+            record.reason = reason.unwrap_or_default();
+            record.t_f = tr.t_f;
+            record.duration = tr.duration;
+            record.cost = tr.cost;
+            record.time_penalty = tr.time_penalty;
+            record.residuals = tr.boundary_residual.clone();
+            record.boundary_error = tr.boundary_error;
+            record.transversality = tr.transversality;
+            record.leaves_joint_limits = tr.leaves_joint_limits;
+            record.iterations = tr.iterations;
+            record.rhs_evals = tr.rhs_evals;
+            record.method = tr.method.map(|m| format!("{m:?}")).unwrap_or_default();
+            let samples = TransitionSamples {
+                t: tr.trajectory.t.clone(),
+                r: tr.trajectory.r.clone(),
+                rdot: tr.trajectory.rdot.clone(),
+                torque: tr.trajectory.torque.clone(),
+                cost_rate: tr.trajectory.cost_rate.clone(),
+            };
+            (Some(tr), samples)
+        }
+        Err(e) => {
+            record.reason = e.to_string();
+            (None, TransitionSamples::default())
+        }
+    };
+    let converged = record.status == "converged";
+    let (series, window) = scenario(
+        geom,
+        from,
+        to,
+        t0,
+        job.cost,
+        tr.as_ref().filter(|_| converged),
+        settings.gait_samples,
+    );
+    if converged {
+        if let Some(p) = series.pose.last() {
+            record.net_x = p[0];
+            record.net_y = p[1];
+            record.net_theta = p[2];
+        }
+        record.transition_displacement = transition_displacement(&series);
+    }
+    TransitionFile {
+        record,
+        gaits: [from.name.clone(), to.name.clone()],
+        t0,
+        transition_window: window,
+        transition,
+        scenario: series,
+    }
+}
+
+/// Solve `jobs` on one system in parallel; `done` is called (from worker threads) after each.
+#[allow(clippy::too_many_arguments)]
+pub fn run_jobs<const N: usize, G: Geometry<N> + Sync>(
+    geom: &G,
+    meta: &SystemMeta,
+    from: &Gait<N>,
+    to: &Gait<N>,
+    time_penalty: Option<f64>,
+    jobs: &[Job],
+    settings: SweepSettings,
+    done: &(dyn Fn(&TransitionFile) + Sync),
+) -> Vec<TransitionFile> {
+    jobs.par_iter()
+        .map(|job| {
+            let f = run_job(geom, meta, from, to, time_penalty, job, settings);
+            done(&f);
+            f
+        })
+        .collect()
+}

@@ -1,0 +1,322 @@
+//! `gaitspline transition …`: one optimal gait transition, printed as text or JSON.
+
+use crate::cli::{CostKind, FormulationArg, TransitionArgs};
+use crate::error::CliError;
+use crate::systems::{load_spec, visit_bundled, visit_spec, SystemMeta, SystemVisitor};
+use gaitspline_solver::transition::{
+    solve_transition, CostKind as SolverCost, Formulation, Status, Transition, TransitionOptions,
+};
+use gaitspline_solver::{reconstruct, Gait, GaitLibrary, Geometry, Pose};
+use serde::Serialize;
+
+/// The solver's cost kind for the CLI's.
+pub fn solver_cost(c: CostKind) -> SolverCost {
+    match c {
+        CostKind::Path => SolverCost::Path,
+        CostKind::Acceleration => SolverCost::Acceleration,
+        CostKind::Torque => SolverCost::Torque,
+    }
+}
+
+/// The solver's formulation for the CLI's.
+pub fn solver_formulation(f: FormulationArg) -> Formulation {
+    match f {
+        FormulationArg::WellPosed => Formulation::WellPosed,
+        FormulationArg::Paper => Formulation::Paper,
+    }
+}
+
+/// `"converged"` or `"not_converged"`, and the reason.
+pub fn status_of(t: &Transition) -> (&'static str, Option<String>) {
+    match &t.status {
+        Status::Converged => ("converged", None),
+        Status::NotConverged { reason } => ("not_converged", Some(format!("{reason:?}"))),
+    }
+}
+
+/// The JSON report of one transition.
+#[derive(Clone, Debug, Serialize)]
+pub struct TransitionReport {
+    /// The system's name.
+    pub system: String,
+    /// The cost kind.
+    pub cost: CostKind,
+    /// The formulation.
+    pub formulation: FormulationArg,
+    /// Current and target gait names.
+    pub from: String,
+    /// Target gait.
+    pub to: String,
+    /// `converged` / `not_converged`.
+    pub status: &'static str,
+    /// Why not converged.
+    pub reason: Option<String>,
+    /// Start phase t₀ (time on the current gait).
+    pub t0: f64,
+    /// Target phase t_f.
+    pub t_f: f64,
+    /// Duration T.
+    pub duration: f64,
+    /// Cost J.
+    pub cost_value: f64,
+    /// Time penalty c.
+    pub time_penalty: f64,
+    /// Boundary residuals.
+    pub residuals: Vec<f64>,
+    /// Max-norm of the boundary residuals.
+    pub boundary_error: f64,
+    /// Transversality residuals.
+    pub transversality: [f64; 2],
+    /// Leaves the joint limits.
+    pub leaves_joint_limits: bool,
+    /// Newton / LM iterations.
+    pub iterations: usize,
+    /// RHS evaluations.
+    pub rhs_evals: usize,
+    /// The globalization that produced it.
+    pub method: Option<String>,
+    /// Samples along the transition.
+    pub samples: Samples,
+}
+
+/// Sampled trajectory of a transition, with the body pose (base frame, starting at identity).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Samples {
+    /// Time since the transition's start.
+    pub t: Vec<f64>,
+    /// Shape r.
+    pub r: Vec<Vec<f64>>,
+    /// Shape velocity ṙ.
+    pub rdot: Vec<Vec<f64>>,
+    /// Joint torque (effort) F = M a.
+    pub effort: Vec<Vec<f64>>,
+    /// Cost rate.
+    pub cost_rate: Vec<f64>,
+    /// Body pose (x, y, θ) of the base frame.
+    pub pose: Vec<[f64; 3]>,
+}
+
+/// Samples of a solved transition, with the pose reconstructed through the connection.
+pub fn samples_of<const N: usize, G: Geometry<N>>(geom: &G, tr: &Transition) -> Samples {
+    let traj = &tr.trajectory;
+    let to_arr = |v: &Vec<f64>| -> [f64; N] {
+        let mut a = [0.0; N];
+        for (d, s) in a.iter_mut().zip(v) {
+            *d = *s;
+        }
+        a
+    };
+    let r: Vec<[f64; N]> = traj.r.iter().map(to_arr).collect();
+    let rdot: Vec<[f64; N]> = traj.rdot.iter().map(to_arr).collect();
+    let pose = if r.len() >= 2 && r.len() == traj.t.len() {
+        reconstruct(geom, &r, &rdot, &traj.t, Pose::IDENTITY)
+            .iter()
+            .map(|p| [p.x, p.y, p.theta])
+            .collect()
+    } else {
+        Vec::new()
+    };
+    Samples {
+        t: traj.t.clone(),
+        r: traj.r.clone(),
+        rdot: traj.rdot.clone(),
+        effort: traj.torque.clone(),
+        cost_rate: traj.cost_rate.clone(),
+        pose,
+    }
+}
+
+/// Load the gaits of `--gaits FILE` or the bundled three-link gaits.
+pub fn load_gaits(path: Option<&std::path::Path>) -> Result<GaitLibrary, CliError> {
+    match path {
+        None => Ok(GaitLibrary::bundled_three_link()),
+        Some(p) => {
+            if !p.exists() {
+                return Err(CliError::Read {
+                    path: p.to_path_buf(),
+                    source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+                });
+            }
+            GaitLibrary::load(p).map_err(|e| CliError::Gaits {
+                message: e.to_string(),
+            })
+        }
+    }
+}
+
+/// Fetch a gait of dimension `N`, with a clear error on name or dimension mismatch.
+pub fn gait<const N: usize>(lib: &GaitLibrary, name: &str) -> Result<Gait<N>, CliError> {
+    lib.get::<N>(name).map_err(|e| CliError::Gaits {
+        message: e.to_string(),
+    })
+}
+
+struct Solve<'a> {
+    args: &'a TransitionArgs,
+    gaits: &'a GaitLibrary,
+}
+
+impl SystemVisitor for Solve<'_> {
+    type Output = Result<TransitionReport, CliError>;
+    fn visit<const N: usize, G: Geometry<N> + Sync>(
+        self,
+        meta: &SystemMeta,
+        geom: &G,
+    ) -> Self::Output {
+        let a = self.args;
+        let from = gait::<N>(self.gaits, &a.from)?;
+        let to = gait::<N>(self.gaits, &a.to)?;
+        let mut opts = TransitionOptions::new(solver_cost(a.cost))
+            .with_formulation(solver_formulation(a.formulation))
+            .with_samples(a.samples);
+        if let Some(c) = a.time_penalty {
+            opts = opts.with_time_penalty(c);
+        }
+        if let Some(t) = a.duration {
+            opts = opts.with_fixed_duration(t);
+        }
+        let t0 = a.start_phase * from.period;
+        let tr =
+            solve_transition(geom, &from, t0, &to, &opts).map_err(|e| CliError::InvalidValue {
+                option: "transition",
+                message: e.to_string(),
+            })?;
+        let (status, reason) = status_of(&tr);
+        Ok(TransitionReport {
+            system: meta.name.clone(),
+            cost: a.cost,
+            formulation: a.formulation,
+            from: a.from.clone(),
+            to: a.to.clone(),
+            status,
+            reason,
+            t0,
+            t_f: tr.t_f,
+            duration: tr.duration,
+            cost_value: tr.cost,
+            time_penalty: tr.time_penalty,
+            residuals: tr.boundary_residual.clone(),
+            boundary_error: tr.boundary_error,
+            transversality: tr.transversality,
+            leaves_joint_limits: tr.leaves_joint_limits,
+            iterations: tr.iterations,
+            rhs_evals: tr.rhs_evals,
+            method: tr.method.map(|m| format!("{m:?}")),
+            samples: samples_of(geom, &tr),
+        })
+    }
+}
+
+fn check_args(a: &TransitionArgs) -> Result<(), CliError> {
+    if !(a.start_phase.is_finite() && (0.0..1.0).contains(&a.start_phase)) {
+        return Err(CliError::InvalidValue {
+            option: "--start-phase",
+            message: format!("{} is not in [0, 1) (gait periods)", a.start_phase),
+        });
+    }
+    if let Some(c) = a.time_penalty {
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(CliError::InvalidValue {
+                option: "--time-penalty",
+                message: format!("{c} is not a finite number >= 0"),
+            });
+        }
+    }
+    if let Some(t) = a.duration {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(CliError::InvalidValue {
+                option: "--duration",
+                message: format!("{t} is not a finite number > 0"),
+            });
+        }
+    }
+    if a.samples < 2 {
+        return Err(CliError::InvalidValue {
+            option: "--samples",
+            message: format!("{} is less than 2", a.samples),
+        });
+    }
+    Ok(())
+}
+
+/// Solve the transition described by `args`.
+pub fn solve(args: &TransitionArgs) -> Result<TransitionReport, CliError> {
+    check_args(args)?;
+    let gaits = load_gaits(args.gaits.as_deref())?;
+    let visitor = Solve {
+        args,
+        gaits: &gaits,
+    };
+    match (&args.system, &args.spec) {
+        (Some(name), _) => visit_bundled(name, visitor)?,
+        (None, Some(path)) => {
+            let spec = load_spec(path)?;
+            visit_spec(&spec, visitor)?
+        }
+        (None, None) => Err(CliError::InvalidValue {
+            option: "--system",
+            message: "give --system NAME or --spec FILE".into(),
+        }),
+    }
+}
+
+/// Run: print the result; a non-converged transition is printed and then reported as exit 1.
+pub fn run(args: &TransitionArgs) -> Result<(), CliError> {
+    let rep = solve(args)?;
+    if args.json {
+        let text = serde_json::to_string_pretty(&rep).map_err(|e| CliError::Serialize {
+            what: "transition".into(),
+            message: e.to_string(),
+        })?;
+        println!("{text}");
+    } else {
+        println!(
+            "{} {} transition {} -> {} from phase {:.4}: {}{}",
+            rep.system,
+            rep.cost.name(),
+            rep.from,
+            rep.to,
+            args.start_phase,
+            rep.status,
+            rep.reason
+                .as_ref()
+                .map(|r| format!(" ({r})"))
+                .unwrap_or_default()
+        );
+        println!("  t_f      = {:.10}", rep.t_f);
+        println!("  T        = {:.10}", rep.duration);
+        println!("  cost     = {:.10e}", rep.cost_value);
+        println!("  penalty  = {:.6e}", rep.time_penalty);
+        println!("  boundary residual (max) = {:.3e}", rep.boundary_error);
+        println!(
+            "  transversality = [{:.3e}, {:.3e}]",
+            rep.transversality[0], rep.transversality[1]
+        );
+        if let Some(p) = rep.samples.pose.last() {
+            println!(
+                "  net body motion over the transition: x {:.6}, y {:.6}, θ {:.6}",
+                p[0], p[1], p[2]
+            );
+        }
+        println!(
+            "  joint limits: {}",
+            if rep.leaves_joint_limits {
+                "LEFT"
+            } else {
+                "respected"
+            }
+        );
+        println!(
+            "  iterations {}, rhs evaluations {}, method {}",
+            rep.iterations,
+            rep.rhs_evals,
+            rep.method.as_deref().unwrap_or("-")
+        );
+    }
+    if rep.status != "converged" {
+        return Err(CliError::NotConverged {
+            reason: rep.reason.unwrap_or_else(|| "unknown".into()),
+        });
+    }
+    Ok(())
+}
