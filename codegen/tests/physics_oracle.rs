@@ -5,7 +5,7 @@
 mod physics_support;
 
 use gaitspline_codegen::cas::Ctx;
-use gaitspline_codegen::physics::{derive, evaluate, lower};
+use gaitspline_codegen::physics::{derive, evaluate, lower, PhysicsError};
 use physics_support::{all_frames, oracle, random_spec, rel_diff, Rng};
 
 #[test]
@@ -66,6 +66,35 @@ fn evaluate_checks_the_shape() {
     let err = evaluate(&spec, &[0.1, f64::NAN, 0.3]).expect_err("NaN");
     assert!(err.to_string().contains("a2"), "{err}");
     let (a, g) = evaluate(&spec, &[0.1, 0.2, 0.3]).expect("evaluates");
+    // Hand-built specs that break the loader's invariants give typed errors, not panics.
+    for broken in [
+        {
+            let mut s = spec.clone();
+            s.body.base_frame = gaitspline_codegen::spec::BaseFrame::Link(9);
+            s
+        },
+        {
+            let mut s = spec.clone();
+            s.body.link_weights.pop();
+            s
+        },
+        {
+            let mut s = spec.clone();
+            s.body.links = 0;
+            s
+        },
+    ] {
+        let err = evaluate(&broken, &[0.1, 0.2, 0.3]).expect_err("inconsistent");
+        assert!(
+            matches!(err, PhysicsError::InconsistentSpec { .. }),
+            "{err:?}"
+        );
+        let err = derive(&mut Ctx::new(), &broken).expect_err("inconsistent");
+        assert!(
+            matches!(err, PhysicsError::InconsistentSpec { .. }),
+            "{err:?}"
+        );
+    }
     let (a_ref, g_ref) = oracle(&spec, &[0.1, 0.2, 0.3]);
     assert!(rel_diff(&a, &a_ref) < 1e-10 && rel_diff(&g, &g_ref) < 1e-10);
 }

@@ -24,7 +24,7 @@ mod fluid;
 mod kinematics;
 
 use crate::cas::{CasError, Ctx, Expr, SymMatrix, Tape};
-use crate::spec::Spec;
+use crate::spec::{BaseFrame, Spec};
 
 /// The derived physics of a swimmer, as expressions in one [`Ctx`].
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -70,6 +70,14 @@ pub enum PhysicsError {
         /// The value given.
         value: f64,
     },
+    /// A hand-built [`Spec`] violates an invariant that [`Spec::load`] guarantees.
+    #[error("swimmer `{spec}` is inconsistent: {reason}")]
+    InconsistentSpec {
+        /// The spec's name.
+        spec: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// The evaluated connection or metric is not finite (overflowing parameters).
     #[error("evaluating the {what} of swimmer `{spec}` gave a non-finite value")]
     NonFiniteResult {
@@ -90,10 +98,37 @@ pub fn shape_symbols(ctx: &mut Ctx, m: usize) -> Vec<Expr> {
 
 /// Derive the connection and metric of `spec` symbolically in `ctx`.
 pub fn derive(ctx: &mut Ctx, spec: &Spec) -> Result<Physics, PhysicsError> {
+    check_consistent(spec)?;
     derive_inner(ctx, spec).map_err(|source| PhysicsError::Cas {
         spec: spec.name.clone(),
         source,
     })
+}
+
+/// The invariants of a loaded spec that the derivation relies on (a `Spec` can also be built
+/// by hand).
+fn check_consistent(spec: &Spec) -> Result<(), PhysicsError> {
+    let b = &spec.body;
+    let reason = if b.links < 2 {
+        Some(format!("{} links (need at least 2)", b.links))
+    } else if b.link_weights.len() != b.links {
+        Some(format!(
+            "{} link weights for {} links",
+            b.link_weights.len(),
+            b.links
+        ))
+    } else if let BaseFrame::Link(k) = b.base_frame {
+        (!(1..=b.links).contains(&k)).then(|| format!("base frame link {k} of {} links", b.links))
+    } else {
+        None
+    };
+    match reason {
+        Some(reason) => Err(PhysicsError::InconsistentSpec {
+            spec: spec.name.clone(),
+            reason,
+        }),
+        None => Ok(()),
+    }
 }
 
 fn derive_inner(ctx: &mut Ctx, spec: &Spec) -> Result<Physics, CasError> {
@@ -155,6 +190,7 @@ fn derive_inner(ctx: &mut Ctx, spec: &Spec) -> Result<Physics, CasError> {
 /// Derive `spec`'s physics and evaluate it at `shape` (through a lowered [`Tape`]): returns
 /// `(A, metric)` as row-major nested vectors, A being 3 × (N−1).
 pub fn evaluate(spec: &Spec, shape: &[f64]) -> Result<(Matrix, Matrix), PhysicsError> {
+    check_consistent(spec)?;
     let m = spec.shape_dim();
     if shape.len() != m {
         return Err(PhysicsError::ShapeLength {

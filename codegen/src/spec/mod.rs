@@ -153,7 +153,7 @@ impl Spec {
 
     /// Dimension of the shape space, N - 1.
     pub fn shape_dim(&self) -> usize {
-        self.body.links - 1
+        self.body.links.saturating_sub(1)
     }
 
     /// The name in UpperCamelCase, for generated types: `three_link_perfect` → `ThreeLinkPerfect`.
