@@ -1,0 +1,69 @@
+//! The body of the `swimmer!` proc-macro, as an ordinary library function on `proc_macro2`
+//! tokens (pest style), so that it is unit-tested and compared with the other ways in.
+//!
+//! Architecture invariant: like [`crate::builder`], this adds no validation of its own; the spec
+//! goes through [`crate::frontend::generate_from_path`]. Every failure becomes a
+//! `compile_error!` at the macro's string literal whose message is exactly the front end's
+//! error message; nothing here panics.
+
+use crate::emit::EmitOptions;
+use crate::frontend::generate_from_path;
+use proc_macro2::TokenStream;
+use quote::quote;
+use std::path::{Path, PathBuf};
+
+/// Solver path in code expanded by the macro: users reach the solver through the umbrella crate.
+pub const MACRO_SOLVER_PATH: &str = "::gaitspline::solver";
+
+/// If set, relative spec paths are resolved against this directory instead of
+/// `CARGO_MANIFEST_DIR`. Only for test harnesses (trybuild) that compile the macro's callers in
+/// a scratch crate; see trybuild issue 202.
+pub const MANIFEST_DIR_OVERRIDE: &str = "GAITSPLINE_MANIFEST_DIR_OVERRIDE";
+
+/// Expand `swimmer!(<input>)`: the emitted type and its `Geometry` impl, or a compile error at
+/// the string literal. The base directory of relative paths is `CARGO_MANIFEST_DIR` of the
+/// crate being compiled (or [`MANIFEST_DIR_OVERRIDE`]).
+pub fn swimmer(input: TokenStream) -> TokenStream {
+    let lit = match syn::parse2::<syn::LitStr>(input) {
+        Ok(lit) => lit,
+        Err(e) => return e.into_compile_error(),
+    };
+    let base = std::env::var_os(MANIFEST_DIR_OVERRIDE)
+        .or_else(|| std::env::var_os("CARGO_MANIFEST_DIR"))
+        .map(PathBuf::from);
+    let Some(base) = base else {
+        return syn::Error::new(
+            lit.span(),
+            "swimmer!: CARGO_MANIFEST_DIR is not set; the macro must be expanded by cargo",
+        )
+        .into_compile_error();
+    };
+    swimmer_in(&lit, &base).unwrap_or_else(syn::Error::into_compile_error)
+}
+
+/// Expand for the spec named by `lit`, relative to `base`. An error's message is exactly what
+/// the front end says about the resolved path `base/lit`: absolute, so the user sees where the
+/// macro looked (trybuild shows it as `$DIR/…`).
+pub fn swimmer_in(lit: &syn::LitStr, base: &Path) -> Result<TokenStream, syn::Error> {
+    let err = |msg: String| syn::Error::new(lit.span(), msg);
+    let written = lit.value();
+    let path = base.join(&written);
+    let opts = EmitOptions::default().with_solver_path(MACRO_SOLVER_PATH);
+    let generated = generate_from_path(&path, &opts).map_err(|e| err(e.to_string()))?;
+    let code: TokenStream = generated.code.parse().map_err(|e: proc_macro2::LexError| {
+        err(format!(
+            "swimmer!: internal error: the code emitted for `{written}` does not lex: {e}"
+        ))
+    })?;
+    // Make cargo re-run the expansion when the spec changes.
+    let tracked = path.to_str().ok_or_else(|| {
+        err(format!(
+            "swimmer!: the spec path {} is not valid UTF-8",
+            path.display()
+        ))
+    })?;
+    Ok(quote! {
+        const _: &[u8] = ::core::include_bytes!(#tracked);
+        #code
+    })
+}

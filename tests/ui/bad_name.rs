@@ -1,0 +1,3 @@
+gaitspline::swimmer!("tests/ui/specs/bad_name.toml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+gaitspline::swimmer!("tests/ui/specs/malformed_toml.toml");
+
+fn main() {}

@@ -1,0 +1,3 @@
+gaitspline::swimmer!("tests/ui/specs/unknown_key.toml");
+
+fn main() {}
