@@ -209,10 +209,13 @@ proptest! {
                 let fm = *run_f64(&ops, &pm).last().unwrap();
                 (fp - fm) / (2.0 * h)
             };
-            let h = 1e-3;
-            let r = (4.0 * fd(h / 2.0) - fd(h)) / 3.0;
-            let tol = 1e-6 * (1.0 + r.abs()) + 1e-9 * scale_of(&base);
-            prop_assert!((got - r).abs() <= tol, "d/d{var}: {got} vs fd {r}");
+            // Richardson estimates at several step sizes; their spread estimates the
+            // finite-difference error itself (large high derivatives near a guarded pole).
+            let rich = |h: f64| (4.0 * fd(h / 2.0) - fd(h)) / 3.0;
+            let rs: Vec<f64> = [1e-2, 1e-3, 1e-4].iter().map(|&h| rich(h)).collect();
+            let tol = 1e-6 * (1.0 + rs[1].abs()) + 1e-9 * scale_of(&base);
+            let ok = (0..2).any(|i| (got - rs[i]).abs() <= tol + 2.0 * (rs[i] - rs[i + 1]).abs());
+            prop_assert!(ok, "d/d{var}: {got} vs fd {rs:?}");
         }
     }
 

@@ -4,8 +4,9 @@
 //! the given order, children in canonical structural order — never by id), folds every
 //! symbol-free subexpression into an `f64` constant, shares common subexpressions (one register
 //! per DAG node, plus hashing of identical instructions), drops dead instructions, and reuses
-//! registers once their last reader has run. A denominator that occurs in two or more products
-//! is inverted once (`1/d`) and multiplied, otherwise divided directly.
+//! registers once their last reader has run. A denominator base that occurs in two or more
+//! products is inverted once (`1/d`, higher powers as `powi(1/d, k)`) and multiplied; otherwise
+//! the product is divided directly.
 
 use super::error::CasError;
 use super::eval::short;
@@ -214,13 +215,15 @@ impl Tape {
             !ctx.has_symbols(n) || input_ix.contains_key(&n)
         });
 
-        // How often each denominator occurs, to decide between `n/d` and `n·(1/d)`.
-        let mut den_count: FastMap<Vec<(Expr, i64)>, usize> = FastMap::default();
+        // In how many products each base occurs as a denominator, to decide between `n/d` and
+        // `n·(1/d)^k` with the reciprocal shared.
+        let mut den_count: FastMap<Expr, usize> = FastMap::default();
         for &n in &order {
             if let Node::Mul { factors, .. } = ctx.node(n) {
-                let den: Vec<(Expr, i64)> = factors.iter().copied().filter(|f| f.1 < 0).collect();
-                if !den.is_empty() {
-                    *den_count.entry(den).or_insert(0) += 1;
+                for &(b, k) in factors.iter() {
+                    if k < 0 {
+                        *den_count.entry(b).or_insert(0) += 1;
+                    }
                 }
             }
         }
@@ -299,7 +302,7 @@ fn lower_node(
     ctx: &Ctx,
     n: Expr,
     val: &FastMap<Expr, Operand>,
-    den_count: &FastMap<Vec<(Expr, i64)>, usize>,
+    den_count: &FastMap<Expr, usize>,
     b: &mut Builder,
 ) -> Result<Operand, CasError> {
     let v = |e: Expr| val[&e];
@@ -354,21 +357,24 @@ fn lower_node(
             };
             let mut num: Option<Operand> = None;
             let mut den: Option<Operand> = None;
-            let mut den_key: Vec<(Expr, i64)> = Vec::new();
+            let times = |b: &mut Builder, acc: Option<Operand>, p: Operand| {
+                Some(match acc {
+                    None => p,
+                    Some(acc) => b.emit(Op::Mul, acc, Some(p)),
+                })
+            };
             for &(base, k) in factors.iter() {
                 if k > 0 {
                     let p = pow(b, v(base), k)?;
-                    num = Some(match num {
-                        None => p,
-                        Some(acc) => b.emit(Op::Mul, acc, Some(p)),
-                    });
+                    num = times(b, num, p);
+                } else if den_count.get(&base).copied().unwrap_or(0) >= 2 {
+                    // Shared reciprocal: one division per base, powers of it are products.
+                    let r = b.emit(Op::Div, Operand::Const(1.0), Some(v(base)));
+                    let p = pow(b, r, -k)?;
+                    num = times(b, num, p);
                 } else {
-                    den_key.push((base, k));
                     let p = pow(b, v(base), -k)?;
-                    den = Some(match den {
-                        None => p,
-                        Some(acc) => b.emit(Op::Mul, acc, Some(p)),
-                    });
+                    den = times(b, den, p);
                 }
             }
             let c = coef.to_f64();
@@ -381,17 +387,7 @@ fn lower_node(
             }
             let mut r = match (num, den) {
                 (Some(x), None) => x,
-                (x, Some(d)) => {
-                    let shared = den_count.get(&den_key).copied().unwrap_or(0) >= 2;
-                    match (x, shared) {
-                        (None, _) => b.emit(Op::Div, Operand::Const(1.0), Some(d)),
-                        (Some(x), false) => b.emit(Op::Div, x, Some(d)),
-                        (Some(x), true) => {
-                            let r = b.emit(Op::Div, Operand::Const(1.0), Some(d));
-                            b.emit(Op::Mul, x, Some(r))
-                        }
-                    }
-                }
+                (x, Some(d)) => b.emit(Op::Div, x.unwrap_or(Operand::Const(1.0)), Some(d)),
                 (None, None) => Operand::Const(1.0),
             };
             if c < 0.0 {
