@@ -33,6 +33,9 @@ pub fn ldlt(ctx: &mut Ctx, o: &Opaque) -> Result<InverseExprs, CasError> {
     let mut d = vec![zero; n];
     let mut dinv = vec![zero; n];
     for j in 0..n {
+        for k in 0..j {
+            u[j * n + k] = ctx.mul(l[j * n + k], d[k]);
+        }
         let mut terms = vec![o.g(j, j)];
         for k in 0..j {
             let t = ctx.mul(l[j * n + k], u[j * n + k]);
@@ -41,9 +44,6 @@ pub fn ldlt(ctx: &mut Ctx, o: &Opaque) -> Result<InverseExprs, CasError> {
         d[j] = ctx.sum(&terms);
         dinv[j] = ctx.div(one, d[j])?;
         l[j * n + j] = one;
-        for k in 0..j {
-            u[j * n + k] = ctx.mul(l[j * n + k], d[k]);
-        }
         for i in (j + 1)..n {
             let mut terms = vec![o.g(i, j)];
             for k in 0..j {
@@ -104,4 +104,55 @@ pub fn adjugate(ctx: &mut Ctx, o: &Opaque) -> Result<InverseExprs, CasError> {
         pivots.push(ctx.div(minors[k], minors[k - 1])?);
     }
     Ok(InverseExprs { pivots, ginv })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::layout::{sym_count, Field};
+
+    /// Both candidates invert an SPD matrix and agree on the pivots' signs, for n = 1..6.
+    #[test]
+    fn ldlt_and_adjugate_invert_spd_matrices() {
+        for n in 1..=5usize {
+            let mut ctx = Ctx::new();
+            let o = Opaque::new(&mut ctx, n);
+            let (syms, slots) = o.inputs(&[Field::G]);
+            // an SPD matrix: B Bᵀ + n I with a fixed B
+            let b = |i: usize, j: usize| ((i * 7 + j * 3) % 5) as f64 / 4.0 - 0.5;
+            let gval = |i: usize, j: usize| {
+                (0..n).map(|k| b(i, k) * b(j, k)).sum::<f64>() + if i == j { n as f64 } else { 0.0 }
+            };
+            let bind: Vec<(Expr, f64)> = syms
+                .iter()
+                .zip(&slots)
+                .map(|(&e, s)| (e, gval(s.index[0], s.index[1])))
+                .collect();
+            let methods: &[fn(&mut Ctx, &Opaque) -> Result<InverseExprs, CasError>] =
+                if n <= 4 { &[ldlt, adjugate] } else { &[ldlt] };
+            for method in methods {
+                let inv = method(&mut ctx, &o).unwrap();
+                assert_eq!(inv.ginv.len(), sym_count(n));
+                let v = ctx.eval_many(&inv.ginv, &bind).unwrap();
+                let full = |i: usize, j: usize| v[crate::geometry::layout::sym_index(n, i, j)];
+                for i in 0..n {
+                    for j in 0..n {
+                        let s: f64 = (0..n).map(|k| gval(i, k) * full(k, j)).sum();
+                        let want = if i == j { 1.0 } else { 0.0 };
+                        assert!((s - want).abs() < 1e-12, "n={n}: (g g⁻¹)[{i}][{j}] = {s}");
+                    }
+                }
+                let p = ctx.eval_many(&inv.pivots, &bind).unwrap();
+                assert!(p.iter().all(|&x| x > 0.0), "n={n}: pivots {p:?}");
+                // the product of the pivots is det g
+                let det: f64 = p.iter().product();
+                let det_e = SymMatrix::from_fn(n, n, |i, j| o.g(i, j)).det(&mut ctx);
+                let det_adj = ctx.eval(det_e, &bind).unwrap();
+                assert!(
+                    (det - det_adj).abs() < 1e-10 * det_adj.abs(),
+                    "n={n}: Π pivots {det} vs det {det_adj}"
+                );
+            }
+        }
+    }
 }

@@ -1,0 +1,377 @@
+//! The emitted geometry against independent numerical oracles: central finite differences of
+//! the emitted metric and Christoffel symbols, Brioschi's formula in 2-D, the algebraic
+//! identities of the curvature tensor, and ∇h* = −h*(∇h)h*.
+
+#![allow(clippy::needless_range_loop)] // tensor index arithmetic reads best with indices
+
+mod support;
+use gaitspline_generated::*;
+use gaitspline_solver::{Geometry, GeometryJet, Level};
+use support::*;
+
+const SHAPES: usize = 8;
+
+fn jet<G: Geometry<N>, const N: usize>(sys: &G, r: &[f64; N]) -> GeometryJet<f64, N> {
+    let mut j = GeometryJet::default();
+    sys.eval(r, Level::Effort, &mut j).expect("eval");
+    j
+}
+
+fn shifted<const N: usize>(r: &[f64; N], k: usize, h: f64) -> [f64; N] {
+    let mut s = *r;
+    s[k] += h;
+    s
+}
+
+/// Central difference of the whole jet along coordinate k (4th order).
+fn d_jet<G: Geometry<N>, const N: usize>(
+    sys: &G,
+    r: &[f64; N],
+    k: usize,
+    h: f64,
+) -> GeometryJet<f64, N> {
+    let e = |s: f64| jet(sys, &shifted(r, k, s * h));
+    let (p1, m1, p2, m2) = (e(1.0), e(-1.0), e(2.0), e(-2.0));
+    let mut out = GeometryJet::<f64, N>::default();
+    let d = |a: f64, b: f64, c: f64, dd: f64| (8.0 * (a - b) - (c - dd)) / (12.0 * h);
+    for i in 0..N {
+        for j in 0..N {
+            out.g[i][j] = d(p1.g[i][j], m1.g[i][j], p2.g[i][j], m2.g[i][j]);
+            for l in 0..N {
+                out.christoffel[i][j][l] = d(
+                    p1.christoffel[i][j][l],
+                    m1.christoffel[i][j][l],
+                    p2.christoffel[i][j][l],
+                    m2.christoffel[i][j][l],
+                );
+            }
+        }
+    }
+    out
+}
+
+fn christoffel_vs_fd<G: Geometry<N>, const N: usize>(sys: G, seed: u64) {
+    let mut rng = Lcg(seed);
+    for _ in 0..SHAPES {
+        let r: [f64; N] = rng.shape(-1.5, 1.5);
+        let j = jet(&sys, &r);
+        for a in 0..N {
+            for b in 0..N {
+                let s: f64 = (0..N).map(|m| j.g[a][m] * j.g_inv[m][b]).sum();
+                let want = if a == b { 1.0 } else { 0.0 };
+                assert!((s - want).abs() < 1e-11, "(g g⁻¹)[{a}][{b}] = {s} at {r:?}");
+            }
+        }
+        let dg: Vec<GeometryJet<f64, N>> = (0..N).map(|k| d_jet(&sys, &r, k, 1e-3)).collect();
+        let mut fd = Vec::new();
+        let mut ours = Vec::new();
+        for k in 0..N {
+            for a in 0..N {
+                for b in 0..N {
+                    let mut s = 0.0;
+                    for l in 0..N {
+                        s += 0.5 * j.g_inv[k][l] * (dg[a].g[b][l] + dg[b].g[a][l] - dg[l].g[a][b]);
+                    }
+                    fd.push(s);
+                    ours.push(j.christoffel[k][a][b]);
+                }
+            }
+        }
+        let e = rel_err(&ours, &fd);
+        assert!(e < 1e-8, "Γ vs finite differences of g at {r:?}: {e:e}");
+    }
+}
+
+fn riemann_vs_fd<G: Geometry<N>, const N: usize>(sys: G, seed: u64) {
+    let mut rng = Lcg(seed);
+    for _ in 0..SHAPES {
+        let r: [f64; N] = rng.shape(-1.5, 1.5);
+        let j = jet(&sys, &r);
+        let dgam: Vec<GeometryJet<f64, N>> = (0..N).map(|k| d_jet(&sys, &r, k, 1e-3)).collect();
+        let gam = &j.christoffel;
+        let mut fd = Vec::new();
+        let mut ours = Vec::new();
+        for l in 0..N {
+            for i in 0..N {
+                for a in 0..N {
+                    for k in 0..N {
+                        // R_iak^l = ∂ᵢΓˡₐₖ − ∂ₐΓˡᵢₖ + Γᵐₐₖ Γˡᵢₘ − Γᵐᵢₖ Γˡₐₘ
+                        let mut s = dgam[i].christoffel[l][a][k] - dgam[a].christoffel[l][i][k];
+                        for m in 0..N {
+                            s += gam[m][a][k] * gam[l][i][m] - gam[m][i][k] * gam[l][a][m];
+                        }
+                        fd.push(s);
+                        ours.push(j.riemann[l][i][a][k]);
+                    }
+                }
+            }
+        }
+        let e = rel_err(&ours, &fd);
+        assert!(e < 1e-7, "R vs finite differences of Γ at {r:?}: {e:e}");
+    }
+}
+
+fn det3(m: [[f64; 3]; 3]) -> f64 {
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+        - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+}
+
+/// Gaussian curvature from Brioschi's formula, with the metric's derivatives by 4th-order
+/// finite differences of the emitted g only.
+fn brioschi<G: Geometry<2>>(sys: &G, r: &[f64; 2]) -> f64 {
+    let h = 5e-3;
+    let g = |du: f64, dv: f64| jet(sys, &[r[0] + du * h, r[1] + dv * h]).g;
+    const W1: [(f64, f64); 4] = [(-2.0, 1.0), (-1.0, -8.0), (1.0, 8.0), (2.0, -1.0)];
+    const W2: [(f64, f64); 5] = [
+        (-2.0, -1.0),
+        (-1.0, 16.0),
+        (0.0, -30.0),
+        (1.0, 16.0),
+        (2.0, -1.0),
+    ];
+    let d1 = |k: usize, a: usize, b: usize| -> f64 {
+        W1.iter()
+            .map(|&(s, w)| {
+                w * if k == 0 {
+                    g(s, 0.0)[a][b]
+                } else {
+                    g(0.0, s)[a][b]
+                }
+            })
+            .sum::<f64>()
+            / (12.0 * h)
+    };
+    let d2 = |k: usize, a: usize, b: usize| -> f64 {
+        W2.iter()
+            .map(|&(s, w)| {
+                w * if k == 0 {
+                    g(s, 0.0)[a][b]
+                } else {
+                    g(0.0, s)[a][b]
+                }
+            })
+            .sum::<f64>()
+            / (12.0 * h * h)
+    };
+    let mixed = |a: usize, b: usize| -> f64 {
+        let mut acc = 0.0;
+        for &(s, w) in &W1 {
+            for &(t, v) in &W1 {
+                acc += w * v * g(s, t)[a][b];
+            }
+        }
+        acc / (144.0 * h * h)
+    };
+    let m0 = g(0.0, 0.0);
+    let (ee, ff, ggv) = (m0[0][0], m0[0][1], m0[1][1]);
+    let (e_u, e_v) = (d1(0, 0, 0), d1(1, 0, 0));
+    let (f_u, f_v) = (d1(0, 0, 1), d1(1, 0, 1));
+    let (g_u, g_v) = (d1(0, 1, 1), d1(1, 1, 1));
+    let e_vv = d2(1, 0, 0);
+    let g_uu = d2(0, 1, 1);
+    let f_uv = mixed(0, 1);
+    let a = [
+        [-0.5 * e_vv + f_uv - 0.5 * g_uu, 0.5 * e_u, f_u - 0.5 * e_v],
+        [f_v - 0.5 * g_u, ee, ff],
+        [0.5 * g_v, ff, ggv],
+    ];
+    let b = [
+        [0.0, 0.5 * e_v, 0.5 * g_u],
+        [0.5 * e_v, ee, ff],
+        [0.5 * g_u, ff, ggv],
+    ];
+    (det3(a) - det3(b)) / (ee * ggv - ff * ff).powi(2)
+}
+
+fn rm<const N: usize>(j: &GeometryJet<f64, N>) -> Vec<f64> {
+    let mut out = vec![0.0; N * N * N * N];
+    for i in 0..N {
+        for a in 0..N {
+            for k in 0..N {
+                for l in 0..N {
+                    out[((i * N + a) * N + k) * N + l] =
+                        (0..N).map(|m| j.g[l][m] * j.riemann[m][i][a][k]).sum();
+                }
+            }
+        }
+    }
+    out
+}
+
+fn identities<G: Geometry<N>, const N: usize>(sys: G, seed: u64) {
+    let mut rng = Lcg(seed);
+    let ix = |i: usize, j: usize, k: usize, l: usize| ((i * N + j) * N + k) * N + l;
+    for _ in 0..SHAPES {
+        let r: [f64; N] = rng.shape(-2.0, 2.0);
+        let j = jet(&sys, &r);
+        let t = rm(&j);
+        let scale = max_abs(&t);
+        assert!(scale > 0.0, "the curvature vanishes identically at {r:?}");
+        let mut worst = [0.0f64; 4];
+        for i in 0..N {
+            for a in 0..N {
+                for k in 0..N {
+                    for l in 0..N {
+                        let v = t[ix(i, a, k, l)];
+                        worst[0] = worst[0].max((v + t[ix(a, i, k, l)]).abs());
+                        worst[1] = worst[1].max((v + t[ix(i, a, l, k)]).abs());
+                        worst[2] = worst[2].max((v - t[ix(k, l, i, a)]).abs());
+                        worst[3] = worst[3].max((v + t[ix(a, k, i, l)] + t[ix(k, i, a, l)]).abs());
+                    }
+                }
+            }
+        }
+        for (w, what) in worst.iter().zip([
+            "Rm_ijkl = −Rm_jikl",
+            "Rm_ijkl = −Rm_ijlk",
+            "Rm_ijkl = Rm_klij",
+            "first Bianchi",
+        ]) {
+            assert!(
+                w / scale < 1e-12,
+                "{what} violated by {:e} (relative) at {r:?}",
+                w / scale
+            );
+        }
+    }
+}
+
+/// ∇h* = −h*(∇h)h* with ∂h by finite differences of h = g g̃ g (g̃ = the identity cometric of
+/// the bundled specs) and (∇ₖh)_ab = ∂ₖh_ab − Γᵐₖₐ h_mb − Γᵐₖᵦ h_am.
+fn nabla_h_inv<G: Geometry<N>, const N: usize>(sys: G, seed: u64) {
+    let mut rng = Lcg(seed);
+    let hmat = |g: &[[f64; N]; N]| {
+        let mut h = [[0.0; N]; N];
+        for a in 0..N {
+            for b in 0..N {
+                h[a][b] = (0..N).map(|m| g[a][m] * g[m][b]).sum();
+            }
+        }
+        h
+    };
+    for _ in 0..SHAPES {
+        let r: [f64; N] = rng.shape(-1.5, 1.5);
+        let j = jet(&sys, &r);
+        let h = hmat(&j.g);
+        let mut fd = Vec::new();
+        let mut ours = Vec::new();
+        for k in 0..N {
+            let step = 1e-3;
+            let hp = hmat(&jet(&sys, &shifted(&r, k, step)).g);
+            let hm = hmat(&jet(&sys, &shifted(&r, k, -step)).g);
+            let hp2 = hmat(&jet(&sys, &shifted(&r, k, 2.0 * step)).g);
+            let hm2 = hmat(&jet(&sys, &shifted(&r, k, -2.0 * step)).g);
+            let mut nh = [[0.0; N]; N];
+            for a in 0..N {
+                for b in 0..N {
+                    let dh =
+                        (8.0 * (hp[a][b] - hm[a][b]) - (hp2[a][b] - hm2[a][b])) / (12.0 * step);
+                    let mut s = dh;
+                    for m in 0..N {
+                        s -= j.christoffel[m][k][a] * h[m][b] + j.christoffel[m][k][b] * h[a][m];
+                    }
+                    nh[a][b] = s;
+                }
+            }
+            for a in 0..N {
+                for b in 0..N {
+                    let mut s = 0.0;
+                    for p in 0..N {
+                        for q in 0..N {
+                            s -= j.h_inv[a][p] * nh[p][q] * j.h_inv[q][b];
+                        }
+                    }
+                    fd.push(s);
+                    ours.push(j.nabla_h_inv[k][a][b]);
+                }
+            }
+        }
+        let e = rel_err(&ours, &fd);
+        assert!(e < 1e-7, "∇h* vs −h*(∇h)h* at {r:?}: {e:e}");
+        // and h* is the inverse of h
+        let mut worst = 0.0f64;
+        for a in 0..N {
+            for b in 0..N {
+                let s: f64 = (0..N).map(|m| j.h_inv[a][m] * h[m][b]).sum();
+                worst = worst.max((s - if a == b { 1.0 } else { 0.0 }).abs());
+            }
+        }
+        assert!(worst < 1e-10, "h* h − I = {worst:e} at {r:?}");
+    }
+}
+
+macro_rules! geometry_tests {
+    ($ty:ident, $spec:literal, $n:literal) => {
+        #[allow(non_snake_case)]
+        mod $ty {
+            #[test]
+            fn christoffel_symbols_match_finite_differences_of_the_metric() {
+                super::christoffel_vs_fd(super::$ty, 11);
+            }
+            #[test]
+            fn riemann_tensor_matches_finite_differences_of_christoffel_symbols() {
+                super::riemann_vs_fd(super::$ty, 12);
+            }
+            #[test]
+            fn nabla_h_inv_is_minus_h_inv_nabla_h_h_inv() {
+                super::nabla_h_inv(super::$ty, 13);
+            }
+        }
+    };
+}
+for_each_system!(geometry_tests);
+
+#[test]
+fn two_dimensional_curvature_matches_brioschi() {
+    fn check<G: Geometry<2>>(sys: G) {
+        let mut rng = Lcg(21);
+        for _ in 0..SHAPES {
+            let r: [f64; 2] = rng.shape(-1.5, 1.5);
+            let j = jet(&sys, &r);
+            let t = rm(&j);
+            let det = j.g[0][0] * j.g[1][1] - j.g[0][1] * j.g[1][0];
+            let k_ours = t[((0 * 2 + 1) * 2 + 1) * 2] / det; // Rm_1221 (1-based)
+            let k_b = brioschi(&sys, &r);
+            assert!(
+                (k_ours - k_b).abs() <= 1e-7 * k_b.abs().max(1e-3),
+                "{}: Rm_1221/det g = {k_ours}, Brioschi {k_b} at {r:?}",
+                sys.info().name
+            );
+        }
+    }
+    check(ThreeLinkViscous);
+    check(ThreeLinkPerfect);
+}
+
+#[test]
+fn curvature_identities_hold_for_four_and_five_link_systems() {
+    identities(FourLinkViscous, 31);
+    identities(FourLinkPerfect, 32);
+    identities(FiveLinkViscous, 33);
+    identities(FiveLinkPerfect, 34);
+}
+
+#[test]
+fn info_reflects_the_specs() {
+    use gaitspline_solver::Fluid;
+    let i = ThreeLinkPerfect.info();
+    assert_eq!(
+        (i.name, i.links, i.fluid),
+        ("three_link_perfect", 3, Fluid::Perfect)
+    );
+    let i = FiveLinkViscous.info();
+    assert_eq!(
+        (i.name, i.links, i.fluid),
+        ("five_link_viscous", 5, Fluid::Viscous)
+    );
+    for (ty, spec) in [(
+        "three_link_perfect",
+        ThreeLinkPerfect.info().joint_limits.map(|l| l.to_vec()),
+    )] {
+        let s =
+            gaitspline_codegen::spec::Spec::load(&root().join("specs").join(format!("{ty}.toml")))
+                .expect("spec");
+        assert_eq!(spec, s.actuation.joint_limits);
+    }
+}
