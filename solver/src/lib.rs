@@ -10,6 +10,7 @@ pub mod jet;
 pub mod ode;
 pub mod problem;
 pub mod scalar;
+pub mod scenario;
 pub mod se2;
 pub mod shoot;
 pub mod testgeom;
@@ -23,5 +24,6 @@ pub use ode::{integrate, OdeError, OdeStats, OdeVector, Step, Tolerances};
 pub use scalar::Scalar;
 pub use se2::{compose, exp_twist, reconstruct, Pose};
 pub use transition::{
-    solve_transition, CostKind, Formulation, Status, Transition, TransitionError, TransitionOptions,
+    solve_transition, solve_transition_lanes, CostKind, Formulation, Status, Transition,
+    TransitionError, TransitionOptions,
 };

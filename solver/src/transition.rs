@@ -27,11 +27,16 @@
 //! 1. **Multistart + Hermite guess** ("direct"): for target phases spread over the period, the
 //!    duration minimizing the cubic-Hermite curve's `J + cT`; the Hermite curve's covariant
 //!    initial data give `(p₀, q₀)`. Each start runs damped Newton, then Levenberg–Marquardt.
-//! 2. If no start converged, **fixed-T continuation**: solve with T frozen at the start's value,
-//!    then release T.
-//! 3. Then **penalty continuation**: c from 16c down to c, warm-started.
-//! 4. Then the **metric homotopy**: the metric frozen at φ₀(t₀) deformed to the true one
-//!    ([`crate::problem::wrap::Homotopy`]), adaptive steps in s ∈ [0, 1].
+//! 2. Always, from the two best-ranked starts, the **metric homotopy**: the metric frozen at
+//!    φ₀(t₀) (a flat problem) deformed to the true one ([`crate::problem::wrap::Homotopy`]),
+//!    adaptive steps in s ∈ [0, 1], each step warm-started.
+//! 3. If nothing converged yet, **fixed-T continuation**: solve with T frozen at the start's
+//!    value, then release T; then **penalty continuation**: c from 16c halving down to c; then
+//!    the homotopy from the remaining starts.
+//!
+//! Every Newton / LM solve runs in two phases: a loose one (integrator rtol ≥ 1e-8, at most
+//! 5000 steps, residual 1e-6) and a polish at the requested tolerances. Shots that leave a box
+//! around both gaits (their range ± 2π) or exceed 8 target periods are abandoned.
 //!
 //! The best converged solution (least `J + cT`, least length for geodesics) is kept and the
 //! method that produced it is recorded in [`Transition::method`].
@@ -430,6 +435,11 @@ pub fn mean_cost_rate<G: Geometry<N>, const N: usize>(
 ///
 /// Non-convergence is data ([`Status::NotConverged`]); errors are invalid input.
 ///
+/// This convenience entry picks the dual-number widths from `N` at run time, which makes the
+/// compiler instantiate the solver for every supported width (N = 1…6). Code that is itself
+/// generic over many geometries should call [`solve_transition_lanes`] with the widths spelled
+/// out, so that each geometry is compiled once per problem kind only.
+///
 /// # Errors
 /// [`TransitionError`] for invalid options, an unsupported dimension (N > 6) or a geometry that
 /// fails at the start shape.
@@ -440,25 +450,46 @@ pub fn solve_transition<G: Geometry<N>, const N: usize>(
     to: &Gait<N>,
     opts: &TransitionOptions,
 ) -> Result<Transition, TransitionError> {
-    validate(opts, t0)?;
     macro_rules! dispatch {
-        ($f:ident; $($n:literal => $m:literal),*) => {
+        ($($n:literal),*) => {
             match N {
-                $($n => $f::<G, N, $m>(geom, from, t0, to, opts),)*
+                $($n => solve_transition_lanes::<G, N, { $n + 1 }, { 2 * $n + 2 }>(
+                    geom, from, t0, to, opts,
+                ),)*
                 n => Err(TransitionError::UnsupportedDimension(n)),
             }
         };
     }
+    dispatch!(1, 2, 3, 4, 5, 6)
+}
+
+/// [`solve_transition`] with the dual-number widths given: `MG = N + 1` lanes for the geodesic's
+/// unknowns `(t_f, v₀)` and `MS = 2N + 2` for the splines' `(t_f, T, p₀, q₀)`. Each call
+/// instantiates the solver once per problem kind.
+///
+/// # Errors
+/// As [`solve_transition`]; a width that does not match `N` is
+/// [`TransitionError::UnsupportedDimension`].
+pub fn solve_transition_lanes<
+    G: Geometry<N>,
+    const N: usize,
+    const MG: usize,
+    const MS: usize,
+>(
+    geom: &G,
+    from: &Gait<N>,
+    t0: f64,
+    to: &Gait<N>,
+    opts: &TransitionOptions,
+) -> Result<Transition, TransitionError> {
+    validate(opts, t0)?;
+    if MG != N + 1 || MS != 2 * N + 2 {
+        return Err(TransitionError::UnsupportedDimension(N));
+    }
     match (opts.cost, opts.formulation) {
-        (CostKind::Path, _) => {
-            dispatch!(solve_geodesic; 1 => 2, 2 => 3, 3 => 4, 4 => 5, 5 => 6, 6 => 7)
-        }
-        (_, Formulation::WellPosed) => {
-            dispatch!(solve_spline; 1 => 4, 2 => 6, 3 => 8, 4 => 10, 5 => 12, 6 => 14)
-        }
-        (_, Formulation::Paper) => {
-            dispatch!(solve_paper; 1 => 4, 2 => 6, 3 => 8, 4 => 10, 5 => 12, 6 => 14)
-        }
+        (CostKind::Path, _) => solve_geodesic::<G, N, MG>(geom, from, t0, to, opts),
+        (_, Formulation::WellPosed) => solve_spline::<G, N, MS>(geom, from, t0, to, opts),
+        (_, Formulation::Paper) => solve_paper::<G, N, MS>(geom, from, t0, to, opts),
     }
 }
 
@@ -584,17 +615,45 @@ fn newton_then_lm<Sys: System, const M: usize>(
 
 /// The residual tolerance of the loose first phase of every solve.
 const LOOSE_RESIDUAL: f64 = 1e-6;
+/// Step limit of the loose phase (a converging shot takes tens of steps; run-away shots are
+/// abandoned early).
+const LOOSE_MAX_STEPS: usize = 5_000;
+/// How often a start's duration is shrunk until its shot can be integrated.
+const START_SHRINKS: usize = 6;
+/// Starts (best-ranked) from which the metric homotopy always runs.
+const HOMOTOPY_ALWAYS: usize = 2;
+/// The smallest homotopy step before a path is abandoned.
+const HOMOTOPY_MIN_STEP: f64 = 1e-3;
 /// Iterations allowed to polish a loose solution.
 const POLISH_ITERATIONS: usize = 12;
 /// Durations beyond this many target periods are rejected during the iteration.
 const MAX_DURATION_PERIODS: f64 = 8.0;
 
-/// Integration tolerances of the loose phase: at most 1e-8 relative, fewer steps allowed.
+/// Margin (rad) of the search box around both gaits' ranges.
+const BOX_MARGIN: f64 = core::f64::consts::TAU;
+
+/// The per-coordinate range of both gaits, widened by [`BOX_MARGIN`]: shots that leave it have
+/// run away and are abandoned early.
+fn search_box<const N: usize>(from: &Gait<N>, to: &Gait<N>) -> [[f64; 2]; N] {
+    let mut b = [[f64::INFINITY, f64::NEG_INFINITY]; N];
+    for g in [from, to] {
+        for i in 0..64 {
+            let x = g.eval(g.period * f64::from(i) / 64.0, 0);
+            for (bk, xk) in b.iter_mut().zip(x) {
+                bk[0] = bk[0].min(xk - BOX_MARGIN);
+                bk[1] = bk[1].max(xk + BOX_MARGIN);
+            }
+        }
+    }
+    b
+}
+
+/// Integration tolerances of the loose phase: at most 1e-8 relative, few steps allowed.
 fn loose_tolerances(tight: &Tolerances) -> Tolerances {
     Tolerances {
         rtol: tight.rtol.max(1e-8),
         atol: tight.atol.max(1e-10),
-        max_steps: tight.max_steps.min(20_000),
+        max_steps: tight.max_steps.min(LOOSE_MAX_STEPS),
         ..*tight
     }
 }
@@ -653,6 +712,7 @@ fn solve_geodesic<G: Geometry<N>, const N: usize, const M: usize>(
         x0,
         target: to,
         tol: opts.ode,
+        x_box: search_box(from, to),
         w_x: 1.0,
         w_o,
         evals: Cell::new(0),
@@ -846,6 +906,7 @@ struct SplineSetup<'a, const N: usize> {
     nopts: NewtonOptions,
     w_v: f64,
     w_h: f64,
+    x_box: [[f64; 2]; N],
     evals: Cell<usize>,
 }
 
@@ -867,6 +928,7 @@ impl<const N: usize> SplineSetup<'_, N> {
             fixed_duration: fixed,
             fixed_phase: None,
             tol: self.opts.ode,
+            x_box: self.x_box,
             w_x: 1.0,
             w_v: self.w_v,
             w_h: self.w_h * if c > 0.0 { self.c / c } else { 1.0 },
@@ -908,6 +970,32 @@ impl<const N: usize> SplineSetup<'_, N> {
     fn objective<Gm: Geometry<N>>(&self, geom: &Gm, z: &[f64]) -> Option<f64> {
         let sys = self.system(geom, self.c, self.opts.fixed_duration);
         let out = sys.end_report(z).ok().map(|e| e.cost + self.c * z[1]);
+        self.evals.set(self.evals.get() + sys.rhs_evals());
+        out
+    }
+
+    /// The Hermite start at `(tf, t)`, with T shrunk (×0.7, up to 6 times) until the shot from
+    /// it can be integrated: long shots of the costate equations are unstable.
+    fn shootable_start<Gm: Geometry<N>, const M: usize>(
+        &self,
+        geom: &Gm,
+        tf: f64,
+        t: f64,
+    ) -> Option<Vec<f64>> {
+        let mut sys = self.system(geom, self.c, self.opts.fixed_duration);
+        sys.tol = loose_tolerances(&self.opts.ode);
+        let mut r = vec![0.0; M];
+        let mut t = t;
+        let mut out = None;
+        for _ in 0..=START_SHRINKS {
+            let z = self.hermite_z(geom, tf, t)?;
+            let ok = sys.residual(&z, &mut r).is_ok();
+            out = Some(z);
+            if ok || self.opts.fixed_duration.is_some() {
+                break;
+            }
+            t *= 0.7;
+        }
         self.evals.set(self.evals.get() + sys.rhs_evals());
         out
     }
@@ -976,6 +1064,7 @@ fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
         nopts,
         w_v: 1.0 / to.omega(),
         w_h: if c > 0.0 { 1.0 / c } else { 1.0 },
+        x_box: search_box(from, to),
         evals: Cell::new(0),
     };
     let mut att = Attempts::new();
@@ -993,7 +1082,7 @@ fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     );
     // 1. Direct multistart.
     for (i, st) in starts.iter().enumerate() {
-        let Some(z0) = setup.hermite_z(&sg, st.tf, st.t) else {
+        let Some(z0) = setup.shootable_start::<_, M>(&sg, st.tf, st.t) else {
             continue;
         };
         att.tried += 1;
@@ -1011,14 +1100,28 @@ fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
             },
         );
     }
-    if att.best.is_none() && opts.continuation {
-        continuation::<_, N, M>(&sg, &setup, &starts, &mut att)?;
+    if opts.continuation {
+        // The homotopy is cheap and often finds a better optimum: always run it from the two
+        // best-ranked starts; the other continuations only when nothing converged.
+        homotopy::<_, N, M>(&sg, &setup, &starts, 0..HOMOTOPY_ALWAYS, false, &mut att)?;
+        if att.best.is_none() {
+            continuation::<_, N, M>(&sg, &setup, &starts, &mut att)?;
+        }
+        if att.best.is_none() {
+            homotopy::<_, N, M>(
+                &sg,
+                &setup,
+                &starts,
+                HOMOTOPY_ALWAYS..starts.len(),
+                true,
+                &mut att,
+            )?;
+        }
     }
     finish_spline(geom, &sg, &setup, from, t0, att, c_phys, lambda)
 }
 
-/// The continuation fallbacks (fixed T, penalty, metric homotopy), in that order, until one
-/// converges.
+/// The continuation fallbacks (fixed T, then penalty), in that order, until one converges.
 fn continuation<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
@@ -1113,8 +1216,28 @@ fn continuation<G: Geometry<N>, const N: usize, const M: usize>(
             return Ok(());
         }
     }
-    // 4. Metric homotopy.
-    for (i, st) in starts.iter().enumerate().take(3) {
+    Ok(())
+}
+
+/// Continuation from the metric frozen at the start shape (s = 0, flat) to the true metric
+/// (s = 1), adaptive steps in s, from each of the given starts. Stops at the first success when
+/// `first_only`.
+fn homotopy<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    starts: &[crate::shoot::guess::Start],
+    range: core::ops::Range<usize>,
+    first_only: bool,
+    att: &mut Attempts,
+) -> Result<(), TransitionError> {
+    let c = setup.c;
+    let free = setup.opts.fixed_duration;
+    for (i, st) in starts
+        .iter()
+        .enumerate()
+        .skip(range.start)
+        .take(range.len())
+    {
         let mut s: f64 = 0.0;
         let mut ds = 0.25;
         let hg = Homotopy {
@@ -1133,7 +1256,7 @@ fn continuation<G: Geometry<N>, const N: usize, const M: usize>(
         }
         z = rep.z;
         let mut final_rep = None;
-        while ds > 1e-3 {
+        while ds > HOMOTOPY_MIN_STEP {
             let s_next = (s + ds).min(1.0);
             let hg = Homotopy {
                 inner: sg,
@@ -1166,7 +1289,9 @@ fn continuation<G: Geometry<N>, const N: usize, const M: usize>(
                     start: i,
                 },
             );
-            return Ok(());
+            if first_only {
+                return Ok(());
+            }
         }
     }
     Ok(())

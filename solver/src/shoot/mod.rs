@@ -15,6 +15,22 @@ pub mod systems;
 use crate::geometry::GeometryError;
 use crate::ode::OdeError;
 
+/// Why a shooting right-hand side refused to continue.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum RhsError {
+    /// The geometry failed.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    /// A shape coordinate left the search box (the shot has run away).
+    #[error("shape coordinate {coordinate} = {value} left the search box")]
+    OutOfBox {
+        /// Which coordinate.
+        coordinate: usize,
+        /// Its value.
+        value: f64,
+    },
+}
+
 /// How an integration failed, as plain data.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, thiserror::Error)]
 pub enum IntegratorFailure {
@@ -25,6 +41,16 @@ pub enum IntegratorFailure {
         t: f64,
         /// The geometry's error message.
         message: String,
+    },
+    /// The shape left the search box around the gaits (a run-away shot).
+    #[error("shape coordinate {coordinate} = {value} left the search box at tau = {t}")]
+    LeftSearchBox {
+        /// Rescaled time.
+        t: f64,
+        /// Which coordinate.
+        coordinate: usize,
+        /// Its value.
+        value: f64,
     },
     /// The step-size controller gave up.
     #[error("step size {h:e} too small at tau = {t}")]
@@ -50,12 +76,23 @@ pub enum IntegratorFailure {
     },
 }
 
-impl From<OdeError<GeometryError>> for IntegratorFailure {
-    fn from(e: OdeError<GeometryError>) -> Self {
+impl From<OdeError<RhsError>> for IntegratorFailure {
+    fn from(e: OdeError<RhsError>) -> Self {
         match e {
-            OdeError::Rhs { t, source } => Self::Geometry {
+            OdeError::Rhs {
                 t,
-                message: source.to_string(),
+                source: RhsError::Geometry(g),
+            } => Self::Geometry {
+                t,
+                message: g.to_string(),
+            },
+            OdeError::Rhs {
+                t,
+                source: RhsError::OutOfBox { coordinate, value },
+            } => Self::LeftSearchBox {
+                t,
+                coordinate,
+                value,
             },
             OdeError::StepSizeTooSmall { t, h } => Self::StepSizeTooSmall { t, h },
             OdeError::TooManySteps { t, max_steps } => Self::TooManySteps { t, max_steps },
@@ -95,8 +132,8 @@ pub enum EvalError {
     NonFinite,
 }
 
-impl From<OdeError<GeometryError>> for EvalError {
-    fn from(e: OdeError<GeometryError>) -> Self {
+impl From<OdeError<RhsError>> for EvalError {
+    fn from(e: OdeError<RhsError>) -> Self {
         Self::Integrator(e.into())
     }
 }

@@ -11,13 +11,32 @@
 //! Every row is multiplied by a constant weight (fixed when the system is built) so that rows are
 //! of comparable size; the unweighted values are available from [`SplineSystem::end_report`].
 
-use super::{EvalError, System};
+use super::{EvalError, RhsError, System};
 use crate::gait::Gait;
 use crate::geometry::{Geometry, GeometryJet, Level};
 use crate::ode::{integrate, OdeStats, Step, Tolerances};
 use crate::problem::{self, cubic, effort, geodesic, inner, lift, RhsFlags};
 use crate::scalar::Scalar;
 use core::cell::Cell;
+
+/// No search box: every coordinate unbounded.
+pub fn unbounded<const N: usize>() -> [[f64; 2]; N] {
+    [[f64::NEG_INFINITY, f64::INFINITY]; N]
+}
+
+#[inline]
+fn in_box<S: Scalar, const N: usize>(b: &[[f64; 2]; N], x: &[S; N]) -> Result<(), RhsError> {
+    for (k, (xk, [lo, hi])) in x.iter().zip(b).enumerate() {
+        let v = xk.re();
+        if v < *lo || v > *hi {
+            return Err(RhsError::OutOfBox {
+                coordinate: k,
+                value: v,
+            });
+        }
+    }
+    Ok(())
+}
 
 /// Which spline problem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
@@ -48,6 +67,8 @@ pub struct GeodesicSystem<'a, G, const N: usize> {
     pub target: &'a Gait<N>,
     /// Integrator tolerances.
     pub tol: Tolerances,
+    /// Per-coordinate `[lo, hi]` search box; a shot leaving it fails (`±∞` for none).
+    pub x_box: [[f64; 2]; N],
     /// Weight of the position rows.
     pub w_x: f64,
     /// Weight of the orthogonality row.
@@ -71,7 +92,8 @@ impl<G: Geometry<N>, const N: usize> GeodesicSystem<'_, G, N> {
         let one = S::one();
         let out = integrate(
             |_t, y: &geodesic::State<S, N>, dy: &mut geodesic::State<S, N>| {
-                geodesic::rhs(self.geom, one, y, dy, &mut jet)
+                in_box(&self.x_box, &y[0])?;
+                geodesic::rhs(self.geom, one, y, dy, &mut jet).map_err(RhsError::from)
             },
             0.0,
             1.0,
@@ -136,6 +158,8 @@ pub struct SplineSystem<'a, G, const N: usize> {
     pub fixed_phase: Option<f64>,
     /// Integrator tolerances.
     pub tol: Tolerances,
+    /// Per-coordinate `[lo, hi]` search box; a shot leaving it fails (`±∞` for none).
+    pub x_box: [[f64; 2]; N],
     /// Weight of the position rows.
     pub w_x: f64,
     /// Weight of the velocity rows.
@@ -183,9 +207,13 @@ impl<G: Geometry<N>, const N: usize> SplineSystem<'_, G, N> {
         let mut jet = GeometryJet::<S, N>::default();
         let (kind, flags) = (self.kind, self.flags);
         let out = integrate(
-            |_t, y: &cubic::State<S, N>, dy: &mut cubic::State<S, N>| match kind {
-                SplineKind::Cubic => cubic::rhs(self.geom, t_scale, flags, y, dy, &mut jet),
-                SplineKind::Effort => effort::rhs(self.geom, t_scale, flags, y, dy, &mut jet),
+            |_t, y: &cubic::State<S, N>, dy: &mut cubic::State<S, N>| {
+                in_box(&self.x_box, &y[0])?;
+                match kind {
+                    SplineKind::Cubic => cubic::rhs(self.geom, t_scale, flags, y, dy, &mut jet),
+                    SplineKind::Effort => effort::rhs(self.geom, t_scale, flags, y, dy, &mut jet),
+                }
+                .map_err(RhsError::from)
             },
             0.0,
             1.0,
