@@ -77,7 +77,7 @@ fn sanitize(ops: &[Op], p: &[f64; 3]) -> Vec<Op> {
             _ => {}
         }
         let mut v = apply_f64(op, &vals);
-        if !(v.abs() < 1e3) {
+        if v.is_nan() || v.abs() >= 1e3 {
             let a = match op {
                 Op::Add(a, _) | Op::Sub(a, _) | Op::Mul(a, _) | Op::Div(a, _) => a,
                 Op::Pow(a, _) | Op::SqrtOnePlusSq(a) | Op::Sin(a) | Op::Cos(a) => a,
