@@ -136,6 +136,10 @@ pub struct DemoArgs {
     /// Exit with code 1 when any transition did not converge (outputs are still written).
     #[arg(long)]
     pub strict: bool,
+    /// Redraw the figures and summary from the transition files of an earlier run in `--out`
+    /// instead of solving.
+    #[arg(long)]
+    pub replot: bool,
 }
 
 /// `gaitspline codegen-stats SPEC [--json]`.

@@ -6,7 +6,6 @@
 pub use gaitspline_codegen as codegen;
 pub use gaitspline_generated as generated;
 pub use gaitspline_macros::swimmer;
-pub use gaitspline_macros::swimmer;
 pub use gaitspline_solver as solver;
 
 pub mod atomic;

@@ -15,8 +15,9 @@ use gaitspline_codegen::spec::{self as cspec, FluidSpec, Spec};
 use gaitspline_solver::{Fluid, Geometry};
 use std::path::Path;
 
-/// Largest shape dimension the run-time dispatch instantiates (the solver supports 1..=6).
-pub const MAX_DIM: usize = 6;
+/// Largest shape dimension the run-time dispatch instantiates (six links; the solver itself
+/// supports up to 6).
+pub const MAX_DIM: usize = 5;
 
 /// What the CLI needs to know about a system besides its geometry.
 #[derive(Clone, Debug)]
@@ -67,11 +68,15 @@ impl SystemMeta {
 }
 
 /// A typed callback receiving a system's geometry with its dimension as a constant.
+///
+/// `MG = N + 1` and `MS = 2N + 2` are the dual-number widths of the shooting solver
+/// ([`gaitspline_solver::solve_transition_lanes`]); they are spelled out at each concrete call
+/// site so that every geometry is compiled once per problem kind, not once per possible width.
 pub trait SystemVisitor {
     /// What the visit returns.
     type Output;
     /// Called with the concrete geometry.
-    fn visit<const N: usize, G: Geometry<N> + Sync>(
+    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
         self,
         meta: &SystemMeta,
         geom: &G,
@@ -133,7 +138,7 @@ pub fn visit_spec<V: SystemVisitor>(spec: &Spec, visitor: V) -> Result<V::Output
                         &spec.actuation.cometric,
                     )
                     .map_err(|e| CliError::Spec { message: e.to_string() })?;
-                    Ok(visitor.visit::<$n, _>(&meta, &g))
+                    Ok(visitor.visit::<$n, { $n + 1 }, { 2 * $n + 2 }, _>(&meta, &g))
                 })*
                 n => Err(CliError::Unsupported {
                     message: format!(
@@ -144,7 +149,7 @@ pub fn visit_spec<V: SystemVisitor>(spec: &Spec, visitor: V) -> Result<V::Output
             }
         };
     }
-    go!(1, 2, 3, 4, 5, 6)
+    go!(1, 2, 3, 4, 5)
 }
 
 /// The bundled specs (name, TOML text), compiled into the binary.
@@ -203,7 +208,19 @@ pub fn bundled_spec(name: &str) -> Result<Spec, CliError> {
 }
 
 /// Visit a bundled system by name.
+///
+/// The paper's three-link swimmers run on their generated (emitted, allocation-free) code from
+/// `gaitspline-generated`; the other bundled specs are derived at run time into a
+/// [`TapeGeometry`] (a second or so for six links). This keeps the binary's compile time in
+/// check: the solver instantiates every geometry with a dual-number type per shooting system,
+/// and the emitted code of the larger swimmers is tens of thousands of lines.
 pub fn visit_bundled<V: SystemVisitor>(name: &str, visitor: V) -> Result<V::Output, CliError> {
+    use gaitspline_generated as g;
     let spec = bundled_spec(name)?;
-    visit_spec(&spec, visitor)
+    let meta = SystemMeta::from_spec(&spec);
+    Ok(match name {
+        "three_link_viscous" => visitor.visit::<2, 3, 6, _>(&meta, &g::ThreeLinkViscous),
+        "three_link_perfect" => visitor.visit::<2, 3, 6, _>(&meta, &g::ThreeLinkPerfect),
+        _ => return visit_spec(&spec, visitor),
+    })
 }

@@ -4,7 +4,7 @@ use crate::cli::{CostKind, FormulationArg, TransitionArgs};
 use crate::error::CliError;
 use crate::systems::{load_spec, visit_bundled, visit_spec, SystemMeta, SystemVisitor};
 use gaitspline_solver::transition::{
-    solve_transition, CostKind as SolverCost, Formulation, Status, Transition, TransitionOptions,
+    solve_transition_lanes, CostKind as SolverCost, Formulation, Status, Transition, TransitionOptions,
 };
 use gaitspline_solver::{reconstruct, Gait, GaitLibrary, Geometry, Pose};
 use serde::Serialize;
@@ -158,7 +158,7 @@ struct Solve<'a> {
 
 impl SystemVisitor for Solve<'_> {
     type Output = Result<TransitionReport, CliError>;
-    fn visit<const N: usize, G: Geometry<N> + Sync>(
+    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
         self,
         meta: &SystemMeta,
         geom: &G,
@@ -177,7 +177,7 @@ impl SystemVisitor for Solve<'_> {
         }
         let t0 = a.start_phase * from.period;
         let tr =
-            solve_transition(geom, &from, t0, &to, &opts).map_err(|e| CliError::InvalidValue {
+            solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts).map_err(|e| CliError::InvalidValue {
                 option: "transition",
                 message: e.to_string(),
             })?;

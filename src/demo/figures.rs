@@ -197,7 +197,7 @@ pub fn write_overview(
 
 /// Draw the body-motion picture into `dir/stem.svg` and `dir/stem.png` (atomically).
 pub fn write_body(dir: &Path, stem: &str, pic: &BodyPicture) -> Result<FigureFiles, CliError> {
-    let (w, h) = (1400u32, 900u32);
+    let (w, h) = (1800u32, 640u32);
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
     produce_atomic(&svg, |p| {
@@ -392,21 +392,28 @@ fn draw_shape_panel<DB: DrawingBackend>(
                     .map_err(e2s)?;
             }
         }
-        // Direct label just outside the gait point farthest from the gaits' common centre.
-        if let Some(p) = gait.points.iter().max_by(|a, b| {
-            let da = (a[0] - centre[0]).hypot(a[1] - centre[1]);
-            let db = (b[0] - centre[0]).hypot(b[1] - centre[1]);
-            da.partial_cmp(&db).unwrap_or(std::cmp::Ordering::Equal)
-        }) {
-            let (dx, dy) = (p[0] - centre[0], p[1] - centre[1]);
-            let d = dx.hypot(dy).max(1e-9);
-            let off = 0.12 * (hi - lo) / 5.0;
+        // Direct label: above the topmost point for a gait lying above the gaits' common
+        // centre, below the lowest point otherwise; centred on that point, kept in the window.
+        let m = gait.points.len().max(1) as f64;
+        let gy = gait.points.iter().map(|p| p[1]).sum::<f64>() / m;
+        let above = gy > centre[1];
+        let pick = gait.points.iter().copied().reduce(|a, b| {
+            if (above && b[1] > a[1]) || (!above && b[1] < a[1]) {
+                b
+            } else {
+                a
+            }
+        });
+        if let Some(p) = pick {
             let label = format!("{} gait", gait.name);
-            let text_w = 9.0 * label.chars().count() as f64 / kx;
-            let mut tx = p[0] + off * dx / d - if dx < 0.0 { text_w } else { 0.0 };
-            let mut ty = p[1] + off * dy / d + if dy > 0.0 { 20.0 / ky } else { 0.0 };
-            tx = tx.clamp(lo + 0.02 * (hi - lo), hi - text_w - 0.02 * (hi - lo));
-            ty = ty.clamp(lo + 30.0 / ky, hi - 0.02 * (hi - lo));
+            let text_w = 9.5 * label.chars().count() as f64 / kx;
+            let text_h = 20.0 / ky;
+            let tx = (p[0] - 0.5 * text_w).clamp(lo + 0.01 * (hi - lo), hi - text_w);
+            let ty = if above {
+                (p[1] + 6.0 / ky + text_h).min(hi - 2.0 / ky)
+            } else {
+                (p[1] - 8.0 / ky).max(lo + text_h)
+            };
             chart
                 .draw_series(std::iter::once(Text::new(
                     label,
@@ -520,7 +527,7 @@ where
         .axis_desc_style((FONT, 17))
         .light_line_style(WHITE.mix(0.0))
         .bold_line_style(BLACK.mix(0.08))
-        .y_label_formatter(&|v| format_tick(*v))
+        .y_label_formatter(&|v| format_tick(*v, ylo, yhi))
         .draw()
         .map_err(e2s)?;
     for run in &panel.runs {
@@ -582,18 +589,23 @@ where
     Ok(())
 }
 
-fn format_tick(v: f64) -> String {
-    let a = v.abs();
-    if a == 0.0 {
-        "0".to_string()
-    } else if !(1e-3..1e4).contains(&a) {
-        format!("{v:.1e}")
-    } else if a < 0.1 {
-        format!("{v:.3}")
-    } else {
-        let s = format!("{v:.2}");
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
+/// Tick labels for an axis whose values span `[lo, hi]`: one format for the whole axis (plain
+/// decimals with enough digits for the tick spacing, or scientific notation for very small or
+/// large magnitudes), and exact zero for values that are zero up to round-off.
+fn format_tick(v: f64, lo: f64, hi: f64) -> String {
+    let span = (hi - lo).abs().max(f64::MIN_POSITIVE);
+    let mag = lo.abs().max(hi.abs());
+    if v.abs() < 1e-9 * span {
+        return "0".to_string();
     }
+    if !(1e-2..1e5).contains(&mag) {
+        let e = mag.log10().floor() as i32;
+        let m = v / 10f64.powi(e);
+        return format!("{m:.1}e{e}");
+    }
+    // Decimals: enough for a fifth of the span.
+    let digits = (-(span / 5.0).log10().floor()).clamp(0.0, 6.0) as usize;
+    format!("{v:.digits$}")
 }
 
 fn gaits_centre(gaits: &[GaitTrace]) -> [f64; 2] {
@@ -770,174 +782,206 @@ fn draw_colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> DrawRes
 
 fn segment_colour(s: Segment) -> RGBColor {
     match s {
-        Segment::Before => RGBColor(150, 150, 150),
+        Segment::Before => RGBColor(120, 120, 120),
         Segment::Transition => TRANSITION,
-        Segment::After => RGBColor(40, 40, 40),
+        Segment::After => RGBColor(30, 30, 30),
     }
 }
 
+fn segment_name(s: Segment) -> &'static str {
+    match s {
+        Segment::Before => "last forward-gait cycle before the transition",
+        Segment::Transition => "transition",
+        Segment::After => "first turning-gait cycle",
+    }
+}
+
+/// One closed polygon per link.
+type Outline = Vec<Vec<(f64, f64)>>;
+
+/// World outlines (one closed polygon per link) of one snapshot.
+fn body_outlines(pic: &BodyPicture, snap: &BodySnapshot) -> Outline {
+    let frames = link_frames(&pic.link_lengths, &snap.shape, pic.base_frame, snap.pose);
+    frames
+        .iter()
+        .zip(&pic.link_lengths)
+        .map(|(f, &l)| {
+            let (a, b) = (0.5 * l, 0.5 * l * pic.aspect_ratio);
+            let (c, s) = (f[2].cos(), f[2].sin());
+            (0..32)
+                .map(|k| {
+                    let u = k as f64 / 32.0 * std::f64::consts::TAU;
+                    let (p, q) = (a * u.cos(), b * u.sin());
+                    (f[0] + c * p - s * q, f[1] + s * p + c * q)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+struct Bounds {
+    x: (f64, f64),
+    y: (f64, f64),
+}
+
+impl Bounds {
+    fn empty() -> Self {
+        Self {
+            x: (f64::INFINITY, f64::NEG_INFINITY),
+            y: (f64::INFINITY, f64::NEG_INFINITY),
+        }
+    }
+    fn add(&mut self, p: (f64, f64)) {
+        self.x = (self.x.0.min(p.0), self.x.1.max(p.0));
+        self.y = (self.y.0.min(p.1), self.y.1.max(p.1));
+    }
+    fn valid(&self) -> bool {
+        self.x.0.is_finite() && self.y.0.is_finite()
+    }
+}
+
+/// The body-motion picture: one panel per scenario segment, in the world frame, all at the same
+/// scale (body lengths per pixel); snapshots shade from light (early) to full colour (late).
 fn draw_body<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     pic: &BodyPicture,
 ) -> DrawResult<()> {
     area.fill(&WHITE).map_err(e2s)?;
-    // World outlines of every snapshot, to find the bounds.
-    let mut bodies = Vec::with_capacity(pic.snapshots.len());
-    let (mut xlo, mut xhi, mut ylo, mut yhi) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for snap in &pic.snapshots {
-        let frames = link_frames(&pic.link_lengths, &snap.shape, pic.base_frame, snap.pose);
-        let outlines: Vec<Vec<(f64, f64)>> = frames
+    let (title, rest) = area.split_vertically(50);
+    title
+        .titled(&pic.title, (FONT, 24).into_font())
+        .map_err(e2s)?;
+    let (rest, foot) = rest.split_vertically(rest.dim_in_pixel().1.saturating_sub(34));
+    let segs = [Segment::Before, Segment::Transition, Segment::After];
+    let panels = rest.split_evenly((1, segs.len()));
+    // Outlines and bounds per segment.
+    let mut per_seg = Vec::new();
+    for seg in segs {
+        let snaps: Vec<&BodySnapshot> = pic.snapshots.iter().filter(|s| s.segment == seg).collect();
+        let mut bounds = Bounds::empty();
+        let outlines: Vec<(f64, Outline)> = snaps
             .iter()
-            .zip(&pic.link_lengths)
-            .map(|(f, &l)| {
-                let (a, b) = (0.5 * l, 0.5 * l * pic.aspect_ratio);
-                let (c, s) = (f[2].cos(), f[2].sin());
-                (0..28)
-                    .map(|k| {
-                        let u = k as f64 / 28.0 * std::f64::consts::TAU;
-                        let (p, q) = (a * u.cos(), b * u.sin());
-                        (f[0] + c * p - s * q, f[1] + s * p + c * q)
-                    })
-                    .collect()
+            .enumerate()
+            .map(|(i, snap)| {
+                let o = body_outlines(pic, snap);
+                for poly in &o {
+                    for &p in poly {
+                        bounds.add(p);
+                    }
+                }
+                let shade = if snaps.len() > 1 {
+                    i as f64 / (snaps.len() - 1) as f64
+                } else {
+                    1.0
+                };
+                (shade, o)
             })
             .collect();
-        for o in &outlines {
-            for &(x, y) in o {
-                xlo = xlo.min(x);
-                xhi = xhi.max(x);
-                ylo = ylo.min(y);
-                yhi = yhi.max(y);
-            }
-        }
-        bodies.push((snap, outlines));
-    }
-    for (p, _) in &pic.path {
-        xlo = xlo.min(p[0]);
-        xhi = xhi.max(p[0]);
-        ylo = ylo.min(p[1]);
-        yhi = yhi.max(p[1]);
-    }
-    if !(xlo.is_finite() && ylo.is_finite()) {
-        xlo = -1.0;
-        xhi = 1.0;
-        ylo = -1.0;
-        yhi = 1.0;
-    }
-    // Equal aspect ratio: widen the shorter range to the plotting area's proportions.
-    let (w, h) = area.dim_in_pixel();
-    let (left, bottom, top, right) = (80.0, 56.0, 60.0, 30.0);
-    let pw = w as f64 - left - right - 24.0;
-    let ph = h as f64 - bottom - top - 24.0;
-    let pad = 0.06 * (xhi - xlo).max(yhi - ylo).max(0.1);
-    let (mut x0, mut x1, mut y0, mut y1) = (xlo - pad, xhi + pad, ylo - pad, yhi + pad);
-    let per_px = ((x1 - x0) / pw).max((y1 - y0) / ph);
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    x0 = cx - 0.5 * per_px * pw;
-    x1 = cx + 0.5 * per_px * pw;
-    y0 = cy - 0.5 * per_px * ph;
-    y1 = cy + 0.5 * per_px * ph;
-    let mut chart = ChartBuilder::on(area)
-        .caption(&pic.title, (FONT, 26))
-        .margin(12)
-        .x_label_area_size(bottom as u32)
-        .y_label_area_size(left as u32)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(e2s)?;
-    chart
-        .configure_mesh()
-        .x_desc("world x (body lengths)")
-        .y_desc("world y (body lengths)")
-        .label_style((FONT, 17))
-        .axis_desc_style((FONT, 19))
-        .light_line_style(WHITE.mix(0.0))
-        .bold_line_style(BLACK.mix(0.08))
-        .draw()
-        .map_err(e2s)?;
-    for seg in [Segment::Before, Segment::Transition, Segment::After] {
-        // Consecutive runs of one segment.
-        let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
-        let mut prev: Option<Segment> = None;
         for (p, s) in &pic.path {
             if *s == seg {
-                if prev != Some(seg) {
-                    runs.push(Vec::new());
-                }
-                if let Some(r) = runs.last_mut() {
-                    r.push((p[0], p[1]));
-                }
+                bounds.add((p[0], p[1]));
             }
-            prev = Some(*s);
         }
-        for r in runs {
-            chart
-                .draw_series(LineSeries::new(
-                    r,
-                    ShapeStyle::from(&segment_colour(seg)).stroke_width(2),
-                ))
-                .map_err(e2s)?;
+        per_seg.push((seg, outlines, bounds));
+    }
+    // Common scale: the largest span per pixel over the panels.
+    let (pw, ph) = panels
+        .first()
+        .map(|p| p.dim_in_pixel())
+        .unwrap_or((400, 400));
+    let (left, bottom) = (70.0, 60.0);
+    let plot_w = pw as f64 - left - 30.0;
+    let plot_h = ph as f64 - bottom - 70.0;
+    let mut per_px: f64 = 1e-9;
+    for (_, _, b) in &per_seg {
+        if b.valid() {
+            per_px = per_px
+                .max((b.x.1 - b.x.0) * 1.1 / plot_w)
+                .max((b.y.1 - b.y.0) * 1.1 / plot_h);
         }
     }
-    for (snap, outlines) in &bodies {
-        let colour = segment_colour(snap.segment);
-        for o in outlines {
-            chart
-                .draw_series(std::iter::once(Polygon::new(
-                    o.clone(),
-                    ShapeStyle::from(&colour.mix(0.25)).filled(),
-                )))
-                .map_err(e2s)?;
-            let mut closed = o.clone();
-            closed.push(o[0]);
-            chart
-                .draw_series(std::iter::once(PathElement::new(
-                    closed,
-                    ShapeStyle::from(&colour).stroke_width(1),
-                )))
-                .map_err(e2s)?;
-        }
-        // Mark the head end of the body (last link's distal tip) with a dot.
-        if let Some(last) = outlines.last() {
-            let tip = last[0];
-            chart
-                .draw_series(std::iter::once(Circle::new(
-                    tip,
-                    3,
-                    ShapeStyle::from(&colour).filled(),
-                )))
-                .map_err(e2s)?;
-        }
-    }
-    // Legend.
-    for (seg, name) in [
-        (Segment::Before, "forward gait"),
-        (Segment::Transition, "transition"),
-        (Segment::After, "turning gait"),
-    ] {
-        let c = segment_colour(seg);
+    for (panel, (seg, outlines, b)) in panels.iter().zip(&per_seg) {
+        let (cx, cy) = if b.valid() {
+            (0.5 * (b.x.0 + b.x.1), 0.5 * (b.y.0 + b.y.1))
+        } else {
+            (0.0, 0.0)
+        };
+        let (hx, hy) = (0.5 * per_px * plot_w, 0.5 * per_px * plot_h);
+        let (x0, x1, y0, y1) = (cx - hx, cx + hx, cy - hy, cy + hy);
+        let mut chart = ChartBuilder::on(panel)
+            .caption(segment_name(*seg), (FONT, 19))
+            .margin(12)
+            .x_label_area_size(bottom as u32)
+            .y_label_area_size(left as u32)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(e2s)?;
         chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-            .map_err(e2s)?
-            .label(name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3)));
+            .configure_mesh()
+            .x_desc("world x (body lengths)")
+            .y_desc("world y (body lengths)")
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 17))
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(BLACK.mix(0.08))
+            .x_labels(8)
+            .y_labels(8)
+            .x_label_formatter(&|v| format_tick(*v, x0, x1))
+            .y_label_formatter(&|v| format_tick(*v, y0, y1))
+            .draw()
+            .map_err(e2s)?;
+        // The whole path for context, this segment's part bold.
+        let all: Vec<(f64, f64)> = pic.path.iter().map(|(p, _)| (p[0], p[1])).collect();
+        chart
+            .draw_series(LineSeries::new(all, BLACK.mix(0.15).stroke_width(1)))
+            .map_err(e2s)?;
+        let mine: Vec<(f64, f64)> = pic
+            .path
+            .iter()
+            .filter(|(_, s)| s == seg)
+            .map(|(p, _)| (p[0], p[1]))
+            .collect();
+        let colour = segment_colour(*seg);
+        chart
+            .draw_series(LineSeries::new(mine, colour.stroke_width(2)))
+            .map_err(e2s)?;
+        for (shade, o) in outlines {
+            let alpha = 0.25 + 0.75 * shade;
+            for poly in o {
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        poly.clone(),
+                        ShapeStyle::from(&colour.mix(0.12 + 0.25 * shade)).filled(),
+                    )))
+                    .map_err(e2s)?;
+                let mut closed = poly.clone();
+                closed.push(poly[0]);
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        closed,
+                        ShapeStyle::from(&colour.mix(alpha)).stroke_width(1),
+                    )))
+                    .map_err(e2s)?;
+            }
+            // Head: the distal tip of the last link.
+            if let Some(tip) = o.last().and_then(|l| l.first()) {
+                chart
+                    .draw_series(std::iter::once(Circle::new(
+                        *tip,
+                        3,
+                        ShapeStyle::from(&colour.mix(alpha)).filled(),
+                    )))
+                    .map_err(e2s)?;
+            }
+        }
     }
-    chart
-        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-        .map_err(e2s)?
-        .label("base-frame path; dot = head")
-        .legend(|(x, y)| Circle::new((x + 10, y), 3, ShapeStyle::from(&BLACK).filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .label_font((FONT, 16))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .draw()
-        .map_err(e2s)?;
+    let note = "links drawn as ellipses; dot = head; shading light → dark with time; \
+                thin line: base-frame path over the whole scenario";
+    foot.draw(&Text::new(
+        note,
+        (80, 6),
+        (FONT, 16).into_font().color(&BLACK.mix(0.7)),
+    ))
+    .map_err(e2s)?;
     Ok(())
 }
 

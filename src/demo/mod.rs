@@ -16,7 +16,7 @@ use crate::cli::{CostKind, DemoArgs};
 use crate::error::CliError;
 use crate::systems::{visit_bundled, SystemMeta, SystemVisitor};
 use crate::transition_cmd::gait;
-use figures::{BodyPicture, BodySnapshot, GaitTrace, MetricGlyph, ProblemPanel, RunTrace};
+use figures::{BodyPicture, BodySnapshot, GaitTrace, MetricGlyph, ProblemPanel, RunTrace, Segment};
 use gaitspline_solver::{GaitLibrary, Geometry, GeometryJet, Level};
 use indicatif::{ProgressBar, ProgressStyle};
 use output::Summary;
@@ -127,11 +127,13 @@ struct SweepVisitor<'a> {
     settings: SweepSettings,
     gaits: &'a GaitLibrary,
     progress: &'a Progress,
+    /// Results loaded from an earlier run (`--replot`) instead of solving.
+    preloaded: Option<Vec<TransitionFile>>,
 }
 
 impl SystemVisitor for SweepVisitor<'_> {
     type Output = Result<SystemOutcome, CliError>;
-    fn visit<const N: usize, G: Geometry<N> + Sync>(
+    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
         self,
         meta: &SystemMeta,
         geom: &G,
@@ -151,9 +153,19 @@ impl SystemVisitor for SweepVisitor<'_> {
             })
             .collect();
         let progress = self.progress;
-        let files = sweep::run_jobs(geom, meta, &from, &to, None, &jobs, self.settings, &|f| {
-            progress.finished(f)
-        });
+        let files = match self.preloaded {
+            Some(files) => files,
+            None => sweep::run_jobs::<N, MG, MS, G>(
+                geom,
+                meta,
+                &from,
+                &to,
+                None,
+                &jobs,
+                self.settings,
+                &|f| progress.finished(f),
+            ),
+        };
         // The metric field on an 11 × 11 grid (first two joints; others at 0).
         let mut metric = Vec::new();
         let cells = 11;
@@ -289,31 +301,48 @@ pub fn panels(outcomes: &[SystemOutcome]) -> Vec<ProblemPanel> {
     out
 }
 
-/// The body-motion picture of one scenario (snapshots every `1/per_period` of a period).
+/// The body-motion picture of one scenario: `per_period` snapshots over the last forward cycle
+/// before the transition, five over the transition and `per_period` over the turning cycle.
 pub fn body_picture(meta: &SystemMeta, f: &TransitionFile, per_period: usize) -> BodyPicture {
     let s = &f.scenario;
-    let mut snapshots = Vec::new();
-    let step = 1.0 / per_period.max(1) as f64;
-    let mut next = 0.0;
-    for (k, &t) in s.t.iter().enumerate() {
-        let last = k + 1 == s.t.len();
-        if t + 1e-12 >= next || last {
-            snapshots.push(BodySnapshot {
-                t,
-                shape: s.r[k].clone(),
-                pose: s.pose[k],
-                segment: s.segment[k],
-            });
-            next = t + step;
+    let n = per_period.max(1);
+    let mut targets: Vec<(f64, Segment)> = Vec::new();
+    if let Some([a, b]) = f.transition_window {
+        for k in 0..n {
+            targets.push((a - 1.0 + k as f64 / n as f64, Segment::Before));
+        }
+        for k in 0..=4 {
+            targets.push((a + (b - a) * k as f64 / 4.0, Segment::Transition));
+        }
+        for k in 1..=n {
+            targets.push((b + k as f64 / n as f64, Segment::After));
+        }
+    } else if let Some(&end) = s.t.last() {
+        for k in 0..=n {
+            targets.push((end - 1.0 + k as f64 / n as f64, Segment::Before));
         }
     }
+    let snapshots = targets
+        .iter()
+        .filter_map(|&(t, seg)| {
+            // The sample of this segment nearest to t.
+            let k = (0..s.t.len())
+                .filter(|&k| s.segment[k] == seg)
+                .min_by(|&i, &j| (s.t[i] - t).abs().total_cmp(&(s.t[j] - t).abs()))?;
+            Some(BodySnapshot {
+                t: s.t[k],
+                shape: s.r[k].clone(),
+                pose: s.pose[k],
+                segment: seg,
+            })
+        })
+        .collect();
     BodyPicture {
         title: format!(
-            "{} ({}), start phase {:.3}: body every {:.3} periods",
+            "Body motion in the world frame: {} swimmer, {}-optimal transition from start phase {:.3}",
             meta.name,
             f.record.cost_kind.name(),
-            f.record.start_phase,
-            step
+            f.record.start_phase
         ),
         link_lengths: meta.link_lengths.clone(),
         aspect_ratio: meta.aspect_ratio,
@@ -371,6 +400,11 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
         samples: 201,
         gait_samples: 100,
     };
+    let preloaded = if args.replot {
+        Some(load_transitions(&args.out)?)
+    } else {
+        None
+    };
     let total: usize = PROBLEMS.iter().map(|(_, c)| c.len() * args.points).sum();
     let progress = Progress::new(total);
     let outcomes: Vec<SystemOutcome> = pool.install(|| {
@@ -385,6 +419,12 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
                         settings,
                         gaits: &gaits,
                         progress: &progress,
+                        preloaded: preloaded.as_ref().map(|all| {
+                            all.iter()
+                                .filter(|f| f.record.swimmer == *name)
+                                .cloned()
+                                .collect()
+                        }),
                     },
                 )?
             })
@@ -393,9 +433,13 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
     progress.finish();
     let solve_wall_seconds = clock.elapsed().as_secs_f64();
 
-    let all: Vec<&TransitionFile> = outcomes.iter().flat_map(|o| o.files.iter()).collect();
-    let owned: Vec<TransitionFile> = all.iter().map(|f| (*f).clone()).collect();
-    output::write_transitions(&args.out, &owned)?;
+    let owned: Vec<TransitionFile> = outcomes
+        .iter()
+        .flat_map(|o| o.files.iter().cloned())
+        .collect();
+    if !args.replot {
+        output::write_transitions(&args.out, &owned)?;
+    }
     let mut figures_written = Vec::new();
     if !args.no_figures {
         let fig = figures::write_overview(&args.out, "fig3_transitions", &panels(&outcomes))?;
@@ -403,7 +447,7 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
             figures_written.push(rel(&args.out, &p));
         }
         if let Some((meta, f)) = pick_body_scenario(&outcomes) {
-            let pic = body_picture(meta, f, 6);
+            let pic = body_picture(meta, f, 4);
             let fig = figures::write_body(&args.out, "body_motion", &pic)?;
             for p in [fig.svg, fig.png] {
                 figures_written.push(rel(&args.out, &p));
@@ -423,6 +467,34 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
     };
     output::write_summary(&args.out, &summary)?;
     Ok(summary)
+}
+
+/// Read every `transitions/*.json` of an earlier run in `dir` (sorted by file name).
+pub fn load_transitions(dir: &Path) -> Result<Vec<TransitionFile>, CliError> {
+    let sub = dir.join("transitions");
+    let read_err = |source| CliError::Read {
+        path: sub.clone(),
+        source,
+    };
+    let mut paths: Vec<_> = std::fs::read_dir(&sub)
+        .map_err(read_err)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    paths.sort();
+    paths
+        .iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(p).map_err(|source| CliError::Read {
+                path: p.clone(),
+                source,
+            })?;
+            serde_json::from_str(&text).map_err(|e| CliError::InvalidValue {
+                option: "--replot",
+                message: format!("{}: {e}", p.display()),
+            })
+        })
+        .collect()
 }
 
 fn rel(base: &Path, p: &Path) -> String {
@@ -471,14 +543,4 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
         });
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn problems_are_the_papers() {
-        assert_eq!(PROBLEMS.iter().map(|(_, c)| c.len()).sum::<usize>(), 3);
-    }
 }

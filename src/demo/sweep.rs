@@ -7,7 +7,7 @@ use crate::demo::figures::Segment;
 use crate::systems::SystemMeta;
 use crate::transition_cmd::{solver_cost, solver_formulation, status_of};
 use gaitspline_solver::shoot::systems::{cost_rate, SplineKind};
-use gaitspline_solver::transition::{solve_transition, Transition, TransitionOptions};
+use gaitspline_solver::transition::{solve_transition_lanes, Transition, TransitionOptions};
 use gaitspline_solver::{exp_twist, Gait, Geometry, Pose};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -26,6 +26,49 @@ pub struct Job {
     pub cost: CostKind,
 }
 
+/// JSON writes non-finite numbers as `null`; read them back as NaN.
+fn de_f64<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// [`de_f64`] for fixed-size arrays.
+fn de_arr<'de, D: serde::Deserializer<'de>, const K: usize>(d: D) -> Result<[f64; K], D::Error> {
+    let v: Vec<Option<f64>> = Deserialize::deserialize(d)?;
+    let mut out = [f64::NAN; K];
+    if v.len() != K {
+        return Err(serde::de::Error::invalid_length(
+            v.len(),
+            &"a fixed-size array",
+        ));
+    }
+    for (o, x) in out.iter_mut().zip(v) {
+        *o = x.unwrap_or(f64::NAN);
+    }
+    Ok(out)
+}
+
+/// [`de_f64`] for vectors.
+fn de_vec<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    let v: Vec<Option<f64>> = Deserialize::deserialize(d)?;
+    Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+}
+
+/// [`de_f64`] for vectors of vectors.
+fn de_vec2<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<Vec<f64>>, D::Error> {
+    let v: Vec<Vec<Option<f64>>> = Deserialize::deserialize(d)?;
+    Ok(v.into_iter()
+        .map(|r| r.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+        .collect())
+}
+
+/// [`de_f64`] for vectors of poses.
+fn de_poses<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 3]>, D::Error> {
+    let v: Vec<[Option<f64>; 3]> = Deserialize::deserialize(d)?;
+    Ok(v.into_iter()
+        .map(|p| p.map(|x| x.unwrap_or(f64::NAN)))
+        .collect())
+}
+
 /// The per-transition record: one row of `summary.csv`.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Record {
@@ -36,34 +79,46 @@ pub struct Record {
     /// Index of the start point.
     pub point: usize,
     /// Start phase t₀ (gait periods).
+    #[serde(deserialize_with = "de_f64")]
     pub start_phase: f64,
     /// `converged` / `not_converged` / `error`.
     pub status: String,
     /// Why not converged (empty when converged).
     pub reason: String,
     /// Target phase t_f (time on the target gait).
+    #[serde(deserialize_with = "de_f64")]
     pub t_f: f64,
     /// Transition duration T.
+    #[serde(deserialize_with = "de_f64")]
     pub duration: f64,
     /// The transition's cost J.
+    #[serde(deserialize_with = "de_f64")]
     pub cost: f64,
     /// Time penalty c used.
+    #[serde(deserialize_with = "de_f64")]
     pub time_penalty: f64,
     /// Boundary residuals `x(T) − φ_d(t_f)`, then `v(T) − φ̇_d(t_f)` (path: orthogonality).
+    #[serde(deserialize_with = "de_vec")]
     pub residuals: Vec<f64>,
     /// Max-norm of the boundary residuals.
+    #[serde(deserialize_with = "de_f64")]
     pub boundary_error: f64,
     /// Transversality residuals.
+    #[serde(deserialize_with = "de_arr")]
     pub transversality: [f64; 2],
     /// The transition leaves the spec's joint limits.
     pub leaves_joint_limits: bool,
     /// Net displacement of the whole scenario: x (body lengths), y, θ (rad).
+    #[serde(deserialize_with = "de_f64")]
     pub net_x: f64,
     /// Net y.
+    #[serde(deserialize_with = "de_f64")]
     pub net_y: f64,
     /// Net θ.
+    #[serde(deserialize_with = "de_f64")]
     pub net_theta: f64,
     /// Net displacement over the transition alone (x, y, θ in the frame at its start).
+    #[serde(deserialize_with = "de_arr")]
     pub transition_displacement: [f64; 3],
     /// Newton / LM iterations.
     pub iterations: usize,
@@ -72,6 +127,7 @@ pub struct Record {
     /// The globalization that produced the solution.
     pub method: String,
     /// Wall time of this solve, seconds.
+    #[serde(deserialize_with = "de_f64")]
     pub wall_seconds: f64,
 }
 
@@ -86,14 +142,19 @@ impl Record {
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct TransitionSamples {
     /// Time since the transition's start, 0..T.
+    #[serde(deserialize_with = "de_vec")]
     pub t: Vec<f64>,
     /// Shape r.
+    #[serde(deserialize_with = "de_vec2")]
     pub r: Vec<Vec<f64>>,
     /// Shape velocity ṙ.
+    #[serde(deserialize_with = "de_vec2")]
     pub rdot: Vec<Vec<f64>>,
     /// Joint torque F = M a.
+    #[serde(deserialize_with = "de_vec2")]
     pub torque: Vec<Vec<f64>>,
     /// Cost rate.
+    #[serde(deserialize_with = "de_vec")]
     pub cost_rate: Vec<f64>,
 }
 
@@ -101,14 +162,18 @@ pub struct TransitionSamples {
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct ScenarioSeries {
     /// Scenario time (0 at the start of the first forward cycle).
+    #[serde(deserialize_with = "de_vec")]
     pub t: Vec<f64>,
     /// Which part each sample belongs to.
     pub segment: Vec<Segment>,
     /// Shape.
+    #[serde(deserialize_with = "de_vec2")]
     pub r: Vec<Vec<f64>>,
     /// World pose of the base frame (x, y, θ).
+    #[serde(deserialize_with = "de_poses")]
     pub pose: Vec<[f64; 3]>,
     /// Accumulated cost.
+    #[serde(deserialize_with = "de_vec")]
     pub cost: Vec<f64>,
 }
 
@@ -120,6 +185,7 @@ pub struct TransitionFile {
     /// The current and target gait names.
     pub gaits: [String; 2],
     /// Start time on the current gait (t₀ · period).
+    #[serde(deserialize_with = "de_f64")]
     pub t0: f64,
     /// Scenario time at which the transition starts and ends.
     pub transition_window: Option<[f64; 2]>,
@@ -318,7 +384,7 @@ fn transition_displacement(series: &ScenarioSeries) -> [f64; 3] {
 
 /// Solve one job and assemble its file.
 #[allow(clippy::too_many_arguments)]
-pub fn run_job<const N: usize, G: Geometry<N>>(
+pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>(
     geom: &G,
     meta: &SystemMeta,
     from: &Gait<N>,
@@ -335,7 +401,7 @@ pub fn run_job<const N: usize, G: Geometry<N>>(
         opts = opts.with_time_penalty(c);
     }
     let t0 = job.start_phase * from.period;
-    let solved = solve_transition(geom, from, t0, to, &opts);
+    let solved = solve_transition_lanes::<G, N, MG, MS>(geom, from, t0, to, &opts);
     let wall_seconds = clock.elapsed().as_secs_f64();
     let mut record = Record {
         swimmer: meta.name.clone(),
@@ -421,7 +487,7 @@ pub fn run_job<const N: usize, G: Geometry<N>>(
 
 /// Solve `jobs` on one system in parallel; `done` is called (from worker threads) after each.
 #[allow(clippy::too_many_arguments)]
-pub fn run_jobs<const N: usize, G: Geometry<N> + Sync>(
+pub fn run_jobs<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
     geom: &G,
     meta: &SystemMeta,
     from: &Gait<N>,
@@ -433,7 +499,7 @@ pub fn run_jobs<const N: usize, G: Geometry<N> + Sync>(
 ) -> Vec<TransitionFile> {
     jobs.par_iter()
         .map(|job| {
-            let f = run_job(geom, meta, from, to, time_penalty, job, settings);
+            let f = run_job::<N, MG, MS, G>(geom, meta, from, to, time_penalty, job, settings);
             done(&f);
             f
         })
