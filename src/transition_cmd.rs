@@ -4,7 +4,8 @@ use crate::cli::{CostKind, FormulationArg, TransitionArgs};
 use crate::error::CliError;
 use crate::systems::{load_spec, visit_bundled, visit_spec, SystemMeta, SystemVisitor};
 use gaitspline_solver::transition::{
-    solve_transition_lanes, CostKind as SolverCost, Formulation, Status, Transition, TransitionOptions,
+    solve_transition_lanes, CostKind as SolverCost, Formulation, Status, Transition,
+    TransitionOptions,
 };
 use gaitspline_solver::{reconstruct, Gait, GaitLibrary, Geometry, Pose};
 use serde::Serialize;
@@ -177,9 +178,11 @@ impl SystemVisitor for Solve<'_> {
         }
         let t0 = a.start_phase * from.period;
         let tr =
-            solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts).map_err(|e| CliError::InvalidValue {
-                option: "transition",
-                message: e.to_string(),
+            solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts).map_err(|e| {
+                CliError::InvalidValue {
+                    option: "transition",
+                    message: e.to_string(),
+                }
             })?;
         let (status, reason) = status_of(&tr);
         Ok(TransitionReport {
