@@ -67,3 +67,64 @@ pub fn swimmer_in(lit: &syn::LitStr, base: &Path) -> Result<TokenStream, syn::Er
         #code
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proc_macro2::Span;
+
+    fn workspace() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    }
+
+    #[test]
+    fn input_that_is_not_one_string_literal_is_a_compile_error() {
+        for input in [
+            quote!(),
+            quote!(42),
+            quote!("a.toml", "b.toml"),
+            quote!(path),
+        ] {
+            let out = swimmer(input.clone()).to_string();
+            assert!(
+                out.contains("compile_error") && !out.contains("Geometry"),
+                "`{input}` expanded to {out}"
+            );
+        }
+    }
+
+    #[test]
+    fn relative_and_absolute_literals_resolve_to_the_same_expansion() {
+        let rel = syn::LitStr::new("specs/three_link_viscous.toml", Span::call_site());
+        let a = swimmer_in(&rel, &workspace()).unwrap().to_string();
+        let abs_path = workspace().join("specs/three_link_viscous.toml");
+        let abs = syn::LitStr::new(abs_path.to_str().unwrap(), Span::call_site());
+        let b = swimmer_in(&abs, Path::new("/nonexistent"))
+            .unwrap()
+            .to_string();
+        assert_eq!(a, b);
+        assert!(
+            a.starts_with("const _ : & [u8] = :: core :: include_bytes !"),
+            "{}",
+            &a[..80]
+        );
+        assert!(a.contains(":: gaitspline :: solver :: Geometry < 2 >"));
+        assert!(a.contains("pub struct ThreeLinkViscous"));
+    }
+
+    #[test]
+    fn a_rejected_spec_is_one_compile_error_with_the_front_end_message() {
+        let lit = syn::LitStr::new("tests/bad_specs/links_one.toml", Span::call_site());
+        let base = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let err = swimmer_in(&lit, base).unwrap_err();
+        let expected = generate_from_path(
+            &base.join("tests/bad_specs/links_one.toml"),
+            &EmitOptions::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert_eq!(err.to_string(), expected);
+        assert!(expected.contains("body.links"), "{expected}");
+        assert_eq!(err.into_iter().count(), 1);
+    }
+}

@@ -2,10 +2,10 @@
 //!
 //! Use it through the umbrella crate, `gaitspline::swimmer!`. The expansion is done by
 //! `gaitspline_codegen::expand::swimmer`, which runs the same front end (parse → validate →
-//! derive → emit) as the `build.rs` [`Builder`] and the committed `gaitspline-generated` crate,
-//! so all three accept and reject exactly the same specs, with the same messages.
-//!
-//! [`Builder`]: https://docs.rs/gaitspline-codegen/latest/gaitspline_codegen/struct.Builder.html
+//! derive → emit) as the `build.rs` way in (`gaitspline_codegen::Builder`) and the committed
+//! `gaitspline-generated` crate, so all three accept and reject exactly the same specs, with the
+//! same messages (`codegen/tests/frontend_parity.rs` checks this on a table of specs, and
+//! `tests/macro_ui.rs` in the root package checks the compile errors).
 
 /// Define a swimmer type from a spec file at compile time.
 ///
