@@ -30,7 +30,9 @@
 //! 2. Always, from the two best-ranked starts, the **metric homotopy**: the metric frozen at
 //!    φ₀(t₀) (a flat problem) deformed to the true one ([`crate::problem::wrap::Homotopy`]),
 //!    adaptive steps in s ∈ [0, 1], each step warm-started.
-//! 3. If nothing converged yet, **fixed-T continuation**: solve with T frozen at the start's
+//! 3. If nothing converged yet (effort spline only), the **cost homotopy**: solve with h = g
+//!    (the cubic in effort variables) and blend h to M g̃ M ([`crate::problem::wrap::EffortBlend`]).
+//! 4. If nothing converged yet, **fixed-T continuation**: solve with T frozen at the start's
 //!    value, then release T; then **penalty continuation**: c from 16c halving down to c; then
 //!    the homotopy from the remaining starts.
 //!
@@ -44,7 +46,7 @@
 use crate::gait::Gait;
 use crate::geometry::{Geometry, GeometryJet, Level};
 use crate::ode::{Step, Tolerances};
-use crate::problem::wrap::{Homotopy, Scaled};
+use crate::problem::wrap::{EffortBlend, Homotopy, Scaled};
 use crate::problem::{cubic, geodesic, inner, mat_vec, RhsFlags};
 use crate::shoot::guess::{hermite_costates, ranked_starts};
 use crate::shoot::newton::{self, DimensionMismatch, Method, NewtonOptions, NewtonReport, Outcome};
@@ -248,6 +250,8 @@ pub enum Strategy {
     PenaltyContinuation,
     /// Continuation from the frozen metric to the true one.
     MetricHomotopy,
+    /// Effort spline only: continuation from h = g (the cubic) to the true induced metric.
+    CostHomotopy,
     /// The paper's penalty formulation.
     PaperPenalty,
 }
@@ -470,12 +474,7 @@ pub fn solve_transition<G: Geometry<N>, const N: usize>(
 /// # Errors
 /// As [`solve_transition`]; a width that does not match `N` is
 /// [`TransitionError::UnsupportedDimension`].
-pub fn solve_transition_lanes<
-    G: Geometry<N>,
-    const N: usize,
-    const MG: usize,
-    const MS: usize,
->(
+pub fn solve_transition_lanes<G: Geometry<N>, const N: usize, const MG: usize, const MS: usize>(
     geom: &G,
     from: &Gait<N>,
     t0: f64,
@@ -1104,6 +1103,9 @@ fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
         // The homotopy is cheap and often finds a better optimum: always run it from the two
         // best-ranked starts; the other continuations only when nothing converged.
         homotopy::<_, N, M>(&sg, &setup, &starts, 0..HOMOTOPY_ALWAYS, false, &mut att)?;
+        if att.best.is_none() && kind == SplineKind::Effort {
+            effort_blend::<_, N, M>(&sg, &setup, &mut att)?;
+        }
         if att.best.is_none() {
             continuation::<_, N, M>(&sg, &setup, &starts, &mut att)?;
         }
@@ -1214,6 +1216,76 @@ fn continuation<G: Geometry<N>, const N: usize, const M: usize>(
         }
         if att.best.is_some() {
             return Ok(());
+        }
+    }
+    Ok(())
+}
+
+/// Continuation in the cost for the effort spline: solve with h = g (the cubic, in effort
+/// variables) by the direct multistart, then blend h to the true induced metric
+/// ([`EffortBlend`]) with adaptive steps.
+fn effort_blend<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    att: &mut Attempts,
+) -> Result<(), TransitionError> {
+    let c = setup.c;
+    let free = setup.opts.fixed_duration;
+    let base = EffortBlend { inner: sg, s: 0.0 };
+    let starts = ranked_starts(
+        &base,
+        SplineKind::Effort,
+        &setup.x0,
+        &setup.v0,
+        setup.to,
+        c,
+        free,
+        setup.opts.tf_starts,
+        16,
+        (0.05 * setup.to.period, 3.0 * setup.to.period),
+    );
+    for (i, st) in starts.iter().enumerate() {
+        let Some(z0) = setup.shootable_start::<_, M>(&base, st.tf, st.t) else {
+            continue;
+        };
+        att.tried += 1;
+        let (rep, _) = setup.run::<_, M>(&base, c, free, &z0)?;
+        att.iterations += rep.iterations;
+        if rep.outcome != Outcome::Converged {
+            continue;
+        }
+        let mut z = rep.z;
+        let (mut s, mut ds) = (0.0_f64, 0.25);
+        while ds > HOMOTOPY_MIN_STEP {
+            let s_next = (s + ds).min(1.0);
+            let hg = EffortBlend {
+                inner: sg,
+                s: s_next,
+            };
+            let (rep, method) = setup.run::<_, M>(&hg, c, free, &z)?;
+            att.iterations += rep.iterations;
+            if rep.outcome != Outcome::Converged {
+                ds *= 0.5;
+                continue;
+            }
+            z = rep.z.clone();
+            s = s_next;
+            ds *= 1.5;
+            if s >= 1.0 {
+                let mut rep = rep;
+                rep.iterations = 0;
+                let obj = setup.objective(sg, &rep.z);
+                att.record(
+                    rep,
+                    obj,
+                    SolveMethod {
+                        strategy: Strategy::CostHomotopy,
+                        iteration: method,
+                        start: i,
+                    },
+                );
+                return Ok(());
+            }
         }
     }
     Ok(())
