@@ -331,7 +331,8 @@ fn two_dimensional_curvature_matches_brioschi() {
             let j = jet(&sys, &r);
             let t = rm(&j);
             let det = j.g[0][0] * j.g[1][1] - j.g[0][1] * j.g[1][0];
-            let k_ours = t[((0 * 2 + 1) * 2 + 1) * 2] / det; // Rm_1221 (1-based)
+            let ix = |i: usize, j: usize, k: usize, l: usize| ((i * 2 + j) * 2 + k) * 2 + l;
+            let k_ours = t[ix(0, 1, 1, 0)] / det; // Rm_1221 (1-based)
             let k_b = brioschi(&sys, &r);
             assert!(
                 (k_ours - k_b).abs() <= 1e-7 * k_b.abs().max(1e-3),
@@ -365,13 +366,8 @@ fn info_reflects_the_specs() {
         (i.name, i.links, i.fluid),
         ("five_link_viscous", 5, Fluid::Viscous)
     );
-    for (ty, spec) in [(
-        "three_link_perfect",
-        ThreeLinkPerfect.info().joint_limits.map(|l| l.to_vec()),
-    )] {
-        let s =
-            gaitspline_codegen::spec::Spec::load(&root().join("specs").join(format!("{ty}.toml")))
-                .expect("spec");
-        assert_eq!(spec, s.actuation.joint_limits);
-    }
+    let s = gaitspline_codegen::spec::Spec::load(&root().join("specs/three_link_perfect.toml"))
+        .expect("spec");
+    let limits = ThreeLinkPerfect.info().joint_limits.map(|l| l.to_vec());
+    assert_eq!(limits, s.actuation.joint_limits);
 }

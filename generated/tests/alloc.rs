@@ -1,0 +1,74 @@
+//! Evaluating every generated quantity allocates nothing: all levels, `f64` and dual numbers,
+//! and the local connection, for every bundled system.
+//!
+//! Runs without the test harness (`harness = false`) on the main thread only, so the
+//! process-wide counter of `stats_alloc` sees nothing but the code under test.
+
+use gaitspline_generated::*;
+use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};
+use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
+use std::alloc::System;
+use std::hint::black_box;
+
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+/// Allocations (including reallocations) made while running `f`.
+fn allocations(f: impl FnOnce()) -> usize {
+    let region = Region::new(GLOBAL);
+    f();
+    let s = region.change();
+    s.allocations + s.reallocations
+}
+
+fn exercise<S: Scalar, G: Geometry<N>, const N: usize>(sys: &G, r: [S; N]) -> usize {
+    let mut jet = GeometryJet::<S, N>::default();
+    allocations(|| {
+        for level in [
+            Level::Metric,
+            Level::Christoffel,
+            Level::Curvature,
+            Level::Effort,
+        ] {
+            black_box(sys.eval(black_box(&r), level, &mut jet)).expect("eval");
+        }
+        black_box(sys.connection(black_box(&r)));
+        black_box(&jet);
+    })
+}
+
+fn check<G: Geometry<N>, const N: usize>(sys: G) -> Result<(), String> {
+    let r: [f64; N] = core::array::from_fn(|k| 0.3 - 0.2 * k as f64);
+    let rd: [Dual<N>; N] = core::array::from_fn(|k| Dual::variable(r[k], k));
+    let a = exercise(&sys, r);
+    let b = exercise(&sys, rd);
+    let name = sys.info().name;
+    if a + b == 0 {
+        println!("{name}: no allocations (f64 and Dual<{N}>)");
+        Ok(())
+    } else {
+        Err(format!(
+            "{name}: {a} allocations in f64, {b} with dual numbers"
+        ))
+    }
+}
+
+fn main() {
+    // warm up anything lazily initialized by the runtime (stdout) before counting
+    println!("counting allocations of generated geometry evaluation");
+    let results = [
+        check(ThreeLinkViscous),
+        check(ThreeLinkPerfect),
+        check(FourLinkViscous),
+        check(FourLinkPerfect),
+        check(FiveLinkViscous),
+        check(FiveLinkPerfect),
+        check(SixLinkViscous),
+        check(SixLinkPerfect),
+    ];
+    let failures: Vec<String> = results.into_iter().filter_map(Result::err).collect();
+    if !failures.is_empty() {
+        eprintln!("{}", failures.join("\n"));
+        std::process::exit(1);
+    }
+}
