@@ -291,3 +291,29 @@ proptest! {
         prop_assert_eq!(c.dag_size(&[fa]), d.dag_size(&[fe]));
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 256,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    /// `decimal(x)` is exact where possible and every constant reaches the tape as exactly `x`.
+    #[test]
+    fn decimal_constants_round_trip(bits in any::<u64>(), small in -1.0e6f64..1.0e6) {
+        for x in [f64::from_bits(bits), small] {
+            prop_assume!(x.is_finite());
+            let mut c = Ctx::new();
+            let e = c.decimal(x).unwrap();
+            prop_assert_eq!(c.constant_value(e).map(f64::to_bits), Some(x.to_bits()), "{}", x);
+            let s = c.symbol("s");
+            let f = c.mul(e, s);
+            let tape = Tape::lower(&c, &[s], &[f, e]).unwrap();
+            let mut out = [0.0; 2];
+            tape.eval(&[1.0], &mut out, &mut Vec::new());
+            prop_assert_eq!(out[1].to_bits(), x.to_bits());
+            prop_assert_eq!(out[0], x);
+        }
+    }
+}

@@ -96,12 +96,21 @@ impl Rational {
         self.num < 0
     }
 
-    /// Nearest `f64` (correctly rounded for values whose parts fit in 2^53, close otherwise).
+    /// The nearest `f64`, correctly rounded (so `decimal(x)` gives back exactly `x`).
     pub fn to_f64(self) -> f64 {
-        if self.den == 1 {
-            return self.num as f64;
+        const EXACT: u128 = 1 << 53;
+        let (n, d) = (self.num.unsigned_abs(), self.den.unsigned_abs());
+        let v = if n <= EXACT && d <= EXACT {
+            // Both exact in f64: IEEE division rounds correctly.
+            n as f64 / d as f64
+        } else {
+            correctly_rounded(n, d)
+        };
+        if self.num < 0 {
+            -v
+        } else {
+            v
         }
-        self.num as f64 / self.den as f64
     }
 
     /// Checked sum.
@@ -189,6 +198,32 @@ impl Rational {
         let d = isqrt(self.den)?;
         Some(Rational { num: n, den: d })
     }
+}
+
+/// `n/d` correctly rounded: exact decimal digits by long division (enough to decide the
+/// rounding for any `i128` ratio), parsed by Rust's correctly rounding float parser.
+fn correctly_rounded(n: u128, d: u128) -> f64 {
+    if d > (1 << 120) {
+        // r·10 could overflow below; such denominators only arise from float-fallback-free
+        // pathological folding. Two roundings (≤ 1 ulp).
+        return n as f64 / d as f64;
+    }
+    let mut s = format!("{}.", n / d);
+    let mut r = n % d;
+    // 17 significant digits after up to 39 leading zeros, plus margin; an exact decimal (d of
+    // the form 2^a·5^b, as from `decimal`) terminates earlier and is then exact.
+    let mut digits = 0;
+    while r != 0 && digits < 120 {
+        r *= 10;
+        s.push(char::from(b'0' + (r / d) as u8));
+        r %= d;
+        digits += 1;
+    }
+    if r != 0 {
+        // Sticky digit: the true value lies strictly above the truncated decimal.
+        s.push('1');
+    }
+    s.parse().unwrap_or(n as f64 / d as f64)
 }
 
 fn isqrt(v: i128) -> Option<i128> {
