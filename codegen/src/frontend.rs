@@ -204,7 +204,7 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
         )?;
         let spec = Spec::load(&path)?;
         lib.push_str(&format!(
-            "/// `{}`: {} links, {} fluid, {} joint angles (from `specs/{}`).\npub mod {};\n",
+            "/// `{}`: {} links, {} fluid, {} joint angles (from `specs/{}`).\n#[rustfmt::skip] // prettyplease output, guarded by the drift test\npub mod {};\n",
             spec.name,
             spec.body.links,
             spec.fluid.model_name(),

@@ -6,20 +6,28 @@
 //! run `cargo run -p gaitspline-codegen --bin regen` after changing a spec or the generator.
 
 /// `five_link_perfect`: 5 links, perfect fluid, 4 joint angles (from `specs/five_link_perfect.toml`).
+#[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod five_link_perfect;
 /// `five_link_viscous`: 5 links, viscous fluid, 4 joint angles (from `specs/five_link_viscous.toml`).
+#[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod five_link_viscous;
 /// `four_link_perfect`: 4 links, perfect fluid, 3 joint angles (from `specs/four_link_perfect.toml`).
+#[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod four_link_perfect;
 /// `four_link_viscous`: 4 links, viscous fluid, 3 joint angles (from `specs/four_link_viscous.toml`).
+#[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod four_link_viscous;
 /// `six_link_perfect`: 6 links, perfect fluid, 5 joint angles (from `specs/six_link_perfect.toml`).
+#[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod six_link_perfect;
 /// `six_link_viscous`: 6 links, viscous fluid, 5 joint angles (from `specs/six_link_viscous.toml`).
+#[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod six_link_viscous;
 /// `three_link_perfect`: 3 links, perfect fluid, 2 joint angles (from `specs/three_link_perfect.toml`).
+#[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod three_link_perfect;
 /// `three_link_viscous`: 3 links, viscous fluid, 2 joint angles (from `specs/three_link_viscous.toml`).
+#[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod three_link_viscous;
 
 pub use five_link_perfect::FiveLinkPerfect;
