@@ -128,8 +128,8 @@ mod tests {
                 .zip(&slots)
                 .map(|(&e, s)| (e, gval(s.index[0], s.index[1])))
                 .collect();
-            let methods: &[fn(&mut Ctx, &Opaque) -> Result<InverseExprs, CasError>] =
-                if n <= 4 { &[ldlt, adjugate] } else { &[ldlt] };
+            type Method = fn(&mut Ctx, &Opaque) -> Result<InverseExprs, CasError>;
+            let methods: &[Method] = if n <= 4 { &[ldlt, adjugate] } else { &[ldlt] };
             for method in methods {
                 let inv = method(&mut ctx, &o).unwrap();
                 assert_eq!(inv.ginv.len(), sym_count(n));
