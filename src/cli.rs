@@ -96,13 +96,13 @@ pub struct TransitionArgs {
     #[arg(long, default_value = "turning")]
     pub to: String,
     /// Start phase t₀ on the current gait, in gait periods, in [0, 1).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub start_phase: f64,
     /// Time penalty c of the well-posed formulation (default: the target gait's mean cost rate).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub time_penalty: Option<f64>,
     /// Fix the transition duration T instead of penalizing it.
-    #[arg(long, conflicts_with = "time_penalty")]
+    #[arg(long, conflicts_with = "time_penalty", allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Which formulation to solve.
     #[arg(long, value_enum, default_value_t = FormulationArg::WellPosed)]

@@ -239,7 +239,12 @@ fn push_gait<const N: usize, G: Geometry<N>>(
         return;
     }
     let m = ((span / gait.period) * per_period as f64).ceil().max(2.0) as usize;
-    for i in 0..=m {
+    // Continuing the same segment: do not repeat the junction sample.
+    let first = usize::from(
+        out.last()
+            .is_some_and(|p| p.seg == seg && (p.t - t_off).abs() <= 1e-12),
+    );
+    for i in first..=m {
         let s = s0 + span * i as f64 / m as f64;
         let (x, xd, xdd) = (gait.eval(s, 0), gait.eval(s, 1), gait.eval(s, 2));
         let rate = cost_rate(geom, spline_kind(cost), &x, &xd, &xdd).unwrap_or(f64::NAN);
@@ -320,14 +325,25 @@ pub fn scenario<const N: usize, G: Geometry<N>>(
     per_period: usize,
 ) -> (ScenarioSeries, Option<[f64; 2]>) {
     let mut s: Vec<Sample<N>> = Vec::new();
-    // One full cycle from phase 0, then on to the start point.
+    // One full cycle from phase 0 (so that t = period is a sample), then on to the start point.
     push_gait(
         geom,
         from,
         cost,
         0.0,
-        from.period + t0,
+        from.period,
         0.0,
+        per_period,
+        Segment::Before,
+        &mut s,
+    );
+    push_gait(
+        geom,
+        from,
+        cost,
+        from.period,
+        t0,
+        from.period,
         per_period,
         Segment::Before,
         &mut s,
