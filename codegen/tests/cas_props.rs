@@ -6,6 +6,8 @@
 //! A random "program" is a list of operations on earlier nodes; it is run once in plain `f64`
 //! (the oracle, no CAS involved) and once through the CAS constructors.
 
+mod cas_support;
+
 use gaitspline_codegen::cas::{Ctx, Expr, Tape};
 use proptest::prelude::*;
 
@@ -289,6 +291,16 @@ proptest! {
         let (fa, fe) = (*a.last().unwrap(), *e.last().unwrap());
         prop_assert_eq!(c.display(fa), d.display(fe));
         prop_assert_eq!(c.dag_size(&[fa]), d.dag_size(&[fe]));
+        // The printed form is faithful: parsing it back gives the same value. (Not always the
+        // same node: `2*(a + b)/c` and `(2*a + 2*b)/c` are distinct canonical forms; numeric
+        // coefficients are distributed over a sum only when it is the sole factor.)
+        let shown = c.display(fa);
+        if !shown.contains('…') {
+            let back = cas_support::parse(&mut c, &shown).unwrap();
+            let b = bindings(&mut c, &p);
+            let (v1, v2) = (c.eval(fa, &b).unwrap(), c.eval(back, &b).unwrap());
+            prop_assert!((v1 - v2).abs() <= 1e-9 * (1.0 + v1.abs()), "reparse of {}", shown);
+        }
     }
 }
 

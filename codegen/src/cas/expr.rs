@@ -31,6 +31,11 @@ impl Expr {
 /// - `Mul { coef, factors }`: `coef · Π bᵢ^eᵢ`, `coef ≠ 0`, every `eᵢ ≠ 0`, no `bᵢ` is a number or
 ///   a product, bases distinct and sorted structurally; not a bare `1·b^1`, and not `c·(sum)^1`
 ///   (numeric coefficients are distributed over sums).  Integer powers are `Mul`s with one factor.
+///
+/// Canonical means "equal construction ⇒ equal id", not a normal form of the value: a
+/// coefficient is distributed over a sum only when the sum is the sole factor, so
+/// `2·(a+b)/c` and `(2a+2b)/c` are distinct nodes (with equal values); products of sums are
+/// never expanded.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub enum Node {
     /// A numeric constant.

@@ -41,6 +41,10 @@ fn lex(s: &str) -> Vec<Tok> {
         } else if c.is_ascii_digit() || c == '.' {
             let st = i;
             while i < cs.len() && (cs[i].is_ascii_digit() || cs[i] == '.' || cs[i] == 'e') {
+                // An exponent sign belongs to the literal (`1e-7`).
+                if cs[i] == 'e' && matches!(cs.get(i + 1), Some('-') | Some('+')) {
+                    i += 1;
+                }
                 i += 1;
             }
             out.push(Tok::Num(cs[st..i].iter().collect()));
