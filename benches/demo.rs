@@ -1,0 +1,40 @@
+//! The whole demo sweep (`gaitspline demo`: 36 transitions, both three-link swimmers, summary
+//! files; figures off so the figure drawing does not dominate), as one criterion sample.
+//!
+//! `cargo bench --bench demo -- --warm-up-time 1 --measurement-time 2` (each sample takes tens
+//! of seconds; criterion extends the measurement time as needed for its 10 samples).
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use gaitspline::cli::{DemoArgs, FormulationArg};
+use gaitspline::demo::run_demo;
+
+fn demo_sweep(c: &mut Criterion) {
+    let out = std::env::temp_dir().join(format!("gaitspline-bench-demo-{}", std::process::id()));
+    let points: usize = std::env::var("GAITSPLINE_BENCH_POINTS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(12);
+    let mut group = c.benchmark_group("demo");
+    group.sample_size(10);
+    group.bench_function(format!("sweep_{points}_points"), |b| {
+        b.iter(|| {
+            let args = DemoArgs {
+                out: out.clone(),
+                points,
+                formulation: FormulationArg::WellPosed,
+                jobs: None,
+                no_figures: true,
+                strict: false,
+                replot: false,
+            };
+            let summary = run_demo(&args).expect("demo runs");
+            assert_eq!(summary.transitions.len(), 3 * points);
+            summary
+        });
+    });
+    group.finish();
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+criterion_group!(benches, demo_sweep);
+criterion_main!(benches);
