@@ -22,7 +22,6 @@ impl FiveLinkPerfect {
         xs.iter().all(|x| x.re().is_finite())
     }
     /// Stage `metric`: 433 instructions.
-    #[inline]
     fn metric<S: ::gaitspline_solver::Scalar>(
         r: &[S; 4],
         jet: &mut ::gaitspline_solver::GeometryJet<S, 4>,
@@ -11152,7 +11151,6 @@ impl FiveLinkPerfect {
         jet.g_inv[3][3] = t45;
     }
     /// Stage `christoffel`: 404 instructions.
-    #[inline]
     fn christoffel<S: ::gaitspline_solver::Scalar>(
         jet: &mut ::gaitspline_solver::GeometryJet<S, 4>,
         dg: &[S; 40],
@@ -11677,7 +11675,6 @@ impl FiveLinkPerfect {
         jet.christoffel[3][3][3] = t326;
     }
     /// Stage `curvature`: 1322 instructions.
-    #[inline]
     fn curvature<S: ::gaitspline_solver::Scalar>(
         jet: &mut ::gaitspline_solver::GeometryJet<S, 4>,
         dg: &[S; 40],
@@ -13321,7 +13318,6 @@ impl FiveLinkPerfect {
         jet.riemann[3][3][3][3] = S::zero();
     }
     /// Stage `effort`: 1088 instructions.
-    #[inline]
     fn effort<S: ::gaitspline_solver::Scalar>(
         jet: &mut ::gaitspline_solver::GeometryJet<S, 4>,
         dg: &[S; 40],
@@ -14586,7 +14582,6 @@ impl FiveLinkPerfect {
         jet.nabla_h_inv[3][3][3] = t1076;
     }
     /// Stage `connection`: 343 instructions.
-    #[inline]
     fn connection<S: ::gaitspline_solver::Scalar>(r: &[S; 4], a: &mut [[S; 4]; 3]) {
         let x0 = r[0];
         let x1 = r[1];

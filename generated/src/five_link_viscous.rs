@@ -22,7 +22,6 @@ impl FiveLinkViscous {
         xs.iter().all(|x| x.re().is_finite())
     }
     /// Stage `metric`: 395 instructions.
-    #[inline]
     fn metric<S: ::gaitspline_solver::Scalar>(
         r: &[S; 4],
         jet: &mut ::gaitspline_solver::GeometryJet<S, 4>,
@@ -10857,7 +10856,6 @@ impl FiveLinkViscous {
         jet.g_inv[3][3] = t45;
     }
     /// Stage `christoffel`: 404 instructions.
-    #[inline]
     fn christoffel<S: ::gaitspline_solver::Scalar>(
         jet: &mut ::gaitspline_solver::GeometryJet<S, 4>,
         dg: &[S; 40],
@@ -11382,7 +11380,6 @@ impl FiveLinkViscous {
         jet.christoffel[3][3][3] = t326;
     }
     /// Stage `curvature`: 1322 instructions.
-    #[inline]
     fn curvature<S: ::gaitspline_solver::Scalar>(
         jet: &mut ::gaitspline_solver::GeometryJet<S, 4>,
         dg: &[S; 40],
@@ -13026,7 +13023,6 @@ impl FiveLinkViscous {
         jet.riemann[3][3][3][3] = S::zero();
     }
     /// Stage `effort`: 1088 instructions.
-    #[inline]
     fn effort<S: ::gaitspline_solver::Scalar>(
         jet: &mut ::gaitspline_solver::GeometryJet<S, 4>,
         dg: &[S; 40],
@@ -14291,7 +14287,6 @@ impl FiveLinkViscous {
         jet.nabla_h_inv[3][3][3] = t1076;
     }
     /// Stage `connection`: 313 instructions.
-    #[inline]
     fn connection<S: ::gaitspline_solver::Scalar>(r: &[S; 4], a: &mut [[S; 4]; 3]) {
         let x0 = r[0];
         let x1 = r[1];

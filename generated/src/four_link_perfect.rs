@@ -22,7 +22,6 @@ impl FourLinkPerfect {
         xs.iter().all(|x| x.re().is_finite())
     }
     /// Stage `metric`: 299 instructions.
-    #[inline]
     fn metric<S: ::gaitspline_solver::Scalar>(
         r: &[S; 3],
         jet: &mut ::gaitspline_solver::GeometryJet<S, 3>,
@@ -340,7 +339,6 @@ impl FourLinkPerfect {
         jet.g[2][2] = t259;
     }
     /// Stage `metric_d1`: 1122 instructions.
-    #[inline]
     fn metric_d1<S: ::gaitspline_solver::Scalar>(
         r: &[S; 3],
         jet: &mut ::gaitspline_solver::GeometryJet<S, 3>,
@@ -6413,7 +6411,6 @@ impl FourLinkPerfect {
         jet.christoffel[2][2][2] = t25;
     }
     /// Stage `curvature`: 291 instructions.
-    #[inline]
     fn curvature<S: ::gaitspline_solver::Scalar>(
         jet: &mut ::gaitspline_solver::GeometryJet<S, 3>,
         dg: &[S; 18],
@@ -6823,7 +6820,6 @@ impl FourLinkPerfect {
         jet.riemann[2][2][2][2] = S::zero();
     }
     /// Stage `effort`: 351 instructions.
-    #[inline]
     fn effort<S: ::gaitspline_solver::Scalar>(
         jet: &mut ::gaitspline_solver::GeometryJet<S, 3>,
         dg: &[S; 18],
@@ -7259,7 +7255,6 @@ impl FourLinkPerfect {
         jet.nabla_h_inv[2][2][2] = t342;
     }
     /// Stage `connection`: 239 instructions.
-    #[inline]
     fn connection<S: ::gaitspline_solver::Scalar>(r: &[S; 3], a: &mut [[S; 3]; 3]) {
         let x0 = r[0];
         let x1 = r[1];

@@ -22,7 +22,6 @@ impl FourLinkViscous {
         xs.iter().all(|x| x.re().is_finite())
     }
     /// Stage `metric`: 269 instructions.
-    #[inline]
     fn metric<S: ::gaitspline_solver::Scalar>(
         r: &[S; 3],
         jet: &mut ::gaitspline_solver::GeometryJet<S, 3>,
@@ -310,7 +309,6 @@ impl FourLinkViscous {
         jet.g[2][2] = t259;
     }
     /// Stage `metric_d1`: 1081 instructions.
-    #[inline]
     fn metric_d1<S: ::gaitspline_solver::Scalar>(
         r: &[S; 3],
         jet: &mut ::gaitspline_solver::GeometryJet<S, 3>,
@@ -6201,7 +6199,6 @@ impl FourLinkViscous {
         jet.christoffel[2][2][2] = t25;
     }
     /// Stage `curvature`: 291 instructions.
-    #[inline]
     fn curvature<S: ::gaitspline_solver::Scalar>(
         jet: &mut ::gaitspline_solver::GeometryJet<S, 3>,
         dg: &[S; 18],
@@ -6611,7 +6608,6 @@ impl FourLinkViscous {
         jet.riemann[2][2][2][2] = S::zero();
     }
     /// Stage `effort`: 351 instructions.
-    #[inline]
     fn effort<S: ::gaitspline_solver::Scalar>(
         jet: &mut ::gaitspline_solver::GeometryJet<S, 3>,
         dg: &[S; 18],
@@ -7047,7 +7043,6 @@ impl FourLinkViscous {
         jet.nabla_h_inv[2][2][2] = t342;
     }
     /// Stage `connection`: 214 instructions.
-    #[inline]
     fn connection<S: ::gaitspline_solver::Scalar>(r: &[S; 3], a: &mut [[S; 3]; 3]) {
         let x0 = r[0];
         let x1 = r[1];

@@ -22,7 +22,6 @@ impl SixLinkViscous {
         xs.iter().all(|x| x.re().is_finite())
     }
     /// Stage `metric`: 608 instructions.
-    #[inline]
     fn metric<S: ::gaitspline_solver::Scalar>(
         r: &[S; 5],
         jet: &mut ::gaitspline_solver::GeometryJet<S, 5>,
@@ -22698,7 +22697,6 @@ impl SixLinkViscous {
         jet.g_inv[4][4] = t85;
     }
     /// Stage `christoffel`: 930 instructions.
-    #[inline]
     fn christoffel<S: ::gaitspline_solver::Scalar>(
         jet: &mut ::gaitspline_solver::GeometryJet<S, 5>,
         dg: &[S; 75],
@@ -33809,7 +33807,6 @@ impl SixLinkViscous {
         jet.nabla_h_inv[4][4][4] = t2568;
     }
     /// Stage `connection`: 446 instructions.
-    #[inline]
     fn connection<S: ::gaitspline_solver::Scalar>(r: &[S; 5], a: &mut [[S; 5]; 3]) {
         let x0 = r[0];
         let x1 = r[1];

@@ -212,7 +212,6 @@ impl ThreeLinkPerfect {
         jet.g[1][1] = t134;
     }
     /// Stage `metric_d1`: 534 instructions.
-    #[inline]
     fn metric_d1<S: ::gaitspline_solver::Scalar>(
         r: &[S; 2],
         jet: &mut ::gaitspline_solver::GeometryJet<S, 2>,
@@ -766,7 +765,6 @@ impl ThreeLinkPerfect {
         dg[5] = t265;
     }
     /// Stage `metric_d2`: 1340 instructions.
-    #[inline]
     fn metric_d2<S: ::gaitspline_solver::Scalar>(
         r: &[S; 2],
         jet: &mut ::gaitspline_solver::GeometryJet<S, 2>,

@@ -196,7 +196,6 @@ impl ThreeLinkViscous {
         jet.g[1][1] = t151;
     }
     /// Stage `metric_d1`: 509 instructions.
-    #[inline]
     fn metric_d1<S: ::gaitspline_solver::Scalar>(
         r: &[S; 2],
         jet: &mut ::gaitspline_solver::GeometryJet<S, 2>,
@@ -725,7 +724,6 @@ impl ThreeLinkViscous {
         dg[5] = t404;
     }
     /// Stage `metric_d2`: 1332 instructions.
-    #[inline]
     fn metric_d2<S: ::gaitspline_solver::Scalar>(
         r: &[S; 2],
         jet: &mut ::gaitspline_solver::GeometryJet<S, 2>,

@@ -372,9 +372,16 @@ pub fn emit_stage(st: &Stage, cx: &Ctx<'_>) -> Result<EmittedStage, StageEmitErr
     let mut items = Vec::new();
     if n_parts == 1 {
         let body = &bodies[0];
+        // hint inlining only for small stages: big bodies stay separate functions so that LLVM
+        // optimizes them one at a time (compile time)
+        let inline = if len <= 200 {
+            quote!(#[inline])
+        } else {
+            quote!()
+        };
         items.push(quote! {
             #[doc = #doc]
-            #[inline]
+            #inline
             fn #fn_name<S: #solver::Scalar>(#(#ps),*) {
                 #body
             }
