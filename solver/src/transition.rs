@@ -342,7 +342,7 @@ pub struct Transition {
     pub cost: f64,
     /// The time penalty c used (physical units; 0 for geodesics).
     pub time_penalty: f64,
-    /// `J + c T`.
+    /// The minimized objective: `J + c T` (well-posed) or `‖Δx‖ + ‖Δv‖ + J` (paper).
     pub objective: f64,
     /// `x(T) − φ_d(t_f)` then `v(T) − φ̇_d(t_f)` (geodesic: position only, then g(v̂, φ̇_d)).
     pub boundary_residual: Vec<f64>,
@@ -623,6 +623,8 @@ const START_SHRINKS: usize = 6;
 const HOMOTOPY_ALWAYS: usize = 2;
 /// The smallest homotopy step before a path is abandoned.
 const HOMOTOPY_MIN_STEP: f64 = 1e-3;
+/// Iterations of the loose phase (per method).
+const LOOSE_ITERATIONS: usize = 40;
 /// Iterations allowed to polish a loose solution.
 const POLISH_ITERATIONS: usize = 12;
 /// Durations beyond this many target periods are rejected during the iteration.
@@ -944,14 +946,28 @@ impl<const N: usize> SplineSetup<'_, N> {
         fixed: Option<f64>,
         z0: &[f64],
     ) -> Result<(NewtonReport, Method), DimensionMismatch> {
+        self.run_with::<Gm, M>(geom, c, fixed, z0, true)
+    }
+
+    /// [`Self::run`], polishing only when `polish` (intermediate continuation steps need only
+    /// the loose phase).
+    fn run_with<Gm: Geometry<N>, const M: usize>(
+        &self,
+        geom: &Gm,
+        c: f64,
+        fixed: Option<f64>,
+        z0: &[f64],
+        polish: bool,
+    ) -> Result<(NewtonReport, Method), DimensionMismatch> {
         // Phase 1: loose integration tolerance to a loose residual; phase 2: polish.
         let mut sys = self.system(geom, c, fixed);
         sys.tol = loose_tolerances(&self.opts.ode);
         let mut loose = self.nopts.clone();
         loose.tol = self.nopts.tol.max(LOOSE_RESIDUAL);
+        loose.max_iterations = loose.max_iterations.min(LOOSE_ITERATIONS);
         let (first, method) = newton_then_lm::<_, M>(&sys, z0, &loose)?;
         self.evals.set(self.evals.get() + sys.rhs_evals());
-        if first.outcome != Outcome::Converged || loose.tol <= self.nopts.tol {
+        if !polish || first.outcome != Outcome::Converged || loose.tol <= self.nopts.tol {
             return Ok((first, method));
         }
         let sys = self.system(geom, c, fixed);
@@ -1008,26 +1024,16 @@ impl<const N: usize> SplineSetup<'_, N> {
     }
 }
 
-fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
-    geom: &G,
+/// The shared set-up of the spline solvers: scaled geometry, time penalty, weights.
+#[allow(clippy::type_complexity)]
+fn spline_setup<'a, G: Geometry<N>, const N: usize>(
+    geom: &'a G,
+    kind: SplineKind,
     from: &Gait<N>,
     t0: f64,
-    to: &Gait<N>,
-    opts: &TransitionOptions,
-) -> Result<Transition, TransitionError> {
-    let Some(kind) = opts.cost.spline() else {
-        return Err(TransitionError::InvalidOption {
-            name: "cost",
-            value: 0.0,
-        });
-    };
-    if M != 2 * N + 2 {
-        return Err(DimensionMismatch {
-            m: M,
-            unknowns: 2 * N + 2,
-        }
-        .into());
-    }
+    to: &'a Gait<N>,
+    opts: &'a TransitionOptions,
+) -> Result<(SplineSetup<'a, N>, Scaled<'a, G>, f64, f64), TransitionError> {
     let x0 = from.eval(t0, 0);
     let v0 = from.eval(t0, 1);
     let lambda = metric_scale(geom, &x0, opts)?;
@@ -1066,6 +1072,31 @@ fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
         x_box: search_box(from, to),
         evals: Cell::new(0),
     };
+    Ok((setup, sg, c_phys, lambda))
+}
+
+fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
+    geom: &G,
+    from: &Gait<N>,
+    t0: f64,
+    to: &Gait<N>,
+    opts: &TransitionOptions,
+) -> Result<Transition, TransitionError> {
+    let Some(kind) = opts.cost.spline() else {
+        return Err(TransitionError::InvalidOption {
+            name: "cost",
+            value: 0.0,
+        });
+    };
+    if M != 2 * N + 2 {
+        return Err(DimensionMismatch {
+            m: M,
+            unknowns: 2 * N + 2,
+        }
+        .into());
+    }
+    let (setup, sg, c_phys, lambda) = spline_setup(geom, kind, from, t0, to, opts)?;
+    let (x0, v0, c) = (setup.x0, setup.v0, setup.c);
     let mut att = Attempts::new();
     let starts = ranked_starts(
         &sg,
@@ -1139,7 +1170,7 @@ fn continuation<G: Geometry<N>, const N: usize, const M: usize>(
                 continue;
             };
             att.tried += 1;
-            let (rep, _) = setup.run::<_, M>(sg, c, Some(st.t), &z0)?;
+            let (rep, _) = setup.run_with::<_, M>(sg, c, Some(st.t), &z0, false)?;
             if rep.outcome != Outcome::Converged {
                 att.iterations += rep.iterations;
                 continue;
@@ -1187,7 +1218,7 @@ fn continuation<G: Geometry<N>, const N: usize, const M: usize>(
             let mut ok = true;
             let mut last = None;
             loop {
-                let (rep, method) = setup.run::<_, M>(sg, ck, None, &z)?;
+                let (rep, method) = setup.run_with::<_, M>(sg, ck, None, &z, ck <= c)?;
                 att.iterations += rep.iterations;
                 if rep.outcome != Outcome::Converged {
                     ok = false;
@@ -1249,7 +1280,7 @@ fn effort_blend<G: Geometry<N>, const N: usize, const M: usize>(
             continue;
         };
         att.tried += 1;
-        let (rep, _) = setup.run::<_, M>(&base, c, free, &z0)?;
+        let (rep, _) = setup.run_with::<_, M>(&base, c, free, &z0, false)?;
         att.iterations += rep.iterations;
         if rep.outcome != Outcome::Converged {
             continue;
@@ -1262,7 +1293,7 @@ fn effort_blend<G: Geometry<N>, const N: usize, const M: usize>(
                 inner: sg,
                 s: s_next,
             };
-            let (rep, method) = setup.run::<_, M>(&hg, c, free, &z)?;
+            let (rep, method) = setup.run_with::<_, M>(&hg, c, free, &z, s_next >= 1.0)?;
             att.iterations += rep.iterations;
             if rep.outcome != Outcome::Converged {
                 ds *= 0.5;
@@ -1321,7 +1352,7 @@ fn homotopy<G: Geometry<N>, const N: usize, const M: usize>(
             continue;
         };
         att.tried += 1;
-        let (rep, _) = setup.run::<_, M>(&hg, c, free, &z)?;
+        let (rep, _) = setup.run_with::<_, M>(&hg, c, free, &z, false)?;
         att.iterations += rep.iterations;
         if rep.outcome != Outcome::Converged {
             continue;
@@ -1335,7 +1366,7 @@ fn homotopy<G: Geometry<N>, const N: usize, const M: usize>(
                 base: setup.x0,
                 s: s_next,
             };
-            let (rep, method) = setup.run::<_, M>(&hg, c, free, &z)?;
+            let (rep, method) = setup.run_with::<_, M>(&hg, c, free, &z, s_next >= 1.0)?;
             att.iterations += rep.iterations;
             if rep.outcome == Outcome::Converged {
                 z = rep.z.clone();
@@ -1525,5 +1556,88 @@ fn solve_paper<G: Geometry<N>, const N: usize, const M: usize>(
     to: &Gait<N>,
     opts: &TransitionOptions,
 ) -> Result<Transition, TransitionError> {
-    crate::shoot::paper::solve::<G, N, M>(geom, from, t0, to, opts)
+    use crate::shoot::paper::{minimize, PaperOptions};
+    let Some(kind) = opts.cost.spline() else {
+        return Err(TransitionError::InvalidOption {
+            name: "cost",
+            value: 0.0,
+        });
+    };
+    // Start from the well-posed optimum (or its best attempt).
+    let mut wp_opts = opts.clone();
+    wp_opts.formulation = Formulation::WellPosed;
+    wp_opts.samples = 2;
+    let wp = solve_spline::<G, N, M>(geom, from, t0, to, &wp_opts)?;
+    let (setup, sg, c_phys, lambda) = spline_setup(geom, kind, from, t0, to, opts)?;
+    let sys = setup.system(&sg, setup.c, opts.fixed_duration);
+    let scale = lambda.powf(opts.cost.scale_power());
+    let mut lower = vec![f64::NEG_INFINITY; M];
+    let mut upper = vec![f64::INFINITY; M];
+    let (lo, hi) = match opts.fixed_duration {
+        Some(t) => (t, t),
+        None => (0.02 * to.period, MAX_DURATION_PERIODS * to.period),
+    };
+    lower[1] = lo;
+    upper[1] = hi;
+    let popts = PaperOptions {
+        max_iterations: PAPER_ITERATIONS,
+        f_tol: 1e-13,
+        lower,
+        upper,
+    };
+    let mut att = Attempts::new();
+    att.tried = wp.starts_tried + 1;
+    let mut z0 = wp.unknowns.clone();
+    z0.resize(M, 0.0);
+    match minimize::<_, N, M>(&sys, scale, &z0, &popts) {
+        Ok(rep) => {
+            let n = NewtonReport {
+                z: rep.z,
+                residual: Vec::new(),
+                norm: 0.0,
+                iterations: rep.iterations,
+                outcome: Outcome::Converged,
+            };
+            let method = SolveMethod {
+                strategy: Strategy::PaperPenalty,
+                iteration: Method::Bfgs,
+                start: 0,
+            };
+            att.record(n, Some(rep.objective), method);
+        }
+        Err(e) => {
+            att.failed = Some(NewtonReport {
+                z: z0,
+                residual: Vec::new(),
+                norm: f64::INFINITY,
+                iterations: 0,
+                outcome: Outcome::Eval(e),
+            });
+        }
+    }
+    let paper_objective = att.best.as_ref().map_or(f64::NAN, |b| b.0);
+    setup
+        .evals
+        .set(setup.evals.get() + sys.rhs_evals() + wp.rhs_evals);
+    let mut tr = finish_spline(geom, &sg, &setup, from, t0, att, c_phys, lambda)?;
+    tr.objective = paper_objective;
+    tr.iterations += wp.iterations;
+    if tr.status == Status::Converged
+        && (tr.boundary_error.is_nan() || tr.boundary_error >= PAPER_BOUNDARY_TOL)
+    {
+        tr.status = Status::NotConverged {
+            reason: FailureReason::ConstraintViolation {
+                what: format!(
+                    "the paper formulation leaves a boundary error of {:e}",
+                    tr.boundary_error
+                ),
+            },
+        };
+    }
+    Ok(tr)
 }
+
+/// BFGS iterations of the paper formulation.
+const PAPER_ITERATIONS: usize = 200;
+/// The paper formulation counts as converged only below this boundary error.
+const PAPER_BOUNDARY_TOL: f64 = 1e-6;

@@ -23,6 +23,9 @@ pub enum Method {
     Newton,
     /// Levenberg–Marquardt.
     LevenbergMarquardt,
+    /// Projected BFGS on the paper's penalty objective ([`crate::shoot::paper`]); treated as
+    /// [`Method::Newton`] by [`solve`].
+    Bfgs,
 }
 
 /// Settings of one Newton / LM solve.
@@ -195,7 +198,7 @@ pub fn solve<Sys: System, const M: usize>(
         iterations += 1;
         let f0 = r.norm_squared();
         match opts.method {
-            Method::Newton => {
+            Method::Newton | Method::Bfgs => {
                 let Some(mut step) = j.clone().lu().solve(&(-&r)) else {
                     return Ok(finish(z, &r, iterations, Outcome::SingularJacobian));
                 };

@@ -1,23 +1,167 @@
 //! The paper's own formulation (for reproduction): minimize
-//! `‖x(T) − φ_d(t_f)‖ + ‖v(T) − φ̇_d(t_f)‖ + J` over `(t_f, T, p₀, q₀)` within bounds.
+//! `F(z) = ‖x(T) − φ_d(t_f)‖ + ‖v(T) − φ̇_d(t_f)‖ + J` over `z = (t_f, T, p₀, q₀)` within box
+//! bounds, with J in physical units and unsquared Euclidean norms.
+//!
+//! F is an exact-penalty objective: non-smooth where the boundary error vanishes, and its
+//! minimizer need not satisfy the boundary conditions (SPLINES.md §3). It is minimized by
+//! projected BFGS with an Armijo backtracking line search on exact gradients (one `Dual<M>`
+//! integration per iteration); the caller reports the remaining boundary error.
 
-use crate::gait::Gait;
+use super::systems::SplineSystem;
+use super::EvalError;
+use crate::dual::Dual;
 use crate::geometry::Geometry;
-use crate::transition::{Transition, TransitionError, TransitionOptions};
+use crate::ode::Step;
+use crate::problem::cubic;
+use crate::scalar::Scalar;
+use nalgebra::{DMatrix, DVector};
 
-/// Solve the paper's formulation.
+/// Settings of [`minimize`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct PaperOptions {
+    /// Gradient evaluations allowed.
+    pub max_iterations: usize,
+    /// Stop when a step changes F by less than this (relative).
+    pub f_tol: f64,
+    /// Lower bounds of z (`-∞` for none).
+    pub lower: Vec<f64>,
+    /// Upper bounds of z (`+∞` for none).
+    pub upper: Vec<f64>,
+}
+
+/// The outcome of [`minimize`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct PaperReport {
+    /// The final point.
+    pub z: Vec<f64>,
+    /// F there.
+    pub objective: f64,
+    /// Gradient evaluations.
+    pub iterations: usize,
+    /// Whether the stopping test (small relative decrease) was met.
+    pub stalled_normally: bool,
+}
+
+/// `F(z)` for the spline system `sys` (whose costs are in scaled units; `cost_scale` converts
+/// to physical units).
 ///
 /// # Errors
-/// [`TransitionError`] for invalid input.
-pub fn solve<G: Geometry<N>, const N: usize, const M: usize>(
-    _geom: &G,
-    _from: &Gait<N>,
-    _t0: f64,
-    _to: &Gait<N>,
-    _opts: &TransitionOptions,
-) -> Result<Transition, TransitionError> {
-    Err(TransitionError::InvalidOption {
-        name: "formulation",
-        value: 1.0,
+/// [`EvalError`] when the shot fails.
+pub fn objective<G: Geometry<N>, S: Scalar, const N: usize>(
+    sys: &SplineSystem<'_, G, N>,
+    z: &[S],
+    cost_scale: f64,
+) -> Result<S, EvalError> {
+    let (tf, t, p0, q0) = SplineSystem::<G, N>::split(z);
+    if t.re().is_nan() || t.re() <= 0.0 {
+        return Err(EvalError::NonPositiveDuration { duration: t.re() });
+    }
+    let (y, _) = sys.shoot(t, p0, q0, |_: &Step<'_, cubic::State<S, N>>| {})?;
+    let phi = sys.target.eval(tf, 0);
+    let phid = sys.target.eval(tf, 1);
+    let (mut ex, mut ev) = (S::from_f64(1e-300), S::from_f64(1e-300));
+    for k in 0..N {
+        let dx = y[0][k] - phi[k];
+        let dv = y[1][k] - phid[k];
+        ex += dx * dx;
+        ev += dv * dv;
+    }
+    let f = ex.sqrt() + ev.sqrt() + y[4][0].scale(cost_scale);
+    if f.re().is_finite() {
+        Ok(f)
+    } else {
+        Err(EvalError::NonFinite)
+    }
+}
+
+fn project(z: &mut [f64], o: &PaperOptions) {
+    for (k, x) in z.iter_mut().enumerate() {
+        if let Some(&lo) = o.lower.get(k) {
+            *x = x.max(lo);
+        }
+        if let Some(&hi) = o.upper.get(k) {
+            *x = x.min(hi);
+        }
+    }
+}
+
+/// Minimize F from `z0` (projected onto the bounds).
+///
+/// # Errors
+/// [`EvalError`] if F cannot be evaluated at the (projected) start.
+pub fn minimize<G: Geometry<N>, const N: usize, const M: usize>(
+    sys: &SplineSystem<'_, G, N>,
+    cost_scale: f64,
+    z0: &[f64],
+    opts: &PaperOptions,
+) -> Result<PaperReport, EvalError> {
+    let value_grad = |z: &[f64]| -> Result<(f64, DVector<f64>), EvalError> {
+        let zd: Vec<Dual<M>> = z
+            .iter()
+            .enumerate()
+            .map(|(k, &x)| Dual::variable(x, k))
+            .collect();
+        let f = objective(sys, &zd, cost_scale)?;
+        Ok((f.re, DVector::from_iterator(M, f.du)))
+    };
+    let mut z = z0.to_vec();
+    project(&mut z, opts);
+    let (mut f, mut g) = value_grad(&z)?;
+    let mut h_inv = DMatrix::<f64>::identity(M, M);
+    let mut iterations = 0;
+    let mut stalled_normally = false;
+    while iterations < opts.max_iterations {
+        iterations += 1;
+        let mut dir = -(&h_inv * &g);
+        if dir.dot(&g) >= 0.0 {
+            h_inv = DMatrix::identity(M, M);
+            dir = -g.clone();
+        }
+        let mut alpha = 1.0;
+        let mut accepted = None;
+        for _ in 0..30 {
+            let mut trial: Vec<f64> = z
+                .iter()
+                .zip(dir.iter())
+                .map(|(a, b)| a + alpha * b)
+                .collect();
+            project(&mut trial, opts);
+            let step = DVector::from_iterator(M, trial.iter().zip(&z).map(|(a, b)| a - b));
+            if let Ok(ft) = objective(sys, &trial, cost_scale) {
+                if ft <= f + 1e-4 * g.dot(&step) {
+                    accepted = Some((trial, step, ft));
+                    break;
+                }
+            }
+            alpha *= 0.5;
+        }
+        let Some((trial, step, ft)) = accepted else {
+            stalled_normally = true;
+            break;
+        };
+        let (f_new, g_new) = value_grad(&trial)?;
+        let y = &g_new - &g;
+        let sy = step.dot(&y);
+        if sy > 1e-12 * step.norm() * y.norm() {
+            let rho = 1.0 / sy;
+            let i = DMatrix::<f64>::identity(M, M);
+            let a = &i - rho * &step * y.transpose();
+            let b = &i - rho * &y * step.transpose();
+            h_inv = &a * &h_inv * &b + rho * &step * step.transpose();
+        }
+        let decrease = f - ft;
+        z = trial;
+        f = f_new;
+        g = g_new;
+        if decrease.abs() <= opts.f_tol * f.abs().max(1e-300) {
+            stalled_normally = true;
+            break;
+        }
+    }
+    Ok(PaperReport {
+        z,
+        objective: f,
+        iterations,
+        stalled_normally,
     })
 }
