@@ -23,6 +23,7 @@ fn demo_sweep(c: &mut Criterion) {
                 points,
                 formulation: FormulationArg::WellPosed,
                 jobs: None,
+                tf_starts: None,
                 no_figures: true,
                 strict: false,
                 replot: false,

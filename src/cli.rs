@@ -110,6 +110,9 @@ pub struct TransitionArgs {
     /// Number of samples of the trajectory in the JSON output.
     #[arg(long, default_value_t = 101)]
     pub samples: usize,
+    /// Number of target-phase starts of the multistart (default: the solver's).
+    #[arg(long)]
+    pub tf_starts: Option<usize>,
     /// Print JSON (status, t_f, T, cost, residuals, samples of t, r, ṙ, effort, body pose).
     #[arg(long)]
     pub json: bool,
@@ -130,6 +133,9 @@ pub struct DemoArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Number of target-phase starts of each transition's multistart (default: the solver's).
+    #[arg(long)]
+    pub tf_starts: Option<usize>,
     /// Skip drawing the figures.
     #[arg(long)]
     pub no_figures: bool,

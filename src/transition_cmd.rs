@@ -176,6 +176,9 @@ impl SystemVisitor for Solve<'_> {
         if let Some(t) = a.duration {
             opts = opts.with_fixed_duration(t);
         }
+        if let Some(n) = a.tf_starts {
+            opts = opts.with_tf_starts(n);
+        }
         let t0 = a.start_phase * from.period;
         let tr =
             solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts).map_err(|e| {
@@ -232,6 +235,12 @@ fn check_args(a: &TransitionArgs) -> Result<(), CliError> {
                 message: format!("{t} is not a finite number > 0"),
             });
         }
+    }
+    if a.tf_starts == Some(0) {
+        return Err(CliError::InvalidValue {
+            option: "--tf-starts",
+            message: "0 starts".into(),
+        });
     }
     if a.samples < 2 {
         return Err(CliError::InvalidValue {

@@ -365,6 +365,12 @@ fn check_args(a: &DemoArgs) -> Result<(), CliError> {
             message: format!("{} is not in 1..=1000", a.points),
         });
     }
+    if a.tf_starts == Some(0) {
+        return Err(CliError::InvalidValue {
+            option: "--tf-starts",
+            message: "0 starts".into(),
+        });
+    }
     if a.jobs == Some(0) {
         return Err(CliError::InvalidValue {
             option: "--jobs",
@@ -399,6 +405,7 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
         formulation: args.formulation,
         samples: 201,
         gait_samples: 100,
+        tf_starts: args.tf_starts,
     };
     let preloaded = if args.replot {
         Some(load_transitions(&args.out)?)

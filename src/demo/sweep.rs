@@ -202,6 +202,8 @@ pub struct SweepSettings {
     pub formulation: FormulationArg,
     /// Samples per transition.
     pub samples: usize,
+    /// Target-phase starts per transition (None: the solver's default).
+    pub tf_starts: Option<usize>,
     /// Samples per gait period in the scenario series.
     pub gait_samples: usize,
 }
@@ -413,6 +415,9 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
     let mut opts = TransitionOptions::new(solver_cost(job.cost))
         .with_formulation(solver_formulation(settings.formulation))
         .with_samples(settings.samples);
+    if let Some(n) = settings.tf_starts {
+        opts = opts.with_tf_starts(n);
+    }
     if let Some(c) = time_penalty {
         opts = opts.with_time_penalty(c);
     }
