@@ -66,7 +66,11 @@ pub fn run_scenario<G: Geometry<N>, const N: usize>(
         transition_start: lead,
         transition_end: 0.0,
     };
+    // Cost rate at each sample as the right end of the interval before it (`rates`) and as the
+    // left end of the interval after it (`rates_out`): they differ at the junctions, where the
+    // acceleration jumps.
     let mut rates = Vec::new();
+    let mut rates_out = Vec::new();
     let cost = opts.cost;
     let rate = |g: &Gait<N>, s: f64| -> Result<f64, TransitionError> {
         cost_rate(
@@ -88,6 +92,13 @@ pub fn run_scenario<G: Geometry<N>, const N: usize>(
         out.segment.push(0);
         rates.push(rate(from, s)?);
     }
+    rates_out.clone_from(&rates);
+    if let (Some(last), Some(first)) = (
+        rates_out.last_mut(),
+        out.transition.trajectory.cost_rate.first(),
+    ) {
+        *last = *first;
+    }
     // 2. The transition (skip its first sample, which repeats the junction).
     let traj = &out.transition.trajectory;
     for i in 1..traj.t.len() {
@@ -96,24 +107,30 @@ pub fn run_scenario<G: Geometry<N>, const N: usize>(
         out.rdot.push(traj.rdot[i].clone());
         out.segment.push(1);
         rates.push(traj.cost_rate[i]);
+        rates_out.push(traj.cost_rate[i]);
     }
     let end = lead + out.transition.duration;
     out.transition_end = end;
     // 3. One cycle of the target gait from t_f.
     let tf = out.transition.t_f;
+    if let Some(last) = rates_out.last_mut() {
+        *last = rate(to, tf)?;
+    }
     for i in 1..=n {
         let s = to.period * i as f64 / n as f64;
         out.t.push(end + s);
         out.r.push(to.eval(tf + s, 0).to_vec());
         out.rdot.push(to.eval(tf + s, 1).to_vec());
         out.segment.push(2);
-        rates.push(rate(to, tf + s)?);
+        let r = rate(to, tf + s)?;
+        rates.push(r);
+        rates_out.push(r);
     }
     // Accumulated cost.
     let mut acc = 0.0;
     out.cost.push(0.0);
     for i in 1..out.t.len() {
-        acc += 0.5 * (rates[i] + rates[i - 1]) * (out.t[i] - out.t[i - 1]);
+        acc += 0.5 * (rates[i] + rates_out[i - 1]) * (out.t[i] - out.t[i - 1]);
         out.cost.push(acc);
     }
     // Body motion.
