@@ -55,3 +55,34 @@ fn unit_three_sphere_has_sectional_curvature_plus_one_in_every_plane() {
 fn hyperbolic_plane_has_sectional_curvature_minus_one() {
     check_constant(hyperbolic(), -1.0, 0.2, 3.0);
 }
+
+#[test]
+fn indefinite_metric_reports_the_failing_pivot() {
+    use gaitspline_codegen::cas::{Ctx, SymMatrix};
+    use gaitspline_codegen::geometry::{self, GeometryInput, InterpretError, Level};
+    // g = diag(1, cos a1): positive definite for |a1| < π/2 only
+    let mut ctx = Ctx::new();
+    let shape = vec![ctx.symbol("a1"), ctx.symbol("a2")];
+    let c = ctx.cos(shape[0]);
+    let (z, one) = (ctx.zero(), ctx.one());
+    let metric = SymMatrix {
+        rows: 2,
+        cols: 2,
+        data: vec![one, z, z, c],
+    };
+    let connection = SymMatrix::zeros(&mut ctx, 3, 2);
+    let input = GeometryInput {
+        shape: &shape,
+        metric: &metric,
+        connection: &connection,
+        cometric: &identity(2),
+    };
+    let geo = geometry::derive(&mut ctx, &input).expect("derives");
+    assert!(geo.interpret(&[0.5, 0.0], Level::Effort).is_ok());
+    match geo.interpret(&[2.0, 0.0], Level::Metric) {
+        Err(InterpretError::NotPositiveDefinite { pivot: 1, value }) => {
+            assert!((value - 2.0f64.cos()).abs() < 1e-15, "pivot value {value}")
+        }
+        other => panic!("expected a failing pivot 1, got {other:?}"),
+    }
+}

@@ -371,3 +371,31 @@ fn info_reflects_the_specs() {
     let limits = ThreeLinkPerfect.info().joint_limits.map(|l| l.to_vec());
     assert_eq!(limits, s.actuation.joint_limits);
 }
+
+#[test]
+fn non_finite_shapes_are_typed_errors_not_panics() {
+    use gaitspline_solver::GeometryError;
+    let mut j = GeometryJet::<f64, 2>::default();
+    for level in [
+        Level::Metric,
+        Level::Christoffel,
+        Level::Curvature,
+        Level::Effort,
+    ] {
+        for bad in [f64::NAN, f64::INFINITY] {
+            let e = ThreeLinkPerfect
+                .eval(&[0.1, bad], level, &mut j)
+                .unwrap_err();
+            assert_eq!(
+                e,
+                GeometryError::NonFinite { quantity: "metric" },
+                "{level:?} {bad}"
+            );
+        }
+    }
+    let mut j = GeometryJet::<f64, 5>::default();
+    let e = SixLinkViscous
+        .eval(&[0.1, 0.2, f64::NAN, 0.0, 0.0], Level::Effort, &mut j)
+        .unwrap_err();
+    assert_eq!(e, GeometryError::NonFinite { quantity: "metric" });
+}
