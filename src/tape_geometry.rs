@@ -40,12 +40,10 @@ fn with_scratch<S: Scalar, R>(f: impl FnOnce(&mut Vec<S>) -> R) -> R {
     result
 }
 
-/// Evaluate `tape` over `S`: `inputs` per tape input, results into `out` (one per output).
-/// `temps` is resized to the tape's register count (allocates only when it grows).
-pub fn eval_tape<S: Scalar>(tape: &Tape, inputs: &[S], temps: &mut Vec<S>, out: &mut [S]) {
-    if temps.len() < tape.n_temps {
-        temps.resize(tape.n_temps, S::zero());
-    }
+/// Evaluate `tape` over `S`: `inputs` per tape input, results into `out` (one per output),
+/// registers in `temps` (at least `tape.n_temps` long; a shorter slice leaves the missing
+/// registers at their default, so size it right). Allocates nothing.
+pub fn eval_tape<S: Scalar>(tape: &Tape, inputs: &[S], temps: &mut [S], out: &mut [S]) {
     let get = |o: Operand, temps: &[S]| -> S {
         match o {
             Operand::Input(i) => inputs.get(i as usize).copied().unwrap_or_default(),
@@ -83,21 +81,22 @@ fn eval_shape_stage<S: Scalar, const N: usize>(
     mut put: impl FnMut(Field, &[usize], S),
 ) {
     with_scratch::<S, _>(|buf| {
+        // One buffer per scalar type: [outputs | inputs | registers].
         let n_out = stage.tape.outputs.len();
         let n_in = stage.inputs.len();
-        let need = n_out + n_in;
+        let need = n_out + n_in + stage.tape.n_temps;
         if buf.len() < need {
             buf.resize(need, S::zero());
         }
-        let (outs, ins) = buf[..need].split_at_mut(n_out);
+        let (outs, rest) = buf[..need].split_at_mut(n_out);
+        let (ins, temps) = rest.split_at_mut(n_in);
         for (slot, v) in stage.inputs.iter().zip(ins.iter_mut()) {
             *v = match (slot.field, slot.index.first()) {
                 (Field::Shape, Some(&k)) => r.get(k).copied().unwrap_or_default(),
                 _ => S::zero(),
             };
         }
-        // Temporaries live in a second scratch vector of the same type.
-        with_scratch::<S, _>(|temps| eval_tape(&stage.tape, ins, temps, outs));
+        eval_tape(&stage.tape, ins, temps, outs);
         for (v, dests) in outs.iter().zip(&stage.outputs) {
             for d in dests {
                 put(d.slot.field, &d.slot.index, if d.negate { -*v } else { *v });

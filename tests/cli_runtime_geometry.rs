@@ -1,0 +1,183 @@
+//! The run-time geometry behind `--spec FILE` (the codegen tapes interpreted over any
+//! `Scalar`) equals the emitted code of the generated crate for bundled swimmers of three and
+//! four links (f64 and dual numbers), and evaluating it allocates nothing once warm.
+//!
+//! Runs without the test harness (`harness = false`) on the main thread only, so the
+//! process-wide allocation counter sees nothing but the code under test.
+
+use gaitspline::systems::{bundled_spec, derive_spec, SystemMeta};
+use gaitspline::tape_geometry::TapeGeometry;
+use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};
+use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
+use std::alloc::System;
+
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+fn tape<const N: usize>(name: &str) -> TapeGeometry<N> {
+    let spec = bundled_spec(name).unwrap();
+    let meta = SystemMeta::from_spec(&spec);
+    let limits = meta
+        .joint_limits
+        .as_ref()
+        .and_then(|l| <[[f64; 2]; N]>::try_from(l.as_slice()).ok());
+    TapeGeometry::new(
+        derive_spec(&spec).unwrap(),
+        &meta.name,
+        meta.links,
+        meta.fluid,
+        limits,
+        &spec.actuation.cometric,
+    )
+    .unwrap()
+}
+
+/// Every field of two jets (and the connections) agree to `tol` relative to the field's size.
+fn compare<S: Scalar, const N: usize>(
+    name: &str,
+    a: &GeometryJet<S, N>,
+    b: &GeometryJet<S, N>,
+    ca: &[[S; N]; 3],
+    cb: &[[S; N]; 3],
+    parts: impl Fn(S) -> Vec<f64>,
+) {
+    let fields: [(&str, Vec<S>, Vec<S>); 7] = [
+        (
+            "g",
+            a.g.as_flattened().to_vec(),
+            b.g.as_flattened().to_vec(),
+        ),
+        (
+            "g_inv",
+            a.g_inv.as_flattened().to_vec(),
+            b.g_inv.as_flattened().to_vec(),
+        ),
+        (
+            "christoffel",
+            a.christoffel.as_flattened().as_flattened().to_vec(),
+            b.christoffel.as_flattened().as_flattened().to_vec(),
+        ),
+        (
+            "riemann",
+            a.riemann
+                .as_flattened()
+                .as_flattened()
+                .as_flattened()
+                .to_vec(),
+            b.riemann
+                .as_flattened()
+                .as_flattened()
+                .as_flattened()
+                .to_vec(),
+        ),
+        (
+            "h_inv",
+            a.h_inv.as_flattened().to_vec(),
+            b.h_inv.as_flattened().to_vec(),
+        ),
+        (
+            "nabla_h_inv",
+            a.nabla_h_inv.as_flattened().as_flattened().to_vec(),
+            b.nabla_h_inv.as_flattened().as_flattened().to_vec(),
+        ),
+        (
+            "connection",
+            ca.as_flattened().to_vec(),
+            cb.as_flattened().to_vec(),
+        ),
+    ];
+    for (field, x, y) in fields {
+        let xs: Vec<f64> = x.iter().flat_map(|&v| parts(v)).collect();
+        let ys: Vec<f64> = y.iter().flat_map(|&v| parts(v)).collect();
+        let scale = ys.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        for (p, q) in xs.iter().zip(&ys) {
+            assert!(
+                (p - q).abs() <= 1e-10 * scale,
+                "{name} {field}: interpreted {p} vs emitted {q} (scale {scale:e})"
+            );
+        }
+    }
+}
+
+fn check_against<const N: usize, G: Geometry<N>>(name: &str, emitted: &G) -> usize {
+    let tg = tape::<N>(name);
+    let mut checked = 0;
+    for s in 0..5 {
+        let r: [f64; N] = std::array::from_fn(|k| 1.7 * ((s * 7 + k * 3) as f64 * 0.37).sin());
+        let (mut a, mut b) = (GeometryJet::default(), GeometryJet::default());
+        tg.eval(&r, Level::Effort, &mut a).unwrap();
+        emitted.eval(&r, Level::Effort, &mut b).unwrap();
+        compare(
+            name,
+            &a,
+            &b,
+            &tg.connection(&r),
+            &emitted.connection(&r),
+            |v| vec![v],
+        );
+        // Dual numbers along two directions.
+        let rd: [Dual<2>; N] = std::array::from_fn(|k| {
+            let mut d = Dual::<2>::variable(r[k], k % 2);
+            d.du[1] += 0.5;
+            d
+        });
+        let (mut a, mut b) = (GeometryJet::default(), GeometryJet::default());
+        tg.eval(&rd, Level::Effort, &mut a).unwrap();
+        emitted.eval(&rd, Level::Effort, &mut b).unwrap();
+        compare(
+            name,
+            &a,
+            &b,
+            &tg.connection(&rd),
+            &emitted.connection(&rd),
+            |v| vec![v.re, v.du[0], v.du[1]],
+        );
+        checked += 1;
+    }
+    checked
+}
+
+fn main() {
+    let mut passed = 0;
+    // 1. Interpreted tapes equal the emitted code.
+    assert_eq!(
+        check_against::<2, _>(
+            "three_link_perfect",
+            &gaitspline_generated::ThreeLinkPerfect
+        ),
+        5
+    );
+    assert_eq!(
+        check_against::<3, _>("four_link_viscous", &gaitspline_generated::FourLinkViscous),
+        5
+    );
+    passed += 1;
+
+    // 2. No allocation once warm (the thread-local scratch registers exist).
+    let tg = tape::<3>("four_link_perfect");
+    let r = [0.4, -0.7, 1.1];
+    let rd: [Dual<8>; 3] = std::array::from_fn(|k| Dual::variable(r[k], k));
+    let mut jet = GeometryJet::<f64, 3>::default();
+    let mut jd = GeometryJet::<Dual<8>, 3>::default();
+    tg.eval(&r, Level::Effort, &mut jet).unwrap();
+    tg.eval(&rd, Level::Effort, &mut jd).unwrap();
+    let _ = tg.connection(&r);
+    let _ = tg.connection(&rd);
+    let region = Region::new(GLOBAL);
+    let mut acc = 0.0;
+    for k in 0..50 {
+        let x = [r[0] + 1e-3 * k as f64, r[1], r[2]];
+        tg.eval(&x, Level::Effort, &mut jet).unwrap();
+        tg.eval(&rd, Level::Effort, &mut jd).unwrap();
+        acc += jet.riemann[0][0][1][1] + tg.connection(&x)[2][0] + tg.connection(&rd)[0][1].re;
+    }
+    let stats = region.change();
+    assert!(acc.is_finite());
+    assert_eq!(
+        stats.allocations + stats.reallocations,
+        0,
+        "run-time geometry allocated: {stats:?}"
+    );
+    passed += 1;
+    println!("cli_runtime_geometry: {passed} passed, 0 failed");
+}
