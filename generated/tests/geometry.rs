@@ -399,3 +399,82 @@ fn non_finite_shapes_are_typed_errors_not_panics() {
         .unwrap_err();
     assert_eq!(e, GeometryError::NonFinite { quantity: "metric" });
 }
+
+/// Dual numbers through the emitted code give the derivatives of every quantity (what the
+/// shooting solver's sensitivities rely on): compared with central differences in `f64`.
+fn duals_match_finite_differences<G: Geometry<N>, const N: usize>(sys: G, seed: u64) {
+    use gaitspline_solver::Dual;
+    let mut rng = Lcg(seed);
+    for _ in 0..4 {
+        let r: [f64; N] = rng.shape(-1.2, 1.2);
+        let rd: [Dual<N>; N] = core::array::from_fn(|k| Dual::variable(r[k], k));
+        let mut jd = GeometryJet::<Dual<N>, N>::default();
+        sys.eval(&rd, Level::Effort, &mut jd).expect("dual eval");
+        let ad = sys.connection(&rd);
+        for k in 0..N {
+            let h = 1e-4;
+            let (p, m) = (
+                jet(&sys, &shifted(&r, k, h)),
+                jet(&sys, &shifted(&r, k, -h)),
+            );
+            let (p2, m2) = (
+                jet(&sys, &shifted(&r, k, 2.0 * h)),
+                jet(&sys, &shifted(&r, k, -2.0 * h)),
+            );
+            let (fp, fm, fp2, fm2) = (flat(&p), flat(&m), flat(&p2), flat(&m2));
+            let du: [Vec<f64>; 6] = [
+                jd.g.iter().flatten().map(|x| x.du[k]).collect(),
+                jd.g_inv.iter().flatten().map(|x| x.du[k]).collect(),
+                jd.christoffel
+                    .iter()
+                    .flatten()
+                    .flatten()
+                    .map(|x| x.du[k])
+                    .collect(),
+                jd.riemann
+                    .iter()
+                    .flatten()
+                    .flatten()
+                    .flatten()
+                    .map(|x| x.du[k])
+                    .collect(),
+                jd.h_inv.iter().flatten().map(|x| x.du[k]).collect(),
+                jd.nabla_h_inv
+                    .iter()
+                    .flatten()
+                    .flatten()
+                    .map(|x| x.du[k])
+                    .collect(),
+            ];
+            for f in 0..6 {
+                let fd: Vec<f64> = (0..du[f].len())
+                    .map(|i| (8.0 * (fp[f][i] - fm[f][i]) - (fp2[f][i] - fm2[f][i])) / (12.0 * h))
+                    .collect();
+                let e = rel_err(&du[f], &fd);
+                assert!(
+                    e < 1e-7,
+                    "d{}/dr{k} by duals vs FD: {e:e} at {r:?}",
+                    FIELDS[f]
+                );
+            }
+            let a = |s: f64| sys.connection(&shifted(&r, k, s * h));
+            let (ap, am, ap2, am2) = (a(1.0), a(-1.0), a(2.0), a(-2.0));
+            for row in 0..3 {
+                for c in 0..N {
+                    let fd = (8.0 * (ap[row][c] - am[row][c]) - (ap2[row][c] - am2[row][c]))
+                        / (12.0 * h);
+                    assert!(
+                        (ad[row][c].du[k] - fd).abs() < 1e-7 * fd.abs().max(1.0),
+                        "dA/dr{k}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn dual_numbers_differentiate_the_emitted_code() {
+    duals_match_finite_differences(ThreeLinkPerfect, 51);
+    duals_match_finite_differences(FourLinkViscous, 52);
+}

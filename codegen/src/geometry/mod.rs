@@ -1,6 +1,6 @@
 //! Symbolic derivation of everything the spline solver needs from a shape-space metric.
 //!
-//! Two stages (see `notes` in the crate docs for the instruction counts behind this design):
+//! Two stages (staged beats the monolithic symbolic design, `monolithic`, from n = 3 on):
 //!
 //! 1. Shape tapes `r ↦ g`, `r ↦ (g, ∂g)`, `r ↦ (g, ∂g, ∂²g)` and `r ↦ A`, differentiated
 //!    symbolically in the physics context ([`jets`]).
