@@ -167,3 +167,38 @@ fn sphere_geodesics_stay_on_great_circles() {
         assert!(tr.h_drift < 1e-9);
     }
 }
+
+/// Nothing assumes a 2-D shape space: the flat cubic in ℝ⁴ (10 unknowns, `Dual<10>`).
+#[test]
+fn flat_cubic_in_four_dimensions_is_the_cubic_polynomial() {
+    let from = Gait::<4> {
+        name: "a".into(),
+        period: TAU,
+        offset: [0.0, 0.1, -0.2, 0.3],
+        cos: vec![[0.5, 0.2, 0.0, -0.3]],
+        sin: vec![[0.0, 0.4, 0.3, 0.1]],
+    };
+    let to = Gait::<4> {
+        name: "b".into(),
+        period: TAU,
+        offset: [1.0, 0.8, 0.5, -0.4],
+        cos: vec![[0.2, 0.0, 0.3, 0.1]],
+        sin: vec![[0.3, 0.2, 0.0, 0.2]],
+    };
+    let opts = TransitionOptions::new(CostKind::Acceleration).with_time_penalty(0.5);
+    let tr = solve_transition(&FlatCartesian::<4>, &from, 0.4, &to, &opts).unwrap();
+    assert_eq!(tr.status, Status::Converged);
+    assert_eq!(tr.unknowns.len(), 10);
+    let traj = &tr.trajectory;
+    let n = traj.t.len();
+    let arr = |v: &Vec<f64>| -> [f64; 4] { [v[0], v[1], v[2], v[3]] };
+    let (x0, v0) = (arr(&traj.r[0]), arr(&traj.rdot[0]));
+    let (x1, v1) = (arr(&traj.r[n - 1]), arr(&traj.rdot[n - 1]));
+    for i in 0..n {
+        let p = hermite(&x0, &v0, &x1, &v1, tr.duration, traj.t[i])[0];
+        for k in 0..4 {
+            assert!((p[k] - traj.r[i][k]).abs() < 1e-9, "sample {i}, joint {k}");
+        }
+    }
+    assert!(tr.transversality.iter().all(|x| x.abs() < 1e-8));
+}
