@@ -196,8 +196,8 @@ fn flat_cubic_in_four_dimensions_is_the_cubic_polynomial() {
     let (x1, v1) = (arr(&traj.r[n - 1]), arr(&traj.rdot[n - 1]));
     for i in 0..n {
         let p = hermite(&x0, &v0, &x1, &v1, tr.duration, traj.t[i])[0];
-        for k in 0..4 {
-            assert!((p[k] - traj.r[i][k]).abs() < 1e-9, "sample {i}, joint {k}");
+        for (k, (pk, rk)) in p.iter().zip(&traj.r[i]).enumerate() {
+            assert!((pk - rk).abs() < 1e-9, "sample {i}, joint {k}");
         }
     }
     assert!(tr.transversality.iter().all(|x| x.abs() < 1e-8));
