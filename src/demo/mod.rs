@@ -36,8 +36,8 @@ pub const PROBLEMS: [(&str, &[CostKind]); 2] = [
     ),
 ];
 
-/// The shape-space window of the figures (rad), sysplotter's ±2.5.
-pub const WINDOW: (f64, f64) = (-2.5, 2.5);
+/// The shape-space window of the figures (rad): a margin around the specs' ±2.5 rad joint limits.
+pub const WINDOW: (f64, f64) = (-2.75, 2.75);
 
 /// What one system contributes: its solved transitions and what the figures need from it.
 pub struct SystemOutcome {
