@@ -36,9 +36,9 @@ fn inspect_json_matches_sysplotter() {
     let reference: Value = serde_json::from_str(
         &std::fs::read_to_string(concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../shared/reference/sysplotter_three_link.json"
+            "/tests/data/reference/sysplotter_three_link.json"
         ))
-        .expect("shared/reference beside the repository"),
+        .expect("tests/data/reference/sysplotter_three_link.json"),
     )
     .unwrap();
     for (spec, key) in [

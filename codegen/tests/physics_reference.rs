@@ -15,7 +15,7 @@ fn spec(name: &str) -> Spec {
 }
 
 fn reference() -> serde_json::Value {
-    let path = root().join("../shared/reference/sysplotter_three_link.json");
+    let path = root().join("tests/data/reference/sysplotter_three_link.json");
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     serde_json::from_str(&text).expect("valid JSON")
 }

@@ -107,7 +107,7 @@ fn bundled_three_link_gaits() {
 #[test]
 fn reference_test_gaits_from_struct_fields() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../shared/reference/test_metric_transitions.json");
+        .join("../tests/data/reference/test_metric_transitions.json");
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     let row =

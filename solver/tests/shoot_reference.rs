@@ -12,7 +12,7 @@ use serde_json::Value;
 fn reference() -> Value {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../shared/reference/test_metric_transitions.json"
+        "/../tests/data/reference/test_metric_transitions.json"
     );
     let text = std::fs::read_to_string(path).expect("reference file");
     serde_json::from_str(&text).expect("reference JSON")
