@@ -7,7 +7,7 @@ pub mod emit;
 pub mod expand;
 pub mod frontend;
 pub mod geometry;
-pub mod spec;
 pub mod physics;
+pub mod spec;
 
 pub use builder::Builder;
