@@ -1,7 +1,7 @@
 //! Symbolic derivation of the local connection A(r) and the shape-space metric of a planar
 //! N-link swimmer (SWIMMERS.md, sysplotter conventions).
 //!
-//! [`derive`] builds, exactly (rational constants and π), for the joint-angle symbols
+//! [`derive()`] builds, exactly (rational constants and π), for the joint-angle symbols
 //! `a1 … a{N−1}`:
 //!
 //! 1. the full link Jacobians 𝒥ᵢ = [Ad_{gᵢ⁻¹} | Jᵢ] relative to the spec's base frame

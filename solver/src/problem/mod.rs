@@ -13,7 +13,7 @@
 //! | [`cubic`] | `[x, v, a, j, q]` (B = 5) | ∫ g(a, a) dt |
 //! | [`effort`] | `[x, v, E, P, q]` (B = 5) | ∫ h*(E, E) dt = ∫ \|F\|²_g̃ dt |
 //!
-//! The right-hand sides evaluate the geometry into a caller-provided [`GeometryJet`] and never
+//! The right-hand sides evaluate the geometry into a caller-provided [`GeometryJet`](crate::GeometryJet) and never
 //! allocate.
 
 pub mod cubic;
