@@ -1,6 +1,9 @@
 //! Nanoseconds per evaluation of the generated geometry of the three-link perfect-fluid
 //! swimmer: g (+ g⁻¹), Γ, R, h* and ∇h* by level, the connection, and the effort level in dual
 //! numbers (what the shooting solver's sensitivities cost).
+//!
+//! Hand-written (not generated): it checks the `@generated` code in `../src`, which only
+//! `cargo run -p gaitspline-codegen --bin regen` writes.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gaitspline_generated::{SixLinkPerfect, ThreeLinkPerfect};

@@ -3,6 +3,9 @@
 //!
 //! Runs without the test harness (`harness = false`) on the main thread only, so the
 //! process-wide counter of `stats_alloc` sees nothing but the code under test.
+//!
+//! Hand-written (not generated): it checks the `@generated` code in `../src`, which only
+//! `cargo run -p gaitspline-codegen --bin regen` writes.
 
 use gaitspline_generated::*;
 use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};

@@ -1,6 +1,9 @@
 //! The emitted geometry against independent numerical oracles: central finite differences of
 //! the emitted metric and Christoffel symbols, Brioschi's formula in 2-D, the algebraic
 //! identities of the curvature tensor, and ∇h* = −h*(∇h)h*.
+//!
+//! Hand-written (not generated): it checks the `@generated` code in `../src`, which only
+//! `cargo run -p gaitspline-codegen --bin regen` writes.
 
 #![allow(clippy::needless_range_loop)] // tensor index arithmetic reads best with indices
 

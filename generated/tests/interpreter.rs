@@ -1,5 +1,8 @@
 //! The emitted code equals the tape interpreter (the CAS oracle) at random shapes, for every
 //! bundled system and every quantity, including the local connection.
+//!
+//! Hand-written (not generated): it checks the `@generated` code in `../src`, which only
+//! `cargo run -p gaitspline-codegen --bin regen` writes.
 
 mod support;
 use gaitspline_codegen::geometry::{Field, Level as CasLevel};

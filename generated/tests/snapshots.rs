@@ -1,5 +1,8 @@
 //! insta snapshots of every system's instruction statistics and of the emitted code of the
 //! three-link systems, so expression swell and emission changes show up in review.
+//!
+//! Hand-written (not generated): it checks the `@generated` code in `../src`, which only
+//! `cargo run -p gaitspline-codegen --bin regen` writes.
 
 mod support;
 use gaitspline_codegen::emit::EmitOptions;

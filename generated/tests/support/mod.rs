@@ -1,5 +1,8 @@
 //! Shared helpers of the generated-code tests: the list of bundled systems, the interpreter
 //! oracle, random shapes and conversions between the solver's nested arrays and flat vectors.
+//!
+//! Hand-written (not generated): it checks the `@generated` code in `../src`, which only
+//! `cargo run -p gaitspline-codegen --bin regen` writes.
 #![allow(dead_code)]
 
 use gaitspline_codegen::frontend::{self, Derivation};
