@@ -73,6 +73,8 @@ pub struct GeodesicSystem<'a, G, const N: usize> {
     pub w_x: f64,
     /// Weight of the orthogonality row.
     pub w_o: f64,
+    /// A fixed target phase replaces the orthogonality row by `t_f − t_f,fixed`.
+    pub fixed_phase: Option<f64>,
     /// Right-hand-side evaluations so far.
     pub evals: Cell<usize>,
 }
@@ -123,7 +125,10 @@ impl<G: Geometry<N>, const N: usize> System for GeodesicSystem<'_, G, N> {
         for k in 0..N {
             out[k] = (y[0][k] - phi[k]).scale(self.w_x);
         }
-        out[N] = inner(&jet.g, &y[1], &phid).scale(self.w_o);
+        out[N] = match self.fixed_phase {
+            Some(p) => tf - S::from_f64(p),
+            None => inner(&jet.g, &y[1], &phid).scale(self.w_o),
+        };
         if out.iter().any(|r| !r.re().is_finite()) {
             return Err(EvalError::NonFinite);
         }

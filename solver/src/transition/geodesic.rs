@@ -1,0 +1,402 @@
+//! Path-optimal transitions: the shortest geodesic from the start shape to the target gait,
+//! meeting it g-orthogonally.
+//!
+//! The default search scans `L(t_f)` — the length of the geodesic from the start shape to
+//! `φ_d(t_f)`, a two-point problem in the initial velocity alone — over a periodic grid of target
+//! phases, marching around the period with each node warm-started from its neighbour; the scan's
+//! local minima are then polished on the square system with the orthogonality condition.
+
+use super::*;
+use crate::problem::geodesic as ode;
+
+/// The geodesic shooting problem, scaled, with the weights of its rows.
+struct GeodesicSetup<'a, G, const N: usize> {
+    sys: GeodesicSystem<'a, Scaled<'a, G>, N>,
+    nopts: NewtonOptions,
+}
+
+pub(super) fn solve_geodesic<G: Geometry<N>, const N: usize, const M: usize>(
+    geom: &G,
+    from: &Gait<N>,
+    t0: f64,
+    to: &Gait<N>,
+    opts: &TransitionOptions,
+) -> Result<Transition, TransitionError> {
+    let x0 = from.eval(t0, 0);
+    let lambda = metric_scale(geom, &x0, opts)?;
+    let sg = Scaled {
+        inner: geom,
+        lambda,
+    };
+    let speed_gait = |t: f64| -> Result<f64, TransitionError> {
+        cost_rate(&sg, None, &to.eval(t, 0), &to.eval(t, 1), &to.eval(t, 2))
+            .map_err(|e| TransitionError::Geometry(e.to_string()))
+    };
+    // Orthogonality row weight: 1 / (typical |φ̇_d|_g · chord).
+    let mut chord = 0.0_f64;
+    let mut speed = 0.0_f64;
+    for i in 0..8 {
+        let t = to.period * i as f64 / 8.0;
+        let x1 = to.eval(t, 0);
+        chord = chord.max(
+            x0.iter()
+                .zip(&x1)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt(),
+        );
+        speed = speed.max(speed_gait(t)?);
+    }
+    let w_o = 1.0 / (speed.max(1e-12) * chord.max(1e-3) * 2.0);
+    let mut nopts = NewtonOptions::new(Method::Newton);
+    nopts.tol = opts.residual_tol;
+    nopts.max_iterations = opts.max_iterations;
+    nopts.max_step = vec![to.period / 8.0];
+    let setup = GeodesicSetup {
+        sys: GeodesicSystem {
+            geom: &sg,
+            x0,
+            target: to,
+            tol: opts.ode,
+            x_box: search_box(from, to),
+            w_x: 1.0,
+            w_o,
+            fixed_phase: None,
+            evals: Cell::new(0),
+        },
+        nopts,
+    };
+    let mut att = Attempts::new(to.period);
+    let extra_evals = Cell::new(0);
+    let landscape = match &opts.search {
+        Search::Landscape(lo) => {
+            let (land, candidates) = scan::<_, N, M>(&setup, lo, lambda, &extra_evals)?;
+            for (k, z) in candidates.iter().take(lo.polish).enumerate() {
+                att.tried += 1;
+                let (rep, method) = newton_then_lm::<_, M>(&setup.sys, z, &setup.nopts)?;
+                let obj = setup.length(&rep.z);
+                att.record(
+                    rep,
+                    obj,
+                    SolveMethod {
+                        strategy: Strategy::Landscape,
+                        iteration: method,
+                        start: k,
+                    },
+                );
+            }
+            if att.optima.is_empty() {
+                multistart::<_, N, M>(&setup, opts.tf_starts, &mut att)?;
+            }
+            Some(land)
+        }
+        Search::Multistart => {
+            multistart::<_, N, M>(&setup, opts.tf_starts, &mut att)?;
+            None
+        }
+    };
+    finish(geom, from, t0, &setup, att, lambda, landscape, extra_evals.get(), opts)
+}
+
+impl<G: Geometry<N>, const N: usize> GeodesicSetup<'_, G, N> {
+    /// The (scaled) length of the shot from `z = (t_f, v₀)`.
+    fn length(&self, z: &[f64]) -> Option<f64> {
+        let v0: [f64; N] = core::array::from_fn(|i| z[1 + i]);
+        self.sys
+            .shoot(v0, |_: &Step<'_, ode::State<f64, N>>| {})
+            .ok()
+            .map(|(y, _)| y[2][0])
+            .filter(|l| l.is_finite())
+    }
+
+    /// The straight-line start for target phase `tf`: `v₀ = φ_d(t_f) − x₀`.
+    fn straight(&self, tf: f64) -> Vec<f64> {
+        let x1 = self.sys.target.eval(tf, 0);
+        let mut z = vec![tf];
+        z.extend(x1.iter().zip(&self.sys.x0).map(|(a, b)| a - b));
+        z
+    }
+}
+
+/// The scan of `L(t_f)` over the landscape's columns (twice as many as the spline grid's: a
+/// geodesic node is cheap). Returns the landscape (one row, physical lengths) and the unknowns
+/// of its local minima, best first.
+fn scan<G: Geometry<N>, const N: usize, const M: usize>(
+    setup: &GeodesicSetup<'_, G, N>,
+    lo: &LandscapeOptions,
+    lambda: f64,
+    evals: &Cell<usize>,
+) -> Result<(Landscape, Vec<Vec<f64>>), TransitionError> {
+    let period = setup.sys.target.period;
+    let n = 2 * lo.tf_points.max(1);
+    let tf: Vec<f64> = (0..n).map(|i| period * i as f64 / n as f64).collect();
+    let mut value = vec![f64::NAN; n];
+    let mut zs: Vec<Option<Vec<f64>>> = vec![None; n];
+    let mut nopts = setup.nopts.clone();
+    nopts.tol = landscape::NODE_RESIDUAL.max(setup.nopts.tol);
+    nopts.max_iterations = landscape::NODE_ITERATIONS;
+    let mut node = GeodesicSystem {
+        tol: landscape::node_tolerances(&setup.sys.tol),
+        evals: Cell::new(0),
+        ..setup.sys
+    };
+    let (mut solved, mut failed) = (0, 0);
+    let mut prev: Option<Vec<f64>> = None;
+    for (i, &tfi) in tf.iter().enumerate() {
+        node.fixed_phase = Some(tfi);
+        let mut guesses = Vec::with_capacity(2);
+        if let Some(p) = &prev {
+            let mut z = p.clone();
+            z[0] = tfi;
+            guesses.push(z);
+        }
+        guesses.push(setup.straight(tfi));
+        let mut got = None;
+        for z0 in guesses {
+            let (rep, _) = newton_then_lm::<_, M>(&node, &z0, &nopts)?;
+            if rep.outcome == Outcome::Converged {
+                got = Some(rep.z);
+                break;
+            }
+        }
+        let l = got.as_ref().and_then(|z| {
+            let v0: [f64; N] = core::array::from_fn(|k| z[1 + k]);
+            node.shoot(v0, |_: &Step<'_, ode::State<f64, N>>| {})
+                .ok()
+                .map(|(y, _)| y[2][0])
+                .filter(|l| l.is_finite())
+        });
+        match (got, l) {
+            (Some(z), Some(l)) => {
+                solved += 1;
+                value[i] = l * lambda.sqrt();
+                prev = Some(z.clone());
+                zs[i] = Some(z);
+            }
+            _ => {
+                failed += 1;
+                prev = None;
+            }
+        }
+    }
+    evals.set(evals.get() + node.rhs_evals());
+    let rows = vec![value];
+    let candidates = landscape::local_minima(&rows)
+        .into_iter()
+        .filter_map(|(_, i)| zs[i].clone())
+        .collect();
+    Ok((
+        Landscape {
+            t_f: tf,
+            duration: Vec::new(),
+            value: rows,
+            nodes_solved: solved,
+            nodes_failed: failed,
+        },
+        candidates,
+    ))
+}
+
+/// The legacy search: Newton (then LM) from straight-line starts at `starts` target phases.
+fn multistart<G: Geometry<N>, const N: usize, const M: usize>(
+    setup: &GeodesicSetup<'_, G, N>,
+    starts: usize,
+    att: &mut Attempts,
+) -> Result<(), TransitionError> {
+    let period = setup.sys.target.period;
+    for i in 0..starts {
+        let z0 = setup.straight(period * i as f64 / starts as f64);
+        att.tried += 1;
+        let (rep, method) = newton_then_lm::<_, M>(&setup.sys, &z0, &setup.nopts)?;
+        let obj = setup.length(&rep.z);
+        att.record(
+            rep,
+            obj,
+            SolveMethod {
+                strategy: Strategy::Direct,
+                iteration: method,
+                start: i,
+            },
+        );
+    }
+    Ok(())
+}
+
+/// Sample the geodesic from `z` at `samples` points of τ.
+fn sampled<G: Geometry<N>, const N: usize>(
+    sys: &GeodesicSystem<'_, G, N>,
+    z: &[f64],
+    samples: usize,
+) -> (Vec<(f64, ode::State<f64, N>)>, Option<ode::State<f64, N>>) {
+    let v0: [f64; N] = core::array::from_fn(|i| z[1 + i]);
+    let taus: Vec<f64> = (0..samples)
+        .map(|i| i as f64 / (samples - 1) as f64)
+        .collect();
+    let mut states = Vec::new();
+    let end = sys
+        .shoot(v0, |st: &Step<'_, ode::State<f64, N>>| {
+            collect_samples(&taus, st, &mut states);
+        })
+        .ok()
+        .map(|(y, _)| y);
+    (states, end)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn finish<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    from: &Gait<N>,
+    t0: f64,
+    setup: &GeodesicSetup<'_, G, N>,
+    mut att: Attempts,
+    lambda: f64,
+    landscape: Option<Landscape>,
+    extra_evals: usize,
+    opts: &TransitionOptions,
+) -> Result<Transition, TransitionError> {
+    let sys = &setup.sys;
+    let (x0, to) = (sys.x0, sys.target);
+    let mut jet0 = GeometryJet::<f64, N>::default();
+    geom.eval(&x0, Level::Metric, &mut jet0)
+        .map_err(|e| TransitionError::Geometry(e.to_string()))?;
+    // The reported duration: the length at the current gait's metric speed (T = L at rest).
+    let s0 = inner(&jet0.g, &from.eval(t0, 1), &from.eval(t0, 1)).sqrt();
+    let duration_of = |length: f64| {
+        if !length.is_finite() {
+            f64::NAN
+        } else if s0 > 0.0 {
+            length / s0
+        } else {
+            length
+        }
+    };
+    let found = att.sorted();
+    let mut optima: Vec<LocalOptimum> = found
+        .iter()
+        .map(|f| {
+            let (states, _) = sampled(sys, &f.rep.z, spline::LIMIT_SAMPLES);
+            let norm = spline::recomputed_norm(sys, &f.rep.z).unwrap_or(f64::NAN);
+            let length = f.objective * lambda.sqrt();
+            LocalOptimum {
+                value: length,
+                cost: length,
+                t_f: wrap_phase(f.rep.z[0], to.period),
+                duration: duration_of(length),
+                leaves_joint_limits: spline::leaves_limits(geom, states.iter().map(|(_, y)| y[0])),
+                converged: norm.is_finite() && norm < opts.residual_tol,
+                residual_norm: norm,
+                chosen: false,
+            }
+        })
+        .collect();
+    let (rep, method, solver_failure) = match spline::choose(&optima, opts.within_limits) {
+        Some(k) => {
+            optima[k].chosen = true;
+            (found[k].rep.clone(), Some(found[k].method), None)
+        }
+        None => match optima.iter().position(|o| o.converged) {
+            Some(k) => {
+                optima[k].chosen = true;
+                (
+                    found[k].rep.clone(),
+                    Some(found[k].method),
+                    Some(FailureReason::NoOptimumWithinLimits),
+                )
+            }
+            None => {
+                let rep = att.failure_report(N + 1);
+                let reason = failure_of(&rep, opts.residual_tol);
+                (rep, None, Some(reason))
+            }
+        },
+    };
+    let z = rep.z.clone();
+    let tf = z[0];
+    let (states, end) = sampled(sys, &z, opts.samples);
+    let (y1, length_scaled) = match end {
+        Some(y) => (y, y[2][0]),
+        None => ([[f64::NAN; N]; 3], f64::NAN),
+    };
+    let length = length_scaled * lambda.sqrt();
+    let duration = duration_of(length);
+    let mut traj = Trajectory::default();
+    let mut e0 = f64::NAN;
+    let mut drift = 0.0_f64;
+    let mut jet = GeometryJet::<f64, N>::default();
+    for (tau, y) in &states {
+        if sys.geom.eval(&y[0], Level::Christoffel, &mut jet).is_err() {
+            continue;
+        }
+        let e = inner(&jet.g, &y[1], &y[1]);
+        if e0.is_nan() {
+            e0 = e;
+        }
+        drift = drift.max((e - e0).abs() / e0.abs().max(1.0));
+        let rdot: Vec<f64> = y[1].iter().map(|v| v / duration).collect();
+        traj.t.push(tau * duration);
+        traj.r.push(row(&y[0]));
+        traj.rdot.push(rdot);
+        traj.acceleration.push(vec![0.0; N]);
+        traj.torque.push(vec![0.0; N]);
+        traj.cost_rate.push(e.sqrt() * lambda.sqrt() / duration);
+    }
+    let phi = to.eval(tf, 0);
+    let phid = to.eval(tf, 1);
+    let mut jet1 = GeometryJet::<f64, N>::default();
+    let ortho = if sys.geom.eval(&y1[0], Level::Metric, &mut jet1).is_ok() {
+        let nv = inner(&jet1.g, &y1[1], &y1[1]).sqrt();
+        let nd = inner(&jet1.g, &phid, &phid).sqrt();
+        inner(&jet1.g, &y1[1], &phid) / (nv * nd).max(1e-300)
+    } else {
+        f64::NAN
+    };
+    let mut residual: Vec<f64> = (0..N).map(|k| y1[0][k] - phi[k]).collect();
+    residual.push(ortho);
+    let boundary_error = residual.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let (joints, torque_x, acc_x) = limit_flags(geom, &traj, opts);
+    let check = Recomputed {
+        residual: spline::recomputed_norm(sys, &z),
+        tol: opts.residual_tol,
+        duration,
+        duration_limit: f64::INFINITY,
+        t_f: tf,
+    };
+    let mut status = decide_status(solver_failure, &check);
+    if status == Status::Converged && opts.enforce_limits && (joints || torque_x || acc_x) {
+        status = Status::NotConverged {
+            reason: spline::violation(joints, torque_x),
+        };
+    }
+    Ok(Transition {
+        status,
+        cost_kind: CostKind::Path,
+        formulation: opts.formulation,
+        t0,
+        t_f: wrap_phase(tf, to.period),
+        t_f_unwrapped: tf,
+        duration,
+        cost: length,
+        time_penalty: 0.0,
+        objective: length,
+        boundary_residual: residual,
+        boundary_error,
+        transversality: [0.0, ortho],
+        hamiltonian: e0,
+        h_drift: drift,
+        iterations: att.iterations,
+        rhs_evals: sys.rhs_evals() + extra_evals,
+        starts_tried: att.tried,
+        solutions_found: att.found,
+        method,
+        metric_scale: lambda,
+        leaves_joint_limits: joints,
+        exceeds_torque_limit: torque_x,
+        exceeds_acceleration_limit: acc_x,
+        max_torque: 0.0,
+        max_acceleration: 0.0,
+        local_optima: optima,
+        landscape,
+        unknowns: z,
+        trajectory: traj,
+    })
+}

@@ -1,0 +1,297 @@
+//! The public entry point: the optimal transition from one gait to another.
+//!
+//! ```text
+//! let opts = TransitionOptions::new(CostKind::Torque).with_time_penalty(1.0);
+//! let tr = solve_transition(&geometry, &forward, t0, &turning, &opts)?;
+//! ```
+//!
+//! # What is solved
+//! * [`CostKind::Path`]: the shortest geodesic from φ₀(t₀) to the target gait, meeting it
+//!   g-orthogonally (SPLINES.md §4, P1). It is shot with T = 1; afterwards it is re-timed so that
+//!   its (constant) metric speed equals the metric speed of the current gait at t₀, i.e. the
+//!   reported duration is `T = L / |φ̇₀(t₀)|_g` (T = L when the gait is at rest). No time penalty.
+//! * [`CostKind::Acceleration`] / [`CostKind::Torque`]: minimize `J + c T` (well-posed
+//!   formulation, the default) by the square system in `z = (t_f, T, p₀, q₀)`. The time penalty c
+//!   defaults to the target gait's own mean cost rate over one period. With
+//!   [`TransitionOptions::with_fixed_duration`] T is fixed instead and only t_f is optimized.
+//!   [`Formulation::Paper`] solves the paper's penalty formulation instead (see
+//!   [`crate::shoot::paper`]).
+//!
+//! # Non-dimensionalization
+//! Internally the metric is divided by λ = tr g(φ₀(t₀)) / n (or the value given by
+//! [`TransitionOptions::with_metric_scale`]). Γ and R are unchanged, the cubic's cost scales by
+//! 1/λ and the torque cost by 1/λ², and the time penalty is scaled by the same power, so the
+//! optimal (t_f, T) is unchanged; every reported number is in physical units.
+//!
+//! # Globalization
+//! 1. **Multistart + Hermite guess** ("direct"): for target phases spread over the period, the
+//!    duration minimizing the cubic-Hermite curve's `J + cT`; the Hermite curve's covariant
+//!    initial data give `(p₀, q₀)`. Each start runs damped Newton, then Levenberg–Marquardt.
+//! 2. Always, from the two best-ranked starts, the **metric homotopy**: the metric frozen at
+//!    φ₀(t₀) (a flat problem) deformed to the true one ([`crate::problem::wrap::Homotopy`]),
+//!    adaptive steps in s ∈ [0, 1], each step warm-started.
+//! 3. If nothing converged yet (effort spline only), the **cost homotopy**: solve with h = g
+//!    (the cubic in effort variables) and blend h to M g̃ M ([`crate::problem::wrap::EffortBlend`]).
+//! 4. If nothing converged yet, **fixed-T continuation**: solve with T frozen at the start's
+//!    value, then release T; then **penalty continuation**: c from 16c halving down to c; then
+//!    the homotopy from the remaining starts.
+//!
+//! Every Newton / LM solve runs in two phases: a loose one (integrator rtol ≥ 1e-8, at most
+//! 5000 steps, residual 1e-6) and a polish at the requested tolerances. Shots that leave a box
+//! around both gaits (their range ± 2π) or exceed 8 target periods are abandoned.
+//!
+//! The best converged solution (least `J + cT`, least length for geodesics) is kept and the
+//! method that produced it is recorded in [`Transition::method`].
+
+use crate::gait::Gait;
+use crate::geometry::{Geometry, GeometryJet, Level};
+use crate::ode::{Step, Tolerances};
+use crate::problem::wrap::Scaled;
+use crate::problem::{cubic, inner, mat_vec, RhsFlags};
+use crate::shoot::guess::hermite_costates;
+use crate::shoot::newton::{self, DimensionMismatch, Method, NewtonOptions, NewtonReport, Outcome};
+use crate::shoot::systems::{cost_rate, GeodesicSystem, SplineKind, SplineSystem};
+use crate::shoot::{EvalError, IntegratorFailure, System};
+use core::cell::Cell;
+use serde::Serialize;
+mod continuation;
+mod geodesic;
+mod landscape;
+mod options;
+mod paper;
+mod report;
+mod spline;
+
+pub use landscape::{Landscape, LandscapeOptions};
+pub use options::{CostKind, Formulation, Search, TransitionOptions};
+pub use report::{
+    FailureReason, LocalOptimum, SolveMethod, Status, Strategy, Trajectory, Transition,
+    TransitionError,
+};
+use report::{decide_status, failure_of, failure_of_eval, newton_then_lm, Attempts, Recomputed};
+use landscape::spline_landscape;
+use spline::SplineSetup;
+use geodesic::solve_geodesic;
+use spline::solve_spline;
+use paper::solve_paper;
+
+/// The mean cost rate of a gait over one period (composite Simpson, 256 intervals): the default
+/// time penalty. For [`CostKind::Path`] the mean metric speed.
+///
+/// # Errors
+/// [`EvalError`] if the geometry fails along the gait.
+pub fn mean_cost_rate<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    gait: &Gait<N>,
+    cost: CostKind,
+) -> Result<f64, EvalError> {
+    let m = 256;
+    let h = gait.period / m as f64;
+    let mut s = 0.0;
+    for i in 0..m {
+        // periodic: the trapezoid rule is spectrally accurate
+        let t = h * i as f64;
+        s += cost_rate(
+            geom,
+            cost.spline(),
+            &gait.eval(t, 0),
+            &gait.eval(t, 1),
+            &gait.eval(t, 2),
+        )?;
+    }
+    Ok(s / m as f64)
+}
+
+/// Solve the optimal transition from `from` at phase `t0` to the gait `to`.
+///
+/// Non-convergence is data ([`Status::NotConverged`]); errors are invalid input.
+///
+/// This convenience entry picks the dual-number widths from `N` at run time, which makes the
+/// compiler instantiate the solver for every supported width (N = 1…6). Code that is itself
+/// generic over many geometries should call [`solve_transition_lanes`] with the widths spelled
+/// out, so that each geometry is compiled once per problem kind only.
+///
+/// # Errors
+/// [`TransitionError`] for invalid options, an unsupported dimension (N > 6) or a geometry that
+/// fails at the start shape.
+pub fn solve_transition<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    from: &Gait<N>,
+    t0: f64,
+    to: &Gait<N>,
+    opts: &TransitionOptions,
+) -> Result<Transition, TransitionError> {
+    macro_rules! dispatch {
+        ($($n:literal),*) => {
+            match N {
+                $($n => solve_transition_lanes::<G, N, { $n + 1 }, { 2 * $n + 2 }>(
+                    geom, from, t0, to, opts,
+                ),)*
+                n => Err(TransitionError::UnsupportedDimension(n)),
+            }
+        };
+    }
+    dispatch!(1, 2, 3, 4, 5, 6)
+}
+
+/// [`solve_transition`] with the dual-number widths given: `MG = N + 1` lanes for the geodesic's
+/// unknowns `(t_f, v₀)` and `MS = 2N + 2` for the splines' `(t_f, T, p₀, q₀)`. Each call
+/// instantiates the solver once per problem kind.
+///
+/// # Errors
+/// As [`solve_transition`]; a width that does not match `N` is
+/// [`TransitionError::UnsupportedDimension`].
+pub fn solve_transition_lanes<G: Geometry<N>, const N: usize, const MG: usize, const MS: usize>(
+    geom: &G,
+    from: &Gait<N>,
+    t0: f64,
+    to: &Gait<N>,
+    opts: &TransitionOptions,
+) -> Result<Transition, TransitionError> {
+    validate(opts, t0)?;
+    if MG != N + 1 || MS != 2 * N + 2 {
+        return Err(TransitionError::UnsupportedDimension(N));
+    }
+    match (opts.cost, opts.formulation) {
+        (CostKind::Path, _) => solve_geodesic::<G, N, MG>(geom, from, t0, to, opts),
+        (_, Formulation::WellPosed) => solve_spline::<G, N, MS>(geom, from, t0, to, opts),
+        (_, Formulation::Paper) => solve_paper::<G, N, MS>(geom, from, t0, to, opts),
+    }
+}
+
+fn validate(opts: &TransitionOptions, t0: f64) -> Result<(), TransitionError> {
+    let bad = |name, value: f64, ok: bool| {
+        if ok {
+            Ok(())
+        } else {
+            Err(TransitionError::InvalidOption { name, value })
+        }
+    };
+    bad("t0", t0, t0.is_finite())?;
+    if let Some(c) = opts.time_penalty {
+        bad("time_penalty", c, c.is_finite() && c >= 0.0)?;
+    }
+    if let Some(t) = opts.fixed_duration {
+        bad("fixed_duration", t, t.is_finite() && t > 0.0)?;
+    }
+    if let Some(l) = opts.metric_scale {
+        bad("metric_scale", l, l.is_finite() && l > 0.0)?;
+    }
+    bad("residual_tol", opts.residual_tol, opts.residual_tol > 0.0)?;
+    bad("samples", opts.samples as f64, opts.samples >= 2)?;
+    bad("tf_starts", opts.tf_starts as f64, opts.tf_starts >= 1)?;
+    Ok(())
+}
+
+/// λ = tr g(x0) / n unless given.
+fn metric_scale<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    x0: &[f64; N],
+    opts: &TransitionOptions,
+) -> Result<f64, TransitionError> {
+    if let Some(l) = opts.metric_scale {
+        return Ok(l);
+    }
+    let mut jet = GeometryJet::<f64, N>::default();
+    geom.eval(x0, Level::Metric, &mut jet)
+        .map_err(|e| TransitionError::Geometry(e.to_string()))?;
+    let tr: f64 = (0..N).map(|i| jet.g[i][i]).sum::<f64>() / N.max(1) as f64;
+    if tr.is_finite() && tr > 0.0 {
+        Ok(tr)
+    } else {
+        Err(TransitionError::Geometry(format!("metric trace {tr}")))
+    }
+}
+
+/// The residual tolerance of the loose first phase of every solve.
+const LOOSE_RESIDUAL: f64 = 1e-6;
+/// Step limit of the loose phase (a converging shot takes tens of steps; run-away shots are
+/// abandoned early).
+const LOOSE_MAX_STEPS: usize = 5_000;
+/// How often a start's duration is shrunk until its shot can be integrated.
+const START_SHRINKS: usize = 6;
+/// Iterations of the loose phase (per method).
+const LOOSE_ITERATIONS: usize = 40;
+/// Iterations allowed to polish a loose solution.
+const POLISH_ITERATIONS: usize = 12;
+/// Durations beyond this many target periods are rejected during the iteration.
+const MAX_DURATION_PERIODS: f64 = 8.0;
+
+/// Margin (rad) of the search box around both gaits' ranges.
+const BOX_MARGIN: f64 = core::f64::consts::TAU;
+
+/// The per-coordinate range of both gaits, widened by [`BOX_MARGIN`]: shots that leave it have
+/// run away and are abandoned early.
+fn search_box<const N: usize>(from: &Gait<N>, to: &Gait<N>) -> [[f64; 2]; N] {
+    let mut b = [[f64::INFINITY, f64::NEG_INFINITY]; N];
+    for g in [from, to] {
+        for i in 0..64 {
+            let x = g.eval(g.period * f64::from(i) / 64.0, 0);
+            for (bk, xk) in b.iter_mut().zip(x) {
+                bk[0] = bk[0].min(xk - BOX_MARGIN);
+                bk[1] = bk[1].max(xk + BOX_MARGIN);
+            }
+        }
+    }
+    b
+}
+
+/// Integration tolerances of the loose phase: at most 1e-8 relative, few steps allowed.
+fn loose_tolerances(tight: &Tolerances) -> Tolerances {
+    Tolerances {
+        rtol: tight.rtol.max(1e-8),
+        atol: tight.atol.max(1e-10),
+        max_steps: tight.max_steps.min(LOOSE_MAX_STEPS),
+        ..*tight
+    }
+}
+
+fn wrap_phase(tf: f64, period: f64) -> f64 {
+    let w = tf.rem_euclid(period);
+    if w >= period {
+        0.0
+    } else {
+        w
+    }
+}
+
+fn row(x: &[f64]) -> Vec<f64> {
+    x.to_vec()
+}
+
+
+/// Push the samples at `taus` that fall in this step.
+pub(super) fn collect_samples<Y: crate::ode::OdeVector>(
+    taus: &[f64],
+    st: &Step<'_, Y>,
+    out: &mut Vec<(f64, Y)>,
+) {
+    let n = out.len();
+    for &tau in taus.iter().skip(n) {
+        if tau <= st.t1 + 1e-14 {
+            out.push((tau, st.interpolate(tau.min(st.t1))));
+        } else {
+            break;
+        }
+    }
+}
+
+/// (joint limits left, torque limit exceeded, acceleration limit exceeded).
+pub(super) fn limit_flags<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    traj: &Trajectory,
+    opts: &TransitionOptions,
+) -> (bool, bool, bool) {
+    let joints = geom.info().joint_limits.is_some_and(|lim| {
+        traj.r
+            .iter()
+            .any(|r| r.iter().zip(&lim).any(|(x, [lo, hi])| *x < *lo || *x > *hi))
+    });
+    let maxabs = |rows: &Vec<Vec<f64>>| rows.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let torque = opts.torque_limit.is_some_and(|l| maxabs(&traj.torque) > l);
+    let acc = opts
+        .acceleration_limit
+        .is_some_and(|l| maxabs(&traj.acceleration) > l);
+    (joints, torque, acc)
+}
+

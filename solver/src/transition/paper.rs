@@ -1,0 +1,132 @@
+//! The paper's penalty formulation ([`Formulation::Paper`]): minimize
+//! `‖x(T) − φ_d(t_f)‖ + ‖v(T) − φ̇_d(t_f)‖ + J` over `(t_f, T, p₀, q₀)` within bounds, started the
+//! way the paper would — from the best-ranked cubic-Hermite guess — and reported as reached:
+//! its boundary error, its cost and where T went. The objective has no term that holds T back,
+//! so T drifts toward its upper bound (J falls as T grows); this is the ill-posedness that the
+//! well-posed default (`J + c T` with transversality conditions) removes.
+
+use super::*;
+use crate::shoot::guess::ranked_starts;
+use crate::shoot::paper::{minimize, PaperOptions};
+
+/// BFGS iterations of the paper formulation.
+const PAPER_ITERATIONS: usize = 200;
+/// The paper formulation counts as converged only below this boundary error.
+pub(super) const PAPER_BOUNDARY_TOL: f64 = 1e-6;
+
+pub(super) fn solve_paper<G: Geometry<N>, const N: usize, const M: usize>(
+    geom: &G,
+    from: &Gait<N>,
+    t0: f64,
+    to: &Gait<N>,
+    opts: &TransitionOptions,
+) -> Result<Transition, TransitionError> {
+    let Some(kind) = opts.cost.spline() else {
+        return Err(TransitionError::InvalidOption {
+            name: "cost",
+            value: 0.0,
+        });
+    };
+    let (setup, sg, c_phys, lambda) = spline::spline_setup(geom, kind, from, t0, to, opts)?;
+    let sys = setup.system(&sg, setup.c, opts.fixed_duration);
+    let scale = lambda.powf(opts.cost.scale_power());
+    let mut lower = vec![f64::NEG_INFINITY; M];
+    let mut upper = vec![f64::INFINITY; M];
+    let (lo, hi) = match opts.fixed_duration {
+        Some(t) => (t, t),
+        None => (0.02 * to.period, MAX_DURATION_PERIODS * to.period),
+    };
+    lower[1] = lo;
+    upper[1] = hi;
+    let popts = PaperOptions {
+        max_iterations: PAPER_ITERATIONS,
+        f_tol: 1e-13,
+        lower,
+        upper,
+    };
+    // The paper's own initial guess: the best-ranked Hermite curve over the same free data.
+    let starts = ranked_starts(
+        &sg,
+        kind,
+        &setup.x0,
+        &setup.v0,
+        to,
+        setup.c,
+        opts.fixed_duration,
+        opts.tf_starts,
+        16,
+        (0.05 * to.period, 3.0 * to.period),
+    );
+    let mut att = Attempts::new(to.period);
+    let z0 = starts
+        .first()
+        .and_then(|st| setup.shootable_start::<_, M>(&sg, st.tf, st.t));
+    let mut stop_reason = None;
+    match z0 {
+        None => stop_reason = Some(FailureReason::NonFinite),
+        Some(z0) => {
+            att.tried = 1;
+            match minimize::<_, N, M>(&sys, scale, &z0, &popts) {
+                Ok(rep) => {
+                    if !rep.stalled_normally {
+                        stop_reason = Some(FailureReason::MinimizerStopped {
+                            why: format!(
+                                "BFGS reached its limit of {PAPER_ITERATIONS} iterations or \
+                                 its line search failed"
+                            ),
+                        });
+                    }
+                    let objective = rep.objective;
+                    let n = NewtonReport {
+                        z: rep.z,
+                        residual: Vec::new(),
+                        norm: f64::NAN,
+                        iterations: rep.iterations,
+                        outcome: Outcome::Converged,
+                    };
+                    let method = SolveMethod {
+                        strategy: Strategy::PaperPenalty,
+                        iteration: Method::Bfgs,
+                        start: 0,
+                    };
+                    att.record(n, Some(objective), method);
+                }
+                Err(e) => stop_reason = Some(failure_of_eval(&e)),
+            }
+        }
+    }
+    let paper_objective = att.optima.first().map_or(f64::NAN, |f| f.objective);
+    setup.evals.set(setup.evals.get() + sys.rhs_evals());
+    // The square system's status is meaningless here (the paper has no transversality rows):
+    // the paper's own test is the boundary error, decided by the same rule.
+    let mut opts_any = opts.clone();
+    opts_any.residual_tol = f64::INFINITY;
+    let setup_any = SplineSetup {
+        opts: &opts_any,
+        ..setup
+    };
+    let mut tr = spline::finish_spline(geom, &sg, &setup_any, t0, att, c_phys, lambda, None)?;
+    tr.objective = paper_objective;
+    let check = Recomputed {
+        residual: Ok(tr.boundary_error),
+        tol: PAPER_BOUNDARY_TOL,
+        duration: tr.duration,
+        duration_limit: hi,
+        t_f: tr.t_f_unwrapped,
+    };
+    tr.status = decide_status(
+        stop_reason.or_else(|| {
+            (tr.boundary_error.is_finite() && tr.boundary_error >= PAPER_BOUNDARY_TOL).then_some(
+                FailureReason::BoundaryError {
+                    error: tr.boundary_error,
+                    tol: PAPER_BOUNDARY_TOL,
+                },
+            )
+        }),
+        &check,
+    );
+    for o in &mut tr.local_optima {
+        o.converged = tr.status == Status::Converged;
+    }
+    Ok(tr)
+}

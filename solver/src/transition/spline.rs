@@ -1,0 +1,487 @@
+//! Acceleration- and torque-optimal transitions: the set-up shared by every spline strategy,
+//! and the post-processing of a solution into a [`Transition`].
+
+use super::*;
+
+// ---------------------------------------------------------------------------------------------
+// Splines
+
+/// Everything shared by the spline strategies.
+pub(super) struct SplineSetup<'a, const N: usize> {
+    pub(super) kind: SplineKind,
+    pub(super) x0: [f64; N],
+    pub(super) v0: [f64; N],
+    pub(super) to: &'a Gait<N>,
+    pub(super) c: f64,
+    pub(super) opts: &'a TransitionOptions,
+    pub(super) nopts: NewtonOptions,
+    pub(super) w_v: f64,
+    pub(super) w_h: f64,
+    pub(super) x_box: [[f64; 2]; N],
+    pub(super) evals: Cell<usize>,
+}
+
+impl<const N: usize> SplineSetup<'_, N> {
+    pub(super) fn system<'g, Gm: Geometry<N>>(
+        &'g self,
+        geom: &'g Gm,
+        c: f64,
+        fixed: Option<f64>,
+    ) -> SplineSystem<'g, Gm, N> {
+        SplineSystem {
+            geom,
+            kind: self.kind,
+            flags: self.opts.flags,
+            x0: self.x0,
+            v0: self.v0,
+            target: self.to,
+            c,
+            fixed_duration: fixed,
+            fixed_phase: None,
+            tol: self.opts.ode,
+            x_box: self.x_box,
+            w_x: 1.0,
+            w_v: self.w_v,
+            w_h: self.w_h * if c > 0.0 { self.c / c } else { 1.0 },
+            t_max: MAX_DURATION_PERIODS * self.to.period,
+            evals: Cell::new(0),
+        }
+    }
+
+    /// Newton (then LM) on `geom` with penalty `c` from `z0`; also counts evaluations.
+    pub(super) fn run<Gm: Geometry<N>, const M: usize>(
+        &self,
+        geom: &Gm,
+        c: f64,
+        fixed: Option<f64>,
+        z0: &[f64],
+    ) -> Result<(NewtonReport, Method), DimensionMismatch> {
+        self.run_with::<Gm, M>(geom, c, fixed, z0, true)
+    }
+
+    /// [`Self::run`], polishing only when `polish` (intermediate continuation steps need only
+    /// the loose phase).
+    pub(super) fn run_with<Gm: Geometry<N>, const M: usize>(
+        &self,
+        geom: &Gm,
+        c: f64,
+        fixed: Option<f64>,
+        z0: &[f64],
+        polish: bool,
+    ) -> Result<(NewtonReport, Method), DimensionMismatch> {
+        // Phase 1: loose integration tolerance to a loose residual; phase 2: polish.
+        let mut sys = self.system(geom, c, fixed);
+        sys.tol = loose_tolerances(&self.opts.ode);
+        let mut loose = self.nopts.clone();
+        loose.tol = self.nopts.tol.max(LOOSE_RESIDUAL);
+        loose.max_iterations = loose.max_iterations.min(LOOSE_ITERATIONS);
+        let (first, method) = newton_then_lm::<_, M>(&sys, z0, &loose)?;
+        self.evals.set(self.evals.get() + sys.rhs_evals());
+        if !polish || first.outcome != Outcome::Converged || loose.tol <= self.nopts.tol {
+            return Ok((first, method));
+        }
+        let sys = self.system(geom, c, fixed);
+        let mut polish = self.nopts.clone();
+        polish.max_iterations = POLISH_ITERATIONS;
+        let out = newton_then_lm::<_, M>(&sys, &first.z, &polish).map(|(mut rep, m2)| {
+            rep.iterations += first.iterations;
+            (rep, if m2 == Method::Newton { method } else { m2 })
+        });
+        self.evals.set(self.evals.get() + sys.rhs_evals());
+        out
+    }
+
+    /// `J + cT` at a converged `z` on the true (scaled) geometry.
+    pub(super) fn objective<Gm: Geometry<N>>(&self, geom: &Gm, z: &[f64]) -> Option<f64> {
+        let sys = self.system(geom, self.c, self.opts.fixed_duration);
+        let out = sys.end_report(z).ok().map(|e| e.cost + self.c * z[1]);
+        self.evals.set(self.evals.get() + sys.rhs_evals());
+        out
+    }
+
+    /// The Hermite start at `(tf, t)`, with T shrunk (×0.7, up to 6 times) until the shot from
+    /// it can be integrated: long shots of the costate equations are unstable.
+    pub(super) fn shootable_start<Gm: Geometry<N>, const M: usize>(
+        &self,
+        geom: &Gm,
+        tf: f64,
+        t: f64,
+    ) -> Option<Vec<f64>> {
+        let mut sys = self.system(geom, self.c, self.opts.fixed_duration);
+        sys.tol = loose_tolerances(&self.opts.ode);
+        let mut r = vec![0.0; M];
+        let mut t = t;
+        let mut out = None;
+        for _ in 0..=START_SHRINKS {
+            let z = self.hermite_z(geom, tf, t)?;
+            let ok = sys.residual(&z, &mut r).is_ok();
+            out = Some(z);
+            if ok || self.opts.fixed_duration.is_some() {
+                break;
+            }
+            t *= 0.7;
+        }
+        self.evals.set(self.evals.get() + sys.rhs_evals());
+        out
+    }
+
+    pub(super) fn hermite_z<Gm: Geometry<N>>(&self, geom: &Gm, tf: f64, t: f64) -> Option<Vec<f64>> {
+        let (p, q) = hermite_costates(geom, self.kind, &self.x0, &self.v0, self.to, tf, t).ok()?;
+        let mut z = vec![tf, t];
+        z.extend_from_slice(&p);
+        z.extend_from_slice(&q);
+        Some(z)
+    }
+}
+
+/// The shared set-up of the spline solvers: scaled geometry, time penalty, weights.
+#[allow(clippy::type_complexity)]
+pub(super) fn spline_setup<'a, G: Geometry<N>, const N: usize>(
+    geom: &'a G,
+    kind: SplineKind,
+    from: &Gait<N>,
+    t0: f64,
+    to: &'a Gait<N>,
+    opts: &'a TransitionOptions,
+) -> Result<(SplineSetup<'a, N>, Scaled<'a, G>, f64, f64), TransitionError> {
+    let x0 = from.eval(t0, 0);
+    let v0 = from.eval(t0, 1);
+    let lambda = metric_scale(geom, &x0, opts)?;
+    let sg = Scaled {
+        inner: geom,
+        lambda,
+    };
+    let p = opts.cost.scale_power();
+    let c_phys = match opts.time_penalty {
+        Some(c) => c,
+        None => {
+            let c = mean_cost_rate(geom, to, opts.cost)
+                .map_err(|e| TransitionError::Geometry(e.to_string()))?;
+            if !(c.is_finite() && c > 0.0) {
+                return Err(TransitionError::TimePenalty(c));
+            }
+            c
+        }
+    };
+    let c = c_phys / lambda.powf(p);
+    let mut nopts = NewtonOptions::new(Method::Newton);
+    nopts.tol = opts.residual_tol;
+    nopts.max_iterations = opts.max_iterations;
+    nopts.max_step = vec![to.period / 8.0];
+    nopts.positive = vec![1];
+    let setup = SplineSetup {
+        kind,
+        x0,
+        v0,
+        to,
+        c,
+        opts,
+        nopts,
+        w_v: 1.0 / to.omega(),
+        w_h: if c > 0.0 { 1.0 / c } else { 1.0 },
+        x_box: search_box(from, to),
+        evals: Cell::new(0),
+    };
+    Ok((setup, sg, c_phys, lambda))
+}
+
+pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
+    geom: &G,
+    from: &Gait<N>,
+    t0: f64,
+    to: &Gait<N>,
+    opts: &TransitionOptions,
+) -> Result<Transition, TransitionError> {
+    let Some(kind) = opts.cost.spline() else {
+        return Err(TransitionError::InvalidOption {
+            name: "cost",
+            value: 0.0,
+        });
+    };
+    if M != 2 * N + 2 {
+        return Err(DimensionMismatch {
+            m: M,
+            unknowns: 2 * N + 2,
+        }
+        .into());
+    }
+    let (setup, sg, c_phys, lambda) = spline_setup(geom, kind, from, t0, to, opts)?;
+    let mut att = Attempts::new(to.period);
+    let landscape = match &opts.search {
+        Search::Landscape(lo) => {
+            let (mut land, candidates) = spline_landscape::<_, N, M>(&sg, &setup, lo)?;
+            polish_candidates::<_, N, M>(&sg, &setup, &candidates, lo.polish, &mut att)?;
+            if att.optima.is_empty() {
+                continuation::multistart::<_, N, M>(&sg, &setup, &mut att)?;
+            }
+            let scale = lambda.powf(opts.cost.scale_power());
+            for v in land.value.iter_mut().flatten() {
+                *v *= scale;
+            }
+            Some(land)
+        }
+        Search::Multistart => {
+            continuation::multistart::<_, N, M>(&sg, &setup, &mut att)?;
+            None
+        }
+    };
+    finish_spline(geom, &sg, &setup, t0, att, c_phys, lambda, landscape)
+}
+
+/// Polish the best `count` landscape minima on the free-boundary system.
+fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    candidates: &[landscape::Candidate],
+    count: usize,
+    att: &mut Attempts,
+) -> Result<(), TransitionError> {
+    for (k, cand) in candidates.iter().take(count).enumerate() {
+        att.tried += 1;
+        let (rep, method) =
+            setup.run::<_, M>(sg, setup.c, setup.opts.fixed_duration, &cand.z)?;
+        let obj = (rep.outcome == Outcome::Converged)
+            .then(|| setup.objective(sg, &rep.z))
+            .flatten();
+        att.record(
+            rep,
+            obj,
+            SolveMethod {
+                strategy: Strategy::Landscape,
+                iteration: method,
+                start: k,
+            },
+        );
+    }
+    Ok(())
+}
+
+/// Shoot `z` at the full tolerances and sample it at `samples` points.
+fn sampled<G: Geometry<N>, const N: usize>(
+    sys: &SplineSystem<'_, G, N>,
+    z: &[f64],
+    samples: usize,
+) -> Vec<(f64, cubic::State<f64, N>)> {
+    let (_, t_dur, p0, q0) = SplineSystem::<G, N>::split(z);
+    let mut states = Vec::new();
+    let taus: Vec<f64> = (0..samples)
+        .map(|i| i as f64 / (samples - 1) as f64)
+        .collect();
+    if t_dur > 0.0 && t_dur.is_finite() {
+        let _ = sys.shoot(t_dur, p0, q0, |st: &Step<'_, cubic::State<f64, N>>| {
+            collect_samples(&taus, st, &mut states);
+        });
+    }
+    states
+}
+
+/// The recomputed max-norm of the weighted residual of `sys` at `z`.
+pub(super) fn recomputed_norm<Sys: System>(sys: &Sys, z: &[f64]) -> Result<f64, FailureReason> {
+    let mut r = vec![0.0; z.len()];
+    sys.residual(z, &mut r).map_err(|e| failure_of_eval(&e))?;
+    Ok(r.iter().fold(0.0_f64, |m, x| m.max(x.abs())))
+}
+
+/// Samples used to decide whether a local optimum leaves the joint limits.
+pub(super) const LIMIT_SAMPLES: usize = 101;
+
+/// Whether sampled shapes leave the joint limits of `geom`.
+pub(super) fn leaves_limits<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    shapes: impl IntoIterator<Item = [f64; N]>,
+) -> bool {
+    let Some(lim) = geom.info().joint_limits else {
+        return false;
+    };
+    shapes
+        .into_iter()
+        .any(|r| r.iter().zip(&lim).any(|(x, [lo, hi])| *x < *lo || *x > *hi))
+}
+
+/// Which of the sorted optima to report: the best, or with `within_limits` the best inside the
+/// joint limits (`None` when none is).
+pub(super) fn choose(optima: &[LocalOptimum], within_limits: bool) -> Option<usize> {
+    optima
+        .iter()
+        .position(|o| o.converged && (!within_limits || !o.leaves_joint_limits))
+}
+
+#[allow(clippy::too_many_arguments)]
+pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    sg: &Scaled<'_, G>,
+    setup: &SplineSetup<'_, N>,
+    t0: f64,
+    mut att: Attempts,
+    c_phys: f64,
+    lambda: f64,
+    landscape: Option<Landscape>,
+) -> Result<Transition, TransitionError> {
+    let opts = setup.opts;
+    let to = setup.to;
+    let n_unknowns = 2 * N + 2;
+    let sys = setup.system(sg, setup.c, opts.fixed_duration);
+    let scale = lambda.powf(opts.cost.scale_power());
+    // Every distinct optimum, described on its own recomputed trajectory.
+    let found = att.sorted();
+    let mut optima: Vec<LocalOptimum> = found
+        .iter()
+        .map(|f| {
+            let states = sampled(&sys, &f.rep.z, LIMIT_SAMPLES);
+            let norm = recomputed_norm(&sys, &f.rep.z).unwrap_or(f64::NAN);
+            let end = sys.end_report(&f.rep.z).ok();
+            LocalOptimum {
+                value: f.objective * scale,
+                cost: end.map_or(f64::NAN, |e| e.cost * scale),
+                t_f: wrap_phase(f.rep.z[0], to.period),
+                duration: f.rep.z[1],
+                leaves_joint_limits: leaves_limits(geom, states.iter().map(|(_, y)| y[0])),
+                converged: norm.is_finite() && norm < opts.residual_tol,
+                residual_norm: norm,
+                chosen: false,
+            }
+        })
+        .collect();
+    let pick = choose(&optima, opts.within_limits);
+    let (rep, method, solver_failure) = match pick {
+        Some(k) => {
+            optima[k].chosen = true;
+            (found[k].rep.clone(), Some(found[k].method), None)
+        }
+        None => match optima.iter().position(|o| o.converged) {
+            // within_limits asked for and no optimum stays inside: report the best, flagged.
+            Some(k) => {
+                optima[k].chosen = true;
+                (
+                    found[k].rep.clone(),
+                    Some(found[k].method),
+                    Some(FailureReason::NoOptimumWithinLimits),
+                )
+            }
+            None => {
+                let rep = att.failure_report(n_unknowns);
+                let reason = failure_of(&rep, opts.residual_tol);
+                (rep, None, Some(reason))
+            }
+        },
+    };
+    let z = rep.z.clone();
+    let (tf, t_dur, _, _) = SplineSystem::<Scaled<'_, G>, N>::split(&z);
+    let end = sys.end_report(&z);
+    let states = sampled(&sys, &z, opts.samples);
+    let mut traj = Trajectory::default();
+    let mut drift = 0.0_f64;
+    let mut jet = GeometryJet::<f64, N>::default();
+    let h0 = end.as_ref().map_or(f64::NAN, |e| e.h0);
+    for (tau, y) in &states {
+        if sg
+            .eval(&y[0], Level::Effort.min(setup.kind_level()), &mut jet)
+            .is_err()
+        {
+            continue;
+        }
+        let a = match setup.kind {
+            SplineKind::Cubic => y[2],
+            SplineKind::Effort => mat_vec(&jet.h_inv, &y[2]),
+        };
+        let h = match setup.kind {
+            SplineKind::Cubic => cubic::hamiltonian(&jet, &y[1], &y[2], &y[3]),
+            SplineKind::Effort => crate::problem::effort::hamiltonian(&jet, &y[1], &y[2], &y[3]),
+        };
+        drift = drift.max((h - h0).abs() / h0.abs().max(1.0));
+        // F = M a with the physical metric M = λ g_scaled.
+        let f: Vec<f64> = mat_vec(&jet.g, &a).iter().map(|x| x * lambda).collect();
+        let rate = match setup.kind {
+            SplineKind::Cubic => inner(&jet.g, &a, &a),
+            SplineKind::Effort => crate::problem::pair(&y[2], &a),
+        } * scale;
+        traj.t.push(tau * t_dur);
+        traj.r.push(row(&y[0]));
+        traj.rdot.push(row(&y[1]));
+        traj.acceleration.push(row(&a));
+        traj.torque.push(f);
+        traj.cost_rate.push(rate);
+    }
+    let (boundary, transv, cost) = match &end {
+        Ok(e) => {
+            let mut b: Vec<f64> = e.dx.to_vec();
+            b.extend_from_slice(&e.dv);
+            (
+                b,
+                [(2.0 * e.h0 + setup.c) * scale, 2.0 * e.tf_condition * scale],
+                e.cost * scale,
+            )
+        }
+        Err(_) => (vec![f64::NAN; 2 * N], [f64::NAN; 2], f64::NAN),
+    };
+    let boundary_error = boundary.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let (joints, torque_x, acc_x) = limit_flags(geom, &traj, opts);
+    let maxabs = |rows: &Vec<Vec<f64>>| rows.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let check = Recomputed {
+        residual: recomputed_norm(&sys, &z),
+        tol: opts.residual_tol,
+        duration: t_dur,
+        duration_limit: sys.t_max,
+        t_f: tf,
+    };
+    let mut status = decide_status(solver_failure, &check);
+    if status == Status::Converged && opts.enforce_limits && (joints || torque_x || acc_x) {
+        status = Status::NotConverged {
+            reason: violation(joints, torque_x),
+        };
+    }
+    Ok(Transition {
+        status,
+        cost_kind: opts.cost,
+        formulation: opts.formulation,
+        t0,
+        t_f: wrap_phase(tf, to.period),
+        t_f_unwrapped: tf,
+        duration: t_dur,
+        cost,
+        time_penalty: c_phys,
+        objective: cost + c_phys * t_dur,
+        boundary_residual: boundary,
+        boundary_error,
+        transversality: transv,
+        hamiltonian: h0 * scale,
+        h_drift: drift,
+        iterations: att.iterations,
+        rhs_evals: setup.evals.get() + sys.rhs_evals(),
+        starts_tried: att.tried,
+        solutions_found: att.found,
+        method,
+        metric_scale: lambda,
+        leaves_joint_limits: joints,
+        exceeds_torque_limit: torque_x,
+        exceeds_acceleration_limit: acc_x,
+        max_torque: maxabs(&traj.torque),
+        max_acceleration: maxabs(&traj.acceleration),
+        local_optima: optima,
+        landscape,
+        unknowns: z,
+        trajectory: traj,
+    })
+}
+
+/// The constraint a violating solution breaks (joint limits before torque before acceleration).
+pub(super) fn violation(joints: bool, torque: bool) -> FailureReason {
+    let what = if joints {
+        "joint limits"
+    } else if torque {
+        "torque limit"
+    } else {
+        "acceleration limit"
+    };
+    FailureReason::ConstraintViolation { what: what.into() }
+}
+
+impl<const N: usize> SplineSetup<'_, N> {
+    pub(super) fn kind_level(&self) -> Level {
+        match self.kind {
+            SplineKind::Cubic => Level::Curvature,
+            SplineKind::Effort => Level::Effort,
+        }
+    }
+}
+
