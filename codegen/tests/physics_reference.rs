@@ -1,5 +1,5 @@
-//! Agreement with sysplotter's own numbers (shared/reference/sysplotter_three_link.json) and
-//! with the closed-form straight-swimmer values of SWIMMERS.md §5.
+//! Agreement with sysplotter's own numbers (`tests/data/reference/sysplotter_three_link.json`,
+//! docs/physics.md §5.2) and with the closed-form straight-swimmer values of docs/physics.md §5.1.
 
 use std::path::{Path, PathBuf};
 
@@ -35,10 +35,12 @@ fn matrix(v: &serde_json::Value) -> Vec<Vec<f64>> {
 }
 
 /// Relative agreement against the largest entry of the reference matrix (entries that are
-/// exactly zero in exact arithmetic come out as ±1e-17 roundoff in both codes).
-fn assert_close(what: &str, got: &[Vec<f64>], want: &[Vec<f64>], tol: f64) {
+/// exactly zero in exact arithmetic come out as ±1e-17 roundoff in both codes). Returns the
+/// worst relative error.
+fn assert_close(what: &str, got: &[Vec<f64>], want: &[Vec<f64>], tol: f64) -> f64 {
     let scale = want.iter().flatten().fold(0.0_f64, |a, x| a.max(x.abs()));
     assert_eq!(got.len(), want.len(), "{what}: rows");
+    let mut worst = 0.0_f64;
     for (i, (g, w)) in got.iter().zip(want).enumerate() {
         assert_eq!(g.len(), w.len(), "{what}: cols");
         for (j, (a, b)) in g.iter().zip(w).enumerate() {
@@ -47,14 +49,23 @@ fn assert_close(what: &str, got: &[Vec<f64>], want: &[Vec<f64>], tol: f64) {
                 err <= tol,
                 "{what}[{i}][{j}]: got {a:e}, sysplotter {b:e}, rel err {err:e}"
             );
+            worst = worst.max(err);
         }
     }
+    worst
 }
+
+/// The relative agreement with sysplotter that README.md claims. The worst case measured is
+/// 1.1e-15 (the perfect-fluid metric at r = (0.5, −0.3), a few units in the last place of
+/// both codes' double-precision results); the bound leaves a factor of about 3 for platform
+/// differences in `sin`/`cos`.
+const SYSPLOTTER_TOL: f64 = 4e-15;
 
 #[test]
 fn matches_sysplotter_both_fluids_both_shapes() {
     let reference = reference();
     let mut checked = 0;
+    let mut worst = 0.0_f64;
     for (key, name) in [
         ("viscous_3link", "three_link_viscous"),
         ("perfect_fluid_3link", "three_link_perfect"),
@@ -69,21 +80,24 @@ fn matches_sysplotter_both_fluids_both_shapes() {
                 .collect();
             let (a, g) = evaluate(&spec, &shape).expect("evaluates");
             let what = format!("{name} at {shape:?}");
-            assert_close(
+            let ea = assert_close(
                 &format!("{what} connection"),
                 &a,
                 &matrix(&case["connection"]),
-                1e-12,
+                SYSPLOTTER_TOL,
             );
-            assert_close(
+            let eg = assert_close(
                 &format!("{what} metric"),
                 &g,
                 &matrix(&case["metric"]),
-                1e-12,
+                SYSPLOTTER_TOL,
             );
+            println!("{what}: connection rel err {ea:.2e}, metric rel err {eg:.2e}");
+            worst = worst.max(ea).max(eg);
             checked += 1;
         }
     }
+    println!("worst relative error against sysplotter: {worst:.2e}");
     assert_eq!(checked, 4);
 }
 
@@ -104,7 +118,7 @@ fn straight_three_link_viscous_middle_frame_closed_form() {
 
 #[test]
 fn straight_three_link_com_mean_frame_values() {
-    // SWIMMERS.md §5: in the com-mean frame A_θ = ±2/27 (viscous), ±0.079337 (inertial); the
+    // docs/physics.md §5.1: in the com-mean frame A_θ = ±2/27 (viscous), ±0.079337 (inertial); the
     // sign follows from A' = A − J_β with J_β,θ = (−1/3, 1/3): (−7/27 + 1/3, 7/27 − 1/3).
     for (name, want, tol) in [
         ("three_link_viscous", 2.0 / 27.0, 1e-15),
