@@ -2,7 +2,7 @@
 //! checked for content: every converged transition meets its boundary conditions (recomputed
 //! here from the saved samples and the gaits, not read from a flag), costs are positive, the
 //! files parse, the figures exist and are not trivial, and the forward gait's net displacement
-//! matches the independent values of `shared/math/SWIMMERS.md` §8.
+//! matches the independent values of `docs/physics.md` §6.3.
 
 use gaitspline_solver::{GaitLibrary, Geometry, GeometryJet, Level};
 use serde_json::Value;
@@ -212,7 +212,7 @@ fn reduced_demo_writes_consistent_results_and_figures() {
             "{file_name}: cost decreases"
         );
         // After one forward cycle (t = 1) the swimmer has moved straight ahead by the
-        // independently computed displacement per cycle (SWIMMERS.md §8).
+        // independently computed displacement per cycle (docs/physics.md §6.3).
         let t = vec_of(&s["t"]);
         let k = t
             .iter()

@@ -4,7 +4,7 @@
 //! `build.rs` path) and by the closed-form test geometries in [`crate::testgeom`]. Everything is
 //! generic over the [`Scalar`] so that dual numbers flow through the same code.
 //!
-//! Index conventions (Lee; see `shared/math/SPLINES.md`):
+//! Index conventions (Lee; see `docs/splines.md` §0):
 //! - `christoffel[k][i][j]` = Γᵏᵢⱼ = ½ gᵏˡ(∂ᵢgⱼₗ + ∂ⱼgᵢₗ − ∂ₗgᵢⱼ);
 //! - `riemann[l][i][j][k]` = R_ijkˡ with R(∂ᵢ,∂ⱼ)∂ₖ = R_ijkˡ ∂ₗ,
 //!   R_ijkˡ = ∂ᵢΓˡⱼₖ − ∂ⱼΓˡᵢₖ + Γᵐⱼₖ Γˡᵢₘ − Γᵐᵢₖ Γˡⱼₘ;

@@ -128,7 +128,7 @@ impl Geometry<2> for Sphere {
     }
 }
 
-/// The reference test metric of `shared/reference/test_metric_transitions.json`:
+/// The reference test metric of `tests/data/reference/test_metric_transitions.json`:
 /// g = [[2 + cos α₂, ½ + ¼cos(α₁+α₂)], [·, 2 + cos α₁]], identity cometric (h = g g).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ClosedForm;

@@ -48,7 +48,7 @@ fn distance_to_polynomial(
     worst
 }
 
-/// J*(T) of the flat cubic between (x0, v0) and (x1, v1) (SPLINES.md §3).
+/// J*(T) of the flat cubic between (x0, v0) and (x1, v1) (docs/splines.md §3.2).
 fn flat_cost(x0: [f64; 2], v0: [f64; 2], x1: [f64; 2], v1: [f64; 2], t: f64) -> f64 {
     let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
     let d = [x1[0] - x0[0], x1[1] - x0[1]];

@@ -1,4 +1,4 @@
-//! Reproduce `shared/reference/test_metric_transitions.json` (closed-form metric; 12 geodesic,
+//! Reproduce `tests/data/reference/test_metric_transitions.json` (closed-form metric; 12 geodesic,
 //! 12 cubic, 11 torque transitions on which two independent solvers agree): t_f, T and the
 //! cost to 1e-7 relative, with boundary residuals < 1e-9 and H drift < 1e-9.
 

@@ -1,5 +1,5 @@
-//! The transversality conditions (SPLINES.md 4.1, 4.2) against finite differences of the value
-//! function J*(T, t_f) of the fixed-(T, t_f) problem: ∂J*/∂T = 2H and
+//! The transversality conditions (docs/splines.md §4.1, §4.2) against finite differences of the
+//! value function J*(T, t_f) of the fixed-(T, t_f) problem: ∂J*/∂T = 2H and
 //! ∂J*/∂t_f = 2(⟨E, a_d⟩ − ⟨P, v⟩), at a point that is not the optimum; and at the well-posed
 //! optimum ∂(J* + cT)/∂T = 0 = ∂J*/∂t_f by finite differences too.
 

@@ -1,5 +1,5 @@
 //! Planar chain kinematics for drawing a swimmer: where each link is, in the world, given the
-//! base frame's pose and the shape. Conventions of `shared/math/SWIMMERS.md` §1 (link 1 is the
+//! base frame's pose and the shape. Conventions of `docs/physics.md` §1 (link 1 is the
 //! tail, αⱼ is the angle of link j+1 relative to link j, counter-clockwise positive).
 
 /// Which frame a swimmer's pose (x, y, θ) refers to.

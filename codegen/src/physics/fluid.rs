@@ -1,4 +1,4 @@
-//! Per-link body-frame resistance / inertia matrices Kᵢ (diagonal), SWIMMERS.md §3–§4.
+//! Per-link body-frame resistance / inertia matrices Kᵢ (diagonal), `docs/physics.md` §3–§4.
 
 use crate::cas::{CasError, Ctx, Expr};
 use crate::spec::{FluidSpec, Spec};

@@ -1,5 +1,5 @@
 //! Symbolic SE(2) kinematics of the chain: link poses relative to the base frame and the full
-//! link Jacobians 𝒥ᵢ = [Ad_{gᵢ⁻¹} | Jᵢ] (SWIMMERS.md §1).
+//! link Jacobians 𝒥ᵢ = [Ad_{gᵢ⁻¹} | Jᵢ] (`docs/physics.md` §1).
 //!
 //! Everything is written in the *local* form that keeps expressions small:
 //!

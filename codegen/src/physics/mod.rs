@@ -1,5 +1,5 @@
 //! Symbolic derivation of the local connection A(r) and the shape-space metric of a planar
-//! N-link swimmer (SWIMMERS.md, sysplotter conventions).
+//! N-link swimmer (`docs/physics.md`, sysplotter conventions).
 //!
 //! [`derive()`] builds, exactly (rational constants and π), for the joint-angle symbols
 //! `a1 … a{N−1}`:

@@ -69,7 +69,7 @@ pub struct Body {
     pub base_frame: BaseFrame,
 }
 
-/// Choice of the base (body) frame; see `SWIMMERS.md` §1.3.
+/// Choice of the base (body) frame; see `docs/physics.md` §1.3.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum BaseFrame {
     /// Middle link (odd N), or the middle joint bisecting the two middle links (even N).

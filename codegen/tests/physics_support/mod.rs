@@ -1,10 +1,10 @@
 //! An independent plain-f64 implementation of the swimmer physics (no CAS), written straight
-//! from SWIMMERS.md §1–§4 the way sysplotter does it: the chain is built in the tail frame from
-//! homogeneous 3×3 SE(2) matrices, the link-1-fixed Jacobians J̃ᵢ come from adjoints of joint
-//! frames, the base frame B and its Jacobian J_B from the table of §1.3, and the reduction is a
-//! numeric 3×3 solve. It shares nothing with `codegen::physics` but the spec types.
+//! from the conventions of docs/physics.md §1–§4 the way sysplotter does it: the chain is built
+//! in the tail frame from homogeneous 3×3 SE(2) matrices, the link-1-fixed Jacobians J̃ᵢ come
+//! from adjoints of joint frames, the base frame B and its Jacobian J_B from the table of §1.3,
+//! and the reduction is a numeric 3×3 solve. It shares nothing with `codegen::physics` but the spec types.
 #![allow(dead_code)]
-// Index loops mirror the matrix formulas of SWIMMERS.md one to one.
+// Index loops mirror the matrix formulas of docs/physics.md one to one.
 #![allow(clippy::needless_range_loop)]
 
 use gaitspline_codegen::spec::{Actuation, BaseFrame, Body, FluidSpec, Spec};
@@ -110,7 +110,7 @@ pub fn jtilde(ch: &Chain, i: usize) -> Vec<Vec<f64>> {
     out
 }
 
-/// Base frame B (in the tail frame) and J_B, per SWIMMERS.md §1.3.
+/// Base frame B (in the tail frame) and J_B, per docs/physics.md §1.3.
 pub fn base(ch: &Chain, frame: BaseFrame, r: &[f64]) -> (M3, Vec<Vec<f64>>) {
     let n = ch.g.len();
     let m = n - 1;

@@ -1,4 +1,4 @@
-//! (P2) Riemannian cubics (acceleration-optimal transitions), SPLINES.md §2:
+//! (P2) Riemannian cubics (acceleration-optimal transitions), `docs/splines.md` §2:
 //!
 //! ```text
 //! ẋᵏ = vᵏ,  v̇ᵏ = aᵏ − Γᵏᵢⱼ vⁱ vʲ,  ȧᵏ = jᵏ − Γᵏᵢⱼ vⁱ aʲ,
@@ -64,7 +64,7 @@ pub fn rhs<G: Geometry<N>, S: Scalar, const N: usize>(
     Ok(())
 }
 
-/// The conserved quantity `H = g(j, v) − ½ g(a, a)` (SPLINES.md 1.3); `jet` at the shape.
+/// The conserved quantity `H = g(j, v) − ½ g(a, a)` (`docs/splines.md` §1.3); `jet` at the shape.
 pub fn hamiltonian<S: Scalar, const N: usize>(
     jet: &GeometryJet<S, N>,
     v: &[S; N],
@@ -88,7 +88,7 @@ pub fn covariant_acceleration<S: Scalar, const N: usize>(
     out
 }
 
-/// The t_f transversality quantity `g(a(T), a_d) − g(j(T), v(T))` (SPLINES.md 4.2 / 2).
+/// The t_f transversality quantity `g(a(T), a_d) − g(j(T), v(T))` (`docs/splines.md` §4.2).
 pub fn tf_transversality<S: Scalar, const N: usize>(
     jet: &GeometryJet<S, N>,
     v: &[S; N],
@@ -100,7 +100,7 @@ pub fn tf_transversality<S: Scalar, const N: usize>(
 }
 
 /// Covariant initial data `(a, j)` of a coordinate curve with derivatives `x, ẋ, ẍ, x⃛` at a
-/// point: `a = ẍ + Γ(v, v)`, `j = ȧ + Γ(v, a)` (SPLINES.md §2). `∂Γ` comes from a dual
+/// point: `a = ẍ + Γ(v, v)`, `j = ȧ + Γ(v, a)` (`docs/splines.md` §2). `∂Γ` comes from a dual
 /// evaluation of the geometry along the curve.
 ///
 /// # Errors

@@ -1,4 +1,5 @@
-//! (P3) Effort (torque) splines, SPLINES.md §2, with covectors `E = h(a, ·)` and `P = D_t E`:
+//! (P3) Effort (torque) splines (`docs/splines.md` §2), with covectors `E = h(a, ·)` and
+//! `P = D_t E`:
 //!
 //! ```text
 //! ẋᵏ = vᵏ,  v̇ᵏ = hᵏˡ Eₗ − Γᵏᵢⱼ vⁱ vʲ,  Ėₖ = Pₖ + Γᵐᵢₖ vⁱ Eₘ,
@@ -81,7 +82,7 @@ pub fn hamiltonian<S: Scalar, const N: usize>(
     pair(p, v) - pair(e, &a).scale(0.5)
 }
 
-/// The t_f transversality quantity `⟨E(T), a_d⟩ − ⟨P(T), v(T)⟩` (SPLINES.md 4.2).
+/// The t_f transversality quantity `⟨E(T), a_d⟩ − ⟨P(T), v(T)⟩` (`docs/splines.md` §4.2).
 pub fn tf_transversality<S: Scalar, const N: usize>(
     v: &[S; N],
     e: &[S; N],
@@ -92,7 +93,7 @@ pub fn tf_transversality<S: Scalar, const N: usize>(
 }
 
 /// Covariant initial data `(E, P)` of a coordinate curve with derivatives `x, ẋ, ẍ, x⃛` at a
-/// point: `E = h a`, `P = Ė − Γᵐᵢₖ vⁱ Eₘ` with `Ė = (∂_v h) a + h ȧ` (SPLINES.md §2).
+/// point: `E = h a`, `P = Ė − Γᵐᵢₖ vⁱ Eₘ` with `Ė = (∂_v h) a + h ȧ` (`docs/splines.md` §2).
 ///
 /// # Errors
 /// Whatever the geometry reports at `x`, or an indefinite `h*`.

@@ -1,4 +1,5 @@
-//! The three transition problems as first-order ODE systems (SPLINES.md §2) in rescaled time.
+//! The three transition problems as first-order ODE systems in rescaled time
+//! (`docs/splines.md` §2).
 //!
 //! Every problem integrates in τ ∈ [0, 1] with physical time t = T τ, so a right-hand side is
 //! `T · f(y)` and the duration `T` may be a dual number (its sensitivity flows through the
