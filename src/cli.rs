@@ -23,6 +23,8 @@ pub enum Command {
     Demo(DemoArgs),
     /// Print the instruction counts of every derived quantity of a spec.
     CodegenStats(CodegenStatsArgs),
+    /// Draw the value landscape V(t_f, T) of one transition problem with its local optima.
+    Landscape(LandscapeArgs),
 }
 
 /// `gaitspline inspect SPEC --shape a1,a2,… [--json]`.
@@ -113,9 +115,59 @@ pub struct TransitionArgs {
     /// Number of target-phase starts of the multistart (default: the solver's).
     #[arg(long)]
     pub tf_starts: Option<usize>,
-    /// Print JSON (status, t_f, T, cost, residuals, samples of t, r, ṙ, effort, body pose).
+    /// How the free boundary data are searched.
+    #[arg(long, value_enum, default_value_t = SearchArg::Landscape)]
+    pub search: SearchArg,
+    /// Report the best local optimum that stays inside the spec's joint limits.
+    #[arg(long)]
+    pub within_limits: bool,
+    /// Print JSON (status, t_f, T, cost, residuals, local optima, landscape, samples of t, r,
+    /// ṙ, effort, body pose).
     #[arg(long)]
     pub json: bool,
+}
+
+/// How the solver searches the free boundary data.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SearchArg {
+    /// Map the value landscape on a grid, then polish its best local minima (default).
+    #[default]
+    Landscape,
+    /// The legacy Hermite multistart with continuations (for comparison).
+    Multistart,
+}
+
+/// `gaitspline landscape --system S --cost C --start-phase t0 [--out DIR]`.
+#[derive(Debug, Args)]
+pub struct LandscapeArgs {
+    /// A bundled system, e.g. `three_link_perfect`.
+    #[arg(long, conflicts_with = "spec", required_unless_present = "spec")]
+    pub system: Option<String>,
+    /// A swimmer spec file instead of a bundled system.
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// A gaits file (TOML); default: the bundled three-link gaits.
+    #[arg(long)]
+    pub gaits: Option<PathBuf>,
+    /// The cost.
+    #[arg(long, value_enum)]
+    pub cost: CostKind,
+    /// The current gait's name.
+    #[arg(long, default_value = "forward")]
+    pub from: String,
+    /// The target gait's name.
+    #[arg(long, default_value = "turning")]
+    pub to: String,
+    /// Start phase t₀ on the current gait, in gait periods, in [0, 1).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub start_phase: f64,
+    /// Time penalty c (default: the target gait's mean cost rate).
+    #[arg(long, allow_negative_numbers = true)]
+    pub time_penalty: Option<f64>,
+    /// Output directory for `landscape_<system>_<cost>_<t0>.{svg,png,json}`.
+    #[arg(long, default_value = "out/landscape")]
+    pub out: PathBuf,
 }
 
 /// `gaitspline demo [--out DIR] [--points 12] [--formulation …] [--jobs N]`.

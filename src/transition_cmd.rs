@@ -1,11 +1,11 @@
 //! `gaitspline transition …`: one optimal gait transition, printed as text or JSON.
 
-use crate::cli::{CostKind, FormulationArg, TransitionArgs};
+use crate::cli::{CostKind, FormulationArg, SearchArg, TransitionArgs};
 use crate::error::CliError;
 use crate::systems::{load_spec, visit_bundled, visit_spec, SystemMeta, SystemVisitor};
 use gaitspline_solver::transition::{
-    solve_transition_lanes, CostKind as SolverCost, Formulation, Status, Transition,
-    TransitionOptions,
+    solve_transition_lanes, CostKind as SolverCost, FailureReason, Formulation, Landscape,
+    LocalOptimum, Search, SolveMethod, Status, Transition, TransitionOptions,
 };
 use gaitspline_solver::{reconstruct, Gait, GaitLibrary, Geometry, Pose};
 use serde::Serialize;
@@ -27,17 +27,39 @@ pub fn solver_formulation(f: FormulationArg) -> Formulation {
     }
 }
 
-/// `"converged"` or `"not_converged"`, and the reason.
+/// The solver's search for the CLI's.
+pub fn solver_search(s: SearchArg) -> Search {
+    match s {
+        SearchArg::Landscape => Search::default(),
+        SearchArg::Multistart => Search::Multistart,
+    }
+}
+
+/// The version of the JSON formats written by `transition --json`, `landscape` and the demo
+/// (see `docs/formats.md`).
+pub const SCHEMA_VERSION: u32 = 2;
+
+/// `"converged"` or `"not_converged"`, and the reason in words.
 pub fn status_of(t: &Transition) -> (&'static str, Option<String>) {
     match &t.status {
         Status::Converged => ("converged", None),
-        Status::NotConverged { reason } => ("not_converged", Some(format!("{reason:?}"))),
+        Status::NotConverged { reason } => ("not_converged", Some(reason.to_string())),
+    }
+}
+
+/// The structured failure reason, if any.
+pub fn reason_of(t: &Transition) -> Option<FailureReason> {
+    match &t.status {
+        Status::Converged => None,
+        Status::NotConverged { reason } => Some(reason.clone()),
     }
 }
 
 /// The JSON report of one transition.
 #[derive(Clone, Debug, Serialize)]
 pub struct TransitionReport {
+    /// The format's version ([`SCHEMA_VERSION`]).
+    pub schema_version: u32,
     /// The system's name.
     pub system: String,
     /// The cost kind.
@@ -50,8 +72,10 @@ pub struct TransitionReport {
     pub to: String,
     /// `converged` / `not_converged`.
     pub status: &'static str,
-    /// Why not converged.
+    /// Why not converged, in words.
     pub reason: Option<String>,
+    /// Why not converged, as data.
+    pub failure: Option<FailureReason>,
     /// Start phase t₀ (time on the current gait).
     pub t0: f64,
     /// Target phase t_f.
@@ -74,8 +98,12 @@ pub struct TransitionReport {
     pub iterations: usize,
     /// RHS evaluations.
     pub rhs_evals: usize,
-    /// The globalization that produced it.
-    pub method: Option<String>,
+    /// The search and iteration that produced it.
+    pub method: Option<SolveMethod>,
+    /// Every distinct local optimum found, best first (`chosen` marks the reported one).
+    pub local_optima: Vec<LocalOptimum>,
+    /// The value landscape of the global phase.
+    pub landscape: Option<Landscape>,
     /// Samples along the transition.
     pub samples: Samples,
 }
@@ -179,6 +207,9 @@ impl SystemVisitor for Solve<'_> {
         if let Some(n) = a.tf_starts {
             opts = opts.with_tf_starts(n);
         }
+        opts = opts
+            .with_search(solver_search(a.search))
+            .with_within_limits(a.within_limits);
         let t0 = a.start_phase * from.period;
         let tr =
             solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts).map_err(|e| {
@@ -189,6 +220,10 @@ impl SystemVisitor for Solve<'_> {
             })?;
         let (status, reason) = status_of(&tr);
         Ok(TransitionReport {
+            schema_version: SCHEMA_VERSION,
+            failure: reason_of(&tr),
+            local_optima: tr.local_optima.clone(),
+            landscape: tr.landscape.clone(),
             system: meta.name.clone(),
             cost: a.cost,
             formulation: a.formulation,
@@ -207,7 +242,7 @@ impl SystemVisitor for Solve<'_> {
             leaves_joint_limits: tr.leaves_joint_limits,
             iterations: tr.iterations,
             rhs_evals: tr.rhs_evals,
-            method: tr.method.map(|m| format!("{m:?}")),
+            method: tr.method,
             samples: samples_of(geom, &tr),
         })
     }
@@ -322,8 +357,22 @@ pub fn run(args: &TransitionArgs) -> Result<(), CliError> {
             "  iterations {}, rhs evaluations {}, method {}",
             rep.iterations,
             rep.rhs_evals,
-            rep.method.as_deref().unwrap_or("-")
+            rep.method
+                .map(|m| format!("{:?} ({:?}, candidate {})", m.strategy, m.iteration, m.start))
+                .unwrap_or_else(|| "-".into())
         );
+        println!("  local optima found: {}", rep.local_optima.len());
+        for o in &rep.local_optima {
+            println!(
+                "    {} value {:.10e}  t_f {:.6}  T {:.6}  {}{}",
+                if o.chosen { "*" } else { " " },
+                o.value,
+                o.t_f,
+                o.duration,
+                if o.leaves_joint_limits { "leaves joint limits" } else { "inside joint limits" },
+                if o.converged { "" } else { ", not converged" }
+            );
+        }
     }
     if rep.status != "converged" {
         return Err(CliError::NotConverged {

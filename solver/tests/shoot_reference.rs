@@ -89,8 +89,15 @@ fn run(cost: CostKind, key: &str, cost_key: &str) {
             );
         }
         report.push_str(&format!(
-            "{label}: t_f {:.6} T {:.6} cost {:.6} method {:?} iters {} evals {}\n",
-            tr.t_f, tr.duration, tr.cost, tr.method, tr.iterations, tr.rhs_evals
+            "{label}: t_f {:.6} T {:.6} cost {:.6} method {:?} iters {} evals {} optima {} nodes {:?}\n",
+            tr.t_f,
+            tr.duration,
+            tr.cost,
+            tr.method,
+            tr.iterations,
+            tr.rhs_evals,
+            tr.local_optima.len(),
+            tr.landscape.as_ref().map(|l| (l.nodes_solved, l.nodes_failed))
         ));
     }
     println!("{report}");

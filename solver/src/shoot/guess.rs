@@ -1,5 +1,5 @@
 //! Initial guesses: the cubic-Hermite curve between the boundary data, its covariant initial
-//! data (SPLINES.md §2), and the multistart grid in `(t_f, T)` ranked by the Hermite curve's
+//! data (docs/splines.md §2), and the multistart grid in `(t_f, T)` ranked by the Hermite curve's
 //! cost `J_H(t_f, T) + c T`.
 
 use super::systems::{cost_rate, SplineKind};

@@ -1,4 +1,4 @@
-//! Shooting: the square nonlinear systems of SPLINES.md §4, their exact Jacobians by forward-mode
+//! Shooting: the square nonlinear systems of docs/splines.md §4.3, their exact Jacobians by forward-mode
 //! dual numbers through the whole integration, and the globalized Newton / Levenberg–Marquardt
 //! solver with multistart, a cubic-Hermite initial guess and continuation.
 //!

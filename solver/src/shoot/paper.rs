@@ -3,7 +3,7 @@
 //! bounds, with J in physical units and unsquared Euclidean norms.
 //!
 //! F is an exact-penalty objective: non-smooth where the boundary error vanishes, and its
-//! minimizer need not satisfy the boundary conditions (SPLINES.md §3). It is minimized by
+//! minimizer need not satisfy the boundary conditions (docs/splines.md §3.3). It is minimized by
 //! projected BFGS with an Armijo backtracking line search on exact gradients (one `Dual<M>`
 //! integration per iteration); the caller reports the remaining boundary error.
 

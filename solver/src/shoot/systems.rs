@@ -1,4 +1,4 @@
-//! The shooting residuals (SPLINES.md §4), generic over the scalar.
+//! The shooting residuals (docs/splines.md §4.3, §4.4), generic over the scalar.
 //!
 //! * [`GeodesicSystem`]: unknowns `z = (t_f, v₀)` (n + 1), T = 1 fixed (the speed gauge);
 //!   residuals `x(1) − φ_d(t_f)` (n) and `g(v(1), φ̇_d(t_f))` (1).

@@ -153,7 +153,7 @@ fn scan<G: Geometry<N>, const N: usize, const M: usize>(
         guesses.push(setup.straight(tfi));
         let mut got = None;
         for z0 in guesses {
-            let (rep, _) = newton_then_lm::<_, M>(&node, &z0, &nopts)?;
+            let rep = newton::solve::<_, M>(&node, &z0, &nopts)?;
             if rep.outcome == Outcome::Converged {
                 got = Some(rep.z);
                 break;

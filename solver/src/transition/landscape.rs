@@ -115,17 +115,18 @@ pub(super) fn local_minima(value: &[Vec<f64>]) -> Vec<(usize, usize)> {
 /// Integration tolerances of the grid nodes.
 pub(super) fn node_tolerances(tight: &Tolerances) -> Tolerances {
     Tolerances {
-        rtol: tight.rtol.max(1e-7),
-        atol: tight.atol.max(1e-9),
+        rtol: tight.rtol.max(1e-8),
+        atol: tight.atol.max(1e-10),
         max_steps: tight.max_steps.min(LOOSE_MAX_STEPS),
         ..*tight
     }
 }
 
-/// Residual tolerance of a grid node.
-pub(super) const NODE_RESIDUAL: f64 = 1e-7;
-/// Newton iterations per grid node.
-pub(super) const NODE_ITERATIONS: usize = 10;
+/// Residual tolerance of a grid node: well above the integration error of
+/// [`node_tolerances`], so that Newton never stalls on integrator noise.
+pub(super) const NODE_RESIDUAL: f64 = 1e-6;
+/// Newton iterations per grid node and guess (a warm-started node takes one to three).
+pub(super) const NODE_ITERATIONS: usize = 8;
 
 /// The spline landscape over `(t_f, T)` on the (scaled) geometry `sg`.
 ///
@@ -192,7 +193,7 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
             }
             let mut got = None;
             for z0 in guesses {
-                let (rep, _) = newton_then_lm::<_, M>(&sys, &z0, &nopts)?;
+                let rep = newton::solve::<_, M>(&sys, &z0, &nopts)?;
                 if rep.outcome == Outcome::Converged {
                     got = Some(rep.z);
                     break;

@@ -5,43 +5,43 @@
 //! let tr = solve_transition(&geometry, &forward, t0, &turning, &opts)?;
 //! ```
 //!
-//! # What is solved
+//! # What is solved (docs/splines.md §4)
 //! * [`CostKind::Path`]: the shortest geodesic from φ₀(t₀) to the target gait, meeting it
-//!   g-orthogonally (SPLINES.md §4, P1). It is shot with T = 1; afterwards it is re-timed so that
-//!   its (constant) metric speed equals the metric speed of the current gait at t₀, i.e. the
-//!   reported duration is `T = L / |φ̇₀(t₀)|_g` (T = L when the gait is at rest). No time penalty.
-//! * [`CostKind::Acceleration`] / [`CostKind::Torque`]: minimize `J + c T` (well-posed
-//!   formulation, the default) by the square system in `z = (t_f, T, p₀, q₀)`. The time penalty c
-//!   defaults to the target gait's own mean cost rate over one period. With
-//!   [`TransitionOptions::with_fixed_duration`] T is fixed instead and only t_f is optimized.
-//!   [`Formulation::Paper`] solves the paper's penalty formulation instead (see
-//!   [`crate::shoot::paper`]).
+//!   g-orthogonally (§4.4). It is shot with T = 1; the reported duration is `T = L / |φ̇₀(t₀)|_g`
+//!   (T = L when the gait is at rest). No time penalty.
+//! * [`CostKind::Acceleration`] / [`CostKind::Torque`]: minimize `J + c T` by the square system
+//!   in `z = (t_f, T, p₀, q₀)` (§4.3). The time penalty c defaults to the target gait's own mean
+//!   cost rate over one period. With [`TransitionOptions::with_fixed_duration`] T is fixed and
+//!   only t_f is optimized. [`Formulation::Paper`] solves the paper's penalty formulation
+//!   instead ([`paper`](self#formulations)).
+//!
+//! # Search (the default, [`Search::Landscape`])
+//! 1. **Global phase** ([`landscape`](LandscapeOptions)): the value `V(t_f, T) = J* + c T` of the
+//!    two-point problem with both ends fixed, on a grid over the free data, each node
+//!    warm-started from its solved neighbours, outward from short T (geodesics: `L(t_f)`).
+//! 2. **Polish**: the best local minima of the grid are solved on the square free-boundary
+//!    system at full tolerance; every distinct optimum is kept ([`Transition::local_optima`]),
+//!    and the best (or, with [`TransitionOptions::with_within_limits`], the best inside the joint
+//!    limits) is reported.
+//! 3. If no minimum polishes, the legacy multistart with its continuations runs as a fallback
+//!    ([`Search::Multistart`] runs it alone).
+//!
+//! # Status
+//! One rule decides it for every cost, formulation and search: **converged** only when the
+//! residual recomputed on the returned unknowns at the full tolerances is finite and below
+//! tolerance and the duration and target phase are finite and in range; every other outcome is
+//! [`Status::NotConverged`] with its own [`FailureReason`].
+//!
+//! # Formulations
+//! The paper's formulation minimizes `‖Δx‖ + ‖Δv‖ + J` by projected BFGS from the best Hermite
+//! guess; it counts as converged only when BFGS met its stopping test and the boundary error is
+//! below 1e-6.
 //!
 //! # Non-dimensionalization
 //! Internally the metric is divided by λ = tr g(φ₀(t₀)) / n (or the value given by
 //! [`TransitionOptions::with_metric_scale`]). Γ and R are unchanged, the cubic's cost scales by
 //! 1/λ and the torque cost by 1/λ², and the time penalty is scaled by the same power, so the
 //! optimal (t_f, T) is unchanged; every reported number is in physical units.
-//!
-//! # Globalization
-//! 1. **Multistart + Hermite guess** ("direct"): for target phases spread over the period, the
-//!    duration minimizing the cubic-Hermite curve's `J + cT`; the Hermite curve's covariant
-//!    initial data give `(p₀, q₀)`. Each start runs damped Newton, then Levenberg–Marquardt.
-//! 2. Always, from the two best-ranked starts, the **metric homotopy**: the metric frozen at
-//!    φ₀(t₀) (a flat problem) deformed to the true one ([`crate::problem::wrap::Homotopy`]),
-//!    adaptive steps in s ∈ [0, 1], each step warm-started.
-//! 3. If nothing converged yet (effort spline only), the **cost homotopy**: solve with h = g
-//!    (the cubic in effort variables) and blend h to M g̃ M ([`crate::problem::wrap::EffortBlend`]).
-//! 4. If nothing converged yet, **fixed-T continuation**: solve with T frozen at the start's
-//!    value, then release T; then **penalty continuation**: c from 16c halving down to c; then
-//!    the homotopy from the remaining starts.
-//!
-//! Every Newton / LM solve runs in two phases: a loose one (integrator rtol ≥ 1e-8, at most
-//! 5000 steps, residual 1e-6) and a polish at the requested tolerances. Shots that leave a box
-//! around both gaits (their range ± 2π) or exceed 8 target periods are abandoned.
-//!
-//! The best converged solution (least `J + cT`, least length for geodesics) is kept and the
-//! method that produced it is recorded in [`Transition::method`].
 
 use crate::gait::Gait;
 use crate::geometry::{Geometry, GeometryJet, Level};

@@ -35,7 +35,7 @@ impl CostKind {
 /// Which optimization problem.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 pub enum Formulation {
-    /// `min J + cT` by its square transversality system (SPLINES.md §4).
+    /// `min J + cT` by its square transversality system (docs/splines.md §4.3).
     WellPosed,
     /// The paper's `min ‖Δx‖ + ‖Δv‖ + J` within bounds.
     Paper,

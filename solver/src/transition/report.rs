@@ -34,11 +34,13 @@ pub struct SolveMethod {
 }
 
 /// Why a transition did not converge.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, thiserror::Error)]
 pub enum FailureReason {
     /// Iteration limits were hit on every start.
+    #[error("the iteration limit was reached")]
     IterationLimit,
     /// The residual recomputed on the returned trajectory is not below the tolerance.
+    #[error("the recomputed residual {norm:e} is not below the tolerance {tol:e}")]
     ResidualAboveTolerance {
         /// Its max-norm.
         norm: f64,
@@ -46,11 +48,13 @@ pub enum FailureReason {
         tol: f64,
     },
     /// The duration is not positive and finite.
+    #[error("the duration T = {duration} is not positive and finite")]
     NonPositiveDuration {
         /// The offending value.
         duration: f64,
     },
     /// The duration exceeds its limit.
+    #[error("the duration T = {duration} exceeds its limit {limit}")]
     DurationTooLong {
         /// The offending value.
         duration: f64,
@@ -59,8 +63,10 @@ pub enum FailureReason {
     },
     /// `within_limits` was asked for, but every optimum found leaves the joint limits (the best
     /// of them is reported).
+    #[error("no local optimum found stays inside the joint limits")]
     NoOptimumWithinLimits,
     /// The paper formulation's minimizer leaves a boundary error above the tolerance.
+    #[error("the boundary error {error:e} is not below {tol:e}")]
     BoundaryError {
         /// Max-norm of the boundary residual.
         error: f64,
@@ -68,24 +74,31 @@ pub enum FailureReason {
         tol: f64,
     },
     /// The paper formulation's BFGS stopped without meeting its convergence test.
+    #[error("the minimizer stopped: {why}")]
     MinimizerStopped {
         /// Why, in words.
         why: String,
     },
     /// The Jacobian was singular.
+    #[error("the Jacobian was singular")]
     SingularJacobian,
     /// No descent step could be found.
+    #[error("no descent step could be found")]
     LineSearchFailed,
     /// The integrator failed.
+    #[error("the integration failed: {0}")]
     Integrator(IntegratorFailure),
     /// A converged solution violates a limit (with [`TransitionOptions::enforce_limits`]).
+    #[error("the solution violates the {what}")]
     ConstraintViolation {
         /// Which limit.
         what: String,
     },
     /// A residual or the Jacobian was not finite.
+    #[error("a residual or the Jacobian was not finite")]
     NonFinite,
     /// The geometry failed outside an integration.
+    #[error("the geometry failed: {message}")]
     Geometry {
         /// Its message.
         message: String,
