@@ -15,9 +15,25 @@
 //! sin = [[0.89477, -0.89477]]     # (optional, default none)
 //! ```
 //!
-//! Any number of `[[gait]]` tables; names must be unique. Unknown keys, missing keys, wrong
-//! types, rows of the wrong length, non-finite numbers and non-positive periods are rejected
-//! with a [`GaitError`] naming the file, the gait and the key.
+//! The file holds one or more `[[gait]]` tables and nothing else. Each has exactly the keys
+//! above: `name` (a non-blank string no other gait of the file uses), `period` (finite, > 0,
+//! and not so small that 2π/period overflows), `offset` (at least one finite number; its length
+//! is the gait's number of joints) and optionally `cos`, `sin` (any number of rows, each with
+//! one finite number per joint; the two may have different numbers of rows). Integers are
+//! accepted where numbers are expected.
+//!
+//! The file is read in two steps: serde deserializes it into a private image of the format
+//! that rejects unknown keys, missing keys and wrong types; then the rules above are checked.
+//! Every rejection is a [`GaitError`] that names the file, the line and the dotted key
+//! (`gait[1].cos[0][2]`, indices from 0) and says what was expected. No input text makes
+//! loading panic.
+
+mod error;
+mod locate;
+mod raw;
+mod validate;
+
+pub use error::GaitError;
 
 use crate::scalar::Scalar;
 use std::path::Path;
@@ -136,119 +152,6 @@ impl DynGait {
     }
 }
 
-/// Why a gaits file or a gait lookup failed. `origin` is the file name (or a label).
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum GaitError {
-    /// The file could not be read.
-    #[error("cannot read gaits file {path}: {message}")]
-    Io {
-        /// The path.
-        path: String,
-        /// The operating system's message.
-        message: String,
-    },
-    /// Not valid TOML.
-    #[error("{origin}: not valid TOML: {message}")]
-    Syntax {
-        /// The file.
-        origin: String,
-        /// The parser's message (with line and column).
-        message: String,
-    },
-    /// A key that the format does not know.
-    #[error("{origin}: unknown key `{key}` in {table}")]
-    UnknownKey {
-        /// The file.
-        origin: String,
-        /// `"the top level"` or `gait "name"` / `gait #i`.
-        table: String,
-        /// The key.
-        key: String,
-    },
-    /// A required key is absent.
-    #[error("{origin}: {table} has no `{key}`")]
-    MissingKey {
-        /// The file.
-        origin: String,
-        /// Which table.
-        table: String,
-        /// The key.
-        key: &'static str,
-    },
-    /// A value of the wrong type.
-    #[error("{origin}: `{key}` of {table} must be {expected}")]
-    WrongType {
-        /// The file.
-        origin: String,
-        /// Which table.
-        table: String,
-        /// The key (with an index for nested entries, e.g. `cos[1][0]`).
-        key: String,
-        /// What was expected.
-        expected: &'static str,
-    },
-    /// A row whose length differs from the gait's dimension (`offset`'s length).
-    #[error("{origin}: `{key}` of {table} has {found} entries, expected {expected}")]
-    WrongLength {
-        /// The file.
-        origin: String,
-        /// Which table.
-        table: String,
-        /// The key, e.g. `sin[0]`.
-        key: String,
-        /// The dimension.
-        expected: usize,
-        /// The row's length.
-        found: usize,
-    },
-    /// A NaN or infinite coefficient or period.
-    #[error("{origin}: `{key}` of {table} is not finite")]
-    NonFinite {
-        /// The file.
-        origin: String,
-        /// Which table.
-        table: String,
-        /// The key.
-        key: String,
-    },
-    /// `period <= 0`.
-    #[error("{origin}: `period` of {table} must be positive, got {period}")]
-    NonPositivePeriod {
-        /// The file.
-        origin: String,
-        /// Which table.
-        table: String,
-        /// The value.
-        period: f64,
-    },
-    /// Two gaits of the same name.
-    #[error("{origin}: gait name {name:?} is used twice")]
-    DuplicateName {
-        /// The file.
-        origin: String,
-        /// The name.
-        name: String,
-    },
-    /// No gait of that name.
-    #[error("no gait named {name:?} (available: {available:?})")]
-    UnknownGait {
-        /// The requested name.
-        name: String,
-        /// The names present.
-        available: Vec<String>,
-    },
-    /// The gait has a different number of joints than the system.
-    #[error("gait {gait:?} has {found} joints, the system has {expected}")]
-    Dimension {
-        /// The gait.
-        gait: String,
-        /// The system's dimension.
-        expected: usize,
-        /// The gait's dimension.
-        found: usize,
-    },
-}
-
 /// A parsed gaits file.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct GaitLibrary {
@@ -257,53 +160,21 @@ pub struct GaitLibrary {
 }
 
 impl GaitLibrary {
-    /// Parse a gaits file's text; `origin` names it in errors.
+    /// Parse and check a gaits file's text; `origin` names it in errors.
     pub fn from_toml_str(src: &str, origin: &str) -> Result<Self, GaitError> {
-        let table: toml::Table = src
-            .parse()
-            .map_err(|e: toml::de::Error| GaitError::Syntax {
-                origin: origin.to_owned(),
-                message: e.to_string(),
-            })?;
-        let p = Parser { origin };
-        let mut gaits = Vec::new();
-        for (key, value) in &table {
-            if key != "gait" {
-                return Err(GaitError::UnknownKey {
-                    origin: origin.to_owned(),
-                    table: "the top level".to_owned(),
-                    key: key.clone(),
-                });
-            }
-            let Some(list) = value.as_array() else {
-                return Err(p.wrong_type("the top level", "gait", "an array of tables [[gait]]"));
-            };
-            for (i, item) in list.iter().enumerate() {
-                let label = format!("gait #{}", i + 1);
-                let Some(t) = item.as_table() else {
-                    return Err(p.wrong_type(&label, "gait", "an array of tables [[gait]]"));
-                };
-                gaits.push(p.gait(t, label)?);
-            }
-        }
-        for (i, a) in gaits.iter().enumerate() {
-            if gaits[..i].iter().any(|b| b.name == a.name) {
-                return Err(GaitError::DuplicateName {
-                    origin: origin.to_owned(),
-                    name: a.name.clone(),
-                });
-            }
-        }
+        let raw = raw::parse(src, origin)?;
+        let gaits = validate::validate(raw, src, origin)?;
         Ok(Self { gaits })
     }
 
-    /// Read and parse a gaits file.
+    /// Read, parse and check a gaits file.
     pub fn load(path: &Path) -> Result<Self, GaitError> {
+        let origin = path.display().to_string();
         let src = std::fs::read_to_string(path).map_err(|e| GaitError::Io {
-            path: path.display().to_string(),
+            origin: origin.clone(),
             message: e.to_string(),
         })?;
-        Self::from_toml_str(&src, &path.display().to_string())
+        Self::from_toml_str(&src, &origin)
     }
 
     /// The gait called `name` as a fixed-size gait of `N` joints.
@@ -329,137 +200,5 @@ impl GaitLibrary {
         // The bundled file is fixed at compile time and parsed by the tests.
         Self::from_toml_str(THREE_LINK_TOML, "specs/gaits/three_link.toml")
             .unwrap_or_else(|e| unreachable!("bundled gaits file is invalid: {e}"))
-    }
-}
-
-struct Parser<'a> {
-    origin: &'a str,
-}
-
-impl Parser<'_> {
-    fn wrong_type(&self, table: &str, key: &str, expected: &'static str) -> GaitError {
-        GaitError::WrongType {
-            origin: self.origin.to_owned(),
-            table: table.to_owned(),
-            key: key.to_owned(),
-            expected,
-        }
-    }
-
-    fn number(&self, table: &str, key: &str, v: &toml::Value) -> Result<f64, GaitError> {
-        let x = match v {
-            toml::Value::Float(x) => *x,
-            #[allow(clippy::cast_precision_loss)]
-            toml::Value::Integer(i) => *i as f64,
-            _ => return Err(self.wrong_type(table, key, "a number")),
-        };
-        if !x.is_finite() {
-            return Err(GaitError::NonFinite {
-                origin: self.origin.to_owned(),
-                table: table.to_owned(),
-                key: key.to_owned(),
-            });
-        }
-        Ok(x)
-    }
-
-    fn row(
-        &self,
-        table: &str,
-        key: &str,
-        v: &toml::Value,
-        len: Option<usize>,
-    ) -> Result<Vec<f64>, GaitError> {
-        let Some(items) = v.as_array() else {
-            return Err(self.wrong_type(table, key, "an array of numbers"));
-        };
-        if let Some(n) = len {
-            if items.len() != n {
-                return Err(GaitError::WrongLength {
-                    origin: self.origin.to_owned(),
-                    table: table.to_owned(),
-                    key: key.to_owned(),
-                    expected: n,
-                    found: items.len(),
-                });
-            }
-        }
-        items
-            .iter()
-            .enumerate()
-            .map(|(j, x)| self.number(table, &format!("{key}[{j}]"), x))
-            .collect()
-    }
-
-    fn rows(
-        &self,
-        table: &str,
-        key: &str,
-        v: Option<&toml::Value>,
-        len: usize,
-    ) -> Result<Vec<Vec<f64>>, GaitError> {
-        let Some(v) = v else {
-            return Ok(Vec::new());
-        };
-        let Some(items) = v.as_array() else {
-            return Err(self.wrong_type(table, key, "an array of rows (one row per harmonic)"));
-        };
-        items
-            .iter()
-            .enumerate()
-            .map(|(k, r)| self.row(table, &format!("{key}[{k}]"), r, Some(len)))
-            .collect()
-    }
-
-    fn gait(&self, t: &toml::Table, label: String) -> Result<DynGait, GaitError> {
-        let name = match t.get("name") {
-            None => {
-                return Err(GaitError::MissingKey {
-                    origin: self.origin.to_owned(),
-                    table: label,
-                    key: "name",
-                })
-            }
-            Some(v) => v
-                .as_str()
-                .ok_or_else(|| self.wrong_type(&label, "name", "a string"))?
-                .to_owned(),
-        };
-        let table = format!("gait {name:?}");
-        for key in t.keys() {
-            if !matches!(key.as_str(), "name" | "period" | "offset" | "cos" | "sin") {
-                return Err(GaitError::UnknownKey {
-                    origin: self.origin.to_owned(),
-                    table,
-                    key: key.clone(),
-                });
-            }
-        }
-        let require = |key: &'static str| {
-            t.get(key).ok_or_else(|| GaitError::MissingKey {
-                origin: self.origin.to_owned(),
-                table: table.clone(),
-                key,
-            })
-        };
-        let period = self.number(&table, "period", require("period")?)?;
-        if period <= 0.0 {
-            return Err(GaitError::NonPositivePeriod {
-                origin: self.origin.to_owned(),
-                table,
-                period,
-            });
-        }
-        let offset = self.row(&table, "offset", require("offset")?, None)?;
-        let n = offset.len();
-        let cos = self.rows(&table, "cos", t.get("cos"), n)?;
-        let sin = self.rows(&table, "sin", t.get("sin"), n)?;
-        Ok(DynGait {
-            name,
-            period,
-            offset,
-            cos,
-            sin,
-        })
     }
 }
