@@ -195,48 +195,54 @@ fn origin() -> String {
     "my_gaits.toml".to_owned()
 }
 
+/// Exact errors (variant, key, line and data) for faults put into `GOOD`, whose second gait's
+/// `[[gait]]` header is on line 8.
 #[test]
-fn gaits_file_errors_name_file_gait_and_key() {
+fn gaits_file_errors_carry_file_line_key_and_data() {
     let cases: Vec<(String, GaitError)> = vec![
         (
             format!("bar = 3\n{GOOD}"),
             GaitError::UnknownKey {
                 origin: origin(),
-                table: "the top level".into(),
+                line: Some(1),
                 key: "bar".into(),
+                expected: "`gait`".into(),
             },
         ),
         (
             GOOD.replace("period = 2", "period = 2\nphase = 0.1"),
             GaitError::UnknownKey {
                 origin: origin(),
-                table: "gait \"a\"".into(),
-                key: "phase".into(),
+                line: Some(5),
+                key: "gait[0].phase".into(),
+                expected: "one of `name`, `period`, `offset`, `cos`, `sin`".into(),
             },
         ),
         (
             GOOD.replace("[0.5, 0.5, 0.5]", "[0.5, 0.5]"),
             GaitError::WrongLength {
                 origin: origin(),
-                table: "gait \"a\"".into(),
-                key: "cos[1]".into(),
+                line: Some(6),
+                key: "gait[0].cos[1]".into(),
                 expected: 3,
                 found: 2,
             },
         ),
         (
             GOOD.replace("period = 0.5", "period = -0.5"),
-            GaitError::NonPositivePeriod {
+            GaitError::BadPeriod {
                 origin: origin(),
-                table: "gait \"b\"".into(),
+                line: Some(10),
+                key: "gait[1].period".into(),
                 period: -0.5,
             },
         ),
         (
             GOOD.replace("period = 0.5", "period = 0"),
-            GaitError::NonPositivePeriod {
+            GaitError::BadPeriod {
                 origin: origin(),
-                table: "gait \"b\"".into(),
+                line: Some(10),
+                key: "gait[1].period".into(),
                 period: 0.0,
             },
         ),
@@ -244,66 +250,89 @@ fn gaits_file_errors_name_file_gait_and_key() {
             GOOD.replace("period = 0.5\n", ""),
             GaitError::MissingKey {
                 origin: origin(),
-                table: "gait \"b\"".into(),
-                key: "period",
+                line: Some(8),
+                key: "gait[1].period".into(),
+                expected: "a positive finite number: the gait's period".into(),
             },
         ),
         (
             GOOD.replace("name = \"b\"\n", ""),
             GaitError::MissingKey {
                 origin: origin(),
-                table: "gait #2".into(),
-                key: "name",
+                line: Some(8),
+                key: "gait[1].name".into(),
+                expected: "a string: the gait's name, not used by another gait".into(),
             },
         ),
         (
             GOOD.replace("period = 2", "period = \"2\""),
             GaitError::WrongType {
                 origin: origin(),
-                table: "gait \"a\"".into(),
-                key: "period".into(),
-                expected: "a number",
+                line: Some(4),
+                key: "gait[0].period".into(),
+                expected: "a positive finite number: the gait's period".into(),
+                got: "string \"2\"".into(),
             },
         ),
         (
             GOOD.replace("[1, 2, 3]", "[1, true, 3]"),
             GaitError::WrongType {
                 origin: origin(),
-                table: "gait \"a\"".into(),
-                key: "cos[0][1]".into(),
-                expected: "a number",
+                line: Some(6),
+                key: "gait[0].cos[0][1]".into(),
+                expected: "a finite number".into(),
+                got: "boolean `true`".into(),
             },
         ),
         (
             GOOD.replace("[1, 2, 3]", "[1, nan, 3]"),
             GaitError::NonFinite {
                 origin: origin(),
-                table: "gait \"a\"".into(),
-                key: "cos[0][1]".into(),
+                line: Some(6),
+                key: "gait[0].cos[0][1]".into(),
+                value: f64::NAN,
             },
         ),
         (
             GOOD.replace("name = \"b\"", "name = \"a\""),
             GaitError::DuplicateName {
                 origin: origin(),
+                line: Some(9),
+                key: "gait[1].name".into(),
                 name: "a".into(),
+                first: "gait[0]".into(),
             },
         ),
     ];
     for (src, expected) in cases {
-        assert_eq!(parse(&src), Err(expected.clone()), "source:\n{src}");
-        let msg = expected.to_string();
-        assert!(msg.contains("my_gaits.toml"), "{msg}");
+        let got = parse(&src).expect_err(&src);
+        // NaN != NaN: compare the NaN case through its rendering and variant.
+        if let GaitError::NonFinite { value, .. } = &expected {
+            assert!(value.is_nan());
+            assert!(matches!(&got, GaitError::NonFinite { value, .. } if value.is_nan()));
+            assert_eq!(got.to_string(), expected.to_string());
+        } else {
+            assert_eq!(got, expected, "source:\n{src}");
+        }
+        let msg = got.to_string();
+        let line = got.line().expect("a line");
+        assert!(msg.starts_with(&format!("my_gaits.toml:{line}: ")), "{msg}");
+        assert!(msg.contains(&format!("`{}`", got.key().expect("a key"))), "{msg}");
     }
     match parse("[[gait]\nname = 1") {
-        Err(GaitError::Syntax { origin, message }) => {
-            assert_eq!(origin, "my_gaits.toml");
-            assert!(message.contains("line"), "{message}");
+        Err(GaitError::Syntax {
+            origin,
+            line,
+            column,
+            message,
+        }) => {
+            assert_eq!((origin.as_str(), line, column), ("my_gaits.toml", 1, 7));
+            assert!(!message.is_empty());
         }
         other => panic!("expected a syntax error, got {other:?}"),
     }
     match GaitLibrary::load(Path::new("/nonexistent/gaits.toml")) {
-        Err(GaitError::Io { path, .. }) => assert_eq!(path, "/nonexistent/gaits.toml"),
+        Err(GaitError::Io { origin, .. }) => assert_eq!(origin, "/nonexistent/gaits.toml"),
         other => panic!("expected an I/O error, got {other:?}"),
     }
 }
