@@ -7,27 +7,12 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use gaitspline_solver::problem::{cubic, effort, geodesic, RhsFlags};
 use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{solve_transition, CostKind, TransitionOptions};
-use gaitspline_solver::{Dual, Gait, GeometryJet, Scalar};
-use std::f64::consts::TAU;
+use gaitspline_solver::{Dual, GeometryJet, Scalar};
 use std::hint::black_box;
 
-fn gaits() -> (Gait<2>, Gait<2>) {
-    let from = Gait {
-        name: "forward".into(),
-        period: TAU,
-        offset: [-0.35, -0.35],
-        cos: vec![[0.3889, 0.3889]],
-        sin: vec![[0.6010, -0.6010]],
-    };
-    let to = Gait {
-        name: "turning".into(),
-        period: TAU,
-        offset: [0.85, 0.85],
-        cos: vec![[0.2121, 0.2121]],
-        sin: vec![[0.3182, -0.3182]],
-    };
-    (from, to)
-}
+#[path = "../tests/support/reference_gaits.rs"]
+mod reference_gaits;
+use reference_gaits::reference_gaits as gaits;
 
 fn transitions(c: &mut Criterion) {
     let (from, to) = gaits();

@@ -317,7 +317,10 @@ fn gaits_file_errors_carry_file_line_key_and_data() {
         let msg = got.to_string();
         let line = got.line().expect("a line");
         assert!(msg.starts_with(&format!("my_gaits.toml:{line}: ")), "{msg}");
-        assert!(msg.contains(&format!("`{}`", got.key().expect("a key"))), "{msg}");
+        assert!(
+            msg.contains(&format!("`{}`", got.key().expect("a key"))),
+            "{msg}"
+        );
     }
     match parse("[[gait]\nname = 1") {
         Err(GaitError::Syntax {

@@ -89,7 +89,9 @@ fn every_bad_gaits_file_is_rejected_naming_file_line_key_and_expectation() {
         }
         if let Some(l) = exp.line {
             if !shown.starts_with(&format!("{origin}:{l}:")) {
-                failures.push(format!("{origin}: message does not start with file:{l}: {shown}"));
+                failures.push(format!(
+                    "{origin}: message does not start with file:{l}: {shown}"
+                ));
             }
         }
         if let Some(k) = &exp.key {
@@ -97,7 +99,9 @@ fn every_bad_gaits_file_is_rejected_naming_file_line_key_and_expectation() {
                 failures.push(format!("{origin}: message does not name `{k}`: {shown}"));
             }
         } else if !matches!(err, GaitError::Syntax { .. }) {
-            failures.push(format!("{origin}: keyless error is not a syntax error: {err:?}"));
+            failures.push(format!(
+                "{origin}: keyless error is not a syntax error: {err:?}"
+            ));
         }
         if !shown.contains("expected") && !matches!(err, GaitError::Syntax { .. }) {
             failures.push(format!("{origin}: message states no expectation: {shown}"));
@@ -124,7 +128,11 @@ fn the_faults_are_the_only_faults() {
     for (file, bad, good) in [
         ("negative_period.toml", "period = -1.0", "period = 1.0"),
         ("cos_three_joints.toml", "[[1.0, 1.0, 1.0]]", "[[1.0, 1.0]]"),
-        ("duplicate_names.toml", "name = \"forward\"\nperiod = 1.0\noffset = [1.4", "name = \"turning\"\nperiod = 1.0\noffset = [1.4"),
+        (
+            "duplicate_names.toml",
+            "name = \"forward\"\nperiod = 1.0\noffset = [1.4",
+            "name = \"turning\"\nperiod = 1.0\noffset = [1.4",
+        ),
         ("unknown_gait_key.toml", "phase = 0.25\n", ""),
         ("infinite_cos.toml", "1.0, inf]", "1.0, 2.0]"),
         ("sin_ragged_rows.toml", "  [0.1],\n", ""),

@@ -155,7 +155,12 @@ fn gait_table() -> impl Strategy<Value = String> {
             if let Some(n) = name {
                 t += &format!("name = {n:?}\n");
             }
-            for (k, v) in [("period", period), ("offset", offset), ("cos", cos), ("sin", sin)] {
+            for (k, v) in [
+                ("period", period),
+                ("offset", offset),
+                ("cos", cos),
+                ("sin", sin),
+            ] {
                 if let Some(v) = v {
                     t += &format!("{k} = {v}\n");
                 }
@@ -176,7 +181,11 @@ fn check(src: &str) {
             for (i, g) in lib.gaits.iter().enumerate() {
                 assert!(!g.name.trim().is_empty());
                 assert!(lib.gaits[..i].iter().all(|h| h.name != g.name));
-                assert!(g.period.is_finite() && g.period > 0.0 && (std::f64::consts::TAU / g.period).is_finite());
+                assert!(
+                    g.period.is_finite()
+                        && g.period > 0.0
+                        && (std::f64::consts::TAU / g.period).is_finite()
+                );
                 assert!(g.dim() >= 1);
                 for r in g.cos.iter().chain(&g.sin) {
                     assert_eq!(r.len(), g.dim());

@@ -5,26 +5,11 @@
 use gaitspline_solver::scenario::run_scenario;
 use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{CostKind, Status, TransitionOptions};
-use gaitspline_solver::Gait;
 use std::f64::consts::TAU;
 
-fn gaits() -> (Gait<2>, Gait<2>) {
-    let from = Gait {
-        name: "forward".into(),
-        period: TAU,
-        offset: [-0.35, -0.35],
-        cos: vec![[0.3889, 0.3889]],
-        sin: vec![[0.6010, -0.6010]],
-    };
-    let to = Gait {
-        name: "turning".into(),
-        period: TAU,
-        offset: [0.85, 0.85],
-        cos: vec![[0.2121, 0.2121]],
-        sin: vec![[0.3182, -0.3182]],
-    };
-    (from, to)
-}
+#[path = "support/reference_gaits.rs"]
+mod reference_gaits;
+use reference_gaits::reference_gaits as gaits;
 
 #[test]
 fn scenario_is_continuous_and_accounts_the_cost() {

@@ -13,26 +13,12 @@ use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{
     solve_transition, CostKind, Status, Transition, TransitionOptions,
 };
-use gaitspline_solver::{Dual, Gait, Geometry, GeometryJet, Level, Scalar, Tolerances};
+use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar, Tolerances};
 use std::f64::consts::{PI, TAU};
 
-fn gaits() -> (Gait<2>, Gait<2>) {
-    let from = Gait {
-        name: "forward".into(),
-        period: TAU,
-        offset: [-0.35, -0.35],
-        cos: vec![[0.3889, 0.3889]],
-        sin: vec![[0.6010, -0.6010]],
-    };
-    let to = Gait {
-        name: "turning".into(),
-        period: TAU,
-        offset: [0.85, 0.85],
-        cos: vec![[0.2121, 0.2121]],
-        sin: vec![[0.3182, -0.3182]],
-    };
-    (from, to)
-}
+#[path = "support/reference_gaits.rs"]
+mod reference_gaits;
+use reference_gaits::reference_gaits as gaits;
 
 /// Bump k ∈ {0, 1} at s = t/T: value, d/dt, d²/dt² of sin⁴(πs)·(1 or sin 2πs).
 fn bump(k: usize, t: f64, t_end: f64) -> [f64; 3] {
