@@ -358,7 +358,10 @@ pub fn run(args: &TransitionArgs) -> Result<(), CliError> {
             rep.iterations,
             rep.rhs_evals,
             rep.method
-                .map(|m| format!("{:?} ({:?}, candidate {})", m.strategy, m.iteration, m.start))
+                .map(|m| format!(
+                    "{:?} ({:?}, candidate {})",
+                    m.strategy, m.iteration, m.start
+                ))
                 .unwrap_or_else(|| "-".into())
         );
         println!("  local optima found: {}", rep.local_optima.len());
@@ -369,7 +372,11 @@ pub fn run(args: &TransitionArgs) -> Result<(), CliError> {
                 o.value,
                 o.t_f,
                 o.duration,
-                if o.leaves_joint_limits { "leaves joint limits" } else { "inside joint limits" },
+                if o.leaves_joint_limits {
+                    "leaves joint limits"
+                } else {
+                    "inside joint limits"
+                },
                 if o.converged { "" } else { ", not converged" }
             );
         }

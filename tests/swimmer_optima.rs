@@ -55,7 +55,9 @@ fn check<G: Geometry<2>>(geom: &G, cost: CostKind, key: &str, value_key: &str) {
         } else if tr.boundary_error >= 1e-9 {
             failures.push(format!("{t0_key}: boundary error {:e}", tr.boundary_error));
         } else if excess > 1e-6 {
-            failures.push(format!("{t0_key}: value exceeds the reference by {excess:e}"));
+            failures.push(format!(
+                "{t0_key}: value exceeds the reference by {excess:e}"
+            ));
         }
     }
     assert!(failures.is_empty(), "{key}: {failures:#?}");
@@ -68,7 +70,12 @@ fn path_optima_match_reference() {
 
 #[test]
 fn acceleration_optima_match_reference() {
-    check(&ThreeLinkPerfect, CostKind::Acceleration, "acceleration", "J_plus_cT");
+    check(
+        &ThreeLinkPerfect,
+        CostKind::Acceleration,
+        "acceleration",
+        "J_plus_cT",
+    );
 }
 
 #[test]

@@ -153,7 +153,10 @@ fn run_splines(cost: CostKind) {
         }
         assert!(tr.local_optima[0].chosen);
     }
-    assert_eq!(two_basins, 12, "{cost:?}: the landscape must show both basins");
+    assert_eq!(
+        two_basins, 12,
+        "{cost:?}: the landscape must show both basins"
+    );
 }
 
 #[test]

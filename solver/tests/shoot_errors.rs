@@ -145,6 +145,7 @@ fn dual_dimension_must_match_the_unknowns() {
         w_h: 1.0,
         t_max: 100.0,
         evals: Cell::new(0),
+        last_cost: Cell::new(f64::NAN),
     };
     let z0 = [3.0, 3.0, 0.0, 0.0, 0.0, 0.0];
     let err = solve::<_, 5>(&sys, &z0[..5], &NewtonOptions::new(Method::Newton)).unwrap_err();

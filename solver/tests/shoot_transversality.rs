@@ -43,6 +43,7 @@ fn fixed(kind: SplineKind, t0: f64, t: f64, tf: f64, z0: Option<&[f64]>) -> Fixe
         w_h: 1.0,
         t_max: 100.0,
         evals: Cell::new(0),
+        last_cost: Cell::new(f64::NAN),
     };
     let z0 = match z0 {
         Some(z) => {

@@ -77,6 +77,8 @@ pub struct GeodesicSystem<'a, G, const N: usize> {
     pub fixed_phase: Option<f64>,
     /// Right-hand-side evaluations so far.
     pub evals: Cell<usize>,
+    /// The length (value part) of the last shot that [`System::residual`] integrated.
+    pub last_length: Cell<f64>,
 }
 
 impl<G: Geometry<N>, const N: usize> GeodesicSystem<'_, G, N> {
@@ -118,6 +120,7 @@ impl<G: Geometry<N>, const N: usize> System for GeodesicSystem<'_, G, N> {
         let tf = z[0];
         let v0: [S; N] = core::array::from_fn(|i| z[1 + i]);
         let (y, _) = self.shoot(v0, |_: &Step<'_, geodesic::State<S, N>>| {})?;
+        self.last_length.set(y[2][0].re());
         let phi = self.target.eval(tf, 0);
         let phid = self.target.eval(tf, 1);
         let mut jet = GeometryJet::<S, N>::default();
@@ -175,6 +178,8 @@ pub struct SplineSystem<'a, G, const N: usize> {
     pub t_max: f64,
     /// Right-hand-side evaluations so far.
     pub evals: Cell<usize>,
+    /// The cost J (value part) of the last shot that [`System::residual`] integrated.
+    pub last_cost: Cell<f64>,
 }
 
 /// The unweighted end-point quantities of one spline solution.
@@ -313,6 +318,7 @@ impl<G: Geometry<N>, const N: usize> System for SplineSystem<'_, G, N> {
             });
         }
         let (y, _) = self.shoot(t, p0, q0, |_: &Step<'_, cubic::State<S, N>>| {})?;
+        self.last_cost.set(y[4][0].re());
         let phi = self.target.eval(tf, 0);
         let phid = self.target.eval(tf, 1);
         for k in 0..N {

@@ -63,6 +63,7 @@ pub(super) fn solve_geodesic<G: Geometry<N>, const N: usize, const M: usize>(
             w_o,
             fixed_phase: None,
             evals: Cell::new(0),
+            last_length: Cell::new(f64::NAN),
         },
         nopts,
     };
@@ -95,7 +96,17 @@ pub(super) fn solve_geodesic<G: Geometry<N>, const N: usize, const M: usize>(
             None
         }
     };
-    finish(geom, from, t0, &setup, att, lambda, landscape, extra_evals.get(), opts)
+    finish(
+        geom,
+        from,
+        t0,
+        &setup,
+        att,
+        lambda,
+        landscape,
+        extra_evals.get(),
+        opts,
+    )
 }
 
 impl<G: Geometry<N>, const N: usize> GeodesicSetup<'_, G, N> {
@@ -132,12 +143,14 @@ fn scan<G: Geometry<N>, const N: usize, const M: usize>(
     let tf: Vec<f64> = (0..n).map(|i| period * i as f64 / n as f64).collect();
     let mut value = vec![f64::NAN; n];
     let mut zs: Vec<Option<Vec<f64>>> = vec![None; n];
-    let mut nopts = setup.nopts.clone();
-    nopts.tol = landscape::NODE_RESIDUAL.max(setup.nopts.tol);
-    nopts.max_iterations = landscape::NODE_ITERATIONS;
+    let mut solver = landscape::NodeSolver::new(
+        landscape::NODE_RESIDUAL.max(setup.nopts.tol),
+        landscape::NODE_ITERATIONS,
+    );
     let mut node = GeodesicSystem {
         tol: landscape::node_tolerances(&setup.sys.tol),
         evals: Cell::new(0),
+        last_length: Cell::new(f64::NAN),
         ..setup.sys
     };
     let (mut solved, mut failed) = (0, 0);
@@ -153,19 +166,15 @@ fn scan<G: Geometry<N>, const N: usize, const M: usize>(
         guesses.push(setup.straight(tfi));
         let mut got = None;
         for z0 in guesses {
-            let rep = newton::solve::<_, M>(&node, &z0, &nopts)?;
-            if rep.outcome == Outcome::Converged {
-                got = Some(rep.z);
+            if let Some(z) = solver.solve::<_, M>(&node, &z0)? {
+                got = Some(z);
                 break;
             }
         }
-        let l = got.as_ref().and_then(|z| {
-            let v0: [f64; N] = core::array::from_fn(|k| z[1 + k]);
-            node.shoot(v0, |_: &Step<'_, ode::State<f64, N>>| {})
-                .ok()
-                .map(|(y, _)| y[2][0])
-                .filter(|l| l.is_finite())
-        });
+        let l = got
+            .as_ref()
+            .map(|_| node.last_length.get())
+            .filter(|l| l.is_finite());
         match (got, l) {
             (Some(z), Some(l)) => {
                 solved += 1;
@@ -179,7 +188,8 @@ fn scan<G: Geometry<N>, const N: usize, const M: usize>(
             }
         }
     }
-    evals.set(evals.get() + node.rhs_evals());
+    let grid_evals = node.rhs_evals();
+    evals.set(evals.get() + grid_evals);
     let rows = vec![value];
     let candidates = landscape::local_minima(&rows)
         .into_iter()
@@ -192,6 +202,7 @@ fn scan<G: Geometry<N>, const N: usize, const M: usize>(
             value: rows,
             nodes_solved: solved,
             nodes_failed: failed,
+            rhs_evals: grid_evals,
         },
         candidates,
     ))

@@ -36,13 +36,13 @@ pub struct LandscapeOptions {
 }
 
 impl Default for LandscapeOptions {
-    /// 48 columns (Δt_f = P/48 ≈ 0.021 P), rows from 0.02 P in steps of 0.04 P up to 3 P,
-    /// six minima polished. See `docs/solver.md` for how the grid was chosen.
+    /// 48 columns (Δt_f = P/48 ≈ 0.021 P); rows from 0.02 P, geometric (ratio 1.5) up to
+    /// 0.16 P, then in steps of 0.08 P up to 3 P; six minima polished. See `docs/solver.md` for how the grid was chosen.
     fn default() -> Self {
         Self {
             tf_points: 48,
             t_min: 0.02,
-            t_step: 0.04,
+            t_step: 0.08,
             t_max: 3.0,
             polish: 6,
         }
@@ -64,6 +64,8 @@ pub struct Landscape {
     pub nodes_solved: usize,
     /// Nodes whose boundary value problem did not converge.
     pub nodes_failed: usize,
+    /// Right-hand-side evaluations spent on the grid.
+    pub rhs_evals: usize,
 }
 
 /// One grid node kept as a polishing candidate.
@@ -115,8 +117,8 @@ pub(super) fn local_minima(value: &[Vec<f64>]) -> Vec<(usize, usize)> {
 /// Integration tolerances of the grid nodes.
 pub(super) fn node_tolerances(tight: &Tolerances) -> Tolerances {
     Tolerances {
-        rtol: tight.rtol.max(1e-8),
-        atol: tight.atol.max(1e-10),
+        rtol: tight.rtol.max(1e-6),
+        atol: tight.atol.max(1e-8),
         max_steps: tight.max_steps.min(LOOSE_MAX_STEPS),
         ..*tight
     }
@@ -124,9 +126,164 @@ pub(super) fn node_tolerances(tight: &Tolerances) -> Tolerances {
 
 /// Residual tolerance of a grid node: well above the integration error of
 /// [`node_tolerances`], so that Newton never stalls on integrator noise.
-pub(super) const NODE_RESIDUAL: f64 = 1e-6;
+pub(super) const NODE_RESIDUAL: f64 = 1e-5;
 /// Newton iterations per grid node and guess (a warm-started node takes one to three).
-pub(super) const NODE_ITERATIONS: usize = 8;
+pub(super) const NODE_ITERATIONS: usize = 12;
+
+/// Quasi-Newton for grid nodes: the inverse Jacobian (from one `Dual<M>` evaluation) is kept
+/// from node to node and improved by Broyden's update after every step; it is recomputed at the
+/// current point when the iteration stops contracting. Along a row of the landscape the shot's
+/// map is the same for every node, so most nodes cost a few `f64` shots.
+pub(super) struct NodeSolver {
+    lu: Option<nalgebra::DMatrix<f64>>,
+    /// Residual and Jacobian evaluations so far.
+    pub(super) counts: Cell<(usize, usize)>,
+    /// Residual tolerance (max-norm of the weighted residual).
+    pub(super) tol: f64,
+    /// Iterations per node.
+    pub(super) max_iterations: usize,
+}
+
+impl NodeSolver {
+    /// A solver without a Jacobian yet.
+    pub(super) fn new(tol: f64, max_iterations: usize) -> Self {
+        Self {
+            lu: None,
+            counts: Cell::new((0, 0)),
+            tol,
+            max_iterations,
+        }
+    }
+
+    /// Solve `sys(z) = 0` from `z0`; `None` when the iteration fails. Steps are damped by
+    /// backtracking; a stale Jacobian that stops contracting is recomputed. The system's last
+    /// residual evaluation is always at the returned point.
+    ///
+    /// # Errors
+    /// [`DimensionMismatch`] when `M` is not the system's dimension.
+    pub(super) fn solve<Sys: System, const M: usize>(
+        &mut self,
+        sys: &Sys,
+        z0: &[f64],
+    ) -> Result<Option<Vec<f64>>, DimensionMismatch> {
+        use nalgebra::DVector;
+        if M != sys.dim() || z0.len() != M {
+            return Err(DimensionMismatch {
+                m: M,
+                unknowns: sys.dim(),
+            });
+        }
+        let max_norm = |r: &DVector<f64>| r.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let mut z = z0.to_vec();
+        let mut buf = vec![0.0; M];
+        let counts = &self.counts;
+        let mut eval = |z: &[f64]| -> Option<DVector<f64>> {
+            let (a, b) = counts.get();
+            counts.set((a + 1, b));
+            sys.residual(z, &mut buf)
+                .ok()
+                .map(|()| DVector::from_column_slice(&buf))
+        };
+        let mut cur: Option<DVector<f64>> = None;
+        let mut fresh = false;
+        for _ in 0..self.max_iterations {
+            if self.lu.is_none() {
+                let (a, b) = self.counts.get();
+                self.counts.set((a, b + 1));
+                let Ok((rv, j)) = newton::jacobian::<Sys, M>(sys, &z) else {
+                    return Ok(None);
+                };
+                let Some(inv) = j.try_inverse() else {
+                    return Ok(None);
+                };
+                self.lu = Some(inv);
+                fresh = true;
+                cur = Some(rv);
+            }
+            let rv = match cur.take() {
+                Some(rv) => rv,
+                None => match eval(&z) {
+                    Some(rv) => rv,
+                    None => return Ok(None),
+                },
+            };
+            let norm = max_norm(&rv);
+            if !norm.is_finite() {
+                return Ok(None);
+            }
+            if norm < self.tol {
+                return Ok(Some(z));
+            }
+            let Some(step) = self.lu.as_ref().map(|h| -(h * &rv)) else {
+                return Ok(None);
+            };
+            let mut alpha = 1.0;
+            let mut accepted = None;
+            for _ in 0..BACKTRACKS {
+                let trial: Vec<f64> = z
+                    .iter()
+                    .zip(step.iter())
+                    .map(|(a, b)| a + alpha * b)
+                    .collect();
+                if let Some(rt) = eval(&trial) {
+                    let nt = max_norm(&rt);
+                    if nt.is_finite() && nt < (1.0 - 1e-4 * alpha) * norm {
+                        accepted = Some((trial, rt, nt / norm));
+                        break;
+                    }
+                }
+                alpha *= 0.5;
+            }
+            match accepted {
+                Some((trial, rt, ratio)) => {
+                    // Broyden's good update of the inverse: H += (s − H y) sᵀH / (sᵀ H y)
+                    if let Some(h) = self.lu.as_mut() {
+                        let sv =
+                            DVector::from_iterator(M, trial.iter().zip(&z).map(|(a, b)| a - b));
+                        let y = &rt - &rv;
+                        let hy = &*h * &y;
+                        let denom = sv.dot(&hy);
+                        if denom.is_finite() && denom.abs() > 1e-300 {
+                            let sth = sv.transpose() * &*h;
+                            *h += (&sv - &hy) * sth / denom;
+                        }
+                    }
+                    z = trial;
+                    cur = Some(rt);
+                    if ratio > 0.5 {
+                        // poor contraction: refresh the Jacobian at the new point
+                        self.lu = None;
+                    }
+                    fresh = false;
+                }
+                None if fresh => return Ok(None),
+                None => {
+                    self.lu = None;
+                    cur = None;
+                }
+            }
+        }
+        Ok(None)
+    }
+}
+
+/// Backtracking halvings per node iteration.
+const BACKTRACKS: usize = 6;
+
+/// The rows of the landscape: geometric (ratio 1.5) from `t_min` while that is finer than the
+/// uniform step, then uniform; ending at `t_end` (included when `include_end`).
+pub(super) fn rows(t_min: f64, t_step: f64, t_end: f64, include_end: bool) -> Vec<f64> {
+    let mut out = Vec::new();
+    let mut t = t_min;
+    while t < t_end * (1.0 - 1e-9) {
+        out.push(t);
+        t = (t * 1.5).min(t + t_step);
+    }
+    if include_end || out.is_empty() {
+        out.push(t_end);
+    }
+    out
+}
 
 /// The spline landscape over `(t_f, T)` on the (scaled) geometry `sg`.
 ///
@@ -140,84 +297,92 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
     let n_tf = lo.tf_points.max(1);
     let fixed = setup.opts.fixed_duration;
     // Rows: uniform from t_min; with a fixed duration they march up to it and end there.
-    let mut rows: Vec<f64> = Vec::new();
     let t_end = fixed.unwrap_or(lo.t_max * period);
-    let mut t = lo.t_min * period;
-    while t < t_end * (1.0 - 1e-9) {
-        rows.push(t);
-        t += lo.t_step * period;
-    }
-    if fixed.is_some() || rows.is_empty() {
-        rows.push(t_end);
-    }
+    let rows = rows(
+        lo.t_min * period,
+        lo.t_step * period,
+        t_end,
+        fixed.is_some(),
+    );
     let tf: Vec<f64> = (0..n_tf).map(|i| period * i as f64 / n_tf as f64).collect();
     let mut value = vec![vec![f64::NAN; n_tf]; rows.len()];
     let mut zs: Vec<Vec<Option<Vec<f64>>>> = vec![vec![None; n_tf]; rows.len()];
-    let mut nopts = setup.nopts.clone();
-    nopts.tol = NODE_RESIDUAL.max(setup.nopts.tol);
-    nopts.max_iterations = NODE_ITERATIONS;
+    let mut solver = NodeSolver::new(NODE_RESIDUAL.max(setup.nopts.tol), NODE_ITERATIONS);
+    let evals_before = setup.evals.get();
     let mut v_best = f64::INFINITY;
     let (mut solved, mut failed) = (0, 0);
-    for (i, &tfi) in tf.iter().enumerate() {
-        let mut below: [Option<Vec<f64>>; 2] = [None, None];
-        for (j, &tj) in rows.iter().enumerate() {
-            if fixed.is_none() && setup.c * tj > v_best {
-                break;
-            }
-            let mut sys = setup.system(sg, setup.c, Some(tj));
+    // Row by row, outward from short T: along a row T is fixed, so the shot's map from the
+    // costates to the end state is the same for every column and only the target moves; the
+    // chord Jacobian carries over from column to column.
+    for (j, &tj) in rows.iter().enumerate() {
+        if fixed.is_none() && setup.c * tj > v_best {
+            break;
+        }
+        let mut sys = setup.system(sg, setup.c, Some(tj));
+        sys.tol = node_tolerances(&setup.opts.ode);
+        for (i, &tfi) in tf.iter().enumerate() {
             sys.fixed_phase = Some(tfi);
-            sys.tol = node_tolerances(&setup.opts.ode);
             let pin = |mut z: Vec<f64>| {
                 z[0] = tfi;
                 z[1] = tj;
                 z
             };
-            let mut guesses: Vec<Vec<f64>> = Vec::with_capacity(3);
-            match (&below[0], &below[1]) {
-                (Some(a), Some(b)) => {
-                    guesses.push(pin(a.iter().zip(b).map(|(x, y)| 2.0 * x - y).collect()));
-                    guesses.push(pin(a.clone()));
-                }
-                (Some(a), None) => guesses.push(pin(a.clone())),
-                _ => {}
+            let at = |jj: Option<usize>, ii: Option<usize>| -> Option<&Vec<f64>> {
+                zs.get(jj?)?.get(ii?)?.as_ref()
+            };
+            let (left, left2) = (at(Some(j), i.checked_sub(1)), at(Some(j), i.checked_sub(2)));
+            let below = at(j.checked_sub(1), Some(i));
+            let below2 = at(j.checked_sub(2), Some(i));
+            let below_left = at(j.checked_sub(1), i.checked_sub(1));
+            let combine = |a: &Vec<f64>, b: &Vec<f64>, c: &Vec<f64>| -> Vec<f64> {
+                pin(a
+                    .iter()
+                    .zip(b)
+                    .zip(c)
+                    .map(|((a, b), c)| a + b - c)
+                    .collect())
+            };
+            // Guesses, best first: the bilinear predictor from the solved left, lower and
+            // lower-left nodes; the secant predictors along the row and along the column; the
+            // left and lower nodes; the Hermite guess when no neighbour is solved.
+            let mut guesses: Vec<Vec<f64>> = Vec::with_capacity(5);
+            if let (Some(l), Some(b), Some(bl)) = (left, below, below_left) {
+                guesses.push(combine(l, b, bl));
             }
-            if i > 0 {
-                if let Some(z) = &zs[j][i - 1] {
-                    guesses.push(pin(z.clone()));
-                }
+            if let (Some(l), Some(l2)) = (left, left2) {
+                guesses.push(combine(l, l, l2));
             }
-            if below[0].is_none() {
-                if let Some(z) = setup.hermite_z(sg, tfi, tj) {
-                    guesses.push(z);
-                }
+            if let (Some(b), Some(b2)) = (below, below2) {
+                guesses.push(combine(b, b, b2));
+            }
+            guesses.extend(left.cloned().map(pin));
+            guesses.extend(below.cloned().map(pin));
+            if left.is_none() && below.is_none() {
+                guesses.extend(setup.hermite_z(sg, tfi, tj));
             }
             let mut got = None;
             for z0 in guesses {
-                let rep = newton::solve::<_, M>(&sys, &z0, &nopts)?;
-                if rep.outcome == Outcome::Converged {
-                    got = Some(rep.z);
+                if let Some(z) = solver.solve::<_, M>(&sys, &z0)? {
+                    got = Some(z);
                     break;
                 }
             }
+            // the last residual evaluation was at the solution: its cost is the node's J*
             let node = got.and_then(|z| {
-                let v = sys.end_report(&z).ok()?.cost + setup.c * tj;
+                let v = sys.last_cost.get() + setup.c * tj;
                 v.is_finite().then_some((v, z))
             });
-            setup.evals.set(setup.evals.get() + sys.rhs_evals());
             match node {
                 Some((v, z)) => {
                     solved += 1;
                     value[j][i] = v;
                     v_best = v_best.min(v);
-                    below = [Some(z.clone()), below[0].take()];
                     zs[j][i] = Some(z);
                 }
-                None => {
-                    failed += 1;
-                    below = [None, None];
-                }
+                None => failed += 1,
             }
         }
+        setup.evals.set(setup.evals.get() + sys.rhs_evals());
     }
     // With a fixed duration only the last row is the landscape of the problem.
     let minima = if fixed.is_some() {
@@ -231,9 +396,7 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
     };
     let candidates = minima
         .into_iter()
-        .filter_map(|(j, i)| {
-            zs[j][i].clone().map(|z| Candidate { z })
-        })
+        .filter_map(|(j, i)| zs[j][i].clone().map(|z| Candidate { z }))
         .collect();
     Ok((
         Landscape {
@@ -242,6 +405,7 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
             value,
             nodes_solved: solved,
             nodes_failed: failed,
+            rhs_evals: setup.evals.get() - evals_before,
         },
         candidates,
     ))

@@ -62,18 +62,18 @@ mod paper;
 mod report;
 mod spline;
 
+use geodesic::solve_geodesic;
+use landscape::spline_landscape;
 pub use landscape::{Landscape, LandscapeOptions};
 pub use options::{CostKind, Formulation, Search, TransitionOptions};
+use paper::solve_paper;
+use report::{decide_status, failure_of, failure_of_eval, newton_then_lm, Attempts, Recomputed};
 pub use report::{
     FailureReason, LocalOptimum, SolveMethod, Status, Strategy, Trajectory, Transition,
     TransitionError,
 };
-use report::{decide_status, failure_of, failure_of_eval, newton_then_lm, Attempts, Recomputed};
-use landscape::spline_landscape;
-use spline::SplineSetup;
-use geodesic::solve_geodesic;
 use spline::solve_spline;
-use paper::solve_paper;
+use spline::SplineSetup;
 
 /// The mean cost rate of a gait over one period (composite Simpson, 256 intervals): the default
 /// time penalty. For [`CostKind::Path`] the mean metric speed.
@@ -259,7 +259,6 @@ fn row(x: &[f64]) -> Vec<f64> {
     x.to_vec()
 }
 
-
 /// Push the samples at `taus` that fall in this step.
 pub(super) fn collect_samples<Y: crate::ode::OdeVector>(
     taus: &[f64],
@@ -294,4 +293,3 @@ pub(super) fn limit_flags<G: Geometry<N>, const N: usize>(
         .is_some_and(|l| maxabs(&traj.acceleration) > l);
     (joints, torque, acc)
 }
-

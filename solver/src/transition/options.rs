@@ -220,4 +220,3 @@ impl TransitionOptions {
         self
     }
 }
-

@@ -376,7 +376,12 @@ impl Attempts {
     }
 
     /// Record a report; `objective` ranks converged ones.
-    pub(super) fn record(&mut self, rep: NewtonReport, objective: Option<f64>, method: SolveMethod) {
+    pub(super) fn record(
+        &mut self,
+        rep: NewtonReport,
+        objective: Option<f64>,
+        method: SolveMethod,
+    ) {
         self.iterations += rep.iterations;
         if rep.outcome == Outcome::Converged {
             if let Some(obj) = objective.filter(|o| o.is_finite()) {
@@ -442,4 +447,3 @@ pub(super) fn newton_then_lm<Sys: System, const M: usize>(
     second.iterations += first.iterations;
     Ok((second, Method::LevenbergMarquardt))
 }
-

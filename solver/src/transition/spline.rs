@@ -45,6 +45,7 @@ impl<const N: usize> SplineSetup<'_, N> {
             w_h: self.w_h * if c > 0.0 { self.c / c } else { 1.0 },
             t_max: MAX_DURATION_PERIODS * self.to.period,
             evals: Cell::new(0),
+            last_cost: Cell::new(f64::NAN),
         }
     }
 
@@ -125,7 +126,12 @@ impl<const N: usize> SplineSetup<'_, N> {
         out
     }
 
-    pub(super) fn hermite_z<Gm: Geometry<N>>(&self, geom: &Gm, tf: f64, t: f64) -> Option<Vec<f64>> {
+    pub(super) fn hermite_z<Gm: Geometry<N>>(
+        &self,
+        geom: &Gm,
+        tf: f64,
+        t: f64,
+    ) -> Option<Vec<f64>> {
         let (p, q) = hermite_costates(geom, self.kind, &self.x0, &self.v0, self.to, tf, t).ok()?;
         let mut z = vec![tf, t];
         z.extend_from_slice(&p);
@@ -238,8 +244,7 @@ fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
 ) -> Result<(), TransitionError> {
     for (k, cand) in candidates.iter().take(count).enumerate() {
         att.tried += 1;
-        let (rep, method) =
-            setup.run::<_, M>(sg, setup.c, setup.opts.fixed_duration, &cand.z)?;
+        let (rep, method) = setup.run::<_, M>(sg, setup.c, setup.opts.fixed_duration, &cand.z)?;
         let obj = (rep.outcome == Outcome::Converged)
             .then(|| setup.objective(sg, &rep.z))
             .flatten();
@@ -484,4 +489,3 @@ impl<const N: usize> SplineSetup<'_, N> {
         }
     }
 }
-
