@@ -14,6 +14,7 @@ pub mod codegen_stats;
 pub mod demo;
 pub mod error;
 pub mod inspect;
+pub mod landscape_cmd;
 pub mod systems;
 pub mod tape_geometry;
 pub mod transition_cmd;
@@ -28,5 +29,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Transition(a) => transition_cmd::run(&a),
         Command::Demo(a) => demo::run(&a),
         Command::CodegenStats(a) => codegen_stats::run(&a),
+        Command::Landscape(a) => landscape_cmd::run(&a),
     }
 }

@@ -1,6 +1,8 @@
-//! The paper's penalty formulation: it is minimized (F does not exceed its value at the start,
-//! the well-posed optimum), its boundary error is reported, and it is never called converged
-//! while that error is not small.
+//! The paper's penalty formulation, started the way the paper would (from the best-ranked
+//! Hermite guess, not from the well-posed optimum), beside the well-posed default: what it
+//! reaches is reported honestly — its objective F = |Δx| + |Δv| + J matches the reported pieces,
+//! it is called converged only when BFGS met its stopping test and the boundary error is below
+//! 1e-6, and otherwise it carries its own reason.
 
 use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{
@@ -12,7 +14,7 @@ mod reference_gaits;
 use reference_gaits::reference_gaits as gaits;
 
 #[test]
-fn paper_formulation_is_minimized_and_reports_its_boundary_error() {
+fn paper_formulation_reports_what_it_reaches() {
     let (from, to) = gaits();
     for cost in [CostKind::Acceleration, CostKind::Torque] {
         let wp_opts = TransitionOptions::new(cost).with_time_penalty(1.0);
@@ -21,16 +23,8 @@ fn paper_formulation_is_minimized_and_reports_its_boundary_error() {
         let opts = wp_opts.clone().with_formulation(Formulation::Paper);
         let tr = solve_transition(&ClosedForm, &from, 0.0, &to, &opts).unwrap();
         assert_eq!(tr.formulation, Formulation::Paper);
-        // At the well-posed optimum the boundary error is ~0, so F = J there.
-        assert!(
-            tr.objective <= wp.cost * (1.0 + 1e-12),
-            "{cost:?}: F {} > {}",
-            tr.objective,
-            wp.cost
-        );
         let be: f64 = tr.boundary_residual.iter().fold(0.0, |m, x| m.max(x.abs()));
         assert_eq!(be, tr.boundary_error);
-        // F = |Δx| + |Δv| + J must match the reported pieces.
         let n = tr.boundary_residual.len() / 2;
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
         let f = norm(&tr.boundary_residual[..n]) + norm(&tr.boundary_residual[n..]) + tr.cost;
@@ -40,18 +34,29 @@ fn paper_formulation_is_minimized_and_reports_its_boundary_error() {
             tr.objective
         );
         println!(
-            "{cost:?}: paper F {} (J {}, T {}, boundary error {:e}) vs well-posed J {} T {}; {:?}",
-            tr.objective, tr.cost, tr.duration, tr.boundary_error, wp.cost, wp.duration, tr.status
+            "{cost:?}: paper F {:.6} (J {:.6}, T {:.4}, boundary error {:.2e}, {:?}) | \
+             well-posed J {:.6} T {:.4} J+cT {:.6}",
+            tr.objective,
+            tr.cost,
+            tr.duration,
+            tr.boundary_error,
+            tr.status,
+            wp.cost,
+            wp.duration,
+            wp.objective
         );
         match &tr.status {
             Status::Converged => assert!(tr.boundary_error < 1e-6),
-            Status::NotConverged { reason } => {
-                assert!(
-                    matches!(reason, FailureReason::ConstraintViolation { .. }),
-                    "{reason:?}"
-                );
-                assert!(tr.boundary_error >= 1e-6);
-            }
+            Status::NotConverged { reason } => assert!(
+                matches!(
+                    reason,
+                    FailureReason::BoundaryError { .. } | FailureReason::MinimizerStopped { .. }
+                ),
+                "{reason:?}"
+            ),
+        }
+        if tr.boundary_error >= 1e-6 {
+            assert_ne!(tr.status, Status::Converged);
         }
     }
 }

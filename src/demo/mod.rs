@@ -9,6 +9,7 @@
 
 pub mod body;
 pub mod figures;
+pub mod landscape_fig;
 pub mod output;
 pub mod sweep;
 
@@ -452,6 +453,20 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
         let fig = figures::write_overview(&args.out, "fig3_transitions", &panels(&outcomes))?;
         for p in [fig.svg, fig.png] {
             figures_written.push(rel(&args.out, &p));
+        }
+        // one landscape per cost: the scenario with the most local optima (earliest on ties)
+        for cost in ["path", "acceleration", "torque"] {
+            let pick = owned
+                .iter()
+                .filter(|f| f.record.cost_kind.name() == cost && f.landscape.is_some())
+                .max_by_key(|f| (f.local_optima.len(), std::cmp::Reverse(f.record.point)));
+            if let Some(pic) = pick.and_then(|f| f.landscape.as_ref()) {
+                let fig =
+                    landscape_fig::write_landscape(&args.out, &format!("landscape_{cost}"), pic)?;
+                for p in [fig.svg, fig.png] {
+                    figures_written.push(rel(&args.out, &p));
+                }
+            }
         }
         if let Some((meta, f)) = pick_body_scenario(&outcomes) {
             let pic = body_picture(meta, f, 4);

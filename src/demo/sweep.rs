@@ -4,6 +4,7 @@
 
 use crate::cli::{CostKind, FormulationArg};
 use crate::demo::figures::Segment;
+use crate::demo::landscape_fig::{LandscapePicture, OptimumMark};
 use crate::systems::SystemMeta;
 use crate::transition_cmd::{solver_cost, solver_formulation, status_of};
 use gaitspline_solver::shoot::systems::{cost_rate, SplineKind};
@@ -193,6 +194,12 @@ pub struct TransitionFile {
     pub transition: TransitionSamples,
     /// The scenario.
     pub scenario: ScenarioSeries,
+    /// Every distinct local optimum found, best first.
+    #[serde(default)]
+    pub local_optima: Vec<OptimumMark>,
+    /// The value landscape of the global phase (figure data).
+    #[serde(default)]
+    pub landscape: Option<LandscapePicture>,
 }
 
 /// Solve-level settings shared by all jobs.
@@ -463,7 +470,7 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
             record.leaves_joint_limits = tr.leaves_joint_limits;
             record.iterations = tr.iterations;
             record.rhs_evals = tr.rhs_evals;
-            record.method = tr.method.map(|m| format!("{m:?}")).unwrap_or_default();
+            record.method = tr.method.map(method_label).unwrap_or_default();
             let samples = TransitionSamples {
                 t: tr.trajectory.t.clone(),
                 r: tr.trajectory.r.clone(),
@@ -496,6 +503,22 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
         }
         record.transition_displacement = transition_displacement(&series);
     }
+    let (local_optima, landscape) = match &tr {
+        Some(tr) => (
+            tr.local_optima
+                .iter()
+                .map(|o| OptimumMark {
+                    t_f: o.t_f,
+                    duration: o.duration,
+                    value: o.value,
+                    chosen: o.chosen,
+                    leaves_joint_limits: o.leaves_joint_limits,
+                })
+                .collect(),
+            crate::landscape_cmd::picture_of(tr, &meta.name, job.cost.name(), to.period),
+        ),
+        None => (Vec::new(), None),
+    };
     TransitionFile {
         record,
         gaits: [from.name.clone(), to.name.clone()],
@@ -503,7 +526,30 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
         transition_window: window,
         transition,
         scenario: series,
+        local_optima,
+        landscape,
     }
+}
+
+/// The method that produced a solution, as plain words: `search/iteration/candidate k`.
+pub fn method_label(m: gaitspline_solver::transition::SolveMethod) -> String {
+    use gaitspline_solver::shoot::newton::Method;
+    use gaitspline_solver::transition::Strategy;
+    let search = match m.strategy {
+        Strategy::Landscape => "landscape",
+        Strategy::Direct => "multistart",
+        Strategy::FixedDuration => "fixed-duration",
+        Strategy::PenaltyContinuation => "penalty-continuation",
+        Strategy::MetricHomotopy => "metric-homotopy",
+        Strategy::CostHomotopy => "cost-homotopy",
+        Strategy::PaperPenalty => "paper",
+    };
+    let iteration = match m.iteration {
+        Method::Newton => "newton",
+        Method::LevenbergMarquardt => "levenberg-marquardt",
+        Method::Bfgs => "bfgs",
+    };
+    format!("{search}/{iteration}/candidate {}", m.start)
 }
 
 /// Solve `jobs` on one system in parallel; `done` is called (from worker threads) after each.

@@ -38,8 +38,19 @@ pub struct PaperReport {
     pub objective: f64,
     /// Gradient evaluations.
     pub iterations: usize,
-    /// Whether the stopping test (small relative decrease) was met.
-    pub stalled_normally: bool,
+    /// Why the iteration stopped.
+    pub stop: PaperStop,
+}
+
+/// Why [`minimize`] stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum PaperStop {
+    /// The stopping test was met: a step changed F by less than `f_tol` (relative).
+    SmallDecrease,
+    /// No step along the search direction decreased F (typical at the objective's kinks).
+    LineSearchFailed,
+    /// The iteration limit was reached.
+    IterationLimit,
 }
 
 /// `F(z)` for the spline system `sys` (whose costs are in scaled units; `cost_scale` converts
@@ -109,7 +120,7 @@ pub fn minimize<G: Geometry<N>, const N: usize, const M: usize>(
     let (mut f, mut g) = value_grad(&z)?;
     let mut h_inv = DMatrix::<f64>::identity(M, M);
     let mut iterations = 0;
-    let mut stalled_normally = false;
+    let mut stop = PaperStop::IterationLimit;
     while iterations < opts.max_iterations {
         iterations += 1;
         let mut dir = -(&h_inv * &g);
@@ -136,7 +147,7 @@ pub fn minimize<G: Geometry<N>, const N: usize, const M: usize>(
             alpha *= 0.5;
         }
         let Some((trial, step, ft)) = accepted else {
-            stalled_normally = true;
+            stop = PaperStop::LineSearchFailed;
             break;
         };
         let (f_new, g_new) = value_grad(&trial)?;
@@ -154,7 +165,7 @@ pub fn minimize<G: Geometry<N>, const N: usize, const M: usize>(
         f = f_new;
         g = g_new;
         if decrease.abs() <= opts.f_tol * f.abs().max(1e-300) {
-            stalled_normally = true;
+            stop = PaperStop::SmallDecrease;
             break;
         }
     }
@@ -162,6 +173,6 @@ pub fn minimize<G: Geometry<N>, const N: usize, const M: usize>(
         z,
         objective: f,
         iterations,
-        stalled_normally,
+        stop,
     })
 }

@@ -153,41 +153,57 @@ fn scan<G: Geometry<N>, const N: usize, const M: usize>(
         last_length: Cell::new(f64::NAN),
         ..setup.sys
     };
-    let (mut solved, mut failed) = (0, 0);
-    let mut prev: Option<Vec<f64>> = None;
-    for (i, &tfi) in tf.iter().enumerate() {
-        node.fixed_phase = Some(tfi);
-        let mut guesses = Vec::with_capacity(2);
-        if let Some(p) = &prev {
-            let mut z = p.clone();
-            z[0] = tfi;
-            guesses.push(z);
-        }
-        guesses.push(setup.straight(tfi));
-        let mut got = None;
-        for z0 in guesses {
-            if let Some(z) = solver.solve::<_, M>(&node, &z0)? {
-                got = Some(z);
-                break;
+    // Sweep forward, then backward, around the period: each node is warm-started from the
+    // previous one in the sweep (secant predictor, then the node itself) or, on first visit,
+    // from the straight line; a node failed once is retried only from a newly solved neighbour.
+    let mut tried = vec![false; n];
+    for dir in [1_isize, -1] {
+        for k in 0..2 * n {
+            let i = (k as isize * dir).rem_euclid(n as isize) as usize;
+            if zs[i].is_some() {
+                continue;
             }
-        }
-        let l = got
-            .as_ref()
-            .map(|_| node.last_length.get())
-            .filter(|l| l.is_finite());
-        match (got, l) {
-            (Some(z), Some(l)) => {
-                solved += 1;
+            let prev = zs[(i as isize - dir).rem_euclid(n as isize) as usize].clone();
+            let prev2 = zs[(i as isize - 2 * dir).rem_euclid(n as isize) as usize].clone();
+            if tried[i] && prev.is_none() {
+                continue;
+            }
+            let tfi = tf[i];
+            node.fixed_phase = Some(tfi);
+            let mut guesses = Vec::with_capacity(3);
+            if let (Some(p), Some(p2)) = (&prev, &prev2) {
+                let mut z: Vec<f64> = p.iter().zip(p2).map(|(a, b)| 2.0 * a - b).collect();
+                z[0] = tfi;
+                guesses.push(z);
+            }
+            if let Some(p) = &prev {
+                let mut z = p.clone();
+                z[0] = tfi;
+                guesses.push(z);
+            }
+            if !tried[i] {
+                guesses.push(setup.straight(tfi));
+            }
+            tried[i] = true;
+            let mut got = None;
+            for z0 in guesses {
+                if let Some(z) = solver.solve::<_, M>(&node, &z0)? {
+                    got = Some(z);
+                    break;
+                }
+            }
+            let l = got
+                .as_ref()
+                .map(|_| node.last_length.get())
+                .filter(|l| l.is_finite());
+            if let (Some(z), Some(l)) = (got, l) {
                 value[i] = l * lambda.sqrt();
-                prev = Some(z.clone());
                 zs[i] = Some(z);
-            }
-            _ => {
-                failed += 1;
-                prev = None;
             }
         }
     }
+    let solved = zs.iter().filter(|z| z.is_some()).count();
+    let failed = n - solved;
     let grid_evals = node.rhs_evals();
     evals.set(evals.get() + grid_evals);
     let rows = vec![value];

@@ -128,7 +128,7 @@ pub(super) fn node_tolerances(tight: &Tolerances) -> Tolerances {
 /// [`node_tolerances`], so that Newton never stalls on integrator noise.
 pub(super) const NODE_RESIDUAL: f64 = 1e-5;
 /// Newton iterations per grid node and guess (a warm-started node takes one to three).
-pub(super) const NODE_ITERATIONS: usize = 12;
+pub(super) const NODE_ITERATIONS: usize = 10;
 
 /// Quasi-Newton for grid nodes: the inverse Jacobian (from one `Dual<M>` evaluation) is kept
 /// from node to node and improved by Broyden's update after every step; it is recomputed at the
@@ -174,6 +174,7 @@ impl NodeSolver {
             });
         }
         let max_norm = |r: &DVector<f64>| r.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let sq = |r: &DVector<f64>| r.norm_squared();
         let mut z = z0.to_vec();
         let mut buf = vec![0.0; M];
         let counts = &self.counts;
@@ -226,9 +227,11 @@ impl NodeSolver {
                     .map(|(a, b)| a + alpha * b)
                     .collect();
                 if let Some(rt) = eval(&trial) {
-                    let nt = max_norm(&rt);
-                    if nt.is_finite() && nt < (1.0 - 1e-4 * alpha) * norm {
-                        accepted = Some((trial, rt, nt / norm));
+                    // Armijo on ½‖R‖²; the contraction ratio is measured in the max-norm
+                    let (f0, ft) = (sq(&rv), sq(&rt));
+                    if ft.is_finite() && ft <= (1.0 - 1e-4 * alpha) * f0 {
+                        let ratio = max_norm(&rt) / norm;
+                        accepted = Some((trial, rt, ratio));
                         break;
                     }
                 }
@@ -268,7 +271,7 @@ impl NodeSolver {
 }
 
 /// Backtracking halvings per node iteration.
-const BACKTRACKS: usize = 6;
+const BACKTRACKS: usize = 5;
 
 /// The rows of the landscape: geometric (ratio 1.5) from `t_min` while that is finer than the
 /// uniform step, then uniform; ending at `t_end` (included when `include_end`).
@@ -313,75 +316,96 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
     let (mut solved, mut failed) = (0, 0);
     // Row by row, outward from short T: along a row T is fixed, so the shot's map from the
     // costates to the end state is the same for every column and only the target moves; the
-    // chord Jacobian carries over from column to column.
+    // quasi-Newton Jacobian carries over from column to column. Each row is swept forward and
+    // then backward around the period; a node is attempted only next to a solved one (or in
+    // the first row), so regions without a solution cost little.
+    let n = n_tf;
     for (j, &tj) in rows.iter().enumerate() {
         if fixed.is_none() && setup.c * tj > v_best {
             break;
         }
         let mut sys = setup.system(sg, setup.c, Some(tj));
         sys.tol = node_tolerances(&setup.opts.ode);
-        for (i, &tfi) in tf.iter().enumerate() {
-            sys.fixed_phase = Some(tfi);
-            let pin = |mut z: Vec<f64>| {
-                z[0] = tfi;
-                z[1] = tj;
-                z
-            };
-            let at = |jj: Option<usize>, ii: Option<usize>| -> Option<&Vec<f64>> {
-                zs.get(jj?)?.get(ii?)?.as_ref()
-            };
-            let (left, left2) = (at(Some(j), i.checked_sub(1)), at(Some(j), i.checked_sub(2)));
-            let below = at(j.checked_sub(1), Some(i));
-            let below2 = at(j.checked_sub(2), Some(i));
-            let below_left = at(j.checked_sub(1), i.checked_sub(1));
-            let combine = |a: &Vec<f64>, b: &Vec<f64>, c: &Vec<f64>| -> Vec<f64> {
-                pin(a
-                    .iter()
-                    .zip(b)
-                    .zip(c)
-                    .map(|((a, b), c)| a + b - c)
-                    .collect())
-            };
-            // Guesses, best first: the bilinear predictor from the solved left, lower and
-            // lower-left nodes; the secant predictors along the row and along the column; the
-            // left and lower nodes; the Hermite guess when no neighbour is solved.
-            let mut guesses: Vec<Vec<f64>> = Vec::with_capacity(5);
-            if let (Some(l), Some(b), Some(bl)) = (left, below, below_left) {
-                guesses.push(combine(l, b, bl));
-            }
-            if let (Some(l), Some(l2)) = (left, left2) {
-                guesses.push(combine(l, l, l2));
-            }
-            if let (Some(b), Some(b2)) = (below, below2) {
-                guesses.push(combine(b, b, b2));
-            }
-            guesses.extend(left.cloned().map(pin));
-            guesses.extend(below.cloned().map(pin));
-            if left.is_none() && below.is_none() {
-                guesses.extend(setup.hermite_z(sg, tfi, tj));
-            }
-            let mut got = None;
-            for z0 in guesses {
-                if let Some(z) = solver.solve::<_, M>(&sys, &z0)? {
-                    got = Some(z);
-                    break;
+        let mut tried = vec![false; n];
+        for dir in [1_isize, -1] {
+            for k in 0..2 * n {
+                let i = (k as isize * dir).rem_euclid(n as isize) as usize;
+                if zs[j][i].is_some() {
+                    continue;
                 }
-            }
-            // the last residual evaluation was at the solution: its cost is the node's J*
-            let node = got.and_then(|z| {
-                let v = sys.last_cost.get() + setup.c * tj;
-                v.is_finite().then_some((v, z))
-            });
-            match node {
-                Some((v, z)) => {
-                    solved += 1;
+                let prev_i = (i as isize - dir).rem_euclid(n as isize) as usize;
+                let prev2_i = (i as isize - 2 * dir).rem_euclid(n as isize) as usize;
+                let prev = zs[j][prev_i].clone();
+                let below = j.checked_sub(1).and_then(|jj| zs[jj][i].clone());
+                if tried[i] && prev.is_none() {
+                    continue;
+                }
+                if j > 0 && prev.is_none() && below.is_none() {
+                    continue;
+                }
+                let tfi = tf[i];
+                sys.fixed_phase = Some(tfi);
+                let pin = |mut z: Vec<f64>| {
+                    z[0] = tfi;
+                    z[1] = tj;
+                    z
+                };
+                let combine = |a: &Vec<f64>, b: &Vec<f64>, c: &Vec<f64>| -> Vec<f64> {
+                    pin(a
+                        .iter()
+                        .zip(b)
+                        .zip(c)
+                        .map(|((a, b), c)| a + b - c)
+                        .collect())
+                };
+                let prev2 = zs[j][prev2_i].clone();
+                let below2 = j.checked_sub(2).and_then(|jj| zs[jj][i].clone());
+                let below_prev = j.checked_sub(1).and_then(|jj| zs[jj][prev_i].clone());
+                // Guesses, best first: the bilinear predictor from the solved previous, lower
+                // and lower-previous nodes; the secant predictors along the row and the column;
+                // the previous and lower nodes; the flat (Hermite) guess.
+                let mut guesses: Vec<Vec<f64>> = Vec::with_capacity(5);
+                if let (Some(p), Some(b), Some(bp)) = (&prev, &below, &below_prev) {
+                    guesses.push(combine(p, b, bp));
+                }
+                if let (Some(p), Some(p2)) = (&prev, &prev2) {
+                    // the periodic phase: the secant runs over the unwrapped t_f
+                    guesses.push(combine(p, p, p2));
+                }
+                if let (Some(b), Some(b2)) = (&below, &below2) {
+                    guesses.push(combine(b, b, b2));
+                }
+                guesses.extend(prev.clone().map(pin));
+                if !tried[i] {
+                    guesses.extend(below.clone().map(pin));
+                    guesses.extend(setup.hermite_z(sg, tfi, tj));
+                }
+                tried[i] = true;
+                let mut got = None;
+                for z0 in guesses {
+                    if let Some(z) = solver.solve::<_, M>(&sys, &z0)? {
+                        got = Some(z);
+                        break;
+                    }
+                }
+                // the last residual evaluation was at the solution: its cost is the node's J*
+                let node = got.and_then(|z| {
+                    let v = sys.last_cost.get() + setup.c * tj;
+                    v.is_finite().then_some((v, z))
+                });
+                if let Some((v, z)) = node {
                     value[j][i] = v;
                     v_best = v_best.min(v);
                     zs[j][i] = Some(z);
                 }
-                None => failed += 1,
             }
         }
+        solved += zs[j].iter().filter(|z| z.is_some()).count();
+        failed += tried
+            .iter()
+            .zip(&zs[j])
+            .filter(|(t, z)| **t && z.is_none())
+            .count();
         setup.evals.set(setup.evals.get() + sys.rhs_evals());
     }
     // With a fixed duration only the last row is the landscape of the problem.

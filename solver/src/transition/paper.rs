@@ -7,7 +7,7 @@
 
 use super::*;
 use crate::shoot::guess::ranked_starts;
-use crate::shoot::paper::{minimize, PaperOptions};
+use crate::shoot::paper::{minimize, PaperOptions, PaperStop};
 
 /// BFGS iterations of the paper formulation.
 const PAPER_ITERATIONS: usize = 200;
@@ -61,21 +61,22 @@ pub(super) fn solve_paper<G: Geometry<N>, const N: usize, const M: usize>(
     let z0 = starts
         .first()
         .and_then(|st| setup.shootable_start::<_, M>(&sg, st.tf, st.t));
-    let mut stop_reason = None;
+    let stop_reason;
     match z0 {
         None => stop_reason = Some(FailureReason::NonFinite),
         Some(z0) => {
             att.tried = 1;
             match minimize::<_, N, M>(&sys, scale, &z0, &popts) {
                 Ok(rep) => {
-                    if !rep.stalled_normally {
-                        stop_reason = Some(FailureReason::MinimizerStopped {
-                            why: format!(
-                                "BFGS reached its limit of {PAPER_ITERATIONS} iterations or \
-                                 its line search failed"
-                            ),
-                        });
-                    }
+                    stop_reason = match rep.stop {
+                        PaperStop::SmallDecrease => None,
+                        PaperStop::LineSearchFailed => Some(FailureReason::MinimizerStopped {
+                            why: "no step along the BFGS direction decreased the objective".into(),
+                        }),
+                        PaperStop::IterationLimit => Some(FailureReason::MinimizerStopped {
+                            why: format!("BFGS reached its limit of {PAPER_ITERATIONS} iterations"),
+                        }),
+                    };
                     let objective = rep.objective;
                     let n = NewtonReport {
                         z: rep.z,

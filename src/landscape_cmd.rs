@@ -1,0 +1,182 @@
+//! `gaitspline landscape …`: the value landscape of one transition problem over its free
+//! boundary data, drawn as a figure (SVG + PNG) and written as JSON, with its local optima.
+
+use crate::cli::LandscapeArgs;
+use crate::demo::landscape_fig::{write_landscape, LandscapePicture, OptimumMark};
+use crate::error::CliError;
+use crate::systems::{load_spec, visit_bundled, visit_spec, SystemMeta, SystemVisitor};
+use crate::transition_cmd::{gait, load_gaits, solver_cost, SCHEMA_VERSION};
+use gaitspline_solver::transition::{
+    solve_transition_lanes, Landscape, LocalOptimum, Transition, TransitionOptions,
+};
+use gaitspline_solver::{GaitLibrary, Geometry};
+use serde::Serialize;
+
+/// The JSON written next to the figure.
+#[derive(Clone, Debug, Serialize)]
+pub struct LandscapeReport {
+    /// The format's version.
+    pub schema_version: u32,
+    /// The system's name.
+    pub system: String,
+    /// The cost (`path`, `acceleration`, `torque`).
+    pub cost: String,
+    /// Start phase in periods of the current gait.
+    pub start_phase: f64,
+    /// The time penalty c used (0 for geodesics).
+    pub time_penalty: f64,
+    /// The landscape.
+    pub landscape: Landscape,
+    /// The distinct local optima, best first.
+    pub local_optima: Vec<LocalOptimum>,
+}
+
+/// The figure's data of a solved transition (None when it has no landscape).
+pub fn picture_of(
+    tr: &Transition,
+    system: &str,
+    cost: &str,
+    period: f64,
+) -> Option<LandscapePicture> {
+    let land = tr.landscape.as_ref()?;
+    let value_label = if land.duration.is_empty() {
+        "path length L".to_string()
+    } else {
+        "J* + c T".to_string()
+    };
+    Some(LandscapePicture {
+        title: format!(
+            "{system}, {cost}-optimal, start phase {:.4}: {} local optima",
+            tr.t0 / period,
+            tr.local_optima.len()
+        ),
+        value_label,
+        t_f: land.t_f.clone(),
+        duration: land.duration.clone(),
+        value: land.value.clone(),
+        period,
+        optima: tr
+            .local_optima
+            .iter()
+            .map(|o| OptimumMark {
+                t_f: o.t_f,
+                duration: o.duration,
+                value: o.value,
+                chosen: o.chosen,
+                leaves_joint_limits: o.leaves_joint_limits,
+            })
+            .collect(),
+    })
+}
+
+struct Draw<'a> {
+    args: &'a LandscapeArgs,
+    gaits: &'a GaitLibrary,
+}
+
+impl SystemVisitor for Draw<'_> {
+    type Output = Result<(), CliError>;
+    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
+        self,
+        meta: &SystemMeta,
+        geom: &G,
+    ) -> Self::Output {
+        let a = self.args;
+        let from = gait::<N>(self.gaits, &a.from)?;
+        let to = gait::<N>(self.gaits, &a.to)?;
+        let mut opts = TransitionOptions::new(solver_cost(a.cost)).with_samples(2);
+        if let Some(c) = a.time_penalty {
+            opts = opts.with_time_penalty(c);
+        }
+        let t0 = a.start_phase * from.period;
+        let tr =
+            solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts).map_err(|e| {
+                CliError::InvalidValue {
+                    option: "landscape",
+                    message: e.to_string(),
+                }
+            })?;
+        let cost = a.cost.name();
+        let stem = format!("landscape_{}_{cost}_{:.4}", meta.name, a.start_phase);
+        let pic = picture_of(&tr, &meta.name, cost, to.period).ok_or_else(|| CliError::Figure {
+            path: a.out.join(format!("{stem}.svg")),
+            message: "the solver returned no landscape".into(),
+        })?;
+        let files = write_landscape(&a.out, &stem, &pic)?;
+        let report = LandscapeReport {
+            schema_version: SCHEMA_VERSION,
+            system: meta.name.clone(),
+            cost: cost.into(),
+            start_phase: a.start_phase,
+            time_penalty: tr.time_penalty,
+            landscape: tr.landscape.clone().unwrap_or_default(),
+            local_optima: tr.local_optima.clone(),
+        };
+        let json = serde_json::to_vec_pretty(&report).map_err(|e| CliError::Serialize {
+            what: "landscape".into(),
+            message: e.to_string(),
+        })?;
+        let json_path = a.out.join(format!("{stem}.json"));
+        crate::atomic::write_atomic(&json_path, &json)?;
+        println!(
+            "{}: {} local optima; wrote {}, {}, {}",
+            meta.name,
+            tr.local_optima.len(),
+            files.svg.display(),
+            files.png.display(),
+            json_path.display()
+        );
+        for o in &tr.local_optima {
+            println!(
+                "  {} value {:.10e}  t_f {:.6}  T {:.6}  {}",
+                if o.chosen { "*" } else { " " },
+                o.value,
+                o.t_f,
+                o.duration,
+                if o.leaves_joint_limits {
+                    "leaves joint limits"
+                } else {
+                    "inside joint limits"
+                }
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Run `gaitspline landscape`.
+///
+/// # Errors
+/// [`CliError`] for bad input or an unwritable output.
+pub fn run(args: &LandscapeArgs) -> Result<(), CliError> {
+    if !(args.start_phase.is_finite() && (0.0..1.0).contains(&args.start_phase)) {
+        return Err(CliError::InvalidValue {
+            option: "--start-phase",
+            message: format!("{} is not in [0, 1) (gait periods)", args.start_phase),
+        });
+    }
+    if let Some(c) = args.time_penalty {
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(CliError::InvalidValue {
+                option: "--time-penalty",
+                message: format!("{c} is not a finite number >= 0"),
+            });
+        }
+    }
+    let gaits = load_gaits(args.gaits.as_deref())?;
+    let visitor = Draw {
+        args,
+        gaits: &gaits,
+    };
+    match (&args.system, &args.spec) {
+        (Some(name), _) => visit_bundled(name, visitor)?,
+        (None, Some(path)) => {
+            let spec = load_spec(path)?;
+            visit_spec(&spec, visitor)?
+        }
+        (None, None) => Err(CliError::InvalidValue {
+            option: "--system",
+            message: "give --system NAME or --spec FILE".into(),
+        }),
+    }
+}
