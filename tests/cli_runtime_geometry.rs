@@ -5,7 +5,7 @@
 //! Runs without the test harness (`harness = false`) on the main thread only, so the
 //! process-wide allocation counter sees nothing but the code under test.
 
-use gaitspline::systems::{bundled_spec, derive_spec, SystemMeta};
+use gaitspline::systems::{bundled_spec, derive_spec, meta_of_spec};
 use gaitspline::tape_geometry::TapeGeometry;
 use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
@@ -16,7 +16,7 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 fn tape<const N: usize>(name: &str) -> TapeGeometry<N> {
     let spec = bundled_spec(name).unwrap();
-    let meta = SystemMeta::from_spec(&spec);
+    let meta = meta_of_spec(&spec);
     let limits = meta
         .joint_limits
         .as_ref()

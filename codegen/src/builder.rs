@@ -160,7 +160,7 @@ static COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// Write `bytes` to `path` through a temporary sibling and a rename, unless the file already
 /// holds exactly these bytes.
-fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), CodegenError> {
+pub(crate) fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), CodegenError> {
     if std::fs::read(path).is_ok_and(|old| old == bytes) {
         return Ok(());
     }

@@ -3,6 +3,7 @@
 //! points accept and reject exactly the same specs.
 
 use crate::cas::{Ctx, TapeStats};
+use crate::emit::registry::{emit_registry, RegistryEntry};
 use crate::emit::{self, EmitError, EmitOptions, FluidKind, SystemMeta};
 use crate::geometry::{self, DeriveError, DerivedGeometry, GeometryInput};
 use crate::physics::{self, Physics, PhysicsError};
@@ -51,6 +52,17 @@ pub enum CodegenError {
         #[source]
         source: EmitError,
     },
+    /// Two bundled specs, or a spec and a file of the generated crate, would be written to the
+    /// same module.
+    #[error("{path}: spec name `{name}` is already used by {other}: both would be `generated/src/{name}.rs`")]
+    NameClash {
+        /// The later spec file.
+        path: String,
+        /// The clashing name.
+        name: String,
+        /// The earlier spec file, or the generated file of that name.
+        other: String,
+    },
     /// A file or directory could not be read.
     #[error("{path}: {message}")]
     Io {
@@ -71,7 +83,19 @@ pub struct Derivation {
     pub geometry: DerivedGeometry,
 }
 
-/// Derive physics and geometry (no emission): for statistics, `inspect` and tests.
+/// Load and validate a spec file: how every entry point (macro, builder, `regen`, the command
+/// line) reads a spec, so they reject the same files with the same messages.
+pub fn load(path: &Path) -> Result<Spec, CodegenError> {
+    Ok(Spec::load(path)?)
+}
+
+/// Parse and validate spec text; `origin` names the source in error messages.
+pub fn parse(text: &str, origin: &str) -> Result<Spec, CodegenError> {
+    Ok(Spec::from_toml_str(text, origin)?)
+}
+
+/// Derive physics and geometry (no emission): for statistics, `inspect`, the command line's
+/// run-time geometry and tests.
 pub fn derive(spec: &Spec) -> Result<Derivation, CodegenError> {
     let mut ctx = Ctx::new();
     let physics = physics::derive(&mut ctx, spec)?;
@@ -140,7 +164,7 @@ pub fn generate(spec: &Spec, opts: &EmitOptions) -> Result<Generated, CodegenErr
 /// Load, validate and generate a spec file. The header names `opts.spec_label`, or the file's
 /// name when unset (never an absolute path, so the output does not depend on the checkout).
 pub fn generate_from_path(path: &Path, opts: &EmitOptions) -> Result<Generated, CodegenError> {
-    let spec = Spec::load(path)?;
+    let spec = load(path)?;
     let label = opts.spec_label.clone().unwrap_or_else(|| {
         path.file_name()
             .map(|f| f.to_string_lossy().into_owned())
@@ -176,8 +200,13 @@ pub fn bundled_specs(workspace_root: &Path) -> Result<Vec<PathBuf>, CodegenError
     Ok(v)
 }
 
-/// Everything `regen` writes into `generated/src/`: one module per bundled spec and `lib.rs`.
-/// The drift test calls this too, so what is committed is exactly what this returns.
+/// Module names that the generated crate uses for files of its own.
+pub const RESERVED_MODULES: [&str; 2] = ["lib", "registry"];
+
+/// Everything `regen` writes into `generated/src/` for the specs in `workspace_root/specs`: one
+/// module per spec, the registry of bundled systems (`registry.rs`) and `lib.rs`. Paths are
+/// relative to the workspace root. The drift test calls this too, so what is committed is
+/// exactly what this returns.
 pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
     let opts = EmitOptions::default().with_solver_path("::gaitspline_solver");
     let mut files = Vec::new();
@@ -190,26 +219,38 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
     lib.push_str(
         "//! Every module is emitted by `gaitspline-codegen` from the spec of the same name in\n",
     );
-    lib.push_str("//! `specs/`; each type implements `gaitspline_solver::Geometry<N>`. Never edit these files:\n");
-    lib.push_str("//! run `cargo run -p gaitspline-codegen --bin regen` after changing a spec or the generator.\n\n");
+    lib.push_str("//! `specs/`; each type implements `gaitspline_solver::Geometry<N>`. [`registry`] lists them\n");
+    lib.push_str("//! all. Never edit these files: run `cargo run -p gaitspline-codegen --bin regen` after\n");
+    lib.push_str("//! changing, adding or removing a spec, or changing the generator.\n\n");
+    lib.push_str("#[rustfmt::skip] // written by regen, guarded by the drift test\npub mod registry;\n\n");
     let mut reexports = String::new();
+    let mut seen: BTreeMap<String, String> = RESERVED_MODULES
+        .iter()
+        .map(|m| (m.to_string(), format!("generated/src/{m}.rs")))
+        .collect();
+    let mut entries = Vec::new();
     for path in bundled_specs(workspace_root)? {
         let file = path
             .file_name()
             .map(|f| f.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let g = generate_from_path(
-            &path,
-            &opts.clone().with_spec_label(format!("specs/{file}")),
-        )?;
-        let spec = Spec::load(&path)?;
+        let spec_path = format!("specs/{file}");
+        let spec = load(&path)?;
+        if let Some(other) = seen.insert(spec.name.clone(), spec_path.clone()) {
+            return Err(CodegenError::NameClash {
+                path: spec_path,
+                name: spec.name,
+                other,
+            });
+        }
+        let g = generate_labelled(&spec, &opts, spec_path.clone())?;
         lib.push_str(&format!(
-            "/// `{}`: {} links, {} fluid, {} joint angles (from `specs/{}`).\n#[rustfmt::skip] // prettyplease output, guarded by the drift test\npub mod {};\n",
+            "/// `{}`: {} links, {} fluid, {} joint angles (from `{}`).\n#[rustfmt::skip] // prettyplease output, guarded by the drift test\npub mod {};\n",
             spec.name,
             spec.body.links,
             spec.fluid.model_name(),
             spec.shape_dim(),
-            file,
+            spec_path,
             g.module_name
         ));
         reexports.push_str(&format!("pub use {}::{};\n", g.module_name, g.type_name));
@@ -217,12 +258,71 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
             path: PathBuf::from("generated/src").join(format!("{}.rs", g.module_name)),
             contents: g.code,
         });
+        entries.push(RegistryEntry { spec, spec_path });
     }
     lib.push('\n');
     lib.push_str(&reexports);
+    entries.sort_by(|a, b| {
+        (a.spec.body.links, &a.spec.name).cmp(&(b.spec.body.links, &b.spec.name))
+    });
+    let registry = emit_registry(&entries).map_err(|source| CodegenError::Emit {
+        spec: "specs/*.toml (registry)".to_string(),
+        source,
+    })?;
+    files.push(BundleFile {
+        path: PathBuf::from("generated/src/registry.rs"),
+        contents: registry,
+    });
     files.push(BundleFile {
         path: PathBuf::from("generated/src/lib.rs"),
         contents: lib,
     });
     Ok(files)
+}
+
+/// What [`regen`] did to each file, by path relative to the output root.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RegenReport {
+    /// Files written because they were new or differed.
+    pub written: Vec<PathBuf>,
+    /// Files that already held exactly the generated bytes.
+    pub unchanged: Vec<PathBuf>,
+    /// Stale `.rs` files in `generated/src` (a spec deleted or renamed), removed.
+    pub removed: Vec<PathBuf>,
+}
+
+/// Regenerate the bundled crate: run [`bundle`] on the specs of `workspace_root` and write the
+/// files under `out_root` (the same directory for `regen`; a scratch directory in tests).
+/// Every file is written through a temporary and a rename, and only if it changed; `.rs` files
+/// in `out_root/generated/src` that are no longer generated are removed. Nothing is written
+/// unless every spec is accepted.
+pub fn regen(workspace_root: &Path, out_root: &Path) -> Result<RegenReport, CodegenError> {
+    let files = bundle(workspace_root)?;
+    let mut report = RegenReport::default();
+    let src = out_root.join("generated/src");
+    if let Ok(entries) = std::fs::read_dir(&src) {
+        for entry in entries.flatten() {
+            let p = entry.path();
+            let keep = files.iter().any(|f| out_root.join(&f.path) == p);
+            if !keep && p.extension().is_some_and(|e| e == "rs") {
+                std::fs::remove_file(&p).map_err(|e| CodegenError::Io {
+                    path: p.display().to_string(),
+                    message: format!("cannot remove the stale generated file: {e}"),
+                })?;
+                report
+                    .removed
+                    .push(p.strip_prefix(out_root).unwrap_or(&p).to_path_buf());
+            }
+        }
+    }
+    for f in &files {
+        let p = out_root.join(&f.path);
+        if std::fs::read(&p).is_ok_and(|old| old == f.contents.as_bytes()) {
+            report.unchanged.push(f.path.clone());
+        } else {
+            crate::builder::write_if_changed(&p, f.contents.as_bytes())?;
+            report.written.push(f.path.clone());
+        }
+    }
+    Ok(report)
 }

@@ -1,12 +1,13 @@
 //! Nanoseconds per evaluation of the generated geometry of the three-link perfect-fluid
 //! swimmer: g (+ g⁻¹), Γ, R, h* and ∇h* by level, the connection, and the effort level in dual
-//! numbers (what the shooting solver's sensitivities cost).
+//! numbers (what the shooting solver's sensitivities cost); and the effort level in `f64` of
+//! every bundled system (`effort_f64/<name>`, from the generated `for_each_system!`).
 //!
 //! Hand-written (not generated): it checks the `@generated` code in `../src`, which only
 //! `cargo run -p gaitspline-codegen --bin regen` writes.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use gaitspline_generated::{SixLinkPerfect, ThreeLinkPerfect};
+use gaitspline_generated::*;
 use gaitspline_solver::{Dual, Geometry, GeometryJet, Level};
 use std::hint::black_box;
 
@@ -31,11 +32,16 @@ fn bench(c: &mut Criterion) {
     c.bench_function("three_link_perfect/effort_dual4", |b| {
         b.iter(|| ThreeLinkPerfect.eval(black_box(&rd), Level::Effort, &mut jd))
     });
-    let r6 = [0.4, -0.7, 0.2, 0.1, -0.3];
-    let mut j6 = GeometryJet::<f64, 5>::default();
-    c.bench_function("six_link_perfect/effort", |b| {
-        b.iter(|| SixLinkPerfect.eval(black_box(&r6), Level::Effort, &mut j6))
-    });
+    macro_rules! effort_f64 {
+        ($ty:ident, $spec:literal, $n:literal) => {
+            let r: [f64; $n] = core::array::from_fn(|k| [0.4, -0.7, 0.2, 0.1, -0.3][k % 5]);
+            let mut j = GeometryJet::<f64, $n>::default();
+            c.bench_function(concat!("effort_f64/", $spec), |b| {
+                b.iter(|| $ty.eval(black_box(&r), Level::Effort, &mut j))
+            });
+        };
+    }
+    for_each_system!(effort_f64);
 }
 
 criterion_group!(benches, bench);

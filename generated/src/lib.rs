@@ -2,8 +2,12 @@
 //! Committed generated geometry of gaitspline's bundled swimmers.
 //!
 //! Every module is emitted by `gaitspline-codegen` from the spec of the same name in
-//! `specs/`; each type implements `gaitspline_solver::Geometry<N>`. Never edit these files:
-//! run `cargo run -p gaitspline-codegen --bin regen` after changing a spec or the generator.
+//! `specs/`; each type implements `gaitspline_solver::Geometry<N>`. [`registry`] lists them
+//! all. Never edit these files: run `cargo run -p gaitspline-codegen --bin regen` after
+//! changing, adding or removing a spec, or changing the generator.
+
+#[rustfmt::skip] // written by regen, guarded by the drift test
+pub mod registry;
 
 /// `five_link_perfect`: 5 links, perfect fluid, 4 joint angles (from `specs/five_link_perfect.toml`).
 #[rustfmt::skip] // prettyplease output, guarded by the drift test

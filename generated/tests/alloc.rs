@@ -59,17 +59,15 @@ fn check<G: Geometry<N>, const N: usize>(sys: G) -> Result<(), String> {
 fn main() {
     // warm up anything lazily initialized by the runtime (stdout) before counting
     println!("counting allocations of generated geometry evaluation");
-    let results = [
-        check(ThreeLinkViscous),
-        check(ThreeLinkPerfect),
-        check(FourLinkViscous),
-        check(FourLinkPerfect),
-        check(FiveLinkViscous),
-        check(FiveLinkPerfect),
-        check(SixLinkViscous),
-        check(SixLinkPerfect),
-    ];
-    let failures: Vec<String> = results.into_iter().filter_map(Result::err).collect();
+    let mut failures: Vec<String> = Vec::new();
+    macro_rules! check_system {
+        ($ty:ident, $spec:literal, $n:literal) => {
+            if let Err(e) = check($ty) {
+                failures.push(e);
+            }
+        };
+    }
+    for_each_system!(check_system);
     if !failures.is_empty() {
         eprintln!("{}", failures.join("\n"));
         std::process::exit(1);

@@ -344,16 +344,54 @@ fn two_dimensional_curvature_matches_brioschi() {
             );
         }
     }
-    check(ThreeLinkViscous);
-    check(ThreeLinkPerfect);
+    // every bundled system with two joints
+    macro_rules! two_joints {
+        ($ty:ident, $spec:literal, 2) => {
+            check($ty);
+        };
+        ($ty:ident, $spec:literal, $n:literal) => {};
+    }
+    for_each_system!(two_joints);
 }
 
 #[test]
-fn curvature_identities_hold_for_four_and_five_link_systems() {
-    identities(FourLinkViscous, 31);
-    identities(FourLinkPerfect, 32);
-    identities(FiveLinkViscous, 33);
-    identities(FiveLinkPerfect, 34);
+fn curvature_identities_hold_for_every_system() {
+    let mut seed = 30;
+    macro_rules! check_identities {
+        ($ty:ident, $spec:literal, $n:literal) => {
+            seed += 1;
+            identities($ty, seed);
+        };
+    }
+    for_each_system!(check_identities);
+}
+
+#[test]
+fn registry_and_info_reflect_the_specs() {
+    use gaitspline_generated::registry;
+    let mut names = Vec::new();
+    macro_rules! check_meta {
+        ($ty:ident, $spec:literal, $n:literal) => {
+            let meta = registry::meta($spec).expect("every system is in the registry");
+            let s = gaitspline_codegen::spec::Spec::load(&root().join(format!("specs/{}.toml", $spec)))
+                .expect("spec");
+            assert!(meta.describes(&$ty.info()), "{}: {:?} vs {:?}", $spec, meta, $ty.info());
+            assert_eq!(meta.dim(), $n);
+            assert_eq!(meta.links, s.body.links);
+            assert_eq!(meta.link_lengths, s.body.link_lengths);
+            assert_eq!(meta.aspect_ratio, s.body.aspect_ratio);
+            assert_eq!(meta.base_frame.to_string(), s.body.base_frame.to_string());
+            assert_eq!(meta.joint_limits, s.actuation.joint_limits);
+            names.push($spec);
+        };
+    }
+    for_each_system!(check_meta);
+    assert_eq!(names, registry::NAMES);
+    for (name, path, text) in registry::SPECS {
+        let on_disk = std::fs::read_to_string(root().join(path)).expect("spec file");
+        assert_eq!(text, on_disk, "{name}");
+    }
+    assert!(registry::meta("no_such_system").is_none());
 }
 
 #[test]
@@ -478,6 +516,19 @@ fn duals_match_finite_differences<G: Geometry<N>, const N: usize>(sys: G, seed: 
 
 #[test]
 fn dual_numbers_differentiate_the_emitted_code() {
-    duals_match_finite_differences(ThreeLinkPerfect, 51);
-    duals_match_finite_differences(FourLinkViscous, 52);
+    // every bundled system with two or three joints (larger ones cost compile time here and
+    // are covered by the finite-difference checks of Γ, R and ∇h* in f64)
+    let mut seed = 50;
+    macro_rules! check_duals {
+        ($ty:ident, $spec:literal, 2) => {
+            seed += 1;
+            duals_match_finite_differences($ty, seed);
+        };
+        ($ty:ident, $spec:literal, 3) => {
+            seed += 1;
+            duals_match_finite_differences($ty, seed);
+        };
+        ($ty:ident, $spec:literal, $n:literal) => {};
+    }
+    for_each_system!(check_duals);
 }

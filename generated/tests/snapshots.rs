@@ -7,6 +7,7 @@
 mod support;
 use gaitspline_codegen::emit::EmitOptions;
 use gaitspline_codegen::frontend;
+use gaitspline_generated::for_each_system;
 
 fn generated(spec: &str) -> frontend::Generated {
     let path = support::root().join("specs").join(format!("{spec}.toml"));

@@ -13,6 +13,7 @@ pub mod scalar;
 pub mod scenario;
 pub mod se2;
 pub mod shoot;
+pub mod system;
 pub mod testgeom;
 pub mod transition;
 
@@ -23,6 +24,7 @@ pub use jet::{jet_from_metric_derivatives, sym_inverse};
 pub use ode::{integrate, OdeError, OdeStats, OdeVector, Step, Tolerances};
 pub use scalar::Scalar;
 pub use se2::{compose, exp_twist, reconstruct, Pose};
+pub use system::{BaseFrame, SystemMeta};
 pub use transition::{
     solve_transition, solve_transition_lanes, CostKind, Formulation, Status, Transition,
     TransitionError, TransitionOptions,

@@ -2,39 +2,9 @@
 //! base frame's pose and the shape. Conventions of `docs/physics.md` §1 (link 1 is the
 //! tail, αⱼ is the angle of link j+1 relative to link j, counter-clockwise positive).
 
-/// Which frame a swimmer's pose (x, y, θ) refers to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BaseFrame {
-    /// Middle link's centre and axis (odd N); the middle joint bisecting the two middle links
-    /// (even N).
-    Center,
-    /// Link 1.
-    Tail,
-    /// Link N.
-    Head,
-    /// Link k (1-based).
-    Link(usize),
-    /// Length-weighted mean of link centres and link angles.
-    ComMean,
-}
-
-impl BaseFrame {
-    /// Parse the spec's `base_frame` value (`"center"`, `"tail"`, `"head"`, `"com-mean"`, or a
-    /// 1-based link index as text).
-    pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "center" | "centre" | "centered" => Some(Self::Center),
-            "tail" => Some(Self::Tail),
-            "head" => Some(Self::Head),
-            "com-mean" => Some(Self::ComMean),
-            other => other
-                .parse::<usize>()
-                .ok()
-                .filter(|&k| k >= 1)
-                .map(Self::Link),
-        }
-    }
-}
+/// Which frame a swimmer's pose (x, y, θ) refers to: the solver's type, shared with the
+/// generated registry and the command line's system metadata.
+pub use gaitspline_solver::BaseFrame;
 
 /// A planar pose (x, y, θ).
 pub type Pose = [f64; 3];

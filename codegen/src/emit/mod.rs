@@ -6,6 +6,7 @@
 //! instructions. The file contains no inner attributes, so it can be `include!`d.
 
 pub mod literal;
+pub mod registry;
 pub mod stagefn;
 
 use crate::geometry::{DerivedGeometry, Field};
@@ -124,6 +125,14 @@ pub enum EmitError {
         expected: usize,
         /// Given.
         got: usize,
+    },
+    /// A constant written into the registry of bundled systems is not finite.
+    #[error("the {what} {value} is not finite")]
+    Constant {
+        /// Which constant (`"link length"`, `"joint limit"`, `"aspect ratio"`).
+        what: &'static str,
+        /// Its value.
+        value: f64,
     },
     /// The emitted tokens did not parse as a file (a bug in the emitter).
     #[error("internal error: emitted code does not parse: {message}")]

@@ -1,5 +1,6 @@
-//! Shared helpers of the generated-code tests: the list of bundled systems, the interpreter
-//! oracle, random shapes and conversions between the solver's nested arrays and flat vectors.
+//! Shared helpers of the generated-code tests: the interpreter oracle, random shapes and
+//! conversions between the solver's nested arrays and flat vectors. The list of bundled systems
+//! is not here: it is the generated `gaitspline_generated::for_each_system!`.
 //!
 //! Hand-written (not generated): it checks the `@generated` code in `../src`, which only
 //! `cargo run -p gaitspline-codegen --bin regen` writes.
@@ -20,21 +21,6 @@ pub fn derive(spec_name: &str) -> Derivation {
     let path = root().join("specs").join(format!("{spec_name}.toml"));
     let spec = Spec::load(&path).expect("bundled spec loads");
     frontend::derive(&spec).expect("bundled spec derives")
-}
-
-/// Invoke `$m!(Type, "spec_name", N)` for every bundled system.
-#[macro_export]
-macro_rules! for_each_system {
-    ($m:ident) => {
-        $m!(ThreeLinkViscous, "three_link_viscous", 2);
-        $m!(ThreeLinkPerfect, "three_link_perfect", 2);
-        $m!(FourLinkViscous, "four_link_viscous", 3);
-        $m!(FourLinkPerfect, "four_link_perfect", 3);
-        $m!(FiveLinkViscous, "five_link_viscous", 4);
-        $m!(FiveLinkPerfect, "five_link_perfect", 4);
-        $m!(SixLinkViscous, "six_link_viscous", 5);
-        $m!(SixLinkPerfect, "six_link_perfect", 5);
-    };
 }
 
 /// A deterministic pseudo-random generator (64-bit LCG, top 53 bits).
