@@ -81,7 +81,9 @@ pub fn load_spec(path: &Path) -> Result<Spec, CliError> {
 /// Derive the full geometry (physics + Γ, R, h*, ∇h* stages) of a spec at run time: the front
 /// end's derivation, without emission.
 pub fn derive_spec(spec: &Spec) -> Result<DerivedGeometry, CliError> {
-    frontend::derive(spec).map(|d| d.geometry).map_err(spec_error)
+    frontend::derive(spec)
+        .map(|d| d.geometry)
+        .map_err(spec_error)
 }
 
 /// Visit the run-time geometry of a spec file, dispatching its dimension to a constant.
@@ -156,4 +158,113 @@ pub fn visit_bundled<V: SystemVisitor>(name: &str, visitor: V) -> Result<V::Outp
         };
     }
     gaitspline_generated::dispatch_system!(name, run).ok_or_else(|| unknown_system(name))?
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gaitspline_codegen::emit::EmitOptions;
+
+    /// Reports what a visit saw: the metadata, the geometry's own info, and its dimension.
+    struct Probe;
+    impl SystemVisitor for Probe {
+        type Output = (SystemMeta, bool, usize);
+        fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
+            self,
+            meta: &SystemMeta,
+            geom: &G,
+        ) -> Self::Output {
+            assert_eq!((MG, MS), (N + 1, 2 * N + 2));
+            (meta.clone(), meta.describes(&geom.info()), N)
+        }
+    }
+
+    #[test]
+    fn every_registered_system_is_visited_with_its_own_metadata() {
+        let names = bundled_names();
+        assert_eq!(names.len(), registry::COUNT);
+        let on_disk = frontend::bundled_specs(Path::new(env!("CARGO_MANIFEST_DIR")))
+            .expect("specs/")
+            .len();
+        assert_eq!(names.len(), on_disk, "one registered system per spec file");
+        for name in names {
+            let spec = bundled_spec(name).expect("bundled spec validates");
+            let meta = registry::meta(name).expect("registered");
+            assert_eq!(meta, meta_of_spec(&spec), "{name}");
+            let (seen, describes, n) = visit_bundled(name, Probe).expect("visit");
+            assert_eq!(seen, meta, "{name}");
+            assert!(
+                describes,
+                "{name}: the geometry's info disagrees with the registry"
+            );
+            assert_eq!(n, spec.shape_dim(), "{name}");
+        }
+    }
+
+    #[test]
+    fn unknown_systems_name_the_registered_ones() {
+        for e in [
+            visit_bundled("no_such_system", Probe).unwrap_err(),
+            bundled_spec("no_such_system").unwrap_err(),
+        ] {
+            let CliError::UnknownSystem { name, known } = &e else {
+                panic!("{e}");
+            };
+            assert_eq!(name, "no_such_system");
+            assert_eq!(known, &registry::NAMES.join(", "));
+        }
+    }
+
+    /// Every spec the front end's tests use, good or bad: the command line loads and derives it
+    /// exactly when the macro's and builder's path (`generate_from_path`) generates it, and
+    /// rejects it with the front end's message.
+    #[test]
+    fn the_command_line_accepts_and_rejects_what_the_front_end_does() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut paths = Vec::new();
+        for dir in ["codegen/tests/bad_specs", "tests/ui/specs", "specs"] {
+            let mut v: Vec<_> = std::fs::read_dir(root.join(dir))
+                .expect(dir)
+                .map(|e| e.expect("entry").path())
+                .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+                .collect();
+            v.sort();
+            assert!(!v.is_empty(), "{dir} holds specs");
+            paths.extend(v);
+        }
+        paths.push(root.join("examples/buildrs-swimmer/specs/four_link_tapered.toml"));
+        paths.push(root.join("no/such/spec.toml"));
+        let (mut accepted, mut rejected) = (0, 0);
+        for path in &paths {
+            let front = frontend::generate_from_path(path, &EmitOptions::default());
+            let cli = load_spec(path).and_then(|s| derive_spec(&s).map(|_| s));
+            match (&front, &cli) {
+                (Ok(g), Ok(s)) => {
+                    assert_eq!(g.module_name, s.name);
+                    accepted += 1;
+                }
+                (Err(f), Err(c)) => {
+                    let f = f.to_string();
+                    let c = c.to_string();
+                    let io = path.ends_with("no/such/spec.toml");
+                    assert!(
+                        c.contains(&f) || (io && c.contains("cannot read")),
+                        "{}: CLI says {c:?}, front end {f:?}",
+                        path.display()
+                    );
+                    rejected += 1;
+                }
+                _ => panic!(
+                    "{}: front end {:?}, CLI {:?}",
+                    path.display(),
+                    front.as_ref().map(|g| &g.module_name),
+                    cli.as_ref().map(|s| &s.name)
+                ),
+            }
+        }
+        assert!(
+            accepted >= 9 && rejected >= 40,
+            "{accepted} accepted, {rejected} rejected"
+        );
+    }
 }

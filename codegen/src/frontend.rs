@@ -222,7 +222,9 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
     lib.push_str("//! `specs/`; each type implements `gaitspline_solver::Geometry<N>`. [`registry`] lists them\n");
     lib.push_str("//! all. Never edit these files: run `cargo run -p gaitspline-codegen --bin regen` after\n");
     lib.push_str("//! changing, adding or removing a spec, or changing the generator.\n\n");
-    lib.push_str("#[rustfmt::skip] // written by regen, guarded by the drift test\npub mod registry;\n\n");
+    lib.push_str(
+        "#[rustfmt::skip] // written by regen, guarded by the drift test\npub mod registry;\n\n",
+    );
     let mut reexports = String::new();
     let mut seen: BTreeMap<String, String> = RESERVED_MODULES
         .iter()
@@ -262,9 +264,8 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
     }
     lib.push('\n');
     lib.push_str(&reexports);
-    entries.sort_by(|a, b| {
-        (a.spec.body.links, &a.spec.name).cmp(&(b.spec.body.links, &b.spec.name))
-    });
+    entries
+        .sort_by(|a, b| (a.spec.body.links, &a.spec.name).cmp(&(b.spec.body.links, &b.spec.name)));
     let registry = emit_registry(&entries).map_err(|source| CodegenError::Emit {
         spec: "specs/*.toml (registry)".to_string(),
         source,

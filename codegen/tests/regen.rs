@@ -26,7 +26,12 @@ fn copy_specs(dir: &Path) -> Vec<String> {
     for path in frontend::bundled_specs(&workspace()).expect("workspace specs") {
         let file = path.file_name().expect("file name");
         std::fs::copy(&path, to.join(file)).expect("copy spec");
-        names.push(path.file_stem().expect("stem").to_string_lossy().into_owned());
+        names.push(
+            path.file_stem()
+                .expect("stem")
+                .to_string_lossy()
+                .into_owned(),
+        );
     }
     names
 }
@@ -103,7 +108,11 @@ fn a_new_spec_reaches_the_module_list_and_the_registry() {
     assert_eq!(sorted, names);
     assert_eq!(
         &listed[..3],
-        ["three_link_extra", "three_link_perfect", "three_link_viscous"]
+        [
+            "three_link_extra",
+            "three_link_perfect",
+            "three_link_viscous"
+        ]
     );
     assert!(registry.contains(&format!("pub const COUNT: usize = {};", names.len())));
     for needle in [
@@ -116,7 +125,10 @@ fn a_new_spec_reaches_the_module_list_and_the_registry() {
     }
     // the same input again changes nothing
     let again = frontend::regen(&ws, &out).expect("regen again");
-    assert!(again.written.is_empty() && again.removed.is_empty(), "{again:?}");
+    assert!(
+        again.written.is_empty() && again.removed.is_empty(),
+        "{again:?}"
+    );
 
     // removing the spec removes its module and its registry entries
     std::fs::remove_file(ws.join(format!("specs/{extra}.toml"))).expect("remove");
@@ -161,8 +173,14 @@ fn a_spec_cannot_take_the_name_of_a_generated_file_or_of_another_spec() {
             matches!(&e, CodegenError::NameClash { name, .. } if name == last),
             "{tag}: {e}"
         );
-        assert!(e.to_string().contains(&format!("generated/src/{last}.rs")), "{e}");
-        assert!(!out.exists(), "{tag}: nothing is written for a rejected bundle");
+        assert!(
+            e.to_string().contains(&format!("generated/src/{last}.rs")),
+            "{e}"
+        );
+        assert!(
+            !out.exists(),
+            "{tag}: nothing is written for a rejected bundle"
+        );
         let _ = std::fs::remove_dir_all(&ws);
     }
 }

@@ -373,9 +373,16 @@ fn registry_and_info_reflect_the_specs() {
     macro_rules! check_meta {
         ($ty:ident, $spec:literal, $n:literal) => {
             let meta = registry::meta($spec).expect("every system is in the registry");
-            let s = gaitspline_codegen::spec::Spec::load(&root().join(format!("specs/{}.toml", $spec)))
-                .expect("spec");
-            assert!(meta.describes(&$ty.info()), "{}: {:?} vs {:?}", $spec, meta, $ty.info());
+            let s =
+                gaitspline_codegen::spec::Spec::load(&root().join(format!("specs/{}.toml", $spec)))
+                    .expect("spec");
+            assert!(
+                meta.describes(&$ty.info()),
+                "{}: {:?} vs {:?}",
+                $spec,
+                meta,
+                $ty.info()
+            );
             assert_eq!(meta.dim(), $n);
             assert_eq!(meta.links, s.body.links);
             assert_eq!(meta.link_lengths, s.body.link_lengths);
