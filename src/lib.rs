@@ -2,26 +2,41 @@
 //!
 //! This umbrella crate re-exports the code generator, the solver and the generated swimmers,
 //! and holds the command line (`gaitspline inspect | transition | demo | codegen-stats`).
+//!
+//! The command line and its dependencies (clap, plotters, indicatif, rayon, serde) sit behind
+//! the default cargo feature `cli`. A crate that only needs [`swimmer!`], the solver and the
+//! generated swimmers depends on `gaitspline` with `default-features = false`.
 
 pub use gaitspline_codegen as codegen;
 pub use gaitspline_generated as generated;
 pub use gaitspline_macros::swimmer;
 pub use gaitspline_solver as solver;
 
+#[cfg(feature = "cli")]
 pub mod atomic;
+#[cfg(feature = "cli")]
 pub mod cli;
+#[cfg(feature = "cli")]
 pub mod codegen_stats;
+#[cfg(feature = "cli")]
 pub mod demo;
+#[cfg(feature = "cli")]
 pub mod error;
+#[cfg(feature = "cli")]
 pub mod inspect;
+#[cfg(feature = "cli")]
 pub mod systems;
 pub mod tape_geometry;
+#[cfg(feature = "cli")]
 pub mod transition_cmd;
 
+#[cfg(feature = "cli")]
 use cli::{Cli, Command};
+#[cfg(feature = "cli")]
 use error::CliError;
 
 /// Run a parsed command line.
+#[cfg(feature = "cli")]
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Inspect(a) => inspect::run(&a),

@@ -19,15 +19,14 @@
 //! committed `generated/` crate use too, so the three accept and reject exactly the same specs
 //! with exactly the same messages. What the builder adds is file handling: relative spec paths
 //! are taken relative to the current directory (a build script runs in its package's
-//! directory), `cargo:rerun-if-changed=` lines, and atomic writes (a temporary sibling renamed
-//! over the target, skipped when the content is unchanged, so that dependants are not rebuilt).
+//! directory), `cargo:rerun-if-changed=` lines, and atomic writes ([`crate::atomic`]: a
+//! temporary sibling renamed over the target, skipped when the content is unchanged, so that
+//! dependants are not rebuilt).
 
 use crate::emit::EmitOptions;
 use crate::frontend::{generate_from_path, CodegenError, Generated};
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Configures and runs code generation from a `build.rs`; see the [module docs](self).
 #[derive(Clone, Debug)]
@@ -156,37 +155,14 @@ impl Builder {
     }
 }
 
-static COUNTER: AtomicU64 = AtomicU64::new(0);
-
-/// Write `bytes` to `path` through a temporary sibling and a rename, unless the file already
-/// holds exactly these bytes.
+/// Write `bytes` to `path` with [`crate::atomic::write_if_changed`], as a [`CodegenError`].
 fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<(), CodegenError> {
-    if std::fs::read(path).is_ok_and(|old| old == bytes) {
-        return Ok(());
-    }
-    let werr = |e: std::io::Error| CodegenError::Io {
-        path: path.display().to_string(),
-        message: format!("cannot write the generated code: {e}"),
-    };
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
-    if let Some(dir) = dir {
-        std::fs::create_dir_all(dir).map_err(werr)?;
-    }
-    let name = path
-        .file_name()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp_name = format!(".{name}.tmp-{}-{n}", std::process::id());
-    let tmp = dir.map_or_else(|| PathBuf::from(&tmp_name), |d| d.join(&tmp_name));
-    let result = std::fs::File::create(&tmp)
-        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
-        .and_then(|()| std::fs::rename(&tmp, path));
-    if result.is_err() {
-        // Best effort: the temporary may not exist if creating it failed.
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(werr)
+    crate::atomic::write_if_changed(path, bytes)
+        .map(drop)
+        .map_err(|e| CodegenError::Io {
+            path: path.display().to_string(),
+            message: format!("cannot write the generated code: {}", e.source),
+        })
 }
 
 #[cfg(test)]

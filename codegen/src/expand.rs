@@ -15,23 +15,32 @@ use std::path::{Path, PathBuf};
 /// Solver path in code expanded by the macro: users reach the solver through the umbrella crate.
 pub const MACRO_SOLVER_PATH: &str = "::gaitspline::solver";
 
-/// If set, relative spec paths are resolved against this directory instead of
-/// `CARGO_MANIFEST_DIR`. Only for test harnesses (trybuild) that compile the macro's callers in
-/// a scratch crate; see trybuild issue 202.
+/// Test hook, compiled only with the cargo feature `test-manifest-dir-override` (off by
+/// default): if this environment variable is set, relative spec paths are resolved against it
+/// instead of `CARGO_MANIFEST_DIR`. Only for trybuild harnesses, which compile the macro's
+/// callers in a scratch crate under `target/` (trybuild issue 202); the root package's
+/// dev-dependencies turn it on for its `macro_ui` test.
+#[cfg(feature = "test-manifest-dir-override")]
 pub const MANIFEST_DIR_OVERRIDE: &str = "GAITSPLINE_MANIFEST_DIR_OVERRIDE";
+
+/// The directory relative spec paths are resolved against.
+fn base_dir() -> Option<PathBuf> {
+    #[cfg(feature = "test-manifest-dir-override")]
+    if let Some(dir) = std::env::var_os(MANIFEST_DIR_OVERRIDE) {
+        return Some(PathBuf::from(dir));
+    }
+    std::env::var_os("CARGO_MANIFEST_DIR").map(PathBuf::from)
+}
 
 /// Expand `swimmer!(<input>)`: the emitted type and its `Geometry` impl, or a compile error at
 /// the string literal. The base directory of relative paths is `CARGO_MANIFEST_DIR` of the
-/// crate being compiled (or [`MANIFEST_DIR_OVERRIDE`]).
+/// crate being compiled.
 pub fn swimmer(input: TokenStream) -> TokenStream {
     let lit = match syn::parse2::<syn::LitStr>(input) {
         Ok(lit) => lit,
         Err(e) => return e.into_compile_error(),
     };
-    let base = std::env::var_os(MANIFEST_DIR_OVERRIDE)
-        .or_else(|| std::env::var_os("CARGO_MANIFEST_DIR"))
-        .map(PathBuf::from);
-    let Some(base) = base else {
+    let Some(base) = base_dir() else {
         return syn::Error::new(
             lit.span(),
             "swimmer!: CARGO_MANIFEST_DIR is not set; the macro must be expanded by cargo",

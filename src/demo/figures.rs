@@ -31,7 +31,30 @@ pub const ELLIPSE: RGBColor = RGBColor(70, 120, 190);
 /// Colour of markers for failed transitions.
 pub const FAILED: RGBColor = RGBColor(0, 0, 0);
 
+/// The font family every label uses; [`register_fonts`] binds it to the bundled DejaVu Sans
+/// (plotters' own defaults, such as axis labels, ask for this family too).
 const FONT: &str = "sans-serif";
+
+/// DejaVu Sans (regular and bold), compiled into the binary so that drawing needs no system
+/// font, fontconfig or freetype; see `assets/fonts/README.md` for provenance and license.
+const FONT_REGULAR: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+const FONT_BOLD: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-Bold.ttf");
+
+/// Register the bundled fonts with plotters' `ab_glyph` text backend under [`FONT`], once per
+/// process; later calls return the first call's outcome. An error names `figure`.
+fn register_fonts(figure: &Path) -> Result<(), CliError> {
+    static REGISTERED: std::sync::OnceLock<Result<(), &'static str>> = std::sync::OnceLock::new();
+    let outcome = REGISTERED.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, FONT_REGULAR)
+            .map_err(|_| "the bundled DejaVuSans.ttf is not a usable font")?;
+        plotters::style::register_font(FONT, FontStyle::Bold, FONT_BOLD)
+            .map_err(|_| "the bundled DejaVuSans-Bold.ttf is not a usable font")
+    });
+    outcome.map_err(|message| CliError::Figure {
+        path: figure.to_path_buf(),
+        message: message.to_string(),
+    })
+}
 
 /// One gait drawn in shape space.
 #[derive(Clone, Debug)]
@@ -182,6 +205,7 @@ pub fn write_overview(
     let (w, h) = overview_size(panels.len());
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
+    register_fonts(&svg)?;
     produce_atomic(&svg, |p| {
         let root = SVGBackend::new(p, (w, h)).into_drawing_area();
         draw_overview(&root, panels)?;
@@ -200,6 +224,7 @@ pub fn write_body(dir: &Path, stem: &str, pic: &BodyPicture) -> Result<FigureFil
     let (w, h) = (1800u32, 640u32);
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
+    register_fonts(&svg)?;
     produce_atomic(&svg, |p| {
         let root = SVGBackend::new(p, (w, h)).into_drawing_area();
         draw_body(&root, pic)?;

@@ -1,7 +1,10 @@
 //! Regenerate the committed `generated/` crate from `specs/*.toml`:
 //! `cargo run -p gaitspline-codegen --bin regen`.
+//!
+//! Each file is written atomically (a temporary sibling renamed over it) and only when its
+//! content changed, so an interrupted run never leaves a half-written module.
 
-use gaitspline_codegen::frontend;
+use gaitspline_codegen::{atomic, frontend};
 use std::path::Path;
 use std::process::ExitCode;
 
@@ -31,16 +34,14 @@ fn main() -> ExitCode {
     }
     for f in &files {
         let p = root.join(&f.path);
-        let same = std::fs::read_to_string(&p).is_ok_and(|old| old == f.contents);
-        if same {
-            println!("unchanged {}", f.path.display());
-            continue;
+        match atomic::write_if_changed(&p, f.contents.as_bytes()) {
+            Ok(false) => println!("unchanged {}", f.path.display()),
+            Ok(true) => println!("wrote {} ({} bytes)", f.path.display(), f.contents.len()),
+            Err(e) => {
+                eprintln!("regen: {e}");
+                return ExitCode::FAILURE;
+            }
         }
-        if let Err(e) = std::fs::write(&p, &f.contents) {
-            eprintln!("regen: cannot write {}: {e}", p.display());
-            return ExitCode::FAILURE;
-        }
-        println!("wrote {} ({} bytes)", f.path.display(), f.contents.len());
     }
     ExitCode::SUCCESS
 }
