@@ -39,7 +39,11 @@ fn decode(path: &Path) -> Image {
     let info = reader.next_frame(&mut pixels).unwrap();
     pixels.truncate(info.buffer_size());
     let channels = info.color_type.samples();
-    assert!(channels >= 3, "expected an RGB image, got {:?}", info.color_type);
+    assert!(
+        channels >= 3,
+        "expected an RGB image, got {:?}",
+        info.color_type
+    );
     Image {
         width: info.width as usize,
         height: info.height as usize,
@@ -151,17 +155,27 @@ fn the_ink_check_rejects_a_blank_band_and_a_rule() {
 #[test]
 fn the_body_title_is_rasterized_with_the_bundled_font() {
     let dir = scratch("body");
-    let titled = write_body(&dir, "titled", &body_picture("Body motion: forward to turning"))
-        .expect("drawing needs no system font");
+    let titled = write_body(
+        &dir,
+        "titled",
+        &body_picture("Body motion: forward to turning"),
+    )
+    .expect("drawing needs no system font");
     let untitled = write_body(&dir, "untitled", &body_picture("")).unwrap();
     // The title band is the top 50 rows of the 1800 × 640 picture.
     let with = ink(&decode(&titled.png), 0..50);
     let without = ink(&decode(&untitled.png), 0..50);
     assert!(looks_like_text(&with, 200), "no title text drawn: {with:?}");
-    assert_eq!(without.pixels, 0, "an empty title draws nothing: {without:?}");
+    assert_eq!(
+        without.pixels, 0,
+        "an empty title draws nothing: {without:?}"
+    );
     // The SVG keeps the text as text, in the family the bundled font is registered under.
     let svg = std::fs::read_to_string(&titled.svg).unwrap();
-    assert!(svg.contains("Body motion: forward to turning"), "title missing from SVG");
+    assert!(
+        svg.contains("Body motion: forward to turning"),
+        "title missing from SVG"
+    );
     assert!(svg.contains("sans-serif"), "font family missing from SVG");
     std::fs::remove_dir_all(&dir).unwrap();
 }

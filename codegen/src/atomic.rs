@@ -42,14 +42,19 @@ pub enum ProduceError<E> {
 static COUNTER: AtomicU64 = AtomicU64::new(0);
 
 /// The temporary sibling used while writing `path`: hidden (leading dot), unique per process
-/// and call, in the same directory as `path`.
+/// and call, in the same directory as `path`, and ending in `path`'s extension (if any) so
+/// that a library choosing a format by extension picks the target's.
 pub fn temp_path_for(path: &Path) -> PathBuf {
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
     let name = path
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".to_string());
-    let tmp = format!(".{name}.tmp-{}-{n}", std::process::id());
+    let mut tmp = format!(".{name}.tmp-{}-{n}", std::process::id());
+    if let Some(ext) = path.extension() {
+        tmp.push('.');
+        tmp.push_str(&ext.to_string_lossy());
+    }
     match path.parent().filter(|p| !p.as_os_str().is_empty()) {
         Some(p) => p.join(tmp),
         None => PathBuf::from(tmp),
@@ -94,18 +99,15 @@ pub fn write_if_changed(path: &Path, bytes: &[u8]) -> Result<bool, AtomicWriteEr
 }
 
 /// Produce `path` with a closure that insists on writing a file itself (a plotting library,
-/// say): the closure gets the temporary path, which keeps `path`'s extension so that
-/// extension-based format detection still works; on success the temporary is renamed over
-/// `path`. Missing parent directories are created.
+/// say): the closure gets the temporary path ([`temp_path_for`], which keeps `path`'s
+/// extension); on success the temporary is renamed over `path`. Missing parent directories are
+/// created.
 pub fn produce_atomic<E, F>(path: &Path, produce: F) -> Result<(), ProduceError<E>>
 where
     F: FnOnce(&Path) -> Result<(), E>,
 {
     create_parent(path)?;
-    let mut tmp = temp_path_for(path);
-    if let Some(ext) = path.extension() {
-        tmp.set_extension(ext);
-    }
+    let tmp = temp_path_for(path);
     if let Err(error) = produce(&tmp) {
         let _ = std::fs::remove_file(&tmp);
         return Err(ProduceError::Produce {
@@ -140,6 +142,23 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    #[test]
+    fn temporaries_are_hidden_siblings_unique_per_call_with_the_extension() {
+        let target = Path::new("out/fig.svg");
+        let (a, b) = (temp_path_for(target), temp_path_for(target));
+        assert_ne!(a, b);
+        for t in [&a, &b] {
+            assert_eq!(t.parent(), target.parent());
+            assert_eq!(t.extension().unwrap(), "svg");
+            let name = t.file_name().unwrap().to_str().unwrap();
+            assert!(name.starts_with(".fig.svg.tmp-"), "{name}");
+        }
+        let bare = temp_path_for(Path::new("Makefile"));
+        assert!(bare.parent().unwrap().as_os_str().is_empty());
+        let name = bare.to_str().unwrap();
+        assert!(name.starts_with(".Makefile.tmp-"), "{name}");
     }
 
     #[test]
