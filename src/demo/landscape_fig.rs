@@ -69,6 +69,7 @@ pub fn write_landscape(
     }
     let (w, h) = (1100u32, 760u32);
     let svg = dir.join(format!("{stem}.svg"));
+    crate::demo::figures::register_fonts(&svg)?;
     let png = dir.join(format!("{stem}.png"));
     produce_atomic(&svg, |p| {
         let root = SVGBackend::new(p, (w, h)).into_drawing_area();
