@@ -1,15 +1,21 @@
 //! A run-time [`Geometry`] built from the code generator's tapes, for `--spec FILE`.
 //!
 //! The generated crate covers the bundled swimmers with emitted straight-line Rust; a spec file
-//! given on the command line is derived at run time instead. This module interprets the
-//! derivation's shape tapes (`r ↦ (g, ∂g, ∂²g)` and `r ↦ A`) generically over
-//! [`Scalar`], so dual numbers flow through them exactly as through emitted code, and hands the
-//! numbers to [`jet_from_metric_derivatives`] for g⁻¹, Γ, R, h*, ∇h*.
+//! given on the command line is derived at run time instead. This module runs the derivation's
+//! shape tapes (`r ↦ (g, ∂g, ∂²g)` and `r ↦ A`) through codegen's one tape interpreter
+//! ([`Program`]) generically over [`Scalar`], so dual numbers flow through them exactly as
+//! through emitted code, and hands the numbers to [`jet_from_metric_derivatives`] for g⁻¹, Γ,
+//! R, h*, ∇h*.
+//!
+//! Everything that can be decided once is decided in [`TapeGeometry::new`]: each tape is
+//! validated and compiled (a malformed tape is a [`TapeGeometryError`], never a silent zero),
+//! and where each tape input comes from and where each output goes (with the symmetric copies
+//! of g, ∂g, ∂²g) becomes a flat list. Evaluation then only runs the program and scatters.
 //!
 //! Evaluation does not allocate once warmed up: each thread keeps one scratch register file per
 //! scalar type (keyed by `TypeId`), grown on first use.
 
-use gaitspline_codegen::cas::{Op, Operand, Tape};
+use gaitspline_codegen::cas::{Program, TapeArithmetic, TapeError};
 use gaitspline_codegen::geometry::{layout::sym_pairs, DerivedGeometry, Field, Stage};
 use gaitspline_solver::{
     jet_from_metric_derivatives, Fluid, Geometry, GeometryError, GeometryJet, Level, Scalar,
@@ -17,6 +23,7 @@ use gaitspline_solver::{
 };
 use std::any::Any;
 use std::cell::RefCell;
+use std::marker::PhantomData;
 
 thread_local! {
     static SCRATCH: RefCell<Vec<Box<dyn Any>>> = const { RefCell::new(Vec::new()) };
@@ -40,69 +47,200 @@ fn with_scratch<S: Scalar, R>(f: impl FnOnce(&mut Vec<S>) -> R) -> R {
     result
 }
 
-/// Evaluate `tape` over `S`: `inputs` per tape input, results into `out` (one per output),
-/// registers in `temps` (at least `tape.n_temps` long; a shorter slice leaves the missing
-/// registers at their default, so size it right). Allocates nothing.
-pub fn eval_tape<S: Scalar>(tape: &Tape, inputs: &[S], temps: &mut [S], out: &mut [S]) {
-    let get = |o: Operand, temps: &[S]| -> S {
-        match o {
-            Operand::Input(i) => inputs.get(i as usize).copied().unwrap_or_default(),
-            Operand::Temp(t) => temps.get(t as usize).copied().unwrap_or_default(),
-            Operand::Const(c) => S::from_f64(c),
-        }
-    };
-    for ins in &tape.instrs {
-        let a = get(ins.a, temps);
-        let b = ins.b.map(|b| get(b, temps)).unwrap_or_default();
-        let v = match ins.op {
-            Op::Add => a + b,
-            Op::Sub => a - b,
-            Op::Mul => a * b,
-            Op::Div => a / b,
-            Op::Neg => -a,
-            Op::Sqrt => a.sqrt(),
-            Op::Sin => a.sin(),
-            Op::Cos => a.cos(),
-            Op::Powi(n) => a.powi(n),
-        };
-        if let Some(slot) = temps.get_mut(ins.dst as usize) {
-            *slot = v;
-        }
+/// The solver's [`Scalar`] operations as the arithmetic of codegen's tape interpreter (a
+/// marker type: codegen cannot depend on the solver, and the orphan rule forbids implementing
+/// codegen's trait for the solver's number types directly).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ScalarArithmetic<S>(PhantomData<fn() -> S>);
+
+impl<S: Scalar> TapeArithmetic for ScalarArithmetic<S> {
+    type Value = S;
+    #[inline(always)]
+    fn constant(c: f64) -> S {
+        S::from_f64(c)
     }
-    for (o, &operand) in out.iter_mut().zip(&tape.outputs) {
-        *o = get(operand, temps);
+    #[inline(always)]
+    fn add(a: S, b: S) -> S {
+        a + b
+    }
+    #[inline(always)]
+    fn sub(a: S, b: S) -> S {
+        a - b
+    }
+    #[inline(always)]
+    fn mul(a: S, b: S) -> S {
+        a * b
+    }
+    #[inline(always)]
+    fn div(a: S, b: S) -> S {
+        a / b
+    }
+    #[inline(always)]
+    fn scale(a: S, c: f64) -> S {
+        a.scale(c)
+    }
+    #[inline(always)]
+    fn neg(a: S) -> S {
+        -a
+    }
+    #[inline(always)]
+    fn sqrt(a: S) -> S {
+        a.sqrt()
+    }
+    #[inline(always)]
+    fn sin(a: S) -> S {
+        a.sin()
+    }
+    #[inline(always)]
+    fn cos(a: S) -> S {
+        a.cos()
+    }
+    #[inline(always)]
+    fn powi(a: S, n: i32) -> S {
+        a.powi(n)
     }
 }
 
-/// Evaluate a shape stage (inputs: the shape) and scatter its outputs through `put(dest, value)`.
-fn eval_shape_stage<S: Scalar, const N: usize>(
-    stage: &Stage,
-    r: &[S; N],
-    mut put: impl FnMut(Field, &[usize], S),
-) {
-    with_scratch::<S, _>(|buf| {
-        // One buffer per scalar type: [outputs | inputs | registers].
-        let n_out = stage.tape.outputs.len();
-        let n_in = stage.inputs.len();
-        let need = n_out + n_in + stage.tape.n_temps;
-        if buf.len() < need {
-            buf.resize(need, S::zero());
+/// Where one tape output is written (indices checked against `N` at construction).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Target {
+    /// `g[i][j]`.
+    G(usize, usize),
+    /// `dg[k][i][j]` = ∂ₖgᵢⱼ.
+    Dg(usize, usize, usize),
+    /// `d2g[k][l][i][j]` = ∂ₖ∂ₗgᵢⱼ.
+    Ddg(usize, usize, usize, usize),
+    /// `a[row][k]` of the connection.
+    Connection(usize, usize),
+}
+
+/// One scatter step: output `output` (negated if `negate`) goes to `target`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Put {
+    output: usize,
+    negate: bool,
+    target: Target,
+}
+
+/// A shape stage ready to run: its program, which shape coordinate feeds each tape input, and
+/// where each output goes.
+#[derive(Clone, Debug)]
+struct ShapeProgram {
+    program: Program,
+    shape_index: Vec<usize>,
+    puts: Vec<Put>,
+}
+
+impl ShapeProgram {
+    /// Compile `stage`, whose inputs must all be shape coordinates below `n` and whose outputs
+    /// must be g, ∂g, ∂²g or connection slots of an `n`-dimensional system.
+    fn new(stage: &Stage, n: usize) -> Result<Self, TapeGeometryError> {
+        let program = stage
+            .tape
+            .compile()
+            .map_err(|source| TapeGeometryError::Tape {
+                stage: stage.name,
+                source,
+            })?;
+        let layout = |detail: String| TapeGeometryError::Layout {
+            stage: stage.name,
+            detail,
+        };
+        if stage.inputs.len() != program.n_inputs() {
+            return Err(layout(format!(
+                "{} input slots for a tape of {} inputs",
+                stage.inputs.len(),
+                program.n_inputs()
+            )));
         }
-        let (outs, rest) = buf[..need].split_at_mut(n_out);
-        let (ins, temps) = rest.split_at_mut(n_in);
-        for (slot, v) in stage.inputs.iter().zip(ins.iter_mut()) {
-            *v = match (slot.field, slot.index.first()) {
-                (Field::Shape, Some(&k)) => r.get(k).copied().unwrap_or_default(),
-                _ => S::zero(),
-            };
+        if stage.outputs.len() != program.n_outputs() {
+            return Err(layout(format!(
+                "{} output destinations for a tape of {} outputs",
+                stage.outputs.len(),
+                program.n_outputs()
+            )));
         }
-        eval_tape(&stage.tape, ins, temps, outs);
-        for (v, dests) in outs.iter().zip(&stage.outputs) {
+        let shape_index = stage
+            .inputs
+            .iter()
+            .map(|slot| match (slot.field, slot.index.as_slice()) {
+                (Field::Shape, [k]) if *k < n => Ok(*k),
+                _ => Err(layout(format!("input {slot:?} is not a shape coordinate"))),
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let pairs = sym_pairs(n);
+        let ns = pairs.len();
+        let mut puts = Vec::new();
+        for (output, dests) in stage.outputs.iter().enumerate() {
             for d in dests {
-                put(d.slot.field, &d.slot.index, if d.negate { -*v } else { *v });
+                let mut put = |target| {
+                    puts.push(Put {
+                        output,
+                        negate: d.negate,
+                        target,
+                    })
+                };
+                let bad = || layout(format!("output slot {:?} out of range", d.slot));
+                match (d.slot.field, d.slot.index.as_slice()) {
+                    (Field::G, [i, j]) if *i < n && *j < n => put(Target::G(*i, *j)),
+                    (Field::Dg, [flat]) => {
+                        let &(i, j) = pairs.get(flat / n.max(1)).ok_or_else(bad)?;
+                        let k = flat % n.max(1);
+                        put(Target::Dg(k, i, j));
+                        put(Target::Dg(k, j, i));
+                    }
+                    (Field::Ddg, [flat]) if ns > 0 => {
+                        let &(i, j) = pairs.get(flat / ns).ok_or_else(bad)?;
+                        let &(k, l) = pairs.get(flat % ns).ok_or_else(bad)?;
+                        for (a, b) in [(i, j), (j, i)] {
+                            put(Target::Ddg(k, l, a, b));
+                            put(Target::Ddg(l, k, a, b));
+                        }
+                    }
+                    (Field::Connection, [row, k]) if *row < 3 && *k < n => {
+                        put(Target::Connection(*row, *k))
+                    }
+                    _ => return Err(bad()),
+                }
             }
         }
-    });
+        Ok(Self {
+            program,
+            shape_index,
+            puts,
+        })
+    }
+
+    /// Run on the shape `r` and hand every (output, target) pair to `put`. Allocates nothing
+    /// once this thread's scratch for `S` is large enough.
+    #[inline]
+    fn run<S: Scalar, const N: usize>(&self, r: &[S; N], mut put: impl FnMut(Target, S)) {
+        with_scratch::<S, _>(|buf| {
+            // One buffer per scalar type: [outputs | registers (inputs first)].
+            let n_out = self.program.n_outputs();
+            let need = n_out + self.program.n_registers();
+            if buf.len() < need {
+                buf.resize(need, S::zero());
+            }
+            let (outs, regs) = buf[..need].split_at_mut(n_out);
+            for (reg, &k) in regs.iter_mut().zip(&self.shape_index) {
+                *reg = r.get(k).copied().unwrap_or_default();
+            }
+            if self
+                .program
+                .run_in_place::<ScalarArithmetic<S>>(regs, outs)
+                .is_err()
+            {
+                // Cannot happen (the buffer was sized above); NaN makes the caller's finiteness
+                // checks report it rather than passing on stale numbers.
+                outs.iter_mut().for_each(|o| *o = S::from_f64(f64::NAN));
+            }
+            for p in &self.puts {
+                let v = outs.get(p.output).copied().unwrap_or_default();
+                put(p.target, if p.negate { -v } else { v });
+            }
+        })
+    }
 }
 
 /// A swimmer geometry derived at run time from a spec, evaluated by interpreting its tapes.
@@ -111,8 +249,10 @@ pub struct TapeGeometry<const N: usize> {
     derived: DerivedGeometry,
     info: SystemInfo<N>,
     cometric: [[f64; N]; N],
-    /// Symmetric index pairs in packed order.
-    pairs: Vec<(usize, usize)>,
+    metric: ShapeProgram,
+    metric_d1: ShapeProgram,
+    metric_d2: ShapeProgram,
+    connection: ShapeProgram,
 }
 
 /// Why a [`TapeGeometry`] cannot be built.
@@ -132,11 +272,28 @@ pub enum TapeGeometryError {
         /// N.
         n: usize,
     },
+    /// A stage's tape is malformed (an operand missing or out of range, a register read
+    /// before it is written, …).
+    #[error("stage `{stage}`: malformed tape: {source}")]
+    Tape {
+        /// The stage's name.
+        stage: &'static str,
+        /// What is wrong with the tape.
+        source: TapeError,
+    },
+    /// A stage's inputs or outputs do not fit the geometry's fields.
+    #[error("stage `{stage}`: {detail}")]
+    Layout {
+        /// The stage's name.
+        stage: &'static str,
+        /// What does not fit.
+        detail: String,
+    },
 }
 
 impl<const N: usize> TapeGeometry<N> {
-    /// Wrap a derivation. `name` is leaked once to give the `'static` name that
-    /// [`SystemInfo`] carries (one small string per loaded spec).
+    /// Wrap a derivation, validating and compiling its shape tapes. `name` is leaked once to
+    /// give the `'static` name that [`SystemInfo`] carries (one small string per loaded spec).
     pub fn new(
         derived: DerivedGeometry,
         name: &str,
@@ -158,6 +315,10 @@ impl<const N: usize> TapeGeometry<N> {
         for (dst, src) in c.iter_mut().zip(cometric) {
             dst.copy_from_slice(src);
         }
+        let metric = ShapeProgram::new(&derived.metric, N)?;
+        let metric_d1 = ShapeProgram::new(&derived.metric_d1, N)?;
+        let metric_d2 = ShapeProgram::new(&derived.metric_d2, N)?;
+        let connection = ShapeProgram::new(&derived.connection, N)?;
         let name: &'static str = Box::leak(name.to_string().into_boxed_str());
         Ok(Self {
             derived,
@@ -168,7 +329,10 @@ impl<const N: usize> TapeGeometry<N> {
                 joint_limits,
             },
             cometric: c,
-            pairs: sym_pairs(N),
+            metric,
+            metric_d1,
+            metric_d2,
+            connection,
         })
     }
 
@@ -193,36 +357,20 @@ impl<const N: usize> Geometry<N> for TapeGeometry<N> {
             return Err(GeometryError::NonFinite { quantity: "shape" });
         }
         let stage = match level {
-            Level::Metric => &self.derived.metric,
-            Level::Christoffel => &self.derived.metric_d1,
-            Level::Curvature | Level::Effort => &self.derived.metric_d2,
+            Level::Metric => &self.metric,
+            Level::Christoffel => &self.metric_d1,
+            Level::Curvature | Level::Effort => &self.metric_d2,
         };
         let z = S::zero();
         let mut g = [[z; N]; N];
         let mut dg = [[[z; N]; N]; N];
         let mut d2g = [[[[z; N]; N]; N]; N];
-        // Unpack the packed layouts: Dg[sym(i,j)·n + k] = ∂ₖgᵢⱼ, Ddg[sym(i,j)·ns + sym(k,l)].
-        let pairs = &self.pairs;
-        let ns = pairs.len();
-        eval_shape_stage(stage, r, |field, index, v| match (field, index) {
-            (Field::G, [i, j]) if *i < N && *j < N => g[*i][*j] = v,
-            (Field::Dg, [flat]) => {
-                if let Some(&(i, j)) = pairs.get(flat / N) {
-                    let k = flat % N;
-                    dg[k][i][j] = v;
-                    dg[k][j][i] = v;
-                }
-            }
-            (Field::Ddg, [flat]) if ns > 0 => {
-                if let (Some(&(i, j)), Some(&(k, l))) = (pairs.get(flat / ns), pairs.get(flat % ns))
-                {
-                    for (a, b) in [(i, j), (j, i)] {
-                        d2g[k][l][a][b] = v;
-                        d2g[l][k][a][b] = v;
-                    }
-                }
-            }
-            _ => {}
+        // Targets were range-checked against N when the program was built.
+        stage.run(r, |target, v| match target {
+            Target::G(i, j) => g[i][j] = v,
+            Target::Dg(k, i, j) => dg[k][i][j] = v,
+            Target::Ddg(k, l, i, j) => d2g[k][l][i][j] = v,
+            Target::Connection(..) => {}
         });
         if !g.iter().flatten().all(|x| x.re().is_finite()) {
             return Err(GeometryError::NonFinite { quantity: "metric" });
@@ -232,11 +380,9 @@ impl<const N: usize> Geometry<N> for TapeGeometry<N> {
 
     fn connection<S: Scalar>(&self, r: &[S; N]) -> [[S; N]; 3] {
         let mut a = [[S::zero(); N]; 3];
-        eval_shape_stage(&self.derived.connection, r, |field, index, v| {
-            if let (Field::Connection, [row, k]) = (field, index) {
-                if *row < 3 && *k < N {
-                    a[*row][*k] = v;
-                }
+        self.connection.run(r, |target, v| {
+            if let Target::Connection(row, k) = target {
+                a[row][k] = v;
             }
         });
         a
@@ -341,6 +487,38 @@ mod tests {
             assert!(close(conn[0][0], r[0].sin()) && close(conn[2][1], r[0] * r[1]));
             assert_eq!(conn[1], [0.0, 0.0]);
         }
+    }
+
+    #[test]
+    fn a_malformed_tape_is_an_error_not_zero() {
+        let good = closed_form_by_cas();
+        let mut derived = good.derived;
+        let tape = &mut derived.metric_d2.tape;
+        let k = tape
+            .instrs
+            .iter()
+            .position(|i| i.op.is_binary())
+            .expect("the metric tape has a binary operation");
+        tape.instrs[k].b = None;
+        let err = TapeGeometry::<2>::new(
+            derived,
+            "broken",
+            0,
+            Fluid::Synthetic,
+            None,
+            &[vec![1.0, 0.0], vec![0.0, 1.0]],
+        )
+        .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                TapeGeometryError::Tape {
+                    stage: "metric_d2",
+                    source: TapeError::MissingOperand { .. }
+                }
+            ),
+            "{err:?}"
+        );
     }
 
     #[test]

@@ -1,41 +1,82 @@
-//! Nanoseconds per evaluation of the generated geometry of the three-link perfect-fluid
-//! swimmer: g (+ g⁻¹), Γ, R, h* and ∇h* by level, the connection, and the effort level in dual
-//! numbers (what the shooting solver's sensitivities cost).
+//! Nanoseconds per evaluation of the generated geometry of every bundled swimmer (3–6 links,
+//! both fluids), at each level (g + g⁻¹, Γ, R, h* and ∇h*), in `f64` and in the dual-number
+//! widths the shooting solver uses: `Dual<N + 1>` (geodesic shooting) and `Dual<2N + 2>`
+//! (spline shooting), plus `Dual<4>` for the three-link swimmers. One run measures them all,
+//! so the dual/f64 ratios can be compared with the `1.5 (K + 1)` budget of a `K`-lane dual.
+//!
+//! `cargo bench -p gaitspline-generated --bench eval -- --warm-up-time 1 --measurement-time 2`
+//!
+//! Benchmark ids are `<system>/<level>/<scalar>` with `<scalar>` one of `f64`, `dual<K>`.
 //!
 //! Hand-written (not generated): it checks the `@generated` code in `../src`, which only
 //! `cargo run -p gaitspline-codegen --bin regen` writes.
 
-use criterion::{criterion_group, criterion_main, Criterion};
-use gaitspline_generated::{SixLinkPerfect, ThreeLinkPerfect};
-use gaitspline_solver::{Dual, Geometry, GeometryJet, Level};
+use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
+use gaitspline_generated::*;
+use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};
 use std::hint::black_box;
 
-fn bench(c: &mut Criterion) {
-    let r = [0.4, -0.7];
-    let mut jet = GeometryJet::<f64, 2>::default();
-    for (name, level) in [
-        ("metric", Level::Metric),
-        ("christoffel", Level::Christoffel),
-        ("curvature", Level::Curvature),
-        ("effort", Level::Effort),
-    ] {
-        c.bench_function(&format!("three_link_perfect/{name}"), |b| {
-            b.iter(|| ThreeLinkPerfect.eval(black_box(&r), level, &mut jet))
+const LEVELS: [(&str, Level); 4] = [
+    ("metric", Level::Metric),
+    ("christoffel", Level::Christoffel),
+    ("curvature", Level::Curvature),
+    ("effort", Level::Effort),
+];
+
+/// A shape well inside every swimmer's joint limits, with distinct joint angles.
+fn shape<const N: usize>() -> [f64; N] {
+    core::array::from_fn(|k| 0.4 - 0.27 * k as f64)
+}
+
+/// Measure every level of `sys` with scalar `S` made from the f64 shape by `lift`.
+fn levels<S: Scalar, G: Geometry<N>, const N: usize>(
+    group: &mut BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    sys: &G,
+    scalar: &str,
+    lift: impl Fn(usize, f64) -> S,
+) {
+    let r0 = shape::<N>();
+    let r: [S; N] = core::array::from_fn(|k| lift(k, r0[k]));
+    let mut jet = GeometryJet::<S, N>::default();
+    for (name, level) in LEVELS {
+        sys.eval(&r, level, &mut jet)
+            .expect("shape inside the domain");
+        group.bench_function(format!("{name}/{scalar}"), |b| {
+            b.iter(|| sys.eval(black_box(&r), level, &mut jet))
         });
     }
-    c.bench_function("three_link_perfect/connection", |b| {
+}
+
+/// One system: f64 and the dual widths `K1 = N + 1`, `K2 = 2N + 2` (spelled out at the call
+/// site; stable Rust cannot compute them from `N`).
+fn system<G: Geometry<N>, const N: usize, const K1: usize, const K2: usize>(
+    c: &mut Criterion,
+    sys: G,
+) {
+    let name = sys.info().name;
+    let mut group = c.benchmark_group(name);
+    levels::<f64, _, N>(&mut group, &sys, "f64", |_, x| x);
+    levels::<Dual<K1>, _, N>(&mut group, &sys, &format!("dual{K1}"), |k, x| {
+        Dual::variable(x, k)
+    });
+    levels::<Dual<K2>, _, N>(&mut group, &sys, &format!("dual{K2}"), |k, x| {
+        Dual::variable(x, k)
+    });
+    if N == 2 {
+        levels::<Dual<4>, _, N>(&mut group, &sys, "dual4", |k, x| Dual::variable(x, k));
+    }
+    group.finish();
+}
+
+fn bench(c: &mut Criterion) {
+    system::<_, 2, 3, 6>(c, ThreeLinkViscous);
+    system::<_, 2, 3, 6>(c, ThreeLinkPerfect);
+    let mut group = c.benchmark_group("three_link_perfect");
+    let r = shape::<2>();
+    group.bench_function("connection/f64", |b| {
         b.iter(|| ThreeLinkPerfect.connection(black_box(&r)))
     });
-    let rd = [Dual::<4>::variable(0.4, 0), Dual::<4>::variable(-0.7, 1)];
-    let mut jd = GeometryJet::<Dual<4>, 2>::default();
-    c.bench_function("three_link_perfect/effort_dual4", |b| {
-        b.iter(|| ThreeLinkPerfect.eval(black_box(&rd), Level::Effort, &mut jd))
-    });
-    let r6 = [0.4, -0.7, 0.2, 0.1, -0.3];
-    let mut j6 = GeometryJet::<f64, 5>::default();
-    c.bench_function("six_link_perfect/effort", |b| {
-        b.iter(|| SixLinkPerfect.eval(black_box(&r6), Level::Effort, &mut j6))
-    });
+    group.finish();
 }
 
 criterion_group!(benches, bench);

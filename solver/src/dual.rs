@@ -13,14 +13,23 @@ pub struct Dual<const M: usize> {
 }
 
 impl<const M: usize> Default for Dual<M> {
+    #[inline(always)]
     fn default() -> Self {
         Self::constant(0.0)
     }
 }
 
+// The arithmetic below is written as plain index loops over the `M` lanes: with `M` a
+// constant they unroll completely and vectorize, also inside the very large emitted stage
+// functions (iterator adaptors over arrays by value, such as `zip(array)`, would copy the
+// arrays into iterator state first and do not always optimize away there). Every operation
+// is `#[inline(always)]` so that the emitted straight-line code becomes straight-line lane
+// arithmetic without call overhead. The value part of each result is computed exactly as the
+// `f64` operation would compute it, so a dual evaluation's `re` equals the `f64` evaluation.
+#[allow(clippy::needless_range_loop)] // lane loops read best (and optimize best) with indices
 impl<const M: usize> Dual<M> {
     /// A constant (all derivatives zero).
-    #[inline]
+    #[inline(always)]
     pub const fn constant(re: f64) -> Self {
         Self { re, du: [0.0; M] }
     }
@@ -34,58 +43,81 @@ impl<const M: usize> Dual<M> {
         }
         d
     }
-    /// `f(re) + f'(re) · du`.
-    #[inline]
-    fn chain(self, f: f64, df: f64) -> Self {
-        let mut du = self.du;
-        for d in &mut du {
-            *d *= df;
+    /// `f + df · du`: the chain rule with the value `f` and the derivative `df` of a scalar
+    /// function at `re` already computed in `f64`.
+    #[inline(always)]
+    fn chain(&self, f: f64, df: f64) -> Self {
+        let mut du = [0.0; M];
+        for i in 0..M {
+            du[i] = self.du[i] * df;
         }
         Self { re: f, du }
     }
+    /// Multiplication by a plain constant: `M + 1` products, no dual constant materialized.
+    #[inline(always)]
+    pub fn mul_f64(&self, c: f64) -> Self {
+        self.chain(self.re * c, c)
+    }
+    /// Addition of a plain constant: only the value changes.
+    #[inline(always)]
+    pub fn add_f64(&self, c: f64) -> Self {
+        Self {
+            re: self.re + c,
+            du: self.du,
+        }
+    }
 }
 
+#[allow(clippy::needless_range_loop)]
 impl<const M: usize> Add for Dual<M> {
     type Output = Self;
-    #[inline]
-    fn add(mut self, o: Self) -> Self {
-        self += o;
-        self
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        let mut du = [0.0; M];
+        for i in 0..M {
+            du[i] = self.du[i] + o.du[i];
+        }
+        Self {
+            re: self.re + o.re,
+            du,
+        }
     }
 }
 impl<const M: usize> AddAssign for Dual<M> {
-    #[inline]
+    #[inline(always)]
     fn add_assign(&mut self, o: Self) {
-        self.re += o.re;
-        for (a, b) in self.du.iter_mut().zip(o.du) {
-            *a += b;
-        }
+        *self = *self + o;
     }
 }
+#[allow(clippy::needless_range_loop)]
 impl<const M: usize> Sub for Dual<M> {
     type Output = Self;
-    #[inline]
-    fn sub(mut self, o: Self) -> Self {
-        self -= o;
-        self
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        let mut du = [0.0; M];
+        for i in 0..M {
+            du[i] = self.du[i] - o.du[i];
+        }
+        Self {
+            re: self.re - o.re,
+            du,
+        }
     }
 }
 impl<const M: usize> SubAssign for Dual<M> {
-    #[inline]
+    #[inline(always)]
     fn sub_assign(&mut self, o: Self) {
-        self.re -= o.re;
-        for (a, b) in self.du.iter_mut().zip(o.du) {
-            *a -= b;
-        }
+        *self = *self - o;
     }
 }
+#[allow(clippy::needless_range_loop)]
 impl<const M: usize> Mul for Dual<M> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn mul(self, o: Self) -> Self {
         let mut du = [0.0; M];
-        for ((d, a), b) in du.iter_mut().zip(self.du).zip(o.du) {
-            *d = a * o.re + self.re * b;
+        for i in 0..M {
+            du[i] = self.du[i] * o.re + self.re * o.du[i];
         }
         Self {
             re: self.re * o.re,
@@ -94,68 +126,82 @@ impl<const M: usize> Mul for Dual<M> {
     }
 }
 impl<const M: usize> MulAssign for Dual<M> {
-    #[inline]
+    #[inline(always)]
     fn mul_assign(&mut self, o: Self) {
         *self = *self * o;
     }
 }
+#[allow(clippy::needless_range_loop)]
 impl<const M: usize> Div for Dual<M> {
     type Output = Self;
-    #[inline]
+    /// One reciprocal of the denominator, then products: `(a/b)' = (a' − (a/b) b') / b`.
+    #[inline(always)]
     fn div(self, o: Self) -> Self {
+        let q = self.re / o.re;
         let inv = 1.0 / o.re;
-        let q = self.re * inv;
         let mut du = [0.0; M];
-        for ((d, a), b) in du.iter_mut().zip(self.du).zip(o.du) {
-            *d = (a - q * b) * inv;
+        for i in 0..M {
+            du[i] = (self.du[i] - q * o.du[i]) * inv;
         }
         Self { re: q, du }
     }
 }
+#[allow(clippy::needless_range_loop)]
 impl<const M: usize> Neg for Dual<M> {
     type Output = Self;
-    #[inline]
+    #[inline(always)]
     fn neg(self) -> Self {
-        self.chain(-self.re, -1.0)
+        let mut du = [0.0; M];
+        for i in 0..M {
+            du[i] = -self.du[i];
+        }
+        Self { re: -self.re, du }
     }
 }
 
 impl<const M: usize> Scalar for Dual<M> {
-    #[inline]
+    #[inline(always)]
     fn from_f64(x: f64) -> Self {
         Self::constant(x)
     }
-    #[inline]
+    #[inline(always)]
     fn re(self) -> f64 {
         self.re
     }
-    #[inline]
+    #[inline(always)]
     fn sin(self) -> Self {
         let (s, c) = self.re.sin_cos();
         self.chain(s, c)
     }
-    #[inline]
+    #[inline(always)]
     fn cos(self) -> Self {
         let (s, c) = self.re.sin_cos();
         self.chain(c, -s)
     }
-    #[inline]
+    #[inline(always)]
     fn sqrt(self) -> Self {
         let s = self.re.sqrt();
         self.chain(s, 0.5 / s)
     }
-    #[inline]
+    /// `xⁿ` with the chain rule applied once: the value and `n xⁿ⁻¹` come from `f64`, then
+    /// `M` products (squares and cubes by plain multiplication).
+    #[inline(always)]
     fn powi(self, n: i32) -> Self {
+        let x = self.re;
         match n {
             0 => Self::constant(1.0),
             1 => self,
-            2 => self * self,
-            _ => self.chain(self.re.powi(n), f64::from(n) * self.re.powi(n - 1)),
+            2 => self.chain(x * x, 2.0 * x),
+            3 => {
+                let x2 = x * x;
+                self.chain(x2 * x, 3.0 * x2)
+            }
+            _ => self.chain(x.powi(n), f64::from(n) * x.powi(n - 1)),
         }
     }
-    #[inline]
+    #[inline(always)]
     fn scale(self, c: f64) -> Self {
-        self.chain(self.re * c, c)
+        self.mul_f64(c)
     }
 }
 

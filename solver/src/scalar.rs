@@ -49,31 +49,31 @@ pub trait Scalar:
 }
 
 impl Scalar for f64 {
-    #[inline]
+    #[inline(always)]
     fn from_f64(x: f64) -> Self {
         x
     }
-    #[inline]
+    #[inline(always)]
     fn re(self) -> f64 {
         self
     }
-    #[inline]
+    #[inline(always)]
     fn sin(self) -> Self {
         f64::sin(self)
     }
-    #[inline]
+    #[inline(always)]
     fn cos(self) -> Self {
         f64::cos(self)
     }
-    #[inline]
+    #[inline(always)]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
     }
-    #[inline]
+    #[inline(always)]
     fn powi(self, n: i32) -> Self {
         f64::powi(self, n)
     }
-    #[inline]
+    #[inline(always)]
     fn scale(self, c: f64) -> Self {
         self * c
     }

@@ -12,6 +12,7 @@ use super::error::CasError;
 use super::eval::short;
 use super::expr::{Ctx, Expr, Node};
 use super::hash::FastMap;
+use super::program::{F64Arithmetic, Program, TapeError};
 use std::cmp::Reverse;
 use std::collections::{BTreeMap, BinaryHeap};
 
@@ -250,36 +251,42 @@ impl Tape {
         })
     }
 
-    /// Interpreter (the oracle emitted Rust is tested against). Allocates only when `scratch`
-    /// must grow. Writes `min(outputs.len(), self.outputs.len())` values.
+    /// Interpreter (the oracle emitted Rust is tested against): [`Tape::compile`] then
+    /// [`Program::run`] in `f64`. Writes `min(outputs.len(), self.outputs.len())` values.
+    ///
+    /// A malformed tape (an operand missing or out of range, a register read before it is
+    /// written) writes NaN to every output instead of guessing; [`Tape::try_eval`] says why.
     pub fn eval(&self, inputs: &[f64], outputs: &mut [f64], scratch: &mut Vec<f64>) {
+        if self.try_eval(inputs, outputs, scratch).is_err() {
+            outputs.iter_mut().for_each(|o| *o = f64::NAN);
+        }
+    }
+
+    /// [`Tape::eval`] with the reason for a malformed tape or a missing input as an error.
+    /// Inputs beyond `inputs.len()` read as NaN.
+    pub fn try_eval(
+        &self,
+        inputs: &[f64],
+        outputs: &mut [f64],
+        scratch: &mut Vec<f64>,
+    ) -> Result<(), TapeError> {
+        let program = self.compile()?;
+        let n_in = program.n_inputs();
         scratch.clear();
-        scratch.resize(self.n_temps, 0.0);
-        let read = |o: Operand, s: &[f64]| -> f64 {
-            match o {
-                Operand::Input(i) => inputs.get(i as usize).copied().unwrap_or(f64::NAN),
-                Operand::Temp(t) => s[t as usize],
-                Operand::Const(c) => c,
-            }
-        };
-        for ins in &self.instrs {
-            let x = read(ins.a, scratch);
-            let y = ins.b.map_or(0.0, |o| read(o, scratch));
-            scratch[ins.dst as usize] = match ins.op {
-                Op::Add => x + y,
-                Op::Sub => x - y,
-                Op::Mul => x * y,
-                Op::Div => x / y,
-                Op::Neg => -x,
-                Op::Sqrt => x.sqrt(),
-                Op::Sin => x.sin(),
-                Op::Cos => x.cos(),
-                Op::Powi(n) => x.powi(n),
-            };
+        scratch.resize(program.n_registers(), 0.0);
+        for (r, x) in scratch
+            .iter_mut()
+            .zip(inputs.iter().chain(core::iter::repeat(&f64::NAN)))
+            .take(n_in)
+        {
+            *r = *x;
         }
-        for (slot, &o) in outputs.iter_mut().zip(&self.outputs) {
-            *slot = read(o, scratch);
-        }
+        program.run_in_place::<F64Arithmetic>(scratch, outputs)
+    }
+
+    /// Validate the tape once and turn it into a compact [`Program`] for repeated evaluation.
+    pub fn compile(&self) -> Result<Program, TapeError> {
+        Program::new(self)
     }
 
     /// Instruction counts by kind, temporaries, inputs and outputs.
