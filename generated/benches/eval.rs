@@ -71,6 +71,12 @@ fn system<G: Geometry<N>, const N: usize, const K1: usize, const K2: usize>(
 fn bench(c: &mut Criterion) {
     system::<_, 2, 3, 6>(c, ThreeLinkViscous);
     system::<_, 2, 3, 6>(c, ThreeLinkPerfect);
+    system::<_, 3, 4, 8>(c, FourLinkViscous);
+    system::<_, 3, 4, 8>(c, FourLinkPerfect);
+    system::<_, 4, 5, 10>(c, FiveLinkViscous);
+    system::<_, 4, 5, 10>(c, FiveLinkPerfect);
+    system::<_, 5, 6, 12>(c, SixLinkViscous);
+    system::<_, 5, 6, 12>(c, SixLinkPerfect);
     let mut group = c.benchmark_group("three_link_perfect");
     let r = shape::<2>();
     group.bench_function("connection/f64", |b| {
