@@ -1,7 +1,7 @@
 //! The run-time tape geometry behind `--spec FILE` against the emitted code, per evaluation,
 //! for every bundled swimmer (3–6 links, both fluids), in one criterion run: each level in
-//! `f64`, and the effort level in the shooting solver's dual widths `Dual<N + 1>` and
-//! `Dual<2N + 2>`.
+//! `f64`, and the effort level in `Dual<N + 1>` (the geodesic shooting width; the generated
+//! crate's `eval` bench has every width of the emitted code).
 //!
 //! `cargo bench --bench tape_vs_emitted -- --warm-up-time 1 --measurement-time 2`
 //!
@@ -75,11 +75,8 @@ fn both<S: Scalar, G: Geometry<N>, const N: usize>(
     one(group, &format!("{id}/tape"), tape, r, level);
 }
 
-/// One system: `K1 = N + 1`, `K2 = 2N + 2` (stable Rust cannot compute them from `N`).
-fn system<G: Geometry<N>, const N: usize, const K1: usize, const K2: usize>(
-    c: &mut Criterion,
-    emitted: G,
-) {
+/// One system: `K1 = N + 1` (stable Rust cannot compute it from `N`).
+fn system<G: Geometry<N>, const N: usize, const K1: usize>(c: &mut Criterion, emitted: G) {
     let name = emitted.info().name;
     let tg = tape::<N>(name);
     let mut group = c.benchmark_group(name);
@@ -103,27 +100,18 @@ fn system<G: Geometry<N>, const N: usize, const K1: usize, const K2: usize>(
         &r1,
         Level::Effort,
     );
-    let r2: [Dual<K2>; N] = core::array::from_fn(|k| Dual::variable(r[k], k));
-    both(
-        &mut group,
-        &format!("effort/dual{K2}"),
-        &emitted,
-        &tg,
-        &r2,
-        Level::Effort,
-    );
     group.finish();
 }
 
 fn bench(c: &mut Criterion) {
-    system::<_, 2, 3, 6>(c, ThreeLinkViscous);
-    system::<_, 2, 3, 6>(c, ThreeLinkPerfect);
-    system::<_, 3, 4, 8>(c, FourLinkViscous);
-    system::<_, 3, 4, 8>(c, FourLinkPerfect);
-    system::<_, 4, 5, 10>(c, FiveLinkViscous);
-    system::<_, 4, 5, 10>(c, FiveLinkPerfect);
-    system::<_, 5, 6, 12>(c, SixLinkViscous);
-    system::<_, 5, 6, 12>(c, SixLinkPerfect);
+    system::<_, 2, 3>(c, ThreeLinkViscous);
+    system::<_, 2, 3>(c, ThreeLinkPerfect);
+    system::<_, 3, 4>(c, FourLinkViscous);
+    system::<_, 3, 4>(c, FourLinkPerfect);
+    system::<_, 4, 5>(c, FiveLinkViscous);
+    system::<_, 4, 5>(c, FiveLinkPerfect);
+    system::<_, 5, 6>(c, SixLinkViscous);
+    system::<_, 5, 6>(c, SixLinkPerfect);
 }
 
 criterion_group!(benches, bench);
