@@ -9,7 +9,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use gaitspline::generated::*;
-use gaitspline::systems::{bundled_spec, derive_spec, SystemMeta};
+use gaitspline::systems::{bundled_spec, derive_spec, meta_of_spec};
 use gaitspline::tape_geometry::TapeGeometry;
 use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};
 use std::hint::black_box;
@@ -26,7 +26,7 @@ const LEVELS: [(&str, Level); 4] = [
 /// The run-time geometry of a bundled spec, built exactly as `--spec FILE` builds it.
 fn tape<const N: usize>(name: &str) -> TapeGeometry<N> {
     let spec = bundled_spec(name).expect("bundled spec");
-    let meta = SystemMeta::from_spec(&spec);
+    let meta = meta_of_spec(&spec);
     let limits = meta
         .joint_limits
         .as_ref()

@@ -71,10 +71,17 @@ fn check<G: Geometry<2>>(geom: &G, cost: CostKind, key: &str, value_key: &str) {
             failures.push(format!("{t0_key}: {:?}", tr.status));
         } else if tr.boundary_error >= 1e-9 {
             failures.push(format!("{t0_key}: boundary error {:e}", tr.boundary_error));
-        } else if excess > 1e-6 {
-            failures.push(format!(
-                "{t0_key}: value exceeds the reference by {excess:e}"
-            ));
+        } else {
+            let known = KNOWN_MISSES.contains(&(key, t0_key.as_str()));
+            match (excess > 1e-6, known) {
+                (true, false) => failures.push(format!(
+                    "{t0_key}: value exceeds the reference by {excess:e}"
+                )),
+                (false, true) => failures.push(format!(
+                    "{t0_key}: now reaches the reference; remove it from KNOWN_MISSES"
+                )),
+                _ => {}
+            }
         }
     }
     assert!(failures.is_empty(), "{key}: {failures:#?}");

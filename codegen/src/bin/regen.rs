@@ -5,7 +5,7 @@
 //! `--system`, the generated crate's tests and its benches read) and `lib.rs`; removes the
 //! modules of specs that are gone. All the work is [`gaitspline_codegen::frontend::regen`].
 
-use gaitspline_codegen::{atomic, frontend};
+use gaitspline_codegen::frontend;
 use std::path::Path;
 use std::process::ExitCode;
 

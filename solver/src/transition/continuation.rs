@@ -178,7 +178,7 @@ fn penalty<G: Geometry<N>, const N: usize, const M: usize>(
     att: &mut Attempts,
 ) -> Result<(), TransitionError> {
     let c = setup.c;
-    if !(c > 0.0) || setup.opts.fixed_duration.is_some() {
+    if c.is_nan() || c <= 0.0 || setup.opts.fixed_duration.is_some() {
         return Ok(());
     }
     let c_of = |s: f64| c * 16.0_f64.powf(1.0 - s);

@@ -249,12 +249,15 @@ fn multistart<G: Geometry<N>, const N: usize, const M: usize>(
     Ok(())
 }
 
+/// Samples `(τ, state)` of a shot and its end state (if it could be integrated).
+type Sampled<const N: usize> = (Vec<(f64, ode::State<f64, N>)>, Option<ode::State<f64, N>>);
+
 /// Sample the geodesic from `z` at `samples` points of τ.
 fn sampled<G: Geometry<N>, const N: usize>(
     sys: &GeodesicSystem<'_, G, N>,
     z: &[f64],
     samples: usize,
-) -> (Vec<(f64, ode::State<f64, N>)>, Option<ode::State<f64, N>>) {
+) -> Sampled<N> {
     let v0: [f64; N] = core::array::from_fn(|i| z[1 + i]);
     let taus: Vec<f64> = (0..samples)
         .map(|i| i as f64 / (samples - 1) as f64)
