@@ -1,7 +1,7 @@
 //! The demo's 36 transitions (three-link swimmers, forward → turning, 12 start phases per cost)
 //! against independent best optima (`tests/data/reference/swimmer_transitions.json`: direct
 //! collocation + IPOPT from 48 starts per case, see its `about`). Every transition must converge
-//! with boundary residuals below 1e-9; it reaches the reference optimum when its length or
+//! with boundary residuals below 1e-9 and the Hamiltonian conserved to 1e-8; it reaches the reference optimum when its length or
 //! `J + c T` is within 1e-6 relative, or lower.
 //!
 //! Not every case does yet: the start phases listed in `KNOWN_MISSES` end at a worse local
@@ -71,6 +71,8 @@ fn check<G: Geometry<2>>(geom: &G, cost: CostKind, key: &str, value_key: &str) {
             failures.push(format!("{t0_key}: {:?}", tr.status));
         } else if tr.boundary_error >= 1e-9 {
             failures.push(format!("{t0_key}: boundary error {:e}", tr.boundary_error));
+        } else if tr.h_drift >= 1e-8 {
+            failures.push(format!("{t0_key}: H drift {:e}", tr.h_drift));
         } else {
             let known = KNOWN_MISSES.contains(&(key, t0_key.as_str()));
             match (excess > 1e-6, known) {
