@@ -13,7 +13,7 @@ pub struct Dual<const M: usize> {
 }
 
 impl<const M: usize> Default for Dual<M> {
-    #[inline(always)]
+    #[inline]
     fn default() -> Self {
         Self::constant(0.0)
     }
@@ -23,13 +23,13 @@ impl<const M: usize> Default for Dual<M> {
 // constant they unroll completely and vectorize, also inside the very large emitted stage
 // functions (iterator adaptors over arrays by value, such as `zip(array)`, would copy the
 // arrays into iterator state first and do not always optimize away there). Every operation
-// is `#[inline(always)]` so that the emitted straight-line code becomes straight-line lane
+// is `#[inline]` so that the emitted straight-line code becomes straight-line lane
 // arithmetic without call overhead. The value part of each result is computed exactly as the
 // `f64` operation would compute it, so a dual evaluation's `re` equals the `f64` evaluation.
 #[allow(clippy::needless_range_loop)] // lane loops read best (and optimize best) with indices
 impl<const M: usize> Dual<M> {
     /// A constant (all derivatives zero).
-    #[inline(always)]
+    #[inline]
     pub const fn constant(re: f64) -> Self {
         Self { re, du: [0.0; M] }
     }
@@ -45,7 +45,7 @@ impl<const M: usize> Dual<M> {
     }
     /// `f + df · du`: the chain rule with the value `f` and the derivative `df` of a scalar
     /// function at `re` already computed in `f64`.
-    #[inline(always)]
+    #[inline]
     fn chain(&self, f: f64, df: f64) -> Self {
         let mut du = [0.0; M];
         for i in 0..M {
@@ -54,12 +54,12 @@ impl<const M: usize> Dual<M> {
         Self { re: f, du }
     }
     /// Multiplication by a plain constant: `M + 1` products, no dual constant materialized.
-    #[inline(always)]
+    #[inline]
     pub fn mul_f64(&self, c: f64) -> Self {
         self.chain(self.re * c, c)
     }
     /// Addition of a plain constant: only the value changes.
-    #[inline(always)]
+    #[inline]
     pub fn add_f64(&self, c: f64) -> Self {
         Self {
             re: self.re + c,
@@ -71,7 +71,7 @@ impl<const M: usize> Dual<M> {
 #[allow(clippy::needless_range_loop)]
 impl<const M: usize> Add for Dual<M> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn add(self, o: Self) -> Self {
         let mut du = [0.0; M];
         for i in 0..M {
@@ -84,7 +84,7 @@ impl<const M: usize> Add for Dual<M> {
     }
 }
 impl<const M: usize> AddAssign for Dual<M> {
-    #[inline(always)]
+    #[inline]
     fn add_assign(&mut self, o: Self) {
         *self = *self + o;
     }
@@ -92,7 +92,7 @@ impl<const M: usize> AddAssign for Dual<M> {
 #[allow(clippy::needless_range_loop)]
 impl<const M: usize> Sub for Dual<M> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn sub(self, o: Self) -> Self {
         let mut du = [0.0; M];
         for i in 0..M {
@@ -105,7 +105,7 @@ impl<const M: usize> Sub for Dual<M> {
     }
 }
 impl<const M: usize> SubAssign for Dual<M> {
-    #[inline(always)]
+    #[inline]
     fn sub_assign(&mut self, o: Self) {
         *self = *self - o;
     }
@@ -113,7 +113,7 @@ impl<const M: usize> SubAssign for Dual<M> {
 #[allow(clippy::needless_range_loop)]
 impl<const M: usize> Mul for Dual<M> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn mul(self, o: Self) -> Self {
         let mut du = [0.0; M];
         for i in 0..M {
@@ -126,7 +126,7 @@ impl<const M: usize> Mul for Dual<M> {
     }
 }
 impl<const M: usize> MulAssign for Dual<M> {
-    #[inline(always)]
+    #[inline]
     fn mul_assign(&mut self, o: Self) {
         *self = *self * o;
     }
@@ -135,7 +135,7 @@ impl<const M: usize> MulAssign for Dual<M> {
 impl<const M: usize> Div for Dual<M> {
     type Output = Self;
     /// One reciprocal of the denominator, then products: `(a/b)' = (a' − (a/b) b') / b`.
-    #[inline(always)]
+    #[inline]
     fn div(self, o: Self) -> Self {
         let q = self.re / o.re;
         let inv = 1.0 / o.re;
@@ -149,7 +149,7 @@ impl<const M: usize> Div for Dual<M> {
 #[allow(clippy::needless_range_loop)]
 impl<const M: usize> Neg for Dual<M> {
     type Output = Self;
-    #[inline(always)]
+    #[inline]
     fn neg(self) -> Self {
         let mut du = [0.0; M];
         for i in 0..M {
@@ -160,32 +160,32 @@ impl<const M: usize> Neg for Dual<M> {
 }
 
 impl<const M: usize> Scalar for Dual<M> {
-    #[inline(always)]
+    #[inline]
     fn from_f64(x: f64) -> Self {
         Self::constant(x)
     }
-    #[inline(always)]
+    #[inline]
     fn re(self) -> f64 {
         self.re
     }
-    #[inline(always)]
+    #[inline]
     fn sin(self) -> Self {
         let (s, c) = self.re.sin_cos();
         self.chain(s, c)
     }
-    #[inline(always)]
+    #[inline]
     fn cos(self) -> Self {
         let (s, c) = self.re.sin_cos();
         self.chain(c, -s)
     }
-    #[inline(always)]
+    #[inline]
     fn sqrt(self) -> Self {
         let s = self.re.sqrt();
         self.chain(s, 0.5 / s)
     }
     /// `xⁿ` with the chain rule applied once: the value and `n xⁿ⁻¹` come from `f64`, then
     /// `M` products (squares and cubes by plain multiplication).
-    #[inline(always)]
+    #[inline]
     fn powi(self, n: i32) -> Self {
         let x = self.re;
         match n {
@@ -199,7 +199,7 @@ impl<const M: usize> Scalar for Dual<M> {
             _ => self.chain(x.powi(n), f64::from(n) * x.powi(n - 1)),
         }
     }
-    #[inline(always)]
+    #[inline]
     fn scale(self, c: f64) -> Self {
         self.mul_f64(c)
     }

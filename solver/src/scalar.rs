@@ -49,31 +49,31 @@ pub trait Scalar:
 }
 
 impl Scalar for f64 {
-    #[inline(always)]
+    #[inline]
     fn from_f64(x: f64) -> Self {
         x
     }
-    #[inline(always)]
+    #[inline]
     fn re(self) -> f64 {
         self
     }
-    #[inline(always)]
+    #[inline]
     fn sin(self) -> Self {
         f64::sin(self)
     }
-    #[inline(always)]
+    #[inline]
     fn cos(self) -> Self {
         f64::cos(self)
     }
-    #[inline(always)]
+    #[inline]
     fn sqrt(self) -> Self {
         f64::sqrt(self)
     }
-    #[inline(always)]
+    #[inline]
     fn powi(self, n: i32) -> Self {
         f64::powi(self, n)
     }
-    #[inline(always)]
+    #[inline]
     fn scale(self, c: f64) -> Self {
         self * c
     }
