@@ -13,20 +13,11 @@ pub struct Dual<const M: usize> {
 }
 
 impl<const M: usize> Default for Dual<M> {
-    #[inline]
     fn default() -> Self {
         Self::constant(0.0)
     }
 }
 
-// The arithmetic below is written as plain index loops over the `M` lanes: with `M` a
-// constant they unroll completely and vectorize, also inside the very large emitted stage
-// functions (iterator adaptors over arrays by value, such as `zip(array)`, would copy the
-// arrays into iterator state first and do not always optimize away there). Every operation
-// is `#[inline]` so that the emitted straight-line code becomes straight-line lane
-// arithmetic without call overhead. The value part of each result is computed exactly as the
-// `f64` operation would compute it, so a dual evaluation's `re` equals the `f64` evaluation.
-#[allow(clippy::needless_range_loop)] // lane loops read best (and optimize best) with indices
 impl<const M: usize> Dual<M> {
     /// A constant (all derivatives zero).
     #[inline]
@@ -43,81 +34,58 @@ impl<const M: usize> Dual<M> {
         }
         d
     }
-    /// `f + df · du`: the chain rule with the value `f` and the derivative `df` of a scalar
-    /// function at `re` already computed in `f64`.
+    /// `f(re) + f'(re) · du`.
     #[inline]
-    fn chain(&self, f: f64, df: f64) -> Self {
-        let mut du = [0.0; M];
-        for i in 0..M {
-            du[i] = self.du[i] * df;
+    fn chain(self, f: f64, df: f64) -> Self {
+        let mut du = self.du;
+        for d in &mut du {
+            *d *= df;
         }
         Self { re: f, du }
     }
-    /// Multiplication by a plain constant: `M + 1` products, no dual constant materialized.
-    #[inline]
-    pub fn mul_f64(&self, c: f64) -> Self {
-        self.chain(self.re * c, c)
-    }
-    /// Addition of a plain constant: only the value changes.
-    #[inline]
-    pub fn add_f64(&self, c: f64) -> Self {
-        Self {
-            re: self.re + c,
-            du: self.du,
-        }
-    }
 }
 
-#[allow(clippy::needless_range_loop)]
 impl<const M: usize> Add for Dual<M> {
     type Output = Self;
     #[inline]
-    fn add(self, o: Self) -> Self {
-        let mut du = [0.0; M];
-        for i in 0..M {
-            du[i] = self.du[i] + o.du[i];
-        }
-        Self {
-            re: self.re + o.re,
-            du,
-        }
+    fn add(mut self, o: Self) -> Self {
+        self += o;
+        self
     }
 }
 impl<const M: usize> AddAssign for Dual<M> {
     #[inline]
     fn add_assign(&mut self, o: Self) {
-        *self = *self + o;
+        self.re += o.re;
+        for (a, b) in self.du.iter_mut().zip(o.du) {
+            *a += b;
+        }
     }
 }
-#[allow(clippy::needless_range_loop)]
 impl<const M: usize> Sub for Dual<M> {
     type Output = Self;
     #[inline]
-    fn sub(self, o: Self) -> Self {
-        let mut du = [0.0; M];
-        for i in 0..M {
-            du[i] = self.du[i] - o.du[i];
-        }
-        Self {
-            re: self.re - o.re,
-            du,
-        }
+    fn sub(mut self, o: Self) -> Self {
+        self -= o;
+        self
     }
 }
 impl<const M: usize> SubAssign for Dual<M> {
     #[inline]
     fn sub_assign(&mut self, o: Self) {
-        *self = *self - o;
+        self.re -= o.re;
+        for (a, b) in self.du.iter_mut().zip(o.du) {
+            *a -= b;
+        }
     }
 }
-#[allow(clippy::needless_range_loop)]
 impl<const M: usize> Mul for Dual<M> {
     type Output = Self;
     #[inline]
     fn mul(self, o: Self) -> Self {
         let mut du = [0.0; M];
-        for i in 0..M {
-            du[i] = self.du[i] * o.re + self.re * o.du[i];
+        for ((d, a), b) in du.iter_mut().zip(self.du).zip(o.du) {
+            *d = a * o.re + self.re * b;
         }
         Self {
             re: self.re * o.re,
@@ -131,31 +99,24 @@ impl<const M: usize> MulAssign for Dual<M> {
         *self = *self * o;
     }
 }
-#[allow(clippy::needless_range_loop)]
 impl<const M: usize> Div for Dual<M> {
     type Output = Self;
-    /// One reciprocal of the denominator, then products: `(a/b)' = (a' − (a/b) b') / b`.
     #[inline]
     fn div(self, o: Self) -> Self {
-        let q = self.re / o.re;
         let inv = 1.0 / o.re;
+        let q = self.re * inv;
         let mut du = [0.0; M];
-        for i in 0..M {
-            du[i] = (self.du[i] - q * o.du[i]) * inv;
+        for ((d, a), b) in du.iter_mut().zip(self.du).zip(o.du) {
+            *d = (a - q * b) * inv;
         }
         Self { re: q, du }
     }
 }
-#[allow(clippy::needless_range_loop)]
 impl<const M: usize> Neg for Dual<M> {
     type Output = Self;
     #[inline]
     fn neg(self) -> Self {
-        let mut du = [0.0; M];
-        for i in 0..M {
-            du[i] = -self.du[i];
-        }
-        Self { re: -self.re, du }
+        self.chain(-self.re, -1.0)
     }
 }
 
@@ -183,25 +144,18 @@ impl<const M: usize> Scalar for Dual<M> {
         let s = self.re.sqrt();
         self.chain(s, 0.5 / s)
     }
-    /// `xⁿ` with the chain rule applied once: the value and `n xⁿ⁻¹` come from `f64`, then
-    /// `M` products (squares and cubes by plain multiplication).
     #[inline]
     fn powi(self, n: i32) -> Self {
-        let x = self.re;
         match n {
             0 => Self::constant(1.0),
             1 => self,
-            2 => self.chain(x * x, 2.0 * x),
-            3 => {
-                let x2 = x * x;
-                self.chain(x2 * x, 3.0 * x2)
-            }
-            _ => self.chain(x.powi(n), f64::from(n) * x.powi(n - 1)),
+            2 => self * self,
+            _ => self.chain(self.re.powi(n), f64::from(n) * self.re.powi(n - 1)),
         }
     }
     #[inline]
     fn scale(self, c: f64) -> Self {
-        self.mul_f64(c)
+        self.chain(self.re * c, c)
     }
 }
 
