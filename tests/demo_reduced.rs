@@ -240,6 +240,10 @@ fn reduced_demo_writes_consistent_results_and_figures() {
         ("body_motion.png", &b"\x89PNG"[..]),
         ("fig3_transitions.svg", &b"<svg"[..]),
         ("body_motion.svg", &b"<svg"[..]),
+        ("landscape_path.png", &b"\x89PNG"[..]),
+        ("landscape_acceleration.png", &b"\x89PNG"[..]),
+        ("landscape_torque.png", &b"\x89PNG"[..]),
+        ("landscape_torque.svg", &b"<svg"[..]),
     ] {
         let bytes = std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert!(bytes.len() > 50_000, "{f} is only {} bytes", bytes.len());
@@ -250,7 +254,22 @@ fn reduced_demo_writes_consistent_results_and_figures() {
         );
     }
     let listed = summary["figures"].as_array().unwrap();
-    assert_eq!(listed.len(), 4, "{listed:?}");
+    // the overview, the body motion and one landscape per cost, each as SVG and PNG
+    assert_eq!(listed.len(), 10, "{listed:?}");
+    // every per-transition file carries its local optima, exactly one of them chosen when
+    // the transition converged
+    for entry in std::fs::read_dir(dir.join("transitions"))
+        .unwrap()
+        .flatten()
+    {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(entry.path()).unwrap()).unwrap();
+        if v["record"]["status"] == "converged" {
+            let optima = v["local_optima"].as_array().expect("local_optima");
+            let chosen = optima.iter().filter(|o| o["chosen"] == true).count();
+            assert_eq!(chosen, 1, "{}", entry.path().display());
+        }
+    }
     // No temporary files are left behind.
     let leftovers: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()

@@ -112,14 +112,23 @@ fn within_limits_prefers_the_admissible_optimum() {
             .fold(0.0_f64, |m, r| m.max(r[0].abs()))
     };
     let lim = 0.98 * reach(&best);
-    let tr = solve_transition(&Limited(lim), &from, 0.0, &to, &base.with_within_limits(true))
-        .unwrap();
+    let tr = solve_transition(
+        &Limited(lim),
+        &from,
+        0.0,
+        &to,
+        &base.with_within_limits(true),
+    )
+    .unwrap();
     let chosen: Vec<_> = tr.local_optima.iter().filter(|o| o.chosen).collect();
     assert_eq!(chosen.len(), 1);
     if tr.status == Status::Converged {
         assert!(!chosen[0].leaves_joint_limits);
         assert!(!tr.leaves_joint_limits);
-        assert!(tr.objective > best.objective, "a worse but admissible optimum");
+        assert!(
+            tr.objective > best.objective,
+            "a worse but admissible optimum"
+        );
     } else {
         assert_eq!(
             tr.status,

@@ -458,7 +458,12 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
         for cost in ["path", "acceleration", "torque"] {
             let pick = owned
                 .iter()
-                .filter(|f| f.record.cost_kind.name() == cost && f.landscape.is_some())
+                .filter(|f| {
+                    f.record.cost_kind.name() == cost
+                        && f.landscape
+                            .as_ref()
+                            .is_some_and(|l| l.value.iter().flatten().any(|v| v.is_finite()))
+                })
                 .max_by_key(|f| (f.local_optima.len(), std::cmp::Reverse(f.record.point)));
             if let Some(pic) = pick.and_then(|f| f.landscape.as_ref()) {
                 let fig =
