@@ -40,7 +40,7 @@ const FONT: &str = "sans-serif";
 const FONT_REGULAR: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 const FONT_BOLD: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans-Bold.ttf");
 
-/// Register the bundled fonts with plotters' `ab_glyph` text backend under [`FONT`], once per
+/// Register the bundled fonts with plotters' `ab_glyph` text backend under the family `sans-serif`, once per
 /// process; later calls return the first call's outcome. An error names `figure`.
 pub fn register_fonts(figure: &Path) -> Result<(), CliError> {
     static REGISTERED: std::sync::OnceLock<Result<(), &'static str>> = std::sync::OnceLock::new();
