@@ -1,0 +1,576 @@
+//! The overview figure (the paper's Fig. 3 layout): shape space, displacement, turning and cost panels, legend and colour bar.
+
+use super::*;
+
+pub(super) const COL_W: u32 = 620;
+pub(super) const SHAPE_H: u32 = 640;
+pub(super) const SERIES_H: u32 = 340;
+pub(super) const TITLE_H: u32 = 56;
+pub(super) const BAR_H: u32 = 130;
+
+pub(super) fn overview_size(columns: usize) -> (u32, u32) {
+    let c = columns.max(1) as u32;
+    (c * COL_W, TITLE_H + SHAPE_H + 3 * SERIES_H + BAR_H)
+}
+
+pub(super) fn draw_overview<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    panels: &[ProblemPanel],
+) -> DrawResult<()> {
+    root.fill(&WHITE).map_err(e2s)?;
+    let (title, rest) = root.split_vertically(TITLE_H);
+    title
+        .titled(
+            "Optimal gait transitions: forward gait → turning gait (three-link swimmers)",
+            (FONT, 28).into_font().style(FontStyle::Bold),
+        )
+        .map_err(e2s)?;
+    let (body, bar) = rest.split_vertically(SHAPE_H + 3 * SERIES_H);
+    let columns = body.split_evenly((1, panels.len().max(1)));
+    // Shared time range for all time-series panels.
+    let t_max = panels
+        .iter()
+        .flat_map(|p| p.runs.iter())
+        .filter_map(|r| r.t.last().copied())
+        .fold(1.0f64, f64::max);
+    for (col, panel) in columns.iter().zip(panels) {
+        let (shape_area, series) = col.split_vertically(SHAPE_H);
+        draw_shape_panel(&shape_area, panel)?;
+        let rows = series.split_evenly((3, 1));
+        draw_series_panel(
+            &rows[0],
+            panel,
+            t_max,
+            "forward displacement x (body lengths)",
+            |r| &r.x,
+        )?;
+        draw_series_panel(&rows[1], panel, t_max, "turning angle θ (rad)", |r| {
+            &r.theta
+        })?;
+        draw_series_panel(&rows[2], panel, t_max, &panel.cost_label, |r| &r.cost)?;
+    }
+    draw_colour_bar(&bar)?;
+    Ok(())
+}
+
+/// Eigen-decomposition of a symmetric 2×2 matrix: (λ₁, λ₂, angle of the first eigenvector).
+pub(super) fn sym_eig2(g: [[f64; 2]; 2]) -> Option<(f64, f64, f64)> {
+    let (a, b, c) = (g[0][0], 0.5 * (g[0][1] + g[1][0]), g[1][1]);
+    let tr = a + c;
+    let disc = ((a - c) * (a - c) * 0.25 + b * b).sqrt();
+    let l1 = 0.5 * tr + disc;
+    let l2 = 0.5 * tr - disc;
+    if !(l1.is_finite() && l2.is_finite()) || l2 <= 0.0 {
+        return None;
+    }
+    let angle = 0.5 * (2.0 * b).atan2(a - c);
+    Some((l1, l2, angle))
+}
+
+pub(super) fn draw_shape_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &ProblemPanel,
+) -> DrawResult<()> {
+    let (lo, hi) = panel.window;
+    let mut chart = ChartBuilder::on(area)
+        .caption(&panel.title, (FONT, 24))
+        .margin(12)
+        .margin_right(24)
+        .x_label_area_size(50)
+        .y_label_area_size(62)
+        .build_cartesian_2d(lo..hi, lo..hi)
+        .map_err(e2s)?;
+    chart
+        .configure_mesh()
+        .x_desc("joint angle α₁ (rad)")
+        .y_desc("joint angle α₂ (rad)")
+        .label_style((FONT, 17))
+        .axis_desc_style((FONT, 19))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.08))
+        .draw()
+        .map_err(e2s)?;
+
+    // Tissot-style metric field: {v : vᵀ g v = s²}, semi-axes s/√λ along the eigenvectors,
+    // one common scale s so that the largest ellipse fills 45 % of a grid cell.
+    let eigs: Vec<_> = panel
+        .metric
+        .iter()
+        .filter_map(|m| sym_eig2(m.g).map(|e| (m.at, e)))
+        .collect();
+    if !eigs.is_empty() {
+        let cells = (panel.metric.len() as f64).sqrt().max(1.0);
+        let cell = (hi - lo) / cells;
+        let max_semi = eigs
+            .iter()
+            .map(|(_, (_, l2, _))| 1.0 / l2.sqrt())
+            .fold(0.0f64, f64::max);
+        let s = 0.45 * cell / max_semi;
+        let style = ShapeStyle::from(&ELLIPSE.mix(0.35)).filled();
+        let edge = ShapeStyle::from(&ELLIPSE.mix(0.8)).stroke_width(1);
+        for (at, (l1, l2, ang)) in &eigs {
+            let (ax, bx) = (s / l1.sqrt(), s / l2.sqrt());
+            let (ca, sa) = (ang.cos(), ang.sin());
+            let pts: Vec<(f64, f64)> = (0..40)
+                .map(|k| {
+                    let u = k as f64 / 40.0 * std::f64::consts::TAU;
+                    let (p, q) = (ax * u.cos(), bx * u.sin());
+                    (at[0] + ca * p - sa * q, at[1] + sa * p + ca * q)
+                })
+                .collect();
+            chart
+                .draw_series(std::iter::once(Polygon::new(pts.clone(), style)))
+                .map_err(e2s)?;
+            let mut closed = pts;
+            closed.push(closed[0]);
+            chart
+                .draw_series(std::iter::once(PathElement::new(closed, edge)))
+                .map_err(e2s)?;
+        }
+    }
+
+    if let Some((jl, jh)) = panel.joint_limits {
+        let pts = vec![(jl, jl), (jh, jl), (jh, jh), (jl, jh), (jl, jl)];
+        chart
+            .draw_series(DashedLineSeries::new(
+                pts,
+                8,
+                6,
+                ShapeStyle::from(&BLACK.mix(0.5)).stroke_width(1),
+            ))
+            .map_err(e2s)?;
+    }
+
+    // Pixels per data unit, for arrows drawn in data coordinates.
+    let (px, py) = chart.plotting_area().get_pixel_range();
+    let kx = (px.end - px.start) as f64 / (hi - lo);
+    let ky = (py.end - py.start) as f64 / (hi - lo);
+    let gait_style = ShapeStyle::from(&GAIT).stroke_width(3);
+    let centre = gaits_centre(&panel.gaits);
+    for gait in &panel.gaits {
+        let mut pts: Vec<(f64, f64)> = gait.points.iter().map(|p| (p[0], p[1])).collect();
+        if let Some(first) = pts.first().copied() {
+            pts.push(first);
+        }
+        chart
+            .draw_series(LineSeries::new(pts, gait_style))
+            .map_err(e2s)?;
+        // Direction arrows at four points along the gait.
+        let n = gait.points.len();
+        if n >= 8 {
+            for q in 0..4 {
+                let i = q * n / 4 + n / 8;
+                let a = gait.points[i % n];
+                let b = gait.points[(i + 1) % n];
+                let (dx, dy) = ((b[0] - a[0]) * kx, (b[1] - a[1]) * ky);
+                let len = (dx * dx + dy * dy).sqrt();
+                if len <= 0.0 {
+                    continue;
+                }
+                let (ux, uy) = (dx / len, dy / len);
+                let (l, w) = (16.0, 7.0);
+                let tip = (a[0] + ux * l * 0.5 / kx, a[1] + uy * l * 0.5 / ky);
+                let base = (a[0] - ux * l * 0.5 / kx, a[1] - uy * l * 0.5 / ky);
+                let left = (base.0 - uy * w / kx, base.1 + ux * w / ky);
+                let right = (base.0 + uy * w / kx, base.1 - ux * w / ky);
+                chart
+                    .draw_series(std::iter::once(Polygon::new(
+                        vec![tip, left, right],
+                        ShapeStyle::from(&GAIT.mix(1.0)).filled(),
+                    )))
+                    .map_err(e2s)?;
+            }
+        }
+        // Direct label: above the topmost point for a gait lying above the gaits' common
+        // centre, below the lowest point otherwise; centred on that point, kept in the window.
+        let m = gait.points.len().max(1) as f64;
+        let gy = gait.points.iter().map(|p| p[1]).sum::<f64>() / m;
+        let above = gy > centre[1];
+        let pick = gait.points.iter().copied().reduce(|a, b| {
+            if (above && b[1] > a[1]) || (!above && b[1] < a[1]) {
+                b
+            } else {
+                a
+            }
+        });
+        if let Some(p) = pick {
+            let label = format!("{} gait", gait.name);
+            let text_w = 9.5 * label.chars().count() as f64 / kx;
+            let text_h = 20.0 / ky;
+            let tx = (p[0] - 0.5 * text_w).clamp(lo + 0.01 * (hi - lo), hi - text_w);
+            let ty = if above {
+                (p[1] + 6.0 / ky + text_h).min(hi - 2.0 / ky)
+            } else {
+                (p[1] - 8.0 / ky).max(lo + text_h)
+            };
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    label,
+                    (tx, ty),
+                    (FONT, 18).into_font().color(&BLACK.mix(0.8)),
+                )))
+                .map_err(e2s)?;
+        }
+    }
+
+    let tr_style = ShapeStyle::from(&TRANSITION).stroke_width(2);
+    for run in &panel.runs {
+        if run.transition.len() < 2 {
+            continue;
+        }
+        let pts: Vec<(f64, f64)> = run.transition.iter().map(|p| (p[0], p[1])).collect();
+        let style = if run.ok {
+            tr_style
+        } else {
+            ShapeStyle::from(&TRANSITION.mix(0.35)).stroke_width(1)
+        };
+        chart
+            .draw_series(LineSeries::new(pts, style))
+            .map_err(e2s)?;
+    }
+    let ok: Vec<_> = panel.runs.iter().filter(|r| r.ok).collect();
+    let bad: Vec<_> = panel.runs.iter().filter(|r| !r.ok).collect();
+    chart
+        .draw_series(ok.iter().map(|r| {
+            EmptyElement::at((r.start[0], r.start[1]))
+                + Circle::new((0, 0), 6, ShapeStyle::from(&WHITE).filled())
+                + Circle::new((0, 0), 6, ShapeStyle::from(&TRANSITION).stroke_width(2))
+        }))
+        .map_err(e2s)?;
+    chart
+        .draw_series(bad.iter().map(|r| {
+            EmptyElement::at((r.start[0], r.start[1]))
+                + Cross::new((0, 0), 7, ShapeStyle::from(&FAILED).stroke_width(3))
+        }))
+        .map_err(e2s)?;
+    Ok(())
+}
+
+/// A five-pointed star polygon in pixel offsets.
+pub(super) fn star(r_out: f64) -> Vec<(i32, i32)> {
+    let r_in = r_out * 0.45;
+    (0..10)
+        .map(|k| {
+            let r = if k % 2 == 0 { r_out } else { r_in };
+            let a = -std::f64::consts::FRAC_PI_2 + k as f64 * std::f64::consts::PI / 5.0;
+            ((r * a.cos()).round() as i32, (r * a.sin()).round() as i32)
+        })
+        .collect()
+}
+
+pub(super) fn value_range(
+    panel: &ProblemPanel,
+    get: &dyn Fn(&RunTrace) -> &Vec<f64>,
+) -> (f64, f64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    for r in &panel.runs {
+        for v in get(r).iter().copied().filter(|v| v.is_finite()) {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() || !hi.is_finite() {
+        return (0.0, 1.0);
+    }
+    let span = (hi - lo).max(1e-9 + 1e-6 * hi.abs());
+    (lo - 0.06 * span, hi + 0.08 * span)
+}
+
+pub(super) fn value_at(t: &[f64], v: &[f64], at: f64) -> Option<f64> {
+    if t.is_empty() || t.len() != v.len() {
+        return None;
+    }
+    let i = t.partition_point(|&s| s < at);
+    if i == 0 {
+        return v.first().copied();
+    }
+    if i >= t.len() {
+        return v.last().copied();
+    }
+    let (t0, t1) = (t[i - 1], t[i]);
+    let f = if t1 > t0 { (at - t0) / (t1 - t0) } else { 1.0 };
+    Some(v[i - 1] + f * (v[i] - v[i - 1]))
+}
+
+pub(super) fn draw_series_panel<DB: DrawingBackend, F>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &ProblemPanel,
+    t_max: f64,
+    y_desc: &str,
+    get: F,
+) -> DrawResult<()>
+where
+    F: Fn(&RunTrace) -> &Vec<f64>,
+{
+    let (ylo, yhi) = value_range(panel, &get);
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .margin_right(24)
+        .x_label_area_size(46)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..t_max * 1.02, ylo..yhi)
+        .map_err(e2s)?;
+    chart
+        .configure_mesh()
+        .x_desc("time t (gait periods)")
+        .y_desc(y_desc)
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.08))
+        .y_label_formatter(&|v| format_tick(*v, ylo, yhi))
+        .draw()
+        .map_err(e2s)?;
+    for run in &panel.runs {
+        let ys = get(run);
+        let colour = phase_colour(run.start_phase);
+        let style = if run.ok {
+            ShapeStyle::from(&colour).stroke_width(2)
+        } else {
+            ShapeStyle::from(&colour.mix(0.35)).stroke_width(1)
+        };
+        chart
+            .draw_series(LineSeries::new(
+                run.t.iter().copied().zip(ys.iter().copied()),
+                style,
+            ))
+            .map_err(e2s)?;
+    }
+    for run in &panel.runs {
+        let Some((a, b)) = run.transition_window else {
+            continue;
+        };
+        let ys = get(run);
+        let seg: Vec<(f64, f64)> = run
+            .t
+            .iter()
+            .copied()
+            .zip(ys.iter().copied())
+            .filter(|(t, _)| *t >= a && *t <= b)
+            .collect();
+        chart
+            .draw_series(LineSeries::new(
+                seg,
+                ShapeStyle::from(&TRANSITION).stroke_width(3),
+            ))
+            .map_err(e2s)?;
+    }
+    let stars: Vec<(f64, f64)> = panel
+        .runs
+        .iter()
+        .filter_map(|r| {
+            let (_, b) = r.transition_window?;
+            Some((b, value_at(&r.t, get(r), b)?))
+        })
+        .collect();
+    chart
+        .draw_series(stars.iter().map(|&(t, y)| {
+            EmptyElement::at((t, y))
+                + Polygon::new(star(9.0), ShapeStyle::from(&TRANSITION).filled())
+                + PathElement::new(
+                    {
+                        let mut s = star(9.0);
+                        s.push(s[0]);
+                        s
+                    },
+                    ShapeStyle::from(&BLACK).stroke_width(1),
+                )
+        }))
+        .map_err(e2s)?;
+    Ok(())
+}
+
+/// Tick labels for an axis whose values span `[lo, hi]`: one format for the whole axis (plain
+/// decimals with enough digits for the tick spacing, or scientific notation for very small or
+/// large magnitudes), and exact zero for values that are zero up to round-off.
+pub(super) fn format_tick(v: f64, lo: f64, hi: f64) -> String {
+    let span = (hi - lo).abs().max(f64::MIN_POSITIVE);
+    let mag = lo.abs().max(hi.abs());
+    if v.abs() < 1e-9 * span {
+        return "0".to_string();
+    }
+    if !(1e-2..1e5).contains(&mag) {
+        let e = mag.log10().floor() as i32;
+        let m = v / 10f64.powi(e);
+        return format!("{m:.1}e{e}");
+    }
+    // Decimals: enough for a fifth of the span.
+    let digits = (-(span / 5.0).log10().floor()).clamp(0.0, 6.0) as usize;
+    format!("{v:.digits$}")
+}
+
+pub(super) fn gaits_centre(gaits: &[GaitTrace]) -> [f64; 2] {
+    let mut c = [0.0, 0.0];
+    let mut n = 0.0;
+    for g in gaits {
+        let m = g.points.len().max(1) as f64;
+        let (sx, sy) = g
+            .points
+            .iter()
+            .fold((0.0, 0.0), |(x, y), p| (x + p[0], y + p[1]));
+        c[0] += sx / m;
+        c[1] += sy / m;
+        n += 1.0;
+    }
+    if n > 0.0 {
+        c[0] /= n;
+        c[1] /= n;
+    }
+    c
+}
+
+/// The shared legend: one row of glyphs with their meaning.
+pub(super) fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    y: i32,
+) -> DrawResult<()> {
+    let font: TextStyle<'_> = (FONT, 17).into_font().into();
+    let (w, _) = area.dim_in_pixel();
+    type Glyph<'a, DB> = Box<dyn Fn(&DrawingArea<DB, Shift>, i32, i32) -> DrawResult<()> + 'a>;
+    let items: Vec<(Glyph<'_, DB>, &str)> = vec![
+        (
+            Box::new(|a, x, y| {
+                let pts: Vec<(i32, i32)> = (0..24)
+                    .map(|k| {
+                        let u = k as f64 / 24.0 * std::f64::consts::TAU;
+                        (x + 12 + (11.0 * u.cos()) as i32, y + (6.0 * u.sin()) as i32)
+                    })
+                    .collect();
+                a.draw(&Polygon::new(
+                    pts,
+                    ShapeStyle::from(&ELLIPSE.mix(0.45)).filled(),
+                ))
+                .map_err(e2s)
+            }),
+            "metric: shape velocities of unit cost rate (large = cheap)",
+        ),
+        (
+            Box::new(|a, x, y| {
+                a.draw(&PathElement::new(
+                    vec![(x, y), (x + 24, y)],
+                    GAIT.stroke_width(3),
+                ))
+                .map_err(e2s)?;
+                a.draw(&Polygon::new(
+                    vec![(x + 18, y - 5), (x + 26, y), (x + 18, y + 5)],
+                    ShapeStyle::from(&GAIT).filled(),
+                ))
+                .map_err(e2s)
+            }),
+            "gait and its direction",
+        ),
+        (
+            Box::new(|a, x, y| {
+                a.draw(&PathElement::new(
+                    vec![(x, y), (x + 24, y)],
+                    TRANSITION.stroke_width(3),
+                ))
+                .map_err(e2s)
+            }),
+            "transition",
+        ),
+        (
+            Box::new(|a, x, y| {
+                a.draw(&Circle::new((x + 12, y), 6, TRANSITION.stroke_width(2)))
+                    .map_err(e2s)
+            }),
+            "start: converged",
+        ),
+        (
+            Box::new(|a, x, y| {
+                a.draw(&Cross::new((x + 12, y), 7, FAILED.stroke_width(3)))
+                    .map_err(e2s)
+            }),
+            "start: failed or outside joint limits",
+        ),
+        (
+            Box::new(|a, x, y| {
+                a.draw(&plotters::element::DashedPathElement::new(
+                    vec![(x, y), (x + 24, y)],
+                    6,
+                    4,
+                    BLACK.mix(0.5).stroke_width(1),
+                ))
+                .map_err(e2s)
+            }),
+            "joint limits",
+        ),
+        (
+            Box::new(|a, x, y| {
+                let pts: Vec<(i32, i32)> = star(9.0)
+                    .into_iter()
+                    .map(|(p, q)| (x + 12 + p, y + q))
+                    .collect();
+                a.draw(&Polygon::new(pts, ShapeStyle::from(&TRANSITION).filled()))
+                    .map_err(e2s)
+            }),
+            "transition end",
+        ),
+    ];
+    // Measure, then centre the row.
+    let widths: Vec<i32> = items
+        .iter()
+        .map(|(_, t)| {
+            let tw = area
+                .estimate_text_size(t, &font)
+                .map(|s| s.0 as i32)
+                .unwrap_or(8 * t.len() as i32);
+            30 + tw + 28
+        })
+        .collect();
+    let total: i32 = widths.iter().sum();
+    let mut x = ((w as i32 - total) / 2).max(8);
+    for ((glyph, text), wd) in items.iter().zip(&widths) {
+        glyph(area, x, y)?;
+        area.draw(&Text::new(text.to_string(), (x + 30, y - 9), font.clone()))
+            .map_err(e2s)?;
+        x += wd;
+    }
+    Ok(())
+}
+
+pub(super) fn draw_colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> DrawResult<()> {
+    draw_legend(area, 22)?;
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (w as i32, h as i32);
+    let x0 = w / 4;
+    let x1 = 3 * w / 4;
+    let y0 = 56;
+    let y1 = y0 + 20;
+    let n = 200;
+    for k in 0..n {
+        let a = x0 + (x1 - x0) * k / n;
+        let b = x0 + (x1 - x0) * (k + 1) / n;
+        area.draw(&Rectangle::new(
+            [(a, y0), (b + 1, y1)],
+            ShapeStyle::from(&phase_colour(k as f64 / (n - 1) as f64)).filled(),
+        ))
+        .map_err(e2s)?;
+    }
+    area.draw(&Rectangle::new([(x0, y0), (x1, y1)], BLACK.stroke_width(1)))
+        .map_err(e2s)?;
+    let font = (FONT, 17).into_font();
+    for k in 0..=4 {
+        let x = x0 + (x1 - x0) * k / 4;
+        area.draw(&PathElement::new(
+            vec![(x, y1), (x, y1 + 5)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(e2s)?;
+        area.draw(&Text::new(
+            format!("{:.2}", k as f64 / 4.0),
+            (x - 16, y1 + 8),
+            font.clone(),
+        ))
+        .map_err(e2s)?;
+    }
+    area.draw(&Text::new(
+        "time-series colour: start phase t₀ of the transition on the forward gait (gait periods)",
+        (x0, y1 + 32),
+        font,
+    ))
+    .map_err(e2s)?;
+    let _ = h;
+    Ok(())
+}
