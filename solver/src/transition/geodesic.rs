@@ -319,27 +319,7 @@ fn finish<G: Geometry<N>, const N: usize>(
             }
         })
         .collect();
-    let (rep, method, solver_failure) = match spline::choose(&optima, opts.within_limits) {
-        Some(k) => {
-            optima[k].chosen = true;
-            (found[k].rep.clone(), Some(found[k].method), None)
-        }
-        None => match optima.iter().position(|o| o.converged) {
-            Some(k) => {
-                optima[k].chosen = true;
-                (
-                    found[k].rep.clone(),
-                    Some(found[k].method),
-                    Some(FailureReason::NoOptimumWithinLimits),
-                )
-            }
-            None => {
-                let rep = att.failure_report(N + 1);
-                let reason = failure_of(&rep, opts.residual_tol);
-                (rep, None, Some(reason))
-            }
-        },
-    };
+    let (rep, method, solver_failure) = spline::pick(&found, &mut optima, &mut att, N + 1, opts);
     let z = rep.z.clone();
     let tf = z[0];
     let (states, end) = sampled(sys, &z, opts.samples);

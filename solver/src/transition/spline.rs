@@ -303,12 +303,35 @@ pub(super) fn leaves_limits<G: Geometry<N>, const N: usize>(
         .any(|r| r.iter().zip(&lim).any(|(x, [lo, hi])| *x < *lo || *x > *hi))
 }
 
-/// Which of the sorted optima to report: the best, or with `within_limits` the best inside the
-/// joint limits (`None` when none is).
-pub(super) fn choose(optima: &[LocalOptimum], within_limits: bool) -> Option<usize> {
-    optima
-        .iter()
-        .position(|o| o.converged && (!within_limits || !o.leaves_joint_limits))
+/// The optimum to report, marked `chosen` in `optima` (sorted like `found`): the best converged
+/// one, or with `within_limits` the best inside the joint limits; when `within_limits` finds
+/// none, the best with [`FailureReason::NoOptimumWithinLimits`]; when nothing converged, the
+/// best failure (`n` unknowns) with its reason.
+pub(super) fn pick(
+    found: &[Found],
+    optima: &mut [LocalOptimum],
+    att: &mut Attempts,
+    n: usize,
+    opts: &TransitionOptions,
+) -> (NewtonReport, Option<SolveMethod>, Option<FailureReason>) {
+    let admissible =
+        |o: &LocalOptimum| o.converged && (!opts.within_limits || !o.leaves_joint_limits);
+    let best = optima.iter().position(admissible);
+    let fallback = optima.iter().position(|o| o.converged);
+    match (best, fallback) {
+        (Some(k), _) | (None, Some(k)) => {
+            optima[k].chosen = true;
+            let failure = best
+                .is_none()
+                .then_some(FailureReason::NoOptimumWithinLimits);
+            (found[k].rep.clone(), Some(found[k].method), failure)
+        }
+        (None, None) => {
+            let rep = att.failure_report(n);
+            let reason = failure_of(&rep, opts.residual_tol);
+            (rep, None, Some(reason))
+        }
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -347,29 +370,7 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
             }
         })
         .collect();
-    let pick = choose(&optima, opts.within_limits);
-    let (rep, method, solver_failure) = match pick {
-        Some(k) => {
-            optima[k].chosen = true;
-            (found[k].rep.clone(), Some(found[k].method), None)
-        }
-        None => match optima.iter().position(|o| o.converged) {
-            // within_limits asked for and no optimum stays inside: report the best, flagged.
-            Some(k) => {
-                optima[k].chosen = true;
-                (
-                    found[k].rep.clone(),
-                    Some(found[k].method),
-                    Some(FailureReason::NoOptimumWithinLimits),
-                )
-            }
-            None => {
-                let rep = att.failure_report(n_unknowns);
-                let reason = failure_of(&rep, opts.residual_tol);
-                (rep, None, Some(reason))
-            }
-        },
-    };
+    let (rep, method, solver_failure) = pick(&found, &mut optima, &mut att, n_unknowns, opts);
     let z = rep.z.clone();
     let (tf, t_dur, _, _) = SplineSystem::<Scaled<'_, G>, N>::split(&z);
     let end = sys.end_report(&z);
