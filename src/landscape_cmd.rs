@@ -4,7 +4,7 @@
 use crate::cli::LandscapeArgs;
 use crate::demo::landscape_fig::{write_landscape, LandscapePicture, OptimumMark};
 use crate::error::CliError;
-use crate::systems::{load_spec, visit_bundled, visit_spec, SystemMeta, SystemVisitor};
+use crate::systems::{visit_selected, SystemMeta, SystemVisitor};
 use crate::transition_cmd::{gait, load_gaits, solver_cost, SCHEMA_VERSION};
 use gaitspline_solver::transition::{
     solve_transition_lanes, Landscape, LocalOptimum, Transition, TransitionOptions,
@@ -168,15 +168,5 @@ pub fn run(args: &LandscapeArgs) -> Result<(), CliError> {
         args,
         gaits: &gaits,
     };
-    match (&args.system, &args.spec) {
-        (Some(name), _) => visit_bundled(name, visitor)?,
-        (None, Some(path)) => {
-            let spec = load_spec(path)?;
-            visit_spec(&spec, visitor)?
-        }
-        (None, None) => Err(CliError::InvalidValue {
-            option: "--system",
-            message: "give --system NAME or --spec FILE".into(),
-        }),
-    }
+    visit_selected(args.system.as_deref(), args.spec.as_deref(), visitor)
 }

@@ -139,6 +139,26 @@ pub fn bundled_spec(name: &str) -> Result<Spec, CliError> {
     frontend::parse(text, path).map_err(spec_error)
 }
 
+/// Visit the system a command names: `--system NAME` (bundled) or `--spec FILE` (derived at run
+/// time); an error when neither is given.
+///
+/// # Errors
+/// [`CliError`] for an unknown system, an unreadable or invalid spec, or no system at all.
+pub fn visit_selected<T, V: SystemVisitor<Output = Result<T, CliError>>>(
+    system: Option<&str>,
+    spec: Option<&Path>,
+    visitor: V,
+) -> Result<T, CliError> {
+    match (system, spec) {
+        (Some(name), _) => visit_bundled(name, visitor)?,
+        (None, Some(path)) => visit_spec(&load_spec(path)?, visitor)?,
+        (None, None) => Err(CliError::InvalidValue {
+            option: "--system",
+            message: "give --system NAME or --spec FILE".into(),
+        }),
+    }
+}
+
 /// Visit a bundled system by name, through the generated registry's dispatch.
 ///
 /// Bundled systems with two joints (the paper's three-link swimmers, or any other three-link

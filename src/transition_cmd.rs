@@ -2,7 +2,7 @@
 
 use crate::cli::{CostKind, FormulationArg, SearchArg, TransitionArgs};
 use crate::error::CliError;
-use crate::systems::{load_spec, visit_bundled, visit_spec, SystemMeta, SystemVisitor};
+use crate::systems::{visit_selected, SystemMeta, SystemVisitor};
 use gaitspline_solver::transition::{
     solve_transition_lanes, CostKind as SolverCost, FailureReason, Formulation, Landscape,
     LocalOptimum, Search, SolveMethod, Status, Transition, TransitionOptions,
@@ -294,17 +294,7 @@ pub fn solve(args: &TransitionArgs) -> Result<TransitionReport, CliError> {
         args,
         gaits: &gaits,
     };
-    match (&args.system, &args.spec) {
-        (Some(name), _) => visit_bundled(name, visitor)?,
-        (None, Some(path)) => {
-            let spec = load_spec(path)?;
-            visit_spec(&spec, visitor)?
-        }
-        (None, None) => Err(CliError::InvalidValue {
-            option: "--system",
-            message: "give --system NAME or --spec FILE".into(),
-        }),
-    }
+    visit_selected(args.system.as_deref(), args.spec.as_deref(), visitor)
 }
 
 /// Run: print the result; a non-converged transition is printed and then reported as exit 1.
