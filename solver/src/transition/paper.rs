@@ -21,12 +21,7 @@ pub(super) fn solve_paper<G: Geometry<N>, const N: usize, const M: usize>(
     to: &Gait<N>,
     opts: &TransitionOptions,
 ) -> Result<Transition, TransitionError> {
-    let Some(kind) = opts.cost.spline() else {
-        return Err(TransitionError::InvalidOption {
-            name: "cost",
-            value: 0.0,
-        });
-    };
+    let kind = spline::spline_kind(opts)?;
     let (setup, sg, c_phys, lambda) = spline::spline_setup(geom, kind, from, t0, to, opts)?;
     let sys = setup.system(&sg, setup.c, opts.fixed_duration);
     let scale = lambda.powf(opts.cost.scale_power());

@@ -191,6 +191,14 @@ pub(super) fn spline_setup<'a, G: Geometry<N>, const N: usize>(
     Ok((setup, sg, c_phys, lambda))
 }
 
+/// The spline problem of a spline cost (an error for [`CostKind::Path`]).
+pub(super) fn spline_kind(opts: &TransitionOptions) -> Result<SplineKind, TransitionError> {
+    opts.cost.spline().ok_or(TransitionError::InvalidOption {
+        name: "cost",
+        value: 0.0,
+    })
+}
+
 pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     geom: &G,
     from: &Gait<N>,
@@ -198,12 +206,7 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     to: &Gait<N>,
     opts: &TransitionOptions,
 ) -> Result<Transition, TransitionError> {
-    let Some(kind) = opts.cost.spline() else {
-        return Err(TransitionError::InvalidOption {
-            name: "cost",
-            value: 0.0,
-        });
-    };
+    let kind = spline_kind(opts)?;
     if M != 2 * N + 2 {
         return Err(DimensionMismatch {
             m: M,
