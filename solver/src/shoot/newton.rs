@@ -147,7 +147,19 @@ fn limit_step(step: &mut DVector<f64>, z: &[f64], opts: &NewtonOptions) {
 }
 
 fn max_norm(r: &DVector<f64>) -> f64 {
-    r.iter().fold(0.0_f64, |m, x| m.max(x.abs()))
+    max_abs(r.iter().copied())
+}
+
+/// The largest magnitude, `NaN` if any entry is `NaN` (`f64::max` alone would skip it and let
+/// an unevaluated residual pass for zero); 0 for no entries.
+pub fn max_abs(xs: impl IntoIterator<Item = f64>) -> f64 {
+    xs.into_iter().fold(0.0_f64, |m, x| {
+        if m.is_nan() || x.is_nan() {
+            f64::NAN
+        } else {
+            m.max(x.abs())
+        }
+    })
 }
 
 /// Solve `sys(z) = 0` from `z0`.
@@ -272,5 +284,19 @@ pub fn solve<Sys: System, const M: usize>(
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::max_abs;
+
+    #[test]
+    fn max_abs_propagates_nan() {
+        assert_eq!(max_abs([1.0, -3.0, 2.0]), 3.0);
+        assert_eq!(max_abs([]), 0.0);
+        assert!(max_abs([1.0, f64::NAN, -3.0]).is_nan());
+        assert!(max_abs([f64::NAN]).is_nan());
+        assert!(max_abs([f64::NAN, 5.0]).is_nan());
     }
 }

@@ -362,7 +362,7 @@ fn finish<G: Geometry<N>, const N: usize>(
     };
     let mut residual: Vec<f64> = (0..N).map(|k| y1[0][k] - phi[k]).collect();
     residual.push(ortho);
-    let boundary_error = residual.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let boundary_error = crate::shoot::newton::max_abs(residual.iter().copied());
     let (joints, torque_x, acc_x) = limit_flags(geom, &traj, opts);
     let check = Recomputed {
         residual: spline::recomputed_norm(sys, &z),

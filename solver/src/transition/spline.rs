@@ -220,6 +220,7 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
         Search::Landscape(lo) => {
             let (mut land, candidates) = spline_landscape::<_, N, M>(&sg, &setup, lo)?;
             polish_candidates::<_, N, M>(&sg, &setup, &candidates, lo.polish, &mut att)?;
+            hop::<_, N, M>(&sg, &setup, lo, &mut att, &mut land)?;
             if att.optima.is_empty() {
                 continuation::multistart::<_, N, M>(&sg, &setup, &mut att)?;
             }
@@ -236,6 +237,51 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     };
     finish_spline(geom, &sg, &setup, t0, att, c_phys, lambda, landscape)
 }
+
+/// Basin hopping from the best optimum found: sweep the row of its duration in t_f
+/// ([`landscape::row_minima`]), polish the row's minima that are lower, and repeat from a new
+/// best optimum, at most [`HOPS`] times. Fixed-duration problems have no row to sweep.
+fn hop<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    lo: &LandscapeOptions,
+    att: &mut Attempts,
+    land: &mut Landscape,
+) -> Result<(), TransitionError> {
+    if setup.opts.fixed_duration.is_some() {
+        return Ok(());
+    }
+    let mut swept: Vec<(f64, f64)> = Vec::new();
+    for _ in 0..HOPS {
+        let Some(best) = att
+            .optima
+            .iter()
+            .min_by(|a, b| a.objective.total_cmp(&b.objective))
+        else {
+            return Ok(());
+        };
+        let z = best.rep.z.clone();
+        let (tf, t) = (z[0], z[1]);
+        if swept
+            .iter()
+            .any(|&(a, b)| (a - tf).abs() < 1e-9 && (b - t).abs() < 1e-9)
+        {
+            return Ok(());
+        }
+        swept.push((tf, t));
+        let (cands, evals) = landscape::row_minima::<_, N, M>(sg, setup, lo.tf_points, t, tf, &z)?;
+        setup.evals.set(setup.evals.get() + evals);
+        land.rhs_evals += evals;
+        if cands.is_empty() {
+            return Ok(());
+        }
+        polish_candidates::<_, N, M>(sg, setup, &cands, lo.polish, att)?;
+    }
+    Ok(())
+}
+
+/// Basin hops at most ([`hop`]).
+const HOPS: usize = 3;
 
 /// Polish the best `count` landscape minima on the free-boundary system.
 fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
@@ -287,7 +333,7 @@ fn sampled<G: Geometry<N>, const N: usize>(
 pub(super) fn recomputed_norm<Sys: System>(sys: &Sys, z: &[f64]) -> Result<f64, FailureReason> {
     let mut r = vec![0.0; z.len()];
     sys.residual(z, &mut r).map_err(|e| failure_of_eval(&e))?;
-    Ok(r.iter().fold(0.0_f64, |m, x| m.max(x.abs())))
+    Ok(crate::shoot::newton::max_abs(r))
 }
 
 /// Samples used to decide whether a local optimum leaves the joint limits.
@@ -423,7 +469,7 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
         }
         Err(_) => (vec![f64::NAN; 2 * N], [f64::NAN; 2], f64::NAN),
     };
-    let boundary_error = boundary.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    let boundary_error = crate::shoot::newton::max_abs(boundary.iter().copied());
     let (joints, torque_x, acc_x) = limit_flags(geom, &traj, opts);
     let maxabs = |rows: &Vec<Vec<f64>>| rows.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
     let check = Recomputed {
