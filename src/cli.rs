@@ -85,7 +85,8 @@ pub struct TransitionArgs {
     /// A swimmer spec file instead of a bundled system (geometry built at run time).
     #[arg(long)]
     pub spec: Option<PathBuf>,
-    /// A gaits file (TOML); default: the bundled three-link gaits (`forward`, `turning`).
+    /// A gaits file (TOML); default: the bundled gaits (`forward`, `turning`) for the system's
+    /// number of links, `specs/gaits/<n>_link.toml` (3 to 6 links).
     #[arg(long)]
     pub gaits: Option<PathBuf>,
     /// The cost to minimize.
@@ -147,7 +148,7 @@ pub struct LandscapeArgs {
     /// A swimmer spec file instead of a bundled system.
     #[arg(long)]
     pub spec: Option<PathBuf>,
-    /// A gaits file (TOML); default: the bundled three-link gaits.
+    /// A gaits file (TOML); default: the bundled gaits for the system's number of links.
     #[arg(long)]
     pub gaits: Option<PathBuf>,
     /// The cost.

@@ -5,7 +5,7 @@ use crate::cli::LandscapeArgs;
 use crate::demo::landscape_fig::{write_landscape, LandscapePicture, OptimumMark};
 use crate::error::CliError;
 use crate::systems::{visit_selected, SystemMeta, SystemVisitor};
-use crate::transition_cmd::{gait, load_gaits, solver_cost, SCHEMA_VERSION};
+use crate::transition_cmd::{gait, gaits_for, load_gaits, solver_cost, SCHEMA_VERSION};
 use gaitspline_solver::transition::{
     solve_transition_lanes, Landscape, LocalOptimum, Transition, TransitionOptions,
 };
@@ -71,7 +71,7 @@ pub fn picture_of(
 
 struct Draw<'a> {
     args: &'a LandscapeArgs,
-    gaits: &'a GaitLibrary,
+    gaits: Option<&'a GaitLibrary>,
 }
 
 impl SystemVisitor for Draw<'_> {
@@ -82,8 +82,9 @@ impl SystemVisitor for Draw<'_> {
         geom: &G,
     ) -> Self::Output {
         let a = self.args;
-        let from = gait::<N>(self.gaits, &a.from)?;
-        let to = gait::<N>(self.gaits, &a.to)?;
+        let gaits = gaits_for(self.gaits, meta.links)?;
+        let from = gait::<N>(&gaits, &a.from)?;
+        let to = gait::<N>(&gaits, &a.to)?;
         let mut opts = TransitionOptions::new(solver_cost(a.cost)).with_samples(2);
         if let Some(c) = a.time_penalty {
             opts = opts.with_time_penalty(c);
@@ -166,7 +167,7 @@ pub fn run(args: &LandscapeArgs) -> Result<(), CliError> {
     let gaits = load_gaits(args.gaits.as_deref())?;
     let visitor = Draw {
         args,
-        gaits: &gaits,
+        gaits: gaits.as_ref(),
     };
     visit_selected(args.system.as_deref(), args.spec.as_deref(), visitor)
 }

@@ -9,6 +9,7 @@ use gaitspline_solver::transition::{
 };
 use gaitspline_solver::{reconstruct, Gait, GaitLibrary, Geometry, Pose};
 use serde::Serialize;
+use std::borrow::Cow;
 
 /// The solver's cost kind for the CLI's.
 pub fn solver_cost(c: CostKind) -> SolverCost {
@@ -155,21 +156,38 @@ pub fn samples_of<const N: usize, G: Geometry<N>>(geom: &G, tr: &Transition) -> 
     }
 }
 
-/// Load the gaits of `--gaits FILE` or the bundled three-link gaits.
-pub fn load_gaits(path: Option<&std::path::Path>) -> Result<GaitLibrary, CliError> {
-    match path {
-        None => Ok(GaitLibrary::bundled_three_link()),
-        Some(p) => {
-            if !p.exists() {
-                return Err(CliError::Read {
-                    path: p.to_path_buf(),
-                    source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
-                });
-            }
-            GaitLibrary::load(p).map_err(|e| CliError::Gaits {
-                message: e.to_string(),
-            })
-        }
+/// Load the gaits of `--gaits FILE`; `None` without one, when each system takes the bundled
+/// gaits of its number of links ([`gaits_for`]).
+pub fn load_gaits(path: Option<&std::path::Path>) -> Result<Option<GaitLibrary>, CliError> {
+    let Some(p) = path else {
+        return Ok(None);
+    };
+    if !p.exists() {
+        return Err(CliError::Read {
+            path: p.to_path_buf(),
+            source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+        });
+    }
+    GaitLibrary::load(p).map(Some).map_err(|e| CliError::Gaits {
+        message: e.to_string(),
+    })
+}
+
+/// The gaits a command uses on a swimmer of `links` links: those of `--gaits FILE` when given,
+/// else the bundled `specs/gaits/<links>_link.toml` (three to six links).
+pub fn gaits_for(
+    loaded: Option<&GaitLibrary>,
+    links: usize,
+) -> Result<Cow<'_, GaitLibrary>, CliError> {
+    match loaded {
+        Some(lib) => Ok(Cow::Borrowed(lib)),
+        None => GaitLibrary::bundled(links)
+            .map(Cow::Owned)
+            .ok_or_else(|| CliError::Gaits {
+                message: format!(
+                    "no bundled gaits for a swimmer of {links} links (there are for 3 to 6); give --gaits FILE"
+                ),
+            }),
     }
 }
 
@@ -182,7 +200,7 @@ pub fn gait<const N: usize>(lib: &GaitLibrary, name: &str) -> Result<Gait<N>, Cl
 
 struct Solve<'a> {
     args: &'a TransitionArgs,
-    gaits: &'a GaitLibrary,
+    gaits: Option<&'a GaitLibrary>,
 }
 
 impl SystemVisitor for Solve<'_> {
@@ -193,8 +211,9 @@ impl SystemVisitor for Solve<'_> {
         geom: &G,
     ) -> Self::Output {
         let a = self.args;
-        let from = gait::<N>(self.gaits, &a.from)?;
-        let to = gait::<N>(self.gaits, &a.to)?;
+        let gaits = gaits_for(self.gaits, meta.links)?;
+        let from = gait::<N>(&gaits, &a.from)?;
+        let to = gait::<N>(&gaits, &a.to)?;
         let mut opts = TransitionOptions::new(solver_cost(a.cost))
             .with_formulation(solver_formulation(a.formulation))
             .with_samples(a.samples);
@@ -292,7 +311,7 @@ pub fn solve(args: &TransitionArgs) -> Result<TransitionReport, CliError> {
     let gaits = load_gaits(args.gaits.as_deref())?;
     let visitor = Solve {
         args,
-        gaits: &gaits,
+        gaits: gaits.as_ref(),
     };
     visit_selected(args.system.as_deref(), args.spec.as_deref(), visitor)
 }

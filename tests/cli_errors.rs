@@ -154,10 +154,12 @@ fn bad_input_is_reported_with_exit_code_2() {
                 "transition",
                 "--spec",
                 "specs/four_link_viscous.toml",
+                "--gaits",
+                "specs/gaits/three_link.toml",
                 "--cost",
                 "path",
             ],
-            // The bundled gaits are two-dimensional; a four-link swimmer has three joints.
+            // The three-link gaits are two-dimensional; a four-link swimmer has three joints.
             &["error:", "forward"],
         ),
         (

@@ -38,8 +38,29 @@ pub use error::GaitError;
 use crate::scalar::Scalar;
 use std::path::Path;
 
-/// The bundled three-link scenario gaits (`specs/gaits/three_link.toml`).
-const THREE_LINK_TOML: &str = include_str!("../../specs/gaits/three_link.toml");
+/// The bundled scenario gaits per number of links: (links, file name, text).
+const BUNDLED: [(usize, &str, &str); 4] = [
+    (
+        3,
+        "specs/gaits/three_link.toml",
+        include_str!("../../specs/gaits/three_link.toml"),
+    ),
+    (
+        4,
+        "specs/gaits/four_link.toml",
+        include_str!("../../specs/gaits/four_link.toml"),
+    ),
+    (
+        5,
+        "specs/gaits/five_link.toml",
+        include_str!("../../specs/gaits/five_link.toml"),
+    ),
+    (
+        6,
+        "specs/gaits/six_link.toml",
+        include_str!("../../specs/gaits/six_link.toml"),
+    ),
+];
 
 /// A Fourier-series gait of `N` joints.
 #[derive(Clone, Debug, PartialEq)]
@@ -197,8 +218,17 @@ impl GaitLibrary {
     /// The scenario's three-link gaits `forward` and `turning` (period 1), from the bundled
     /// `specs/gaits/three_link.toml`.
     pub fn bundled_three_link() -> Self {
-        // The bundled file is fixed at compile time and parsed by the tests.
-        Self::from_toml_str(THREE_LINK_TOML, "specs/gaits/three_link.toml")
-            .unwrap_or_else(|e| unreachable!("bundled gaits file is invalid: {e}"))
+        Self::bundled(3).unwrap_or_default()
+    }
+
+    /// The bundled gaits `forward` and `turning` (period 1) of a swimmer with `links` links,
+    /// from `specs/gaits/{three,four,five,six}_link.toml`; `None` for other link counts.
+    pub fn bundled(links: usize) -> Option<Self> {
+        let (_, origin, text) = BUNDLED.iter().find(|(n, _, _)| *n == links)?;
+        // The bundled files are fixed at compile time and parsed by the tests.
+        Some(
+            Self::from_toml_str(text, origin)
+                .unwrap_or_else(|e| unreachable!("bundled gaits file is invalid: {e}")),
+        )
     }
 }
