@@ -52,6 +52,17 @@ fn bad_input_is_reported_with_exit_code_2() {
     let not_toml = not_toml.to_str().unwrap();
     let bad_gaits = temp_file("gaits.toml", "[[gait]]\nname = \"x\"\nperiod = -1.0\n");
     let bad_gaits = bad_gaits.to_str().unwrap();
+    let two_links = temp_file(
+        "two_links.toml",
+        &std::fs::read_to_string(spec)
+            .unwrap()
+            .replace("links = 3", "links = 2")
+            .replace(
+                "link_lengths = [1.0, 1.0, 1.0]",
+                "link_lengths = [1.0, 1.0]",
+            ),
+    );
+    let two_links = two_links.to_str().unwrap();
     let cases: Vec<(Vec<&str>, &[&str])> = vec![
         // inspect
         (
@@ -161,6 +172,11 @@ fn bad_input_is_reported_with_exit_code_2() {
             ],
             // The three-link gaits are two-dimensional; a four-link swimmer has three joints.
             &["error:", "forward"],
+        ),
+        (
+            vec!["transition", "--spec", two_links, "--cost", "path"],
+            // No bundled gaits for two links.
+            &["error:", "no bundled gaits", "2 links", "--gaits"],
         ),
         (
             vec![
