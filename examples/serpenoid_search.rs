@@ -7,13 +7,15 @@
 //!
 //! For each swimmer the perfect-fluid spec (`specs/<n>_link_perfect.toml`) is derived at run
 //! time into the command line's tape geometry. The forward gait is the travelling wave
-//! `αⱼ(t) = A sin(ωt − j·lag)`, `j = 0 … N−1` from the tail joint, period 1. Each candidate
-//! `(A, lag)` is played for one period from phase 0, the body pose is integrated with
-//! [`reconstruct`], and the score is the net body-frame x displacement divided by the length
-//! of the shape path in the mass metric, `L = ∫ √(ṙᵀ M ṙ) dt`. A coarse grid is followed by a
-//! finer one around the coarse winner. The turning gait adds one bias `b` to every joint of the
-//! winning wave; `b` is chosen on a grid for the largest left turn per unit path length,
-//! `θ / L`, with `|b| + A` inside the joint limits less the margin.
+//! `αⱼ(t) = A sin(ωt + φ − j·lag)`, `j = 0 … N−2` from the tail joint, period 1. Each candidate
+//! `(A, lag)` is played for one period from phase 0 (φ = 0), the body pose is integrated with
+//! [`reconstruct`], and the score is the length of the net displacement (signed by its x
+//! component) divided by the length of the shape path in the mass metric,
+//! `L = ∫ √(ṙᵀ M ṙ) dt`; candidates whose non-adjacent links touch are skipped. A coarse grid
+//! is followed by a finer one around the coarse winner. The start phase φ is then set so that
+//! one cycle moves the body along +x of its start frame. The turning gait adds one bias `b` to
+//! every joint of that wave; `b` is chosen on a grid for the largest left turn per unit path
+//! length, `θ / L`, with `|b| + A` inside the joint limits less the margin and no contact.
 //!
 //! The program prints the grids, both winners, their displacements in both fluids and the
 //! gaits-file coefficients, so the bundled files can be checked against a fresh run.
