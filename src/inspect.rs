@@ -12,6 +12,8 @@ use serde::Serialize;
 /// Everything `inspect` reports.
 #[derive(Clone, Debug, Serialize)]
 pub struct Inspection {
+    /// The format's version ([`crate::transition_cmd::SCHEMA_VERSION`]).
+    pub schema_version: u32,
     /// The spec's name.
     pub system: String,
     /// The shape (joint angles, rad).
@@ -77,6 +79,7 @@ pub fn inspect(args: &InspectArgs) -> Result<Inspection, CliError> {
         .map(|t| t.chunks(n * n).map(|m| nest2(m, n)).collect())
         .collect();
     Ok(Inspection {
+        schema_version: crate::transition_cmd::SCHEMA_VERSION,
         system: spec.name.clone(),
         shape: shape.clone(),
         connection,

@@ -35,9 +35,13 @@ pub fn solver_search(s: SearchArg) -> Search {
     }
 }
 
-/// The version of the JSON formats written by `transition --json`, `landscape` and the demo
-/// (see `docs/formats.md`).
-pub const SCHEMA_VERSION: u32 = 2;
+/// The version of the JSON formats written by `inspect --json`, `transition --json`,
+/// `landscape` and the demo (see `docs/formats.md` and the schemas in `docs/schemas/`).
+///
+/// 3: `inspect --json`, the demo's `summary.json` and its per-transition files carry the
+/// version too, and `summary.json` names the formulation as the command line does
+/// (`well-posed` / `paper`).
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// `"converged"` or `"not_converged"`, and the reason in words.
 pub fn status_of(t: &Transition) -> (&'static str, Option<String>) {

@@ -483,7 +483,8 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
     }
     let records: Vec<_> = owned.iter().map(|f| f.record.clone()).collect();
     let summary = Summary {
-        formulation: format!("{:?}", args.formulation),
+        schema_version: crate::transition_cmd::SCHEMA_VERSION,
+        formulation: args.formulation,
         points: args.points,
         jobs,
         wall_seconds: clock.elapsed().as_secs_f64(),

@@ -1,7 +1,7 @@
 //! The demo's files (summary.json, summary.csv, one JSON per transition) and its stdout table.
 
 use crate::atomic::write_atomic;
-use crate::cli::CostKind;
+use crate::cli::{CostKind, FormulationArg};
 use crate::demo::sweep::{Record, TransitionFile};
 use crate::error::CliError;
 use serde::Serialize;
@@ -35,8 +35,10 @@ pub struct TableRow {
 /// The whole summary.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
+    /// The format's version ([`crate::transition_cmd::SCHEMA_VERSION`]).
+    pub schema_version: u32,
     /// The formulation.
-    pub formulation: String,
+    pub formulation: FormulationArg,
     /// Start points per problem.
     pub points: usize,
     /// Worker threads.
