@@ -595,7 +595,7 @@ fn check_schema(
                 }
             }
             "enum" => {
-                if !v.as_array().is_some_and(|a| !a.is_empty()) {
+                if v.as_array().is_none_or(|a| a.is_empty()) {
                     return Err(bad(at, kw, "a non-empty array"));
                 }
             }
