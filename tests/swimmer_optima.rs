@@ -5,8 +5,10 @@
 //! `J + c T` is within 1e-6 relative, or lower.
 //!
 //! Not every case does yet: the start phases listed in `KNOWN_MISSES` end at a worse local
-//! optimum (their best optima lie close to the joint limits, where the landscape's continuation
-//! from short durations does not reach). The test holds exactly that claim — every other case
+//! optimum. Their best optima lie at long durations (T ≈ 0.5–0.8 P) on a branch of the
+//! fixed-end problems that the landscape's continuation from short durations does not follow:
+//! single shooting is ill-conditioned there, and a row swept through the reported optimum stays
+//! on its own branch. The test holds exactly that claim — every other case
 //! reaches the reference, and a listed case that starts reaching it fails the test until the
 //! list is updated.
 
@@ -29,12 +31,9 @@ fn gaits() -> (Gait<2>, Gait<2>) {
 }
 
 /// (cost, start-phase key) of the cases that do not reach the reference optimum yet.
-const KNOWN_MISSES: [(&str, &str); 7] = [
+const KNOWN_MISSES: [(&str, &str); 4] = [
     ("path", "0.5000"),
-    ("acceleration", "0.2500"),
     ("acceleration", "0.3333"),
-    ("acceleration", "0.5000"),
-    ("torque", "0.2500"),
     ("torque", "0.4167"),
     ("torque", "0.5000"),
 ];

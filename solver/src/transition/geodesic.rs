@@ -143,12 +143,12 @@ fn scan<G: Geometry<N>, const N: usize, const M: usize>(
     let tf: Vec<f64> = (0..n).map(|i| period * i as f64 / n as f64).collect();
     let mut value = vec![f64::NAN; n];
     let mut zs: Vec<Option<Vec<f64>>> = vec![None; n];
-    let mut solver = landscape::NodeSolver::new(
-        landscape::NODE_RESIDUAL.max(setup.nopts.tol),
-        landscape::NODE_ITERATIONS,
+    let mut solver = node::NodeSolver::new(
+        node::NODE_RESIDUAL.max(setup.nopts.tol),
+        node::NODE_ITERATIONS,
     );
     let mut node = GeodesicSystem {
-        tol: landscape::node_tolerances(&setup.sys.tol),
+        tol: node::node_tolerances(&setup.sys.tol),
         evals: Cell::new(0),
         last_length: Cell::new(f64::NAN),
         ..setup.sys

@@ -57,8 +57,10 @@ use serde::Serialize;
 mod continuation;
 mod geodesic;
 mod landscape;
+mod node;
 mod options;
 mod paper;
+mod reach;
 mod report;
 mod spline;
 

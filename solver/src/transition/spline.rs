@@ -220,10 +220,10 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
         Search::Landscape(lo) => {
             let (mut land, candidates) = spline_landscape::<_, N, M>(&sg, &setup, lo)?;
             polish_candidates::<_, N, M>(&sg, &setup, &candidates, lo.polish, &mut att)?;
-            hop::<_, N, M>(&sg, &setup, lo, &mut att, &mut land)?;
             if att.optima.is_empty() {
                 continuation::multistart::<_, N, M>(&sg, &setup, &mut att)?;
             }
+            hop::<_, N, M>(&sg, &setup, lo, &mut att, &mut land)?;
             let scale = lambda.powf(opts.cost.scale_power());
             for v in land.value.iter_mut().flatten() {
                 *v *= scale;
@@ -239,7 +239,7 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
 }
 
 /// Basin hopping from the best optimum found: sweep the row of its duration in t_f
-/// ([`landscape::row_minima`]), polish the row's minima that are lower, and repeat from a new
+/// ([`reach::row_minima`]), polish the row's minima that are lower, and repeat from a new
 /// best optimum, at most [`HOPS`] times. Fixed-duration problems have no row to sweep.
 fn hop<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
@@ -269,7 +269,7 @@ fn hop<G: Geometry<N>, const N: usize, const M: usize>(
             return Ok(());
         }
         swept.push((tf, t));
-        let (cands, evals) = landscape::row_minima::<_, N, M>(sg, setup, lo.tf_points, t, tf, &z)?;
+        let (cands, evals) = reach::row_minima::<_, N, M>(sg, setup, lo.tf_points, t, tf, &z)?;
         setup.evals.set(setup.evals.get() + evals);
         land.rhs_evals += evals;
         if cands.is_empty() {

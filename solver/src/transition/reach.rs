@@ -1,0 +1,247 @@
+//! Ways to reach landscape nodes and basins that the march outward from short T misses: the
+//! metric-homotopy seed of a node, sub-steps of T up a column, and basin hops along t_f through
+//! an optimum.
+
+use super::landscape::{local_minima, Candidate};
+use super::node::{node_tolerances, NodeSolver, NODE_ITERATIONS, NODE_RESIDUAL};
+use super::*;
+
+/// A solved node: its value `J* + c T` and its unknowns.
+pub(super) type Solved = (f64, Vec<f64>);
+
+/// Metric-homotopy seeds per landscape: of the first row when no Hermite guess converges, and
+/// of rows above a row without any solved node.
+pub(super) const SEEDS: usize = 8;
+/// Seeds per row above a row without any solved node.
+pub(super) const DEAD_ROW_SEEDS: usize = 2;
+
+/// Solve the node `(t_f, T)` by continuation in the metric: from the metric frozen at the
+/// start shape (`s = 0`, where the Hermite guess solves the problem) to the true metric
+/// (`s = 1`), adaptive steps. Returns the node's value and unknowns, and the right-hand-side
+/// evaluations spent.
+pub(super) fn seed<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    solver: &mut NodeSolver,
+    tf: f64,
+    t: f64,
+) -> Result<(Option<Solved>, usize), TransitionError> {
+    use crate::problem::wrap::Homotopy;
+    let at = |s: f64| Homotopy {
+        inner: sg,
+        base: setup.x0,
+        s,
+    };
+    let mut evals = 0;
+    let Some(mut z) = setup.hermite_z(&at(0.0), tf, t) else {
+        return Ok((None, 0));
+    };
+    let (mut s, mut ds) = (0.0_f64, 0.25_f64);
+    while ds > 1.0 / 64.0 {
+        let s_next = (s + ds).min(1.0);
+        let g = at(s_next);
+        let mut sys = setup.system(&g, setup.c, Some(t));
+        sys.tol = node_tolerances(&setup.opts.ode);
+        sys.fixed_phase = Some(tf);
+        solver.forget_jacobian();
+        let got = solver.solve::<_, M>(&sys, &z)?;
+        evals += sys.rhs_evals();
+        match got {
+            Some(zn) => {
+                z = zn;
+                s = s_next;
+                ds *= 1.5;
+                if s >= 1.0 {
+                    let v = sys.last_cost.get() + setup.c * t;
+                    return Ok((v.is_finite().then_some((v, z)), evals));
+                }
+            }
+            None => ds *= 0.5,
+        }
+    }
+    Ok((None, evals))
+}
+
+/// Consecutive failed sub-step continuations after which a row stops trying them.
+pub(super) const SUBSTEP_FAILS: usize = 3;
+
+/// Sub-steps tried between two rows, in order.
+const SUBSTEPS: [usize; 2] = [3, 9];
+
+/// Continue one column from the solved node `(t_f, t_lo)` (unknowns `z_lo`, deviation from
+/// the flat solution `d_lo`) up to `t_hi` in equal sub-steps of T, each predicted by the
+/// deviation of the last solved sub-step and solved with a fresh Jacobian. Returns the node's
+/// value and unknowns at `t_hi` if every sub-step converged, and the right-hand-side
+/// evaluations spent.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn substep<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    solver: &mut NodeSolver,
+    tf: f64,
+    t_lo: f64,
+    t_hi: f64,
+    z_lo: Vec<f64>,
+    d_lo: Vec<f64>,
+) -> Result<(Option<Solved>, usize), TransitionError> {
+    let mut evals = 0;
+    for parts in SUBSTEPS {
+        let mut d = d_lo.clone();
+        let mut last = Some((f64::NAN, z_lo.clone()));
+        for k in 1..=parts {
+            let t = t_lo + (t_hi - t_lo) * k as f64 / parts as f64;
+            let Some(h) = setup.hermite_z(sg, tf, t) else {
+                last = None;
+                break;
+            };
+            let mut sys = setup.system(sg, setup.c, Some(t));
+            sys.tol = node_tolerances(&setup.opts.ode);
+            sys.fixed_phase = Some(tf);
+            let mut z0: Vec<f64> = d.iter().zip(&h).map(|(a, b)| a + b).collect();
+            z0[0] = tf;
+            z0[1] = t;
+            solver.forget_jacobian();
+            let got = solver.solve::<_, M>(&sys, &z0)?;
+            evals += sys.rhs_evals();
+            match got {
+                Some(z) => {
+                    let v = sys.last_cost.get() + setup.c * t;
+                    d = z.iter().zip(&h).map(|(a, b)| a - b).collect();
+                    last = Some((v, z));
+                }
+                None => {
+                    last = None;
+                    break;
+                }
+            }
+        }
+        if let Some((v, z)) = last.filter(|(v, _)| v.is_finite()) {
+            return Ok((Some((v, z)), evals));
+        }
+    }
+    Ok((None, evals))
+}
+
+/// Basin hopping along the target phase: with the duration fixed at `t` (an optimum's), solve
+/// the row `t_f = tf0 + P k / n` (k = 1 … n − 1) by continuation both ways round the period
+/// from the solved node `(tf0, t)` with unknowns `z0`, and return the row's local minima whose
+/// value is below the value at `tf0` (best first), with the right-hand-side evaluations spent.
+///
+/// The grid of [`spline_landscape`] marches outward from short T and stops where single
+/// shooting no longer follows the solution family; a polished optimum is a solved point at
+/// long T, and the row through it reaches basins the march did not.
+pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    n_tf: usize,
+    t: f64,
+    tf0: f64,
+    z0: &[f64],
+) -> Result<(Vec<Candidate>, usize), TransitionError> {
+    let period = setup.to.period;
+    let n = n_tf.max(3);
+    let tf_at = |k: usize| (tf0 + period * k as f64 / n as f64).rem_euclid(period);
+    let mut sys = setup.system(sg, setup.c, Some(t));
+    sys.tol = node_tolerances(&setup.opts.ode);
+    let mut solver = NodeSolver::new(NODE_RESIDUAL.max(setup.nopts.tol), NODE_ITERATIONS);
+    let mut value = vec![f64::NAN; n];
+    let mut zs: Vec<Option<Vec<f64>>> = vec![None; n];
+    // the start node, re-solved with the duration fixed (its value is the row's reference)
+    sys.fixed_phase = Some(tf0);
+    let mut start = z0.to_vec();
+    start[0] = tf0;
+    start[1] = t;
+    let Some(z) = solver.solve::<_, M>(&sys, &start)? else {
+        return Ok((Vec::new(), sys.rhs_evals()));
+    };
+    value[0] = sys.last_cost.get() + setup.c * t;
+    zs[0] = Some(z);
+    for dir in [1_isize, -1] {
+        let mut hist: Vec<(Vec<f64>, Vec<f64>)> = Vec::new(); // (deviation, z) of the last nodes
+        if let (Some(z), Some(h)) = (zs[0].clone(), setup.hermite_z(sg, tf0, t)) {
+            hist.push((z.iter().zip(&h).map(|(a, b)| a - b).collect(), z));
+        }
+        for step in 1..n {
+            let k = (step as isize * dir).rem_euclid(n as isize) as usize;
+            if zs[k].is_some() {
+                break;
+            }
+            let tfk = tf_at(k);
+            let Some(h) = setup.hermite_z(sg, tfk, t) else {
+                break;
+            };
+            let d = match hist.as_slice() {
+                [.., (d2, _), (d1, _)] => d1.iter().zip(d2).map(|(a, b)| 2.0 * a - b).collect(),
+                [(d1, _)] => d1.clone(),
+                [] => break,
+            };
+            let lift = |d: &Vec<f64>| -> Vec<f64> {
+                let mut z: Vec<f64> = d.iter().zip(&h).map(|(a, b)| a + b).collect();
+                z[0] = tfk;
+                z[1] = t;
+                z
+            };
+            sys.fixed_phase = Some(tfk);
+            let mut got = solver.solve::<_, M>(&sys, &lift(&d))?;
+            if got.is_none() {
+                if let Some((d1, _)) = hist.last() {
+                    solver.forget_jacobian();
+                    got = solver.solve::<_, M>(&sys, &lift(d1))?;
+                }
+            }
+            // still nothing: continue from the last solved node in sub-steps of t_f
+            if got.is_none() {
+                if let Some((d1, _)) = hist.last() {
+                    let tf_last =
+                        tf_at((((step - 1) as isize) * dir).rem_euclid(n as isize) as usize);
+                    let dtf = period * dir as f64 / n as f64;
+                    'parts: for parts in [3_usize, 9] {
+                        let mut d = d1.clone();
+                        for q in 1..=parts {
+                            let tq = tf_last + dtf * q as f64 / parts as f64;
+                            let Some(hq) = setup.hermite_z(sg, tq, t) else {
+                                continue 'parts;
+                            };
+                            let mut zq: Vec<f64> = d.iter().zip(&hq).map(|(a, b)| a + b).collect();
+                            zq[0] = tq;
+                            zq[1] = t;
+                            sys.fixed_phase = Some(tq);
+                            solver.forget_jacobian();
+                            let Some(z) = solver.solve::<_, M>(&sys, &zq)? else {
+                                continue 'parts;
+                            };
+                            d = z.iter().zip(&hq).map(|(a, b)| a - b).collect();
+                            if q == parts {
+                                let mut z = z;
+                                z[0] = tfk;
+                                got = Some(z);
+                                break 'parts;
+                            }
+                        }
+                    }
+                }
+            }
+            let Some(z) = got else {
+                break;
+            };
+            let v = sys.last_cost.get() + setup.c * t;
+            if !v.is_finite() {
+                break;
+            }
+            value[k] = v;
+            hist.push((z.iter().zip(&h).map(|(a, b)| a - b).collect(), z.clone()));
+            if hist.len() > 2 {
+                hist.remove(0);
+            }
+            zs[k] = Some(z);
+        }
+    }
+    let reference = value[0];
+    let minima = local_minima(std::slice::from_ref(&value));
+    let out = minima
+        .into_iter()
+        .filter(|&(_, i)| i != 0 && value[i] < reference * (1.0 - 1e-9))
+        .filter_map(|(_, i)| zs[i].clone().map(|z| Candidate { z }))
+        .collect();
+    Ok((out, sys.rhs_evals()))
+}
