@@ -512,5 +512,10 @@ fn decimal_rational(x: f64) -> Option<Rational> {
     let scale = exp - frac_part.len() as i32;
     let ten = Rational::int(10);
     let p = ten.checked_pow(i64::from(scale)).ok()?;
-    Rational::int(num).checked_mul(p).ok()
+    // exact only if the rational converts back to the very same float (a large denominator
+    // can round twice); otherwise the caller keeps the float itself
+    Rational::int(num)
+        .checked_mul(p)
+        .ok()
+        .filter(|r| r.to_f64().to_bits() == x.to_bits())
 }
