@@ -79,18 +79,30 @@ impl<const M: usize> SubAssign for Dual<M> {
         }
     }
 }
+/// The product rule.
+#[inline(always)]
+fn product<const M: usize>(x: Dual<M>, o: Dual<M>) -> Dual<M> {
+    let mut du = [0.0; M];
+    for ((d, a), b) in du.iter_mut().zip(x.du).zip(o.du) {
+        *d = a * o.re + x.re * b;
+    }
+    Dual {
+        re: x.re * o.re,
+        du,
+    }
+}
+
+/// [`product`] as a function of its own (see [`Scalar::mul_outlined`]).
+#[inline(never)]
+fn product_outlined<const M: usize>(x: Dual<M>, o: Dual<M>) -> Dual<M> {
+    product(x, o)
+}
+
 impl<const M: usize> Mul for Dual<M> {
     type Output = Self;
     #[inline]
     fn mul(self, o: Self) -> Self {
-        let mut du = [0.0; M];
-        for ((d, a), b) in du.iter_mut().zip(self.du).zip(o.du) {
-            *d = a * o.re + self.re * b;
-        }
-        Self {
-            re: self.re * o.re,
-            du,
-        }
+        product(self, o)
     }
 }
 impl<const M: usize> MulAssign for Dual<M> {
@@ -149,13 +161,41 @@ impl<const M: usize> Scalar for Dual<M> {
         match n {
             0 => Self::constant(1.0),
             1 => self,
-            2 => self * self,
+            // (x²)' = 2x x', one multiplication per lane instead of the product rule's two
+            2 => self.chain(self.re * self.re, 2.0 * self.re),
             _ => self.chain(self.re.powi(n), f64::from(n) * self.re.powi(n - 1)),
         }
     }
     #[inline]
     fn scale(self, c: f64) -> Self {
         self.chain(self.re * c, c)
+    }
+    #[inline]
+    fn mul_outlined(self, o: Self) -> Self {
+        // An even number of lanes is computed and stored in whole 16-byte pairs, so the
+        // caller's reads of the result are forwarded from those stores; an odd one leaves a
+        // lane pair split across two stores, and the stall costs more than the call saves.
+        if M >= 4 && M % 2 == 0 {
+            product_outlined(self, o)
+        } else {
+            product(self, o)
+        }
+    }
+    #[inline]
+    fn add_f64(mut self, c: f64) -> Self {
+        self.re += c;
+        self
+    }
+    #[inline]
+    fn f64_sub(self, c: f64) -> Self {
+        self.chain(c - self.re, -1.0)
+    }
+    #[inline]
+    fn f64_div(self, c: f64) -> Self {
+        let inv = 1.0 / self.re;
+        let q = c / self.re;
+        // (c / x)' = −(c / x) (1 / x) x'
+        self.chain(q, -q * inv)
     }
 }
 
@@ -177,5 +217,25 @@ mod tests {
         let fy = (f(x0, y0 + h) - f(x0, y0 - h)) / (2.0 * h);
         assert!((d.du[0] - fx).abs() < 1e-8, "{} vs {fx}", d.du[0]);
         assert!((d.du[1] - fy).abs() < 1e-8, "{} vs {fy}", d.du[1]);
+    }
+
+    /// The constant forms agree with their spelled-out equivalents, values and derivatives.
+    #[test]
+    fn constant_forms_match_full_operations() {
+        let x = Dual::<3> {
+            re: 0.7,
+            du: [1.0, -0.25, 3.0],
+        };
+        let c = Dual::<3>::constant(1.3);
+        let close = |a: Dual<3>, b: Dual<3>| {
+            (a.re - b.re).abs() <= 1e-15
+                && a.du.iter().zip(b.du).all(|(p, q)| (p - q).abs() <= 1e-14)
+        };
+        assert!(close(x.add_f64(1.3), x + c));
+        assert!(close(x.f64_sub(1.3), c - x));
+        assert!(close(x.f64_div(1.3), c / x));
+        assert!(close(x.powi(2), x * x));
+        assert!(close(x.powi(-1), Dual::constant(1.0) / x));
+        assert_eq!(x.add_f64(1.3).du, x.du);
     }
 }

@@ -36,6 +36,28 @@ pub trait Scalar:
     fn powi(self, n: i32) -> Self;
     /// Multiplication by a plain constant (cheaper than `* from_f64(c)` for duals).
     fn scale(self, c: f64) -> Self;
+    /// `self * o`, for very long straight-line code (the big emitted stages): a wide dual
+    /// multiplies in a function of its own rather than expanded in place, which keeps such code
+    /// small enough for the instruction cache.
+    #[inline]
+    fn mul_outlined(self, o: Self) -> Self {
+        self * o
+    }
+    /// `self + c` for a plain constant `c` (for duals only the value changes).
+    #[inline]
+    fn add_f64(self, c: f64) -> Self {
+        self + Self::from_f64(c)
+    }
+    /// `c - self` for a plain constant `c`.
+    #[inline]
+    fn f64_sub(self, c: f64) -> Self {
+        Self::from_f64(c) - self
+    }
+    /// `c / self` for a plain constant `c` (for duals no derivative of `c` is carried).
+    #[inline]
+    fn f64_div(self, c: f64) -> Self {
+        Self::from_f64(c) / self
+    }
     /// Zero.
     #[inline]
     fn zero() -> Self {
@@ -76,5 +98,17 @@ impl Scalar for f64 {
     #[inline]
     fn scale(self, c: f64) -> Self {
         self * c
+    }
+    #[inline]
+    fn add_f64(self, c: f64) -> Self {
+        self + c
+    }
+    #[inline]
+    fn f64_sub(self, c: f64) -> Self {
+        c - self
+    }
+    #[inline]
+    fn f64_div(self, c: f64) -> Self {
+        c / self
     }
 }

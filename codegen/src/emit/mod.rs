@@ -6,6 +6,7 @@
 //! instructions. The file contains no inner attributes, so it can be `include!`d.
 
 pub mod literal;
+mod optimize;
 pub mod registry;
 pub mod stagefn;
 

@@ -2,7 +2,8 @@
 //! values across part boundaries through a small stack array.
 
 use super::literal::{float, NonFiniteConstant};
-use crate::cas::{Instr, Op, Operand};
+use super::optimize::{Op, Program, Val};
+use crate::cas::{Instr, Op as TapeOp, Operand};
 use crate::geometry::{Field, Slot, Stage};
 use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
@@ -107,14 +108,6 @@ fn params(st: &Stage, cx: &Ctx<'_>) -> (Vec<TokenStream>, Vec<TokenStream>, Vec<
     (ps, args, eval_args)
 }
 
-/// Resolved operand: an input index, an SSA value (instruction index) or a constant.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Val {
-    In(usize),
-    Ssa(usize),
-    Const(f64),
-}
-
 fn resolve(op: Operand, temps: &[Option<usize>]) -> Val {
     match op {
         Operand::Input(i) => Val::In(i as usize),
@@ -146,7 +139,17 @@ fn val_tokens(v: Val) -> Result<TokenStream, NonFiniteConstant> {
     })
 }
 
-fn instr_tokens(op: Op, a: Val, b: Option<Val>) -> Result<TokenStream, NonFiniteConstant> {
+/// Stages longer than this many instructions multiply with `Scalar::mul_outlined`: their
+/// straight-line code, with every wide dual product expanded in place, outgrows the instruction
+/// cache, which then costs more than a call per product.
+pub const OUTLINE_PRODUCTS_ABOVE: usize = 800;
+
+fn instr_tokens(
+    op: Op,
+    a: Val,
+    b: Option<Val>,
+    outline: bool,
+) -> Result<TokenStream, NonFiniteConstant> {
     let at = val_tokens(a)?;
     let bt = match b {
         Some(b) => val_tokens(b)?,
@@ -155,17 +158,8 @@ fn instr_tokens(op: Op, a: Val, b: Option<Val>) -> Result<TokenStream, NonFinite
     Ok(match op {
         Op::Add => quote!(#at + #bt),
         Op::Sub => quote!(#at - #bt),
-        Op::Mul => match (a, b) {
-            (_, Some(Val::Const(c))) => {
-                let l = float(c)?;
-                quote!(#at.scale(#l))
-            }
-            (Val::Const(c), Some(_)) => {
-                let l = float(c)?;
-                quote!(#bt.scale(#l))
-            }
-            _ => quote!(#at * #bt),
-        },
+        Op::Mul if outline => quote!(#at.mul_outlined(#bt)),
+        Op::Mul => quote!(#at * #bt),
         Op::Div => quote!(#at / #bt),
         Op::Neg => quote!(-#at),
         Op::Sqrt => quote!(#at.sqrt()),
@@ -175,12 +169,28 @@ fn instr_tokens(op: Op, a: Val, b: Option<Val>) -> Result<TokenStream, NonFinite
             let k = proc_macro2::Literal::i32_unsuffixed(k);
             quote!(#at.powi(#k))
         }
+        Op::Scale(c) => {
+            let l = float(c)?;
+            quote!(#at.scale(#l))
+        }
+        Op::AddConst(c) => {
+            let l = float(c)?;
+            quote!(#at.add_f64(#l))
+        }
+        Op::ConstSub(c) => {
+            let l = float(c)?;
+            quote!(#at.f64_sub(#l))
+        }
+        Op::ConstDiv(c) => {
+            let l = float(c)?;
+            quote!(#at.f64_div(#l))
+        }
     })
 }
 
 struct Ssa {
     /// (SSA id == instruction index, op, a, b)
-    instrs: Vec<(Op, Val, Option<Val>)>,
+    instrs: Vec<(TapeOp, Val, Option<Val>)>,
     outputs: Vec<Val>,
 }
 
@@ -250,6 +260,9 @@ pub fn emit_stage(st: &Stage, cx: &Ctx<'_>) -> Result<EmittedStage, StageEmitErr
     {
         return Err(StageEmitError::Malformed { stage: name });
     }
+    let prog = Program::from_tape(ssa.instrs, ssa.outputs).optimize();
+    let len = prog.instrs.len();
+    let outline = len > OUTLINE_PRODUCTS_ABOVE;
     let max = cx.max_instructions.max(1);
     let n_parts = len.div_ceil(max).max(1);
     let part_of = |ssa_id: usize| ssa_id / max;
@@ -257,9 +270,9 @@ pub fn emit_stage(st: &Stage, cx: &Ctx<'_>) -> Result<EmittedStage, StageEmitErr
     // values carried across part boundaries
     let mut carry: BTreeMap<usize, usize> = BTreeMap::new();
     if n_parts > 1 {
-        for (k, (_, a, b)) in ssa.instrs.iter().enumerate() {
-            for v in std::iter::once(a).chain(b.as_ref()) {
-                if let Val::Ssa(s) = *v {
+        for (k, ins) in prog.instrs.iter().enumerate() {
+            for v in std::iter::once(ins.a).chain(ins.b) {
+                if let Val::Ssa(s) = v {
                     if part_of(s) != part_of(k) {
                         let next = carry.len();
                         carry.entry(s).or_insert(next);
@@ -269,6 +282,37 @@ pub fn emit_stage(st: &Stage, cx: &Ctx<'_>) -> Result<EmittedStage, StageEmitErr
         }
     }
     let n_carry = carry.len();
+
+    // the stores of each output, right after the instruction that computes it (so the value
+    // need not stay live to the end); outputs that are inputs or constants go at the end of
+    // part 0
+    let mut stores_after: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    let mut direct: Vec<usize> = Vec::new();
+    for (o, v) in prog.outputs.iter().enumerate() {
+        match v {
+            Val::Ssa(s) => stores_after.entry(*s).or_default().push(o),
+            _ => direct.push(o),
+        }
+    }
+    let stores = |o: usize, body: &mut Vec<TokenStream>| -> Result<(), StageEmitError> {
+        let v = prog.outputs[o];
+        for d in &st.outputs[o] {
+            let dst = place(&d.slot);
+            let rhs = match (v, d.negate) {
+                (Val::Const(c), neg) => {
+                    let l = float(if neg { -c } else { c }).map_err(cerr)?;
+                    quote!(S::from_f64(#l))
+                }
+                (v, false) => val_tokens(v).map_err(cerr)?,
+                (v, true) => {
+                    let t = val_tokens(v).map_err(cerr)?;
+                    quote!(-#t)
+                }
+            };
+            body.push(quote!(#dst = #rhs;));
+        }
+        Ok(())
+    };
 
     let (ps, args, eval_args) = params(st, cx);
     let fn_name = format_ident!("{}", name);
@@ -280,31 +324,22 @@ pub fn emit_stage(st: &Stage, cx: &Ctx<'_>) -> Result<EmittedStage, StageEmitErr
         // inputs used in this part (and by outputs written in it)
         let mut used_in: Vec<usize> = Vec::new();
         let mut loads: Vec<usize> = Vec::new();
-        let note = |v: &Val, used_in: &mut Vec<usize>, loads: &mut Vec<usize>| match *v {
+        let note = |v: Val, used_in: &mut Vec<usize>, loads: &mut Vec<usize>| match v {
             Val::In(i) => used_in.push(i),
             Val::Ssa(s) if n_parts > 1 && part_of(s) != p => loads.push(s),
             _ => {}
         };
-        for (_, a, b) in &ssa.instrs[lo..hi] {
-            note(a, &mut used_in, &mut loads);
-            if let Some(b) = b {
+        for ins in &prog.instrs[lo..hi] {
+            note(ins.a, &mut used_in, &mut loads);
+            if let Some(b) = ins.b {
                 note(b, &mut used_in, &mut loads);
             }
         }
-        // outputs written in this part: defined here, or inputs/constants (part 0)
-        let writes: Vec<(usize, Val)> = ssa
-            .outputs
-            .iter()
-            .enumerate()
-            .filter(|(_, v)| match v {
-                Val::Ssa(s) => part_of(*s) == p,
-                _ => p == 0,
-            })
-            .map(|(o, v)| (o, *v))
-            .collect();
-        for (_, v) in &writes {
-            if let Val::In(i) = v {
-                used_in.push(*i);
+        if p == 0 {
+            for &o in &direct {
+                if let Val::In(i) = prog.outputs[o] {
+                    used_in.push(i);
+                }
             }
         }
         used_in.sort_unstable();
@@ -325,33 +360,24 @@ pub fn emit_stage(st: &Stage, cx: &Ctx<'_>) -> Result<EmittedStage, StageEmitErr
             let slot = proc_macro2::Literal::usize_unsuffixed(carry[&s]);
             body.push(quote!(let #id = c[#slot];));
         }
-        for (k, (op, a, b)) in ssa.instrs[lo..hi].iter().enumerate() {
+        for (k, ins) in prog.instrs[lo..hi].iter().enumerate() {
             let id = format_ident!("t{}", lo + k);
-            let e = instr_tokens(*op, *a, *b).map_err(cerr)?;
+            let e = instr_tokens(ins.op, ins.a, ins.b, outline).map_err(cerr)?;
             body.push(quote!(let #id = #e;));
+            for &o in stores_after.get(&(lo + k)).into_iter().flatten() {
+                stores(o, &mut body)?;
+            }
         }
-        for (k, _) in ssa.instrs[lo..hi].iter().enumerate() {
+        for (k, _) in prog.instrs[lo..hi].iter().enumerate() {
             if let Some(&slot) = carry.get(&(lo + k)) {
                 let id = format_ident!("t{}", lo + k);
                 let slot = proc_macro2::Literal::usize_unsuffixed(slot);
                 body.push(quote!(c[#slot] = #id;));
             }
         }
-        for (o, v) in writes {
-            for d in &st.outputs[o] {
-                let dst = place(&d.slot);
-                let rhs = match (v, d.negate) {
-                    (Val::Const(c), neg) => {
-                        let l = float(if neg { -c } else { c }).map_err(cerr)?;
-                        quote!(S::from_f64(#l))
-                    }
-                    (v, false) => val_tokens(v).map_err(cerr)?,
-                    (v, true) => {
-                        let t = val_tokens(v).map_err(cerr)?;
-                        quote!(-#t)
-                    }
-                };
-                body.push(quote!(#dst = #rhs;));
+        if p == 0 {
+            for &o in &direct {
+                stores(o, &mut body)?;
             }
         }
         if p == 0 {
