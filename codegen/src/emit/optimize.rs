@@ -4,19 +4,20 @@
 //! them: `c + x` written as `S::from_f64(c) + x` is a full dual addition of a constant whose
 //! derivative lanes are zero, `x.scale(a).scale(b)` is two passes over the lanes, a constant
 //! numerator divides a zero derivative. This pass rewrites the program into forms that are free
-//! or cheap for every [`Scalar`](../../../gaitspline_solver/trait.Scalar.html):
+//! or cheap for every `gaitspline_solver::Scalar`:
 //!
 //! * operations on constants only are evaluated (in `f64`, as the emitted code would);
 //! * `x ± c`, `c − x`, `c / x`, `x · c` become `add_f64`, `f64_sub`, `f64_div`, `scale`;
-//! * chains of scalings, negations and subtractions fold (`(x·a)·b → x·(ab)`, `−(−x) → x`,
-//!   `−(p − q) → q − p`, `x + (−y) → x − y`, `x · x → x²`);
+//! * negations fold into their neighbours (`−(−x) → x`, `(−x)·c → x·(−c)`, `−(p − q) → q − p`,
+//!   `x + (−y) → x − y`), and `x · x → x²`;
 //! * identical instructions created by the folding are shared, and dead ones dropped;
 //! * finally the instructions are re-ordered (a depth-first walk from each output that evaluates
 //!   the operand needing more registers first, in the manner of Sethi and Ullman), so fewer values
 //!   are live at once, and every output is stored as soon as it is computed (see `stagefn`).
 //!
-//! Every rewrite but the merging of two scale factors and `x / c → x · (1/c)` is exact in IEEE
-//! arithmetic; those two change a result by at most a rounding.
+//! Every rewrite is exact in IEEE arithmetic (scale factors are deliberately not merged), so the
+//! emitted `f64` code computes bit for bit what the tape does; only the derivative lanes of
+//! `f64_div` round differently from a full division.
 
 use crate::cas::Op as TapeOp;
 use std::collections::HashMap;
@@ -311,11 +312,6 @@ fn key(ins: &Ins) -> Key {
     (tag, c, a, b)
 }
 
-/// `Some(x)` if `x` is a usable (finite, nonzero, normal) constant.
-fn usable(x: f64) -> Option<f64> {
-    x.is_normal().then_some(x)
-}
-
 #[derive(Default)]
 struct Folder {
     out: Vec<Ins>,
@@ -352,20 +348,9 @@ impl Folder {
         if c == -1.0 {
             return self.neg(x);
         }
-        match self.def(x) {
-            Some(Ins {
-                op: Op::Scale(d),
-                a: y,
-                ..
-            }) => {
-                if let Some(cd) = usable(c * d) {
-                    return self.scale(y, cd);
-                }
-            }
-            Some(Ins {
-                op: Op::Neg, a: y, ..
-            }) => return self.scale(y, -c),
-            _ => {}
+        // (x·a)·b is not merged into x·(ab): that would change the `f64` results by a rounding
+        if let Some(y) = self.negated(x) {
+            return self.scale(y, -c);
         }
         self.push(Op::Scale(c), x, None)
     }
@@ -467,10 +452,7 @@ impl Folder {
                     _ => self.push(Op::Mul, x, Some(y)),
                 }
             }
-            (Op::Div, x, Some(C(c))) => match usable(1.0 / c) {
-                Some(inv) if c.is_normal() => self.scale(x, inv),
-                _ => self.push(Op::Div, x, Some(C(c))),
-            },
+            // x / c stays a division (x · (1/c) differs by a rounding)
             (Op::Div, C(c), Some(x)) => self.push(Op::ConstDiv(c), x, None),
             (Op::Neg, x, None) => self.neg(x),
             (Op::Scale(c), x, None) => self.scale(x, c),
@@ -559,7 +541,7 @@ mod tests {
                 ins(TapeOp::Mul, C(0.25), Some(C(pi))),  // 0: constant
                 ins(TapeOp::Cos, In(0), None),           // 1
                 ins(TapeOp::Mul, Ssa(1), Some(C(pi))),   // 2: scale
-                ins(TapeOp::Mul, Ssa(2), Some(C(0.5))),  // 3: scale of scale
+                ins(TapeOp::Mul, Ssa(2), Some(C(0.5))),  // 3: scale
                 ins(TapeOp::Add, C(1.5), Some(Ssa(3))),  // 4: add_f64
                 ins(TapeOp::Neg, Ssa(4), None),          // 5
                 ins(TapeOp::Sub, Ssa(5), Some(C(2.0))),  // 6: (−x) − c = −c − x
@@ -574,17 +556,18 @@ mod tests {
         let q = p.clone().optimize();
         for x in [[0.3, -1.2], [2.0, 0.7], [-0.4, 5.0]] {
             let (u, v) = (run(&p, &x), run(&q, &x));
+            // every rewrite is exact: bit for bit the same values
             for (a, b) in u.iter().zip(&v) {
-                assert!((a - b).abs() <= 1e-15 * a.abs().max(1.0), "{u:?} vs {v:?}");
+                assert_eq!(a.to_bits(), b.to_bits(), "{u:?} vs {v:?}");
             }
         }
         assert_eq!(q.outputs[2], C(0.25 * pi));
-        // no instruction takes a constant operand; the tape's 12 became 8
+        // no instruction takes a constant operand; the tape's 12 became 9
         assert!(q
             .instrs
             .iter()
             .all(|i| !matches!(i.a, C(_)) && !matches!(i.b, Some(C(_)))));
-        assert_eq!(q.instrs.len(), 8, "{:#?}", q.instrs);
+        assert_eq!(q.instrs.len(), 9, "{:#?}", q.instrs);
         assert!(q.instrs.iter().all(|i| i.op != Op::Neg));
     }
 
