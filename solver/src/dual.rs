@@ -192,10 +192,14 @@ impl<const M: usize> Scalar for Dual<M> {
     }
     #[inline]
     fn f64_div(self, c: f64) -> Self {
+        // (c / x)' = −(c / x) x' / x, rounded exactly as the full division `from_f64(c) / x`
         let inv = 1.0 / self.re;
-        let q = c / self.re;
-        // (c / x)' = −(c / x) (1 / x) x'
-        self.chain(q, -q * inv)
+        let q = c * inv;
+        let mut du = self.du;
+        for d in &mut du {
+            *d = (0.0 - q * *d) * inv;
+        }
+        Self { re: q, du }
     }
 }
 
@@ -234,6 +238,8 @@ mod tests {
         assert!(close(x.add_f64(1.3), x + c));
         assert!(close(x.f64_sub(1.3), c - x));
         assert!(close(x.f64_div(1.3), c / x));
+        // bit for bit, so the shooting Jacobians do not move
+        assert_eq!(x.f64_div(1.3), c / x);
         assert!(close(x.powi(2), x * x));
         assert!(close(x.powi(-1), Dual::constant(1.0) / x));
         assert_eq!(x.add_f64(1.3).du, x.du);
