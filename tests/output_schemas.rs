@@ -427,6 +427,31 @@ fn landscape_json_matches_its_schema() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The CSV label `search/iteration/candidate k` of a JSON method object (empty for null), with
+/// the words of `docs/formats.md`.
+fn method_label(m: &Value) -> String {
+    if m.is_null() {
+        return String::new();
+    }
+    let search = match m["strategy"].as_str().unwrap() {
+        "Landscape" => "landscape",
+        "Direct" => "multistart",
+        "FixedDuration" => "fixed-duration",
+        "PenaltyContinuation" => "penalty-continuation",
+        "MetricHomotopy" => "metric-homotopy",
+        "CostHomotopy" => "cost-homotopy",
+        "PaperPenalty" => "paper",
+        other => panic!("unknown strategy {other}"),
+    };
+    let iteration = match m["iteration"].as_str().unwrap() {
+        "Newton" => "newton",
+        "LevenbergMarquardt" => "levenberg-marquardt",
+        "Bfgs" => "bfgs",
+        other => panic!("unknown iteration {other}"),
+    };
+    format!("{search}/{iteration}/candidate {}", m["start"])
+}
+
 /// One line of CSV split into fields (quotes as `summary.csv` writes them).
 fn csv_fields(line: &str) -> Vec<String> {
     let mut fields = vec![String::new()];
@@ -520,9 +545,16 @@ fn demo_outputs_match_their_schemas_and_the_documented_columns() {
     assert_rejected(
         &s,
         &summary,
-        "a method label without its candidate",
-        |d| d["transitions"][0]["method"] = json!("landscape/newton"),
-        |v| matches!(v.kind, ViolationKind::Pattern { .. }),
+        "a method as a label instead of an object",
+        |d| d["transitions"][0]["method"] = json!("landscape/newton/candidate 0"),
+        at("/transitions/0/method"),
+    );
+    assert_rejected(
+        &s,
+        &summary,
+        "a method without its candidate",
+        |d| d["transitions"][0]["method"] = json!({"strategy": "Landscape", "iteration": "Newton"}),
+        at("/transitions/0/method"),
     );
     assert_rejected(
         &s,
@@ -609,6 +641,9 @@ fn demo_outputs_match_their_schemas_and_the_documented_columns() {
             };
             if let Some(text) = text {
                 assert_eq!(fields[k], text, "column {column} of {line}");
+            }
+            if column == "method" {
+                assert_eq!(fields[k], method_label(&rec["method"]), "method of {line}");
             }
         }
     }

@@ -2,7 +2,7 @@
 
 use crate::atomic::write_atomic;
 use crate::cli::{CostKind, FormulationArg};
-use crate::demo::sweep::{Record, TransitionFile};
+use crate::demo::sweep::{method_label, Record, TransitionFile};
 use crate::error::CliError;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -187,7 +187,7 @@ pub fn summary_csv(records: &[Record]) -> String {
             csv_num(r.net_theta),
             r.iterations.to_string(),
             r.rhs_evals.to_string(),
-            csv_text(&r.method),
+            csv_text(&r.method.map(method_label).unwrap_or_default()),
             format!("{:.4}", r.wall_seconds),
         ];
         s.push_str(&row.join(","));
@@ -256,7 +256,7 @@ mod tests {
             transition_displacement: [0.0; 3],
             iterations: 3,
             rhs_evals: 10,
-            method: "Direct".into(),
+            method: None,
             wall_seconds: 0.5,
         }
     }

@@ -125,8 +125,9 @@ pub struct Record {
     pub iterations: usize,
     /// Right-hand-side evaluations.
     pub rhs_evals: usize,
-    /// The globalization that produced the solution.
-    pub method: String,
+    /// The method that produced the solution (search strategy, iteration, candidate), as in
+    /// `transition --json`; `None` when nothing converged.
+    pub method: Option<gaitspline_solver::transition::SolveMethod>,
     /// Wall time of this solve, seconds.
     #[serde(deserialize_with = "de_f64")]
     pub wall_seconds: f64,
@@ -456,7 +457,7 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
         transition_displacement: [f64::NAN; 3],
         iterations: 0,
         rhs_evals: 0,
-        method: String::new(),
+        method: None,
         wall_seconds,
     };
     let (tr, transition) = match solved {
@@ -474,7 +475,7 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
             record.leaves_joint_limits = tr.leaves_joint_limits;
             record.iterations = tr.iterations;
             record.rhs_evals = tr.rhs_evals;
-            record.method = tr.method.map(method_label).unwrap_or_default();
+            record.method = tr.method;
             let samples = TransitionSamples {
                 t: tr.trajectory.t.clone(),
                 r: tr.trajectory.r.clone(),

@@ -17,7 +17,7 @@ use crate::dual::Dual;
 use nalgebra::{DMatrix, DVector};
 
 /// The iteration.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Method {
     /// Damped Newton with backtracking.
     Newton,

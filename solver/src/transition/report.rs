@@ -4,7 +4,7 @@
 use super::*;
 
 /// Which globalization produced a solution.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
 pub enum Strategy {
     /// A local minimum of the value landscape, polished on the free-boundary system.
     Landscape,
@@ -23,7 +23,7 @@ pub enum Strategy {
 }
 
 /// The method that carried a solution.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
 pub struct SolveMethod {
     /// The globalization.
     pub strategy: Strategy,
