@@ -10,6 +10,9 @@
 //! `cargo bench -p gaitspline-generated --bench dual_ratio -- --warm-up-time 1 --measurement-time 3`
 //!
 //! Benchmark ids are `<system>/<level>/<scalar>` with `<scalar>` one of `f64`, `dual<K>`.
+//!
+//! Hand-written (not generated): it measures the `@generated` code in `../src`, which only
+//! `regen` writes.
 
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use gaitspline_generated::{ThreeLinkPerfect, ThreeLinkViscous};
