@@ -131,6 +131,20 @@ pub(super) fn rows(t_min: f64, t_step: f64, t_end: f64, include_end: bool) -> Ve
     out
 }
 
+/// The deviation `z − h` of unknowns `z` from the flat (Hermite) unknowns `h`.
+pub(super) fn deviation(z: &[f64], h: &[f64]) -> Vec<f64> {
+    z.iter().zip(h).map(|(a, b)| a - b).collect()
+}
+
+/// The unknowns `d + h` predicted by a deviation `d` from the flat unknowns `h`, with
+/// `(t_f, T)` pinned to `(tf, t)`.
+pub(super) fn lifted(d: &[f64], h: &[f64], tf: f64, t: f64) -> Vec<f64> {
+    let mut z: Vec<f64> = d.iter().zip(h).map(|(a, b)| a + b).collect();
+    z[0] = tf;
+    z[1] = t;
+    z
+}
+
 /// The flat (Hermite) unknowns per node, computed on first use (`Some(None)`: unavailable).
 type HermiteCache = Vec<Vec<Option<Option<Vec<f64>>>>>;
 
@@ -226,7 +240,7 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
                 let dev = |hz: &mut HermiteCache, jj: usize, ii: usize| -> Option<Vec<f64>> {
                     let z = zs[jj][ii].as_ref()?;
                     let h = hermite_at(hz, sg, setup, &tf, &rows, jj, ii)?;
-                    Some(z.iter().zip(&h).map(|(a, b)| a - b).collect())
+                    Some(deviation(z, &h))
                 };
                 let prev = dev(&mut hz, j, prev_i);
                 let prev2 = dev(&mut hz, j, prev2_i);
@@ -244,13 +258,7 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
                 let tfi = tf[i];
                 sys.fixed_phase = Some(tfi);
                 // a deviation predictor plus the flat solution here, with (t_f, T) pinned
-                let lift = |d: Vec<f64>| -> Option<Vec<f64>> {
-                    let h = h_here.as_ref()?;
-                    let mut z: Vec<f64> = d.iter().zip(h).map(|(a, b)| a + b).collect();
-                    z[0] = tfi;
-                    z[1] = tj;
-                    Some(z)
-                };
+                let lift = |d: Vec<f64>| h_here.as_ref().map(|h| lifted(&d, h, tfi, tj));
                 let lin = |a: &Vec<f64>, b: &Vec<f64>, c: &Vec<f64>, w: f64| -> Vec<f64> {
                     a.iter()
                         .zip(b)
@@ -310,17 +318,9 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
                 // problem grows with T, so a full row step can be too long).
                 if node.is_none() && have_below && !substepped[i] && substep_fails < SUBSTEP_FAILS {
                     substepped[i] = true;
-                    if let (Some(zb), Some(db)) = (zs[j - 1][i].clone(), below.clone()) {
-                        let r = substep::<_, N, M>(
-                            sg,
-                            setup,
-                            &mut solver,
-                            tfi,
-                            rows[j - 1],
-                            tj,
-                            zb,
-                            db,
-                        )?;
+                    if let Some(db) = below.as_deref() {
+                        let r =
+                            substep::<_, N, M>(sg, setup, &mut solver, tfi, rows[j - 1], tj, db)?;
                         extra_evals += r.1;
                         node = r.0;
                         substep_fails = if node.is_some() { 0 } else { substep_fails + 1 };

@@ -2,7 +2,7 @@
 //! metric-homotopy seed of a node, sub-steps of T up a column, and basin hops along t_f through
 //! an optimum.
 
-use super::landscape::{local_minima, Candidate};
+use super::landscape::{deviation, lifted, local_minima, Candidate};
 use super::node::{node_tolerances, NodeSolver, NODE_ITERATIONS, NODE_RESIDUAL};
 use super::*;
 
@@ -68,9 +68,8 @@ pub(super) const SUBSTEP_FAILS: usize = 3;
 /// Sub-steps tried between two rows, in order.
 const SUBSTEPS: [usize; 2] = [3, 9];
 
-/// Continue one column from the solved node `(t_f, t_lo)` (unknowns `z_lo`, deviation from
-/// the flat solution `d_lo`) up to `t_hi` in equal sub-steps of T, each predicted by the
-/// deviation of the last solved sub-step and solved with a fresh Jacobian. Returns the node's
+/// Continue one column from the solved node `(t_f, t_lo)` (deviation from the flat solution
+/// `d_lo`) up to `t_hi` in equal sub-steps of T ([`march`]). Returns the node's
 /// value and unknowns at `t_hi` if every sub-step converged, and the right-hand-side
 /// evaluations spent.
 #[allow(clippy::too_many_arguments)]
@@ -81,45 +80,52 @@ pub(super) fn substep<G: Geometry<N>, const N: usize, const M: usize>(
     tf: f64,
     t_lo: f64,
     t_hi: f64,
-    z_lo: Vec<f64>,
-    d_lo: Vec<f64>,
+    d_lo: &[f64],
 ) -> Result<(Option<Solved>, usize), TransitionError> {
     let mut evals = 0;
     for parts in SUBSTEPS {
-        let mut d = d_lo.clone();
-        let mut last = Some((f64::NAN, z_lo.clone()));
-        for k in 1..=parts {
-            let t = t_lo + (t_hi - t_lo) * k as f64 / parts as f64;
-            let Some(h) = setup.hermite_z(sg, tf, t) else {
-                last = None;
-                break;
-            };
-            let mut sys = setup.system(sg, setup.c, Some(t));
-            sys.tol = node_tolerances(&setup.opts.ode);
-            sys.fixed_phase = Some(tf);
-            let mut z0: Vec<f64> = d.iter().zip(&h).map(|(a, b)| a + b).collect();
-            z0[0] = tf;
-            z0[1] = t;
-            solver.forget_jacobian();
-            let got = solver.solve::<_, M>(&sys, &z0)?;
-            evals += sys.rhs_evals();
-            match got {
-                Some(z) => {
-                    let v = sys.last_cost.get() + setup.c * t;
-                    d = z.iter().zip(&h).map(|(a, b)| a - b).collect();
-                    last = Some((v, z));
-                }
-                None => {
-                    last = None;
-                    break;
-                }
-            }
-        }
+        let path: Vec<(f64, f64)> = (1..=parts)
+            .map(|k| (tf, t_lo + (t_hi - t_lo) * k as f64 / parts as f64))
+            .collect();
+        let last = march::<_, N, M>(sg, setup, solver, d_lo, &path, &mut evals)?;
         if let Some((v, z)) = last.filter(|(v, _)| v.is_finite()) {
             return Ok((Some((v, z)), evals));
         }
     }
     Ok((None, evals))
+}
+
+/// Continue from a solved node whose deviation from the flat solution is `d0` through the
+/// points `path` of `(t_f, T)`, each predicted by the deviation of the last solved point and
+/// solved with a fresh Jacobian. Returns the last point's value and unknowns if every point
+/// converged (`None` for an empty path); adds the right-hand-side evaluations to `evals`.
+fn march<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    solver: &mut NodeSolver,
+    d0: &[f64],
+    path: &[(f64, f64)],
+    evals: &mut usize,
+) -> Result<Option<Solved>, TransitionError> {
+    let mut d = d0.to_vec();
+    let mut last = None;
+    for &(tf, t) in path {
+        let Some(h) = setup.hermite_z(sg, tf, t) else {
+            return Ok(None);
+        };
+        let mut sys = setup.system(sg, setup.c, Some(t));
+        sys.tol = node_tolerances(&setup.opts.ode);
+        sys.fixed_phase = Some(tf);
+        solver.forget_jacobian();
+        let got = solver.solve::<_, M>(&sys, &lifted(&d, &h, tf, t))?;
+        *evals += sys.rhs_evals();
+        let Some(z) = got else {
+            return Ok(None);
+        };
+        d = deviation(&z, &h);
+        last = Some((sys.last_cost.get() + setup.c * t, z));
+    }
+    Ok(last)
 }
 
 /// Basin hopping along the target phase: with the duration fixed at `t` (an optimum's), solve
@@ -146,6 +152,7 @@ pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
     let mut solver = NodeSolver::new(NODE_RESIDUAL.max(setup.nopts.tol), NODE_ITERATIONS);
     let mut value = vec![f64::NAN; n];
     let mut zs: Vec<Option<Vec<f64>>> = vec![None; n];
+    let mut hop_evals = 0;
     // the start node, re-solved with the duration fixed (its value is the row's reference)
     sys.fixed_phase = Some(tf0);
     let mut start = z0.to_vec();
@@ -159,7 +166,7 @@ pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
     for dir in [1_isize, -1] {
         let mut hist: Vec<(Vec<f64>, Vec<f64>)> = Vec::new(); // (deviation, z) of the last nodes
         if let (Some(z), Some(h)) = (zs[0].clone(), setup.hermite_z(sg, tf0, t)) {
-            hist.push((z.iter().zip(&h).map(|(a, b)| a - b).collect(), z));
+            hist.push((deviation(&z, &h), z));
         }
         for step in 1..n {
             let k = (step as isize * dir).rem_euclid(n as isize) as usize;
@@ -175,18 +182,16 @@ pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
                 [(d1, _)] => d1.clone(),
                 [] => break,
             };
-            let lift = |d: &Vec<f64>| -> Vec<f64> {
-                let mut z: Vec<f64> = d.iter().zip(&h).map(|(a, b)| a + b).collect();
-                z[0] = tfk;
-                z[1] = t;
-                z
-            };
             sys.fixed_phase = Some(tfk);
-            let mut got = solver.solve::<_, M>(&sys, &lift(&d))?;
+            let mut got = solver
+                .solve::<_, M>(&sys, &lifted(&d, &h, tfk, t))?
+                .map(|z| (sys.last_cost.get() + setup.c * t, z));
             if got.is_none() {
                 if let Some((d1, _)) = hist.last() {
                     solver.forget_jacobian();
-                    got = solver.solve::<_, M>(&sys, &lift(d1))?;
+                    got = solver
+                        .solve::<_, M>(&sys, &lifted(d1, &h, tfk, t))?
+                        .map(|z| (sys.last_cost.get() + setup.c * t, z));
                 }
             }
             // still nothing: continue from the last solved node in sub-steps of t_f
@@ -195,41 +200,28 @@ pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
                     let tf_last =
                         tf_at((((step - 1) as isize) * dir).rem_euclid(n as isize) as usize);
                     let dtf = period * dir as f64 / n as f64;
-                    'parts: for parts in [3_usize, 9] {
-                        let mut d = d1.clone();
-                        for q in 1..=parts {
-                            let tq = tf_last + dtf * q as f64 / parts as f64;
-                            let Some(hq) = setup.hermite_z(sg, tq, t) else {
-                                continue 'parts;
-                            };
-                            let mut zq: Vec<f64> = d.iter().zip(&hq).map(|(a, b)| a + b).collect();
-                            zq[0] = tq;
-                            zq[1] = t;
-                            sys.fixed_phase = Some(tq);
-                            solver.forget_jacobian();
-                            let Some(z) = solver.solve::<_, M>(&sys, &zq)? else {
-                                continue 'parts;
-                            };
-                            d = z.iter().zip(&hq).map(|(a, b)| a - b).collect();
-                            if q == parts {
-                                let mut z = z;
-                                z[0] = tfk;
-                                got = Some(z);
-                                break 'parts;
-                            }
+                    for parts in [3_usize, 9] {
+                        let path: Vec<(f64, f64)> = (1..=parts)
+                            .map(|q| (tf_last + dtf * q as f64 / parts as f64, t))
+                            .collect();
+                        if let Some((v, mut z)) =
+                            march::<_, N, M>(sg, setup, &mut solver, d1, &path, &mut hop_evals)?
+                        {
+                            z[0] = tfk;
+                            got = Some((v, z));
+                            break;
                         }
                     }
                 }
             }
-            let Some(z) = got else {
+            let Some((v, z)) = got else {
                 break;
             };
-            let v = sys.last_cost.get() + setup.c * t;
             if !v.is_finite() {
                 break;
             }
             value[k] = v;
-            hist.push((z.iter().zip(&h).map(|(a, b)| a - b).collect(), z.clone()));
+            hist.push((deviation(&z, &h), z.clone()));
             if hist.len() > 2 {
                 hist.remove(0);
             }
@@ -243,5 +235,5 @@ pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
         .filter(|&(_, i)| i != 0 && value[i] < reference * (1.0 - 1e-9))
         .filter_map(|(_, i)| zs[i].clone().map(|z| Candidate { z }))
         .collect();
-    Ok((out, sys.rhs_evals()))
+    Ok((out, sys.rhs_evals() + hop_evals))
 }
