@@ -1,8 +1,11 @@
 //! Globalized Newton iterations for square shooting systems, with exact Jacobians.
 //!
-//! The Jacobian is one evaluation of the residual in `Dual<M>` (one derivative lane per unknown)
-//! through the whole integration; `M` must equal [`System::dim`] (checked at run time, since
-//! stable Rust cannot compute `M = 2N + 2` from `N`). Trial points are evaluated in `f64`.
+//! The Jacobian is exact, by chunked forward mode: the residual is evaluated through the whole
+//! integration in `Dual<M>`, one derivative lane per unknown of a chunk of `M` unknowns, so a
+//! system of `n` unknowns costs `⌈n / M⌉` dual evaluations. `M = n` (one chunk) is fastest; a
+//! smaller fixed `M` lets a large geometry be compiled for a single dual type whatever the
+//! number of unknowns (the idea of ForwardDiff's chunk size). Trial points are evaluated in
+//! `f64`.
 //!
 //! * [`Method::Newton`]: full Newton step (LU), backtracking (halving) on ½‖R‖² with the Armijo
 //!   condition;
@@ -86,37 +89,83 @@ pub struct NewtonReport {
     pub outcome: Outcome,
 }
 
-/// The dual dimension does not match the system.
+/// The dual width is zero, or the start point does not have the system's dimension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error, serde::Serialize)]
-#[error("dual dimension M = {m} does not match the {unknowns} unknowns of the system")]
+#[error("dual width M = {m} or start point does not fit the {unknowns} unknowns of the system")]
 pub struct DimensionMismatch {
-    /// The const generic M.
+    /// The const generic M (derivative lanes per Jacobian chunk).
     pub m: usize,
     /// The system's dimension.
     pub unknowns: usize,
 }
 
-/// Residual and exact Jacobian at `z`.
+/// Seed `zd` with `z`, the unknowns `first .. first + M` as the `M` derivative lanes.
+fn seed_chunk<const M: usize>(zd: &mut [Dual<M>], z: &[f64], first: usize) {
+    for (k, (d, &x)) in zd.iter_mut().zip(z).enumerate() {
+        *d = match k.checked_sub(first) {
+            Some(lane) if lane < M => Dual::variable(x, lane),
+            _ => Dual::constant(x),
+        };
+    }
+}
+
+/// Residual and exact Jacobian at `z`, by chunked forward mode: the residual is evaluated in
+/// `Dual<M>` once per chunk of `M` unknowns (`⌈n / M⌉` evaluations for `n` unknowns), each
+/// giving `M` columns. The residual is the real part of the first chunk.
 ///
 /// # Errors
-/// [`EvalError`] from the residual.
+/// [`EvalError`] from the residual, [`EvalError::NonFinite`] for a non-finite Jacobian.
 pub fn jacobian<Sys: System, const M: usize>(
     sys: &Sys,
     z: &[f64],
 ) -> Result<(DVector<f64>, DMatrix<f64>), EvalError> {
-    let zd: Vec<Dual<M>> = z
-        .iter()
-        .enumerate()
-        .map(|(k, &x)| Dual::variable(x, k))
-        .collect();
-    let mut out = vec![Dual::<M>::constant(0.0); M];
-    sys.residual(&zd, &mut out)?;
-    let r = DVector::from_iterator(M, out.iter().map(|d| d.re));
-    let j = DMatrix::from_fn(M, M, |i, k| out[i].du[k]);
+    let n = z.len();
+    let mut zd = vec![Dual::<M>::constant(0.0); n];
+    let mut out = vec![Dual::<M>::constant(0.0); n];
+    let mut r = DVector::zeros(n);
+    let mut j = DMatrix::zeros(n, n);
+    for first in (0..n).step_by(M.max(1)) {
+        seed_chunk(&mut zd, z, first);
+        sys.residual(&zd, &mut out)?;
+        if first == 0 {
+            r = DVector::from_iterator(n, out.iter().map(|d| d.re));
+        }
+        for (i, o) in out.iter().enumerate() {
+            for (lane, &d) in o.du.iter().enumerate().take(n - first) {
+                j[(i, first + lane)] = d;
+            }
+        }
+    }
     if j.iter().any(|x| !x.is_finite()) {
         return Err(EvalError::NonFinite);
     }
     Ok((r, j))
+}
+
+/// Value and exact gradient of a scalar function of `z`, by chunked forward mode as
+/// [`jacobian`].
+///
+/// # Errors
+/// Whatever `f` returns.
+pub fn gradient<const M: usize, E>(
+    z: &[f64],
+    mut f: impl FnMut(&[Dual<M>]) -> Result<Dual<M>, E>,
+) -> Result<(f64, DVector<f64>), E> {
+    let n = z.len();
+    let mut zd = vec![Dual::<M>::constant(0.0); n];
+    let mut g = DVector::zeros(n);
+    let mut value = 0.0;
+    for first in (0..n).step_by(M.max(1)) {
+        seed_chunk(&mut zd, z, first);
+        let v = f(&zd)?;
+        if first == 0 {
+            value = v.re;
+        }
+        for (lane, &d) in v.du.iter().enumerate().take(n - first) {
+            g[first + lane] = d;
+        }
+    }
+    Ok((value, g))
 }
 
 fn residual_f64<Sys: System>(sys: &Sys, z: &[f64]) -> Result<DVector<f64>, EvalError> {
@@ -171,7 +220,7 @@ pub fn solve<Sys: System, const M: usize>(
     z0: &[f64],
     opts: &NewtonOptions,
 ) -> Result<NewtonReport, DimensionMismatch> {
-    if M != sys.dim() || z0.len() != M {
+    if M == 0 || z0.len() != sys.dim() {
         return Err(DimensionMismatch {
             m: M,
             unknowns: sys.dim(),

@@ -4,12 +4,11 @@
 //!
 //! F is an exact-penalty objective: non-smooth where the boundary error vanishes, and its
 //! minimizer need not satisfy the boundary conditions (docs/splines.md §3.3). It is minimized by
-//! projected BFGS with an Armijo backtracking line search on exact gradients (one `Dual<M>`
-//! integration per iteration); the caller reports the remaining boundary error.
+//! projected BFGS with an Armijo backtracking line search on exact gradients (chunked `Dual<M>`
+//! integrations per iteration); the caller reports the remaining boundary error.
 
 use super::systems::SplineSystem;
 use super::EvalError;
-use crate::dual::Dual;
 use crate::geometry::Geometry;
 use crate::ode::Step;
 use crate::problem::cubic;
@@ -106,26 +105,21 @@ pub fn minimize<G: Geometry<N>, const N: usize, const M: usize>(
     z0: &[f64],
     opts: &PaperOptions,
 ) -> Result<PaperReport, EvalError> {
+    let n = z0.len();
     let value_grad = |z: &[f64]| -> Result<(f64, DVector<f64>), EvalError> {
-        let zd: Vec<Dual<M>> = z
-            .iter()
-            .enumerate()
-            .map(|(k, &x)| Dual::variable(x, k))
-            .collect();
-        let f = objective(sys, &zd, cost_scale)?;
-        Ok((f.re, DVector::from_iterator(M, f.du)))
+        crate::shoot::newton::gradient::<M, _>(z, |zd| objective(sys, zd, cost_scale))
     };
     let mut z = z0.to_vec();
     project(&mut z, opts);
     let (mut f, mut g) = value_grad(&z)?;
-    let mut h_inv = DMatrix::<f64>::identity(M, M);
+    let mut h_inv = DMatrix::<f64>::identity(n, n);
     let mut iterations = 0;
     let mut stop = PaperStop::IterationLimit;
     while iterations < opts.max_iterations {
         iterations += 1;
         let mut dir = -(&h_inv * &g);
         if dir.dot(&g) >= 0.0 {
-            h_inv = DMatrix::identity(M, M);
+            h_inv = DMatrix::identity(n, n);
             dir = -g.clone();
         }
         let mut alpha = 1.0;
@@ -137,7 +131,7 @@ pub fn minimize<G: Geometry<N>, const N: usize, const M: usize>(
                 .map(|(a, b)| a + alpha * b)
                 .collect();
             project(&mut trial, opts);
-            let step = DVector::from_iterator(M, trial.iter().zip(&z).map(|(a, b)| a - b));
+            let step = DVector::from_iterator(n, trial.iter().zip(&z).map(|(a, b)| a - b));
             if let Ok(ft) = objective(sys, &trial, cost_scale) {
                 if ft <= f + 1e-4 * g.dot(&step) {
                     accepted = Some((trial, step, ft));
@@ -155,7 +149,7 @@ pub fn minimize<G: Geometry<N>, const N: usize, const M: usize>(
         let sy = step.dot(&y);
         if sy > 1e-12 * step.norm() * y.norm() {
             let rho = 1.0 / sy;
-            let i = DMatrix::<f64>::identity(M, M);
+            let i = DMatrix::<f64>::identity(n, n);
             let a = &i - rho * &step * y.transpose();
             let b = &i - rho * &y * step.transpose();
             h_inv = &a * &h_inv * &b + rho * &step * step.transpose();

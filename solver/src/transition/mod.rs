@@ -138,12 +138,17 @@ pub fn solve_transition<G: Geometry<N>, const N: usize>(
     dispatch!(1, 2, 3, 4, 5, 6)
 }
 
-/// [`solve_transition`] with the dual-number widths given: `MG = N + 1` lanes for the geodesic's
-/// unknowns `(t_f, v₀)` and `MS = 2N + 2` for the splines' `(t_f, T, p₀, q₀)`. Each call
-/// instantiates the solver once per problem kind.
+/// [`solve_transition`] with the dual-number widths given: `MG` derivative lanes for the
+/// geodesic's `N + 1` unknowns `(t_f, v₀)` and `MS` for the splines' `2N + 2` unknowns
+/// `(t_f, T, p₀, q₀)`. Each call instantiates the solver once per problem kind.
+///
+/// The full widths (`MG = N + 1`, `MS = 2N + 2`) give each Jacobian in one dual evaluation.
+/// Smaller widths give the same Jacobian, exactly, by chunked forward mode
+/// (`⌈unknowns / width⌉` evaluations): `MG = MS = K` compiles a geometry for the single dual
+/// type `Dual<K>`, which bounds the compile time of large emitted geometries.
 ///
 /// # Errors
-/// As [`solve_transition`]; a width that does not match `N` is
+/// As [`solve_transition`]; a width of 0 or above the full width is
 /// [`TransitionError::UnsupportedDimension`].
 pub fn solve_transition_lanes<G: Geometry<N>, const N: usize, const MG: usize, const MS: usize>(
     geom: &G,
@@ -153,7 +158,7 @@ pub fn solve_transition_lanes<G: Geometry<N>, const N: usize, const MG: usize, c
     opts: &TransitionOptions,
 ) -> Result<Transition, TransitionError> {
     validate(opts, t0)?;
-    if MG != N + 1 || MS != 2 * N + 2 {
+    if MG == 0 || MG > N + 1 || MS == 0 || MS > 2 * N + 2 {
         return Err(TransitionError::UnsupportedDimension(N));
     }
     match (opts.cost, opts.formulation) {

@@ -26,7 +26,7 @@ const STALL_RATIO: f64 = 0.8;
 /// See [`STALL_RATIO`].
 const STALL_WINDOW: usize = 3;
 
-/// Quasi-Newton for grid nodes: the inverse Jacobian (from one `Dual<M>` evaluation) is kept
+/// Quasi-Newton for grid nodes: the inverse Jacobian (from one chunked `Dual<M>` Jacobian) is kept
 /// from node to node and improved by Broyden's update after every step; it is recomputed at the
 /// current point when the iteration stops contracting. Along a row of the landscape the shot's
 /// map is the same for every node, so most nodes cost a few `f64` shots.
@@ -62,14 +62,14 @@ impl NodeSolver {
     /// residual evaluation is always at the returned point.
     ///
     /// # Errors
-    /// [`DimensionMismatch`] when `M` is not the system's dimension.
+    /// [`DimensionMismatch`] when `M` is 0 or `z0` does not have the system's dimension.
     pub(super) fn solve<Sys: System, const M: usize>(
         &mut self,
         sys: &Sys,
         z0: &[f64],
     ) -> Result<Option<Vec<f64>>, DimensionMismatch> {
         use nalgebra::DVector;
-        if M != sys.dim() || z0.len() != M {
+        if M == 0 || z0.len() != sys.dim() {
             return Err(DimensionMismatch {
                 m: M,
                 unknowns: sys.dim(),
@@ -78,7 +78,7 @@ impl NodeSolver {
         let max_norm = |r: &DVector<f64>| crate::shoot::newton::max_abs(r.iter().copied());
         let sq = |r: &DVector<f64>| r.norm_squared();
         let mut z = z0.to_vec();
-        let mut buf = vec![0.0; M];
+        let mut buf = vec![0.0; z0.len()];
         let counts = &self.counts;
         let mut eval = |z: &[f64]| -> Option<DVector<f64>> {
             let (a, b) = counts.get();
@@ -153,8 +153,10 @@ impl NodeSolver {
                 Some((trial, rt, ratio)) => {
                     // Broyden's good update of the inverse: H += (s − H y) sᵀH / (sᵀ H y)
                     if let Some(h) = self.lu.as_mut() {
-                        let sv =
-                            DVector::from_iterator(M, trial.iter().zip(&z).map(|(a, b)| a - b));
+                        let sv = DVector::from_iterator(
+                            z.len(),
+                            trial.iter().zip(&z).map(|(a, b)| a - b),
+                        );
                         let y = &rt - &rv;
                         let hy = &*h * &y;
                         let denom = sv.dot(&hy);

@@ -25,8 +25,8 @@ pub(super) fn solve_paper<G: Geometry<N>, const N: usize, const M: usize>(
     let (setup, sg, c_phys, lambda) = spline::spline_setup(geom, kind, from, t0, to, opts)?;
     let sys = setup.system(&sg, setup.c, opts.fixed_duration);
     let scale = lambda.powf(opts.cost.scale_power());
-    let mut lower = vec![f64::NEG_INFINITY; M];
-    let mut upper = vec![f64::INFINITY; M];
+    let mut lower = vec![f64::NEG_INFINITY; 2 * N + 2];
+    let mut upper = vec![f64::INFINITY; 2 * N + 2];
     let (lo, hi) = match opts.fixed_duration {
         Some(t) => (t, t),
         None => (0.02 * to.period, MAX_DURATION_PERIODS * to.period),

@@ -110,7 +110,7 @@ impl<const N: usize> SplineSetup<'_, N> {
     ) -> Option<Vec<f64>> {
         let mut sys = self.system(geom, self.c, self.opts.fixed_duration);
         sys.tol = loose_tolerances(&self.opts.ode);
-        let mut r = vec![0.0; M];
+        let mut r = vec![0.0; 2 * N + 2];
         let mut t = t;
         let mut out = None;
         for _ in 0..=START_SHRINKS {
@@ -207,7 +207,7 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     opts: &TransitionOptions,
 ) -> Result<Transition, TransitionError> {
     let kind = spline_kind(opts)?;
-    if M != 2 * N + 2 {
+    if M == 0 || M > 2 * N + 2 {
         return Err(DimensionMismatch {
             m: M,
             unknowns: 2 * N + 2,
