@@ -3,11 +3,12 @@
 use crate::cli::{CostKind, FormulationArg, SearchArg, TransitionArgs};
 use crate::error::CliError;
 use crate::systems::{visit_selected, SystemMeta, SystemVisitor};
+use gaitspline_solver::scenario::transition_poses;
 use gaitspline_solver::transition::{
     solve_transition_lanes, CostKind as SolverCost, FailureReason, Formulation, Landscape,
     LocalOptimum, Search, SolveMethod, Status, Transition, TransitionOptions,
 };
-use gaitspline_solver::{reconstruct, Gait, GaitLibrary, Geometry, Pose};
+use gaitspline_solver::{Gait, GaitLibrary, Geometry};
 use serde::Serialize;
 use std::borrow::Cow;
 
@@ -130,26 +131,14 @@ pub struct Samples {
     pub pose: Vec<[f64; 3]>,
 }
 
-/// Samples of a solved transition, with the pose reconstructed through the connection.
+/// Samples of a solved transition, with the pose reconstructed through the connection by the
+/// solver's [`transition_poses`], the same integration as the demo's scenario playback
+/// (no pose when the trajectory is empty or malformed).
 pub fn samples_of<const N: usize, G: Geometry<N>>(geom: &G, tr: &Transition) -> Samples {
     let traj = &tr.trajectory;
-    let to_arr = |v: &Vec<f64>| -> [f64; N] {
-        let mut a = [0.0; N];
-        for (d, s) in a.iter_mut().zip(v) {
-            *d = *s;
-        }
-        a
-    };
-    let r: Vec<[f64; N]> = traj.r.iter().map(to_arr).collect();
-    let rdot: Vec<[f64; N]> = traj.rdot.iter().map(to_arr).collect();
-    let pose = if r.len() >= 2 && r.len() == traj.t.len() {
-        reconstruct(geom, &r, &rdot, &traj.t, Pose::IDENTITY)
-            .iter()
-            .map(|p| [p.x, p.y, p.theta])
-            .collect()
-    } else {
-        Vec::new()
-    };
+    let pose = transition_poses::<G, N>(geom, tr)
+        .map(|p| p.iter().map(|p| p.to_array()).collect())
+        .unwrap_or_default();
     Samples {
         t: traj.t.clone(),
         r: traj.r.clone(),

@@ -23,7 +23,7 @@ pub use geometry::{Fluid, Geometry, GeometryError, GeometryJet, Level, SystemInf
 pub use jet::{jet_from_metric_derivatives, sym_inverse};
 pub use ode::{integrate, OdeError, OdeStats, OdeVector, Step, Tolerances};
 pub use scalar::Scalar;
-pub use se2::{compose, exp_twist, reconstruct, Pose};
+pub use se2::{compose, exp_twist, inverse, reconstruct, relative, Pose};
 pub use system::{BaseFrame, SystemMeta};
 pub use transition::{
     solve_transition, solve_transition_lanes, CostKind, Formulation, Status, Transition,

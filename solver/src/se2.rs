@@ -21,6 +21,23 @@ impl Pose {
         y: 0.0,
         theta: 0.0,
     };
+
+    /// `[x, y, θ]`.
+    pub const fn to_array(self) -> [f64; 3] {
+        [self.x, self.y, self.theta]
+    }
+}
+
+impl From<[f64; 3]> for Pose {
+    fn from([x, y, theta]: [f64; 3]) -> Self {
+        Self { x, y, theta }
+    }
+}
+
+impl From<Pose> for [f64; 3] {
+    fn from(p: Pose) -> Self {
+        p.to_array()
+    }
 }
 
 /// `sin(w)/w` and `(1 − cos w)/w`, with series near 0.
@@ -54,12 +71,29 @@ pub fn compose(a: Pose, b: Pose) -> Pose {
     }
 }
 
+/// The group inverse: `compose(a, inverse(a))` is the identity.
+pub fn inverse(a: Pose) -> Pose {
+    let (s, c) = a.theta.sin_cos();
+    Pose {
+        x: -(c * a.x + s * a.y),
+        y: s * a.x - c * a.y,
+        theta: -a.theta,
+    }
+}
+
+/// The motion from `a` to `b` seen in `a`'s body frame, `a⁻¹ · b`.
+pub fn relative(a: Pose, b: Pose) -> Pose {
+    compose(inverse(a), b)
+}
+
 /// Integrate ġ = g (−A(r) ṙ)^ along a sampled shape path with the exponential midpoint rule:
-/// on each interval `[t_i, t_{i+1}]` the twist is `−A(r_mid) ṙ_mid` with
-/// `r_mid = (r_i + r_{i+1})/2` and `ṙ_mid = (ṙ_i + ṙ_{i+1})/2` when `rdot` has one rate per
-/// sample, else the finite difference `(r_{i+1} − r_i)/(t_{i+1} − t_i)`. Returns the pose at
-/// every sample, starting with `start`. Samples beyond the shorter of `r` and `t` are ignored.
-/// Second-order accurate; exact when the twist is constant.
+/// on each interval `[t_i, t_{i+1}]` the twist is `−A(r_mid) ṙ_mid`. When `rdot` has one rate
+/// per sample, `r_mid` and `ṙ_mid` are the midpoint values of the cubic Hermite interpolant of
+/// `(r, ṙ)` at both ends (exact for cubic paths, so the interpolation adds only O(h⁴)); else
+/// `r_mid = (r_i + r_{i+1})/2` and `ṙ_mid` is the chord `(r_{i+1} − r_i)/(t_{i+1} − t_i)`.
+/// Returns the pose at every sample, starting with `start`. Samples beyond the shorter of `r`
+/// and `t` are ignored; a zero time step leaves the pose unchanged. Second-order accurate;
+/// exact when the twist is constant.
 pub fn reconstruct<G: Geometry<N>, const N: usize>(
     geom: &G,
     r: &[[f64; N]],
@@ -80,14 +114,17 @@ pub fn reconstruct<G: Geometry<N>, const N: usize>(
         let mut mid = [0.0; N];
         let mut vel = [0.0; N];
         for j in 0..N {
-            mid[j] = 0.5 * (r[i][j] + r[i + 1][j]);
-            vel[j] = if use_rates {
-                0.5 * (rdot[i][j] + rdot[i + 1][j])
-            } else if dt != 0.0 {
-                (r[i + 1][j] - r[i][j]) / dt
+            let (r0, r1) = (r[i][j], r[i + 1][j]);
+            let chord = if dt != 0.0 { (r1 - r0) / dt } else { 0.0 };
+            if use_rates {
+                // The cubic Hermite interpolant of (r, ṙ) at both ends, at the midpoint.
+                let (v0, v1) = (rdot[i][j], rdot[i + 1][j]);
+                mid[j] = 0.5 * (r0 + r1) + 0.125 * dt * (v0 - v1);
+                vel[j] = 1.5 * chord - 0.25 * (v0 + v1);
             } else {
-                0.0
-            };
+                mid[j] = 0.5 * (r0 + r1);
+                vel[j] = chord;
+            }
         }
         let a = geom.connection(&mid);
         let mut xi = [0.0; 3];

@@ -2,6 +2,7 @@
 //! base frame's pose and the shape. Conventions of `docs/physics.md` §1 (link 1 is the
 //! tail, αⱼ is the angle of link j+1 relative to link j, counter-clockwise positive).
 
+use gaitspline_solver::se2;
 /// Which frame a swimmer's pose (x, y, θ) refers to: the solver's type, shared with the
 /// generated registry and the command line's system metadata.
 pub use gaitspline_solver::BaseFrame;
@@ -9,18 +10,14 @@ pub use gaitspline_solver::BaseFrame;
 /// A planar pose (x, y, θ).
 pub type Pose = [f64; 3];
 
+/// The group product on the array form, by the solver's [`gaitspline_solver::se2::compose`].
 fn compose(a: Pose, b: Pose) -> Pose {
-    let (c, s) = (a[2].cos(), a[2].sin());
-    [
-        a[0] + c * b[0] - s * b[1],
-        a[1] + s * b[0] + c * b[1],
-        a[2] + b[2],
-    ]
+    se2::compose(a.into(), b.into()).into()
 }
 
+/// The group inverse on the array form, by the solver's [`gaitspline_solver::se2::inverse`].
 fn inverse(a: Pose) -> Pose {
-    let (c, s) = (a[2].cos(), a[2].sin());
-    [-(c * a[0] + s * a[1]), -(-s * a[0] + c * a[1]), -a[2]]
+    se2::inverse(a.into()).into()
 }
 
 /// World poses (centre x, centre y, angle) of every link, for link lengths `lengths` (N),

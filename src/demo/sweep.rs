@@ -1,15 +1,16 @@
-//! The demo's work: the scenario jobs, solving them in parallel, and the Fig. 3 protocol's time
-//! series (one cycle of the current gait from phase 0, on to the start point, the transition,
-//! then one cycle of the target gait from the target phase).
+//! The demo's work: the scenario jobs, solving them in parallel, and each one's file: the record,
+//! the transition's samples and the Fig. 3 protocol's time series (one cycle of the current gait
+//! from phase 0, on to the start point, the transition, then one cycle of the target gait from
+//! the target phase), played back by the solver's [`gaitspline_solver::scenario`].
 
 use crate::cli::{CostKind, FormulationArg};
 use crate::demo::figures::Segment;
 use crate::demo::landscape_fig::{LandscapePicture, OptimumMark};
 use crate::systems::SystemMeta;
 use crate::transition_cmd::{solver_cost, solver_formulation, status_of};
-use gaitspline_solver::shoot::systems::{cost_rate, SplineKind};
-use gaitspline_solver::transition::{solve_transition_lanes, Transition, TransitionOptions};
-use gaitspline_solver::{exp_twist, Gait, Geometry, Pose};
+use gaitspline_solver::scenario::{play, play_lead, Playback};
+use gaitspline_solver::transition::{solve_transition_lanes, TransitionOptions};
+use gaitspline_solver::{Gait, Geometry};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -220,196 +221,16 @@ pub struct SweepSettings {
     pub gait_samples: usize,
 }
 
-fn arr<const N: usize>(v: &[f64]) -> [f64; N] {
-    let mut a = [0.0; N];
-    for (d, s) in a.iter_mut().zip(v) {
-        *d = *s;
+/// The demo's file image of a playback (the shape velocity is in the transition's own
+/// samples; the scenario keeps shape, pose and cost).
+fn series_of(pb: &Playback) -> ScenarioSeries {
+    ScenarioSeries {
+        t: pb.t.clone(),
+        segment: pb.segment.clone(),
+        r: pb.r.clone(),
+        pose: pb.pose.iter().map(|p| p.to_array()).collect(),
+        cost: pb.cost.clone(),
     }
-    a
-}
-
-fn spline_kind(c: CostKind) -> Option<SplineKind> {
-    match c {
-        CostKind::Path => None,
-        CostKind::Acceleration => Some(SplineKind::Cubic),
-        CostKind::Torque => Some(SplineKind::Effort),
-    }
-}
-
-/// Append samples of `gait` on `[s0, s0 + span]` (gait time) at scenario time offset `t_off`.
-#[allow(clippy::too_many_arguments)]
-fn push_gait<const N: usize, G: Geometry<N>>(
-    geom: &G,
-    gait: &Gait<N>,
-    cost: CostKind,
-    s0: f64,
-    span: f64,
-    t_off: f64,
-    per_period: usize,
-    seg: Segment,
-    out: &mut Vec<Sample<N>>,
-) {
-    if span <= 0.0 {
-        return;
-    }
-    let m = ((span / gait.period) * per_period as f64).ceil().max(2.0) as usize;
-    // Continuing the same segment: do not repeat the junction sample.
-    let first = usize::from(
-        out.last()
-            .is_some_and(|p| p.seg == seg && (p.t - t_off).abs() <= 1e-12),
-    );
-    for i in first..=m {
-        let s = s0 + span * i as f64 / m as f64;
-        let (x, xd, xdd) = (gait.eval(s, 0), gait.eval(s, 1), gait.eval(s, 2));
-        let rate = cost_rate(geom, spline_kind(cost), &x, &xd, &xdd).unwrap_or(f64::NAN);
-        out.push(Sample {
-            t: t_off + (s - s0),
-            r: x,
-            rate,
-            seg,
-        });
-    }
-}
-
-/// One scenario sample.
-#[derive(Clone, Copy, Debug)]
-struct Sample<const N: usize> {
-    t: f64,
-    r: [f64; N],
-    rate: f64,
-    seg: Segment,
-}
-
-/// The body twist ξ = −A(r) ṙ.
-fn twist<const N: usize, G: Geometry<N>>(geom: &G, r: &[f64; N], rdot: &[f64; N]) -> [f64; 3] {
-    let a = geom.connection(r);
-    let mut xi = [0.0; 3];
-    for (x, row) in xi.iter_mut().zip(&a) {
-        *x = -row.iter().zip(rdot).map(|(p, q)| p * q).sum::<f64>();
-    }
-    xi
-}
-
-/// Integrate ġ = g ξ̂ over consecutive samples with the exponential midpoint rule and the cost
-/// rate with the trapezoid rule.
-fn integrate_series<const N: usize, G: Geometry<N>>(
-    geom: &G,
-    samples: &[Sample<N>],
-) -> ScenarioSeries {
-    let mut out = ScenarioSeries::default();
-    let mut pose = Pose::IDENTITY;
-    let mut cost = 0.0;
-    for (k, s) in samples.iter().enumerate() {
-        if k > 0 {
-            let p = &samples[k - 1];
-            let dt = s.t - p.t;
-            if dt > 0.0 {
-                let mut mid = [0.0; N];
-                let mut vel = [0.0; N];
-                for i in 0..N {
-                    mid[i] = 0.5 * (p.r[i] + s.r[i]);
-                    vel[i] = (s.r[i] - p.r[i]) / dt;
-                }
-                let xi = twist(geom, &mid, &vel);
-                pose = gaitspline_solver::compose(
-                    pose,
-                    exp_twist([xi[0] * dt, xi[1] * dt, xi[2] * dt]),
-                );
-                cost += 0.5 * (p.rate + s.rate) * dt;
-            }
-        }
-        out.t.push(s.t);
-        out.segment.push(s.seg);
-        out.r.push(s.r.to_vec());
-        out.pose.push([pose.x, pose.y, pose.theta]);
-        out.cost.push(cost);
-    }
-    out
-}
-
-/// The Fig. 3 protocol's time series for a solved transition (or, when it failed, the current
-/// gait up to the start point only).
-pub fn scenario<const N: usize, G: Geometry<N>>(
-    geom: &G,
-    from: &Gait<N>,
-    to: &Gait<N>,
-    t0: f64,
-    cost: CostKind,
-    tr: Option<&Transition>,
-    per_period: usize,
-) -> (ScenarioSeries, Option<[f64; 2]>) {
-    let mut s: Vec<Sample<N>> = Vec::new();
-    // One full cycle from phase 0 (so that t = period is a sample), then on to the start point.
-    push_gait(
-        geom,
-        from,
-        cost,
-        0.0,
-        from.period,
-        0.0,
-        per_period,
-        Segment::Before,
-        &mut s,
-    );
-    push_gait(
-        geom,
-        from,
-        cost,
-        from.period,
-        t0,
-        from.period,
-        per_period,
-        Segment::Before,
-        &mut s,
-    );
-    let t_start = from.period + t0;
-    let Some(tr) = tr else {
-        return (integrate_series(geom, &s), None);
-    };
-    let traj = &tr.trajectory;
-    for (k, &t) in traj.t.iter().enumerate() {
-        let (Some(r), Some(rate)) = (traj.r.get(k), traj.cost_rate.get(k)) else {
-            continue;
-        };
-        s.push(Sample {
-            t: t_start + t,
-            r: arr(r),
-            rate: *rate,
-            seg: Segment::Transition,
-        });
-    }
-    let t_end = t_start + tr.duration;
-    push_gait(
-        geom,
-        to,
-        cost,
-        tr.t_f,
-        to.period,
-        t_end,
-        per_period,
-        Segment::After,
-        &mut s,
-    );
-    (integrate_series(geom, &s), Some([t_start, t_end]))
-}
-
-/// Net displacement over the transition alone, in the frame at its start.
-fn transition_displacement(series: &ScenarioSeries) -> [f64; 3] {
-    let idx: Vec<usize> = series
-        .segment
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| **s == Segment::Transition)
-        .map(|(i, _)| i)
-        .collect();
-    let (Some(&a), Some(&b)) = (idx.first(), idx.last()) else {
-        return [0.0; 3];
-    };
-    let p = series.pose[a];
-    let q = series.pose[b];
-    let (c, s) = (p[2].cos(), p[2].sin());
-    let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-    [c * dx + s * dy, -s * dx + c * dy, q[2] - p[2]]
 }
 
 /// Solve one job and assemble its file.
@@ -490,24 +311,32 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
             (None, TransitionSamples::default())
         }
     };
-    let converged = record.status == "converged";
-    let (series, window) = scenario(
-        geom,
-        from,
-        to,
-        t0,
-        job.cost,
-        tr.as_ref().filter(|_| converged),
-        settings.gait_samples,
-    );
-    if converged {
-        if let Some(p) = series.pose.last() {
-            record.net_x = p[0];
-            record.net_y = p[1];
-            record.net_theta = p[2];
+    // The Fig. 3 protocol, played by the solver: a converged transition between its gaits, else
+    // the current gait up to the start point only.
+    let played = match tr.as_ref().filter(|_| record.status == "converged") {
+        Some(tr) => play(geom, from, to, tr, settings.gait_samples),
+        None => play_lead(geom, from, t0, solver_cost(job.cost), settings.gait_samples),
+    };
+    let (series, window) = match played {
+        Ok(pb) => {
+            if pb.window.is_some() {
+                if let Some(p) = pb.pose.last() {
+                    record.net_x = p.x;
+                    record.net_y = p.y;
+                    record.net_theta = p.theta;
+                }
+                if let Some(d) = pb.transition_displacement() {
+                    record.transition_displacement = d.to_array();
+                }
+            }
+            (series_of(&pb), pb.window)
         }
-        record.transition_displacement = transition_displacement(&series);
-    }
+        Err(e) => {
+            let sep = if record.reason.is_empty() { "" } else { "; " };
+            record.reason = format!("{}{sep}playback: {e}", record.reason);
+            (ScenarioSeries::default(), None)
+        }
+    };
     let (local_optima, landscape) = match &tr {
         Some(tr) => (
             tr.local_optima

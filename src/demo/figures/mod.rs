@@ -146,17 +146,8 @@ pub struct BodySnapshot {
     pub segment: Segment,
 }
 
-/// The three parts of a scenario.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Segment {
-    /// The current gait (forward), before the transition.
-    Before,
-    /// The transition.
-    Transition,
-    /// The target gait (turning), after the transition.
-    After,
-}
+/// The three parts of a scenario (the solver's playback type).
+pub use gaitspline_solver::scenario::Segment;
 
 /// A figure's files.
 #[derive(Clone, Debug)]
