@@ -29,8 +29,8 @@ use std::path::{Path, PathBuf};
 
 /// Margin kept from every joint limit, in radians.
 const MARGIN: f64 = 0.25;
-/// Samples per period when scoring a gait (the exponential midpoint rule's error is
-/// second order in the step; the periodic trapezoid rule for `L` converges spectrally).
+/// Samples per period when scoring a gait (the pose reconstruction with rates is fourth order
+/// in the step; the periodic trapezoid rule for `L` converges spectrally).
 const SAMPLES: usize = 400;
 /// Shapes per period checked for self-contact.
 const CONTACT_SAMPLES: usize = 200;

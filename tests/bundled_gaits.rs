@@ -14,7 +14,8 @@ use gaitspline::solver::{reconstruct, Fluid, Gait, GaitLibrary, Geometry, Pose};
 use gaitspline::tape_geometry::TapeGeometry;
 use std::path::{Path, PathBuf};
 
-/// Steps per cycle for the pose reconstruction (second-order rule: error ~1e-6 here).
+/// Steps per cycle for the pose reconstruction (fourth-order rule with rates: error far below
+/// the checks' margins here).
 const CYCLE_SAMPLES: usize = 2000;
 /// Samples per period for the joint-limit check.
 const LIMIT_SAMPLES: usize = 20_000;

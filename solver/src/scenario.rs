@@ -7,9 +7,9 @@
 //!
 //! Every sample carries the exact shape velocity: the gaits' own derivatives on the gait
 //! segments, the transition's sampled ṙ (the ODE state) on the transition. The body pose is
-//! integrated on SE(2) with the geometry's local connection by [`reconstruct`] (exponential
-//! midpoint rule on those velocities); the accumulated cost by the trapezoid rule on the cost
-//! rate of the transition's cost kind.
+//! integrated on SE(2) with the geometry's local connection by [`reconstruct`] (fourth-order
+//! Magnus steps on the Hermite interpolant of the samples and those velocities); the
+//! accumulated cost by the trapezoid rule on the cost rate of the transition's cost kind.
 //!
 //! Each segment holds both of its ends, so the two junction times appear twice: once as the
 //! last sample of the segment before, once as the first of the segment after (same time and

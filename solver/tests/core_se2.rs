@@ -1,9 +1,9 @@
-//! SE(2): the exponential and the product against 3×3 matrices; reconstruction.
+//! SE(2): the exponential, the product and the inverse against 3×3 matrices; reconstruction.
 
 #![allow(clippy::needless_range_loop)] // tensor index arithmetic reads best with indices
 
 use gaitspline_solver::geometry::{Geometry, GeometryError, GeometryJet, Level, SystemInfo};
-use gaitspline_solver::se2::{compose, exp_twist, reconstruct, Pose};
+use gaitspline_solver::se2::{compose, exp_twist, inverse, reconstruct, relative, Pose};
 use gaitspline_solver::{Fluid, Scalar};
 
 type M3 = [[f64; 3]; 3];
@@ -99,6 +99,31 @@ fn compose_is_the_matrix_product() {
     assert!(close(e, &matrix(exp_twist(xi)), 1e-14));
 }
 
+#[test]
+fn inverse_is_the_matrix_inverse() {
+    let a = Pose {
+        x: 0.7,
+        y: -1.2,
+        theta: 2.2,
+    };
+    let b = Pose {
+        x: -0.4,
+        y: 0.9,
+        theta: -0.6,
+    };
+    // M(a) M(a⁻¹) = I, and a⁻¹ (a b) = b.
+    let id = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    assert!(close(
+        Pose::IDENTITY,
+        &mul(&matrix(a), &matrix(inverse(a))),
+        1e-14
+    ));
+    assert!(close(compose(inverse(a), a), &id, 1e-14));
+    assert!(close(relative(a, compose(a, b)), &matrix(b), 1e-14));
+    assert_eq!(Pose::from(a.to_array()), a);
+    assert_eq!(<[f64; 3]>::from(b), [b.x, b.y, b.theta]);
+}
+
 /// A geometry with a shape-dependent local connection A(r) = A0 + r₁ A1 (flat metric).
 struct Connected {
     a0: [[f64; 2]; 3],
@@ -174,27 +199,36 @@ fn constant_twist_is_reconstructed_exactly() {
 }
 
 #[test]
-fn reconstruction_converges_at_second_order() {
+fn reconstruction_converges_at_fourth_order_with_rates_and_second_without() {
     let geom = Connected {
         a0: A0,
         a1: [[0.3, 0.1], [-0.2, 0.4], [0.5, -0.3]],
     };
-    let run = |n: usize| {
+    let run = |n: usize, rates: bool| {
         let t: Vec<f64> = (0..=n).map(|i| 2.0 * i as f64 / n as f64).collect();
         let r: Vec<[f64; 2]> = t.iter().map(|&t| [t.sin(), (2.0 * t).cos()]).collect();
         let rd: Vec<[f64; 2]> = t
             .iter()
             .map(|&t| [t.cos(), -2.0 * (2.0 * t).sin()])
             .collect();
-        *reconstruct(&geom, &r, &rd, &t, Pose::IDENTITY)
+        *reconstruct(&geom, &r, if rates { &rd } else { &[] }, &t, Pose::IDENTITY)
             .last()
             .unwrap()
     };
     let d = |a: Pose, b: Pose| (a.x - b.x).abs() + (a.y - b.y).abs() + (a.theta - b.theta).abs();
-    let (p1, p2, p4, p8) = (run(50), run(100), run(200), run(400));
-    let ratio = d(p1, p4) / d(p2, p8);
-    assert!(
-        (3.5..4.5).contains(&ratio),
-        "convergence ratio {ratio}, expected ≈ 4"
-    );
+    for (rates, order) in [(true, 16.0), (false, 4.0)] {
+        let (p1, p2, p4, p8) = (
+            run(25, rates),
+            run(50, rates),
+            run(100, rates),
+            run(200, rates),
+        );
+        let ratio = d(p1, p4) / d(p2, p8);
+        assert!(
+            (0.85 * order..1.15 * order).contains(&ratio),
+            "rates {rates}: convergence ratio {ratio}, expected ≈ {order}"
+        );
+    }
+    // Both rules converge to the same motion.
+    assert!(d(run(400, true), run(3200, false)) < 1e-5);
 }

@@ -159,10 +159,11 @@ fn played_poses_match_closed_form_body_motion() {
                     .max((p.y - exact.y).abs())
                     .max((p.theta - exact.theta).abs());
             }
-            // Second-order rule, ~400 steps per cycle: the error is O(1e-5); a wrong or missing
-            // velocity anywhere would be O(0.1).
+            // Fourth-order rule on the Hermite interpolant, ~400 steps per cycle: the error is
+            // O(1e-10) here (the old midpoint rules were O(1e-5)); a wrong or missing velocity
+            // anywhere would be O(0.1).
             assert!(
-                worst < 1e-4,
+                worst < 1e-8,
                 "{:?}, rotate {rotate}: pose error {worst}",
                 tr.cost_kind
             );
