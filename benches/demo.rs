@@ -19,7 +19,8 @@ fn demo_sweep(c: &mut Criterion) {
     group.bench_function(format!("sweep_{points}_points"), |b| {
         b.iter(|| {
             let args = DemoArgs {
-                out: out.clone(),
+                links: 3,
+                out: Some(out.clone()),
                 points,
                 formulation: FormulationArg::WellPosed,
                 jobs: None,

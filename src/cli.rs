@@ -19,7 +19,8 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Solve one optimal gait transition and print the result.
     Transition(TransitionArgs),
-    /// Run the paper's Fig. 3 scenario for both three-link swimmers and write results + figures.
+    /// Run the paper's Fig. 3 scenario (three-link swimmers; `--links N` for 4 to 6) and write
+    /// results + figures.
     Demo(DemoArgs),
     /// Print the instruction counts of every derived quantity of a spec.
     CodegenStats(CodegenStatsArgs),
@@ -171,12 +172,17 @@ pub struct LandscapeArgs {
     pub out: PathBuf,
 }
 
-/// `gaitspline demo [--out DIR] [--points 12] [--formulation …] [--jobs N]`.
+/// `gaitspline demo [--links 3] [--out DIR] [--points 12] [--formulation …] [--jobs N]`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Output directory.
-    #[arg(long, default_value = "out/demo")]
-    pub out: PathBuf,
+    /// Number of links of the swimmers (3 to 6): the bundled `<n>_link_viscous` and
+    /// `<n>_link_perfect` systems with the bundled gaits for that link count. 3 is the paper's
+    /// scenario.
+    #[arg(long, default_value_t = 3)]
+    pub links: usize,
+    /// Output directory (default: `out/demo` for three links, `out/demo-<links>-link` otherwise).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Number of start points, evenly spaced in phase on the forward gait.
     #[arg(long, default_value_t = 12)]
     pub points: usize,
@@ -199,6 +205,17 @@ pub struct DemoArgs {
     /// instead of solving.
     #[arg(long)]
     pub replot: bool,
+}
+
+impl DemoArgs {
+    /// The output directory: `--out`, or the default for the number of links.
+    pub fn out_dir(&self) -> PathBuf {
+        match &self.out {
+            Some(p) => p.clone(),
+            None if self.links == 3 => PathBuf::from("out/demo"),
+            None => PathBuf::from(format!("out/demo-{}-link", self.links)),
+        }
+    }
 }
 
 /// `gaitspline codegen-stats SPEC [--json]`.

@@ -42,7 +42,9 @@ pub fn solver_search(s: SearchArg) -> Search {
 /// 3: `inspect --json`, the demo's `summary.json` and its per-transition files carry the
 /// version too, and `summary.json` names the formulation as the command line does
 /// (`well-posed` / `paper`).
-pub const SCHEMA_VERSION: u32 = 3;
+///
+/// 4: the demo's `summary.json` names the swimmers' number of links (`links`, `demo --links`).
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// `"converged"` or `"not_converged"`, and the reason in words.
 pub fn status_of(t: &Transition) -> (&'static str, Option<String>) {

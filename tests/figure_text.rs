@@ -212,6 +212,9 @@ fn the_overview_title_is_rasterized() {
         gaits: vec![gait.clone()],
         metric: Vec::new(),
         runs: vec![run.clone()],
+        projection: None,
+        limit_slice: Vec::new(),
+        joints: None,
     };
     let files = write_overview(&dir, "overview", &[panel("left"), panel("right")])
         .expect("drawing needs no system font");

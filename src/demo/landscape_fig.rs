@@ -40,12 +40,21 @@ pub struct LandscapePicture {
     pub t_f: Vec<f64>,
     /// Duration rows (empty for a geodesic's `L(t_f)`).
     pub duration: Vec<f64>,
-    /// `value[row][column]`, `NaN` where not solved.
+    /// `value[row][column]`, `NaN` where not solved (`null` in JSON).
+    #[serde(deserialize_with = "de_grid")]
     pub value: Vec<Vec<f64>>,
     /// The target gait's period (the t_f axis spans one period).
     pub period: f64,
     /// The local optima.
     pub optima: Vec<OptimumMark>,
+}
+
+/// JSON writes NaN as `null`: read a grid's nulls back as NaN (for `demo --replot`).
+fn de_grid<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<Vec<f64>>, D::Error> {
+    let v: Vec<Vec<Option<f64>>> = Deserialize::deserialize(d)?;
+    Ok(v.into_iter()
+        .map(|r| r.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+        .collect())
 }
 
 fn e2s<E: std::fmt::Debug>(e: E) -> String {

@@ -1,11 +1,13 @@
 //! `gaitspline demo`: the paper's Fig. 3 scenario end to end.
 //!
-//! Both bundled three-link swimmers, the bundled forward and turning gaits, `points` start
-//! points evenly spaced in phase on the forward gait; the viscous swimmer's path-optimal
-//! transitions and the perfect-fluid swimmer's acceleration- and torque-optimal ones, all solved
-//! in parallel. Each scenario is one forward cycle from phase 0, on to the start point, the
-//! transition, then one turning cycle. Results, per-transition samples and figures are written
-//! atomically into the output directory.
+//! Both bundled swimmers of one link count (`--links`, three by default: the paper's), the
+//! bundled forward and turning gaits for that link count, `points` start points evenly spaced
+//! in phase on the forward gait; the viscous swimmer's path-optimal transitions and the
+//! perfect-fluid swimmer's acceleration- and torque-optimal ones, all solved in parallel. Each
+//! scenario is one forward cycle from phase 0, on to the start point, the transition, then one
+//! turning cycle. Results, per-transition samples and figures are written atomically into the
+//! output directory. With more than two joints the figures' shape panels show the gaits'
+//! principal plane ([`figures::ShapeProjection`]) and a joint-angle panel is added.
 
 pub mod body;
 pub mod figures;
@@ -17,7 +19,10 @@ use crate::cli::{CostKind, DemoArgs};
 use crate::error::CliError;
 use crate::systems::{visit_bundled, SystemMeta, SystemVisitor};
 use crate::transition_cmd::gait;
-use figures::{BodyPicture, BodySnapshot, GaitTrace, MetricGlyph, ProblemPanel, RunTrace, Segment};
+use figures::{
+    BodyPicture, BodySnapshot, GaitTrace, JointSeries, MetricGlyph, ProblemPanel, RunTrace,
+    Segment, ShapeProjection,
+};
 use gaitspline_solver::{GaitLibrary, Geometry, GeometryJet, Level};
 use indicatif::{ProgressBar, ProgressStyle};
 use output::Summary;
@@ -28,17 +33,42 @@ use std::sync::Mutex;
 use std::time::Instant;
 use sweep::{Job, SweepSettings, TransitionFile};
 
-/// The scenario's problems: (system, costs).
+/// The scenario's problems for each link count: (fluid of the system, costs). The systems are
+/// the bundled `<links>_link_<fluid>` ones.
 pub const PROBLEMS: [(&str, &[CostKind]); 2] = [
-    ("three_link_viscous", &[CostKind::Path]),
-    (
-        "three_link_perfect",
-        &[CostKind::Acceleration, CostKind::Torque],
-    ),
+    ("viscous", &[CostKind::Path]),
+    ("perfect", &[CostKind::Acceleration, CostKind::Torque]),
 ];
+
+/// The link counts the demo runs: those with bundled systems and gaits.
+pub const LINKS: std::ops::RangeInclusive<usize> = 3..=6;
+
+/// The bundled systems of the scenario for `links` links with their costs (None outside
+/// [`LINKS`]).
+pub fn problems(links: usize) -> Option<Vec<(String, &'static [CostKind])>> {
+    let word = match links {
+        3 => "three",
+        4 => "four",
+        5 => "five",
+        6 => "six",
+        _ => return None,
+    };
+    Some(
+        PROBLEMS
+            .iter()
+            .map(|(fluid, costs)| (format!("{word}_link_{fluid}"), *costs))
+            .collect(),
+    )
+}
 
 /// The shape-space window of the figures (rad): a margin around the specs' ±2.5 rad joint limits.
 pub const WINDOW: (f64, f64) = (-2.75, 2.75);
+
+/// Samples per gait period of the gaits drawn in shape space (and of the principal plane).
+const GAIT_SAMPLES: usize = 240;
+
+/// Cells per side of the grid of metric ellipses.
+const METRIC_CELLS: usize = 11;
 
 /// What one system contributes: its solved transitions and what the figures need from it.
 pub struct SystemOutcome {
@@ -46,10 +76,23 @@ pub struct SystemOutcome {
     pub meta: SystemMeta,
     /// Solved transitions, in job order.
     pub files: Vec<TransitionFile>,
-    /// The metric on a grid.
+    /// The shape panel's view of this system.
+    pub view: ShapeView,
+}
+
+/// What a system's shape panels draw besides the transitions.
+#[derive(Clone, Debug)]
+pub struct ShapeView {
+    /// The plane drawn (more than two joints) or None (the two joint angles).
+    pub projection: Option<ShapeProjection>,
+    /// The panel's window (both axes), in the panel's coordinates.
+    pub window: (f64, f64),
+    /// The metric on a grid (restricted to the plane when projected).
     pub metric: Vec<MetricGlyph>,
-    /// The two gaits, sampled.
+    /// The two gaits, sampled (projected when projected).
     pub gaits: Vec<GaitTrace>,
+    /// The joint limits' section by the plane (projected only).
+    pub limit_slice: Vec<[f64; 2]>,
 }
 
 /// Progress reporting: a bar on a terminal, plain lines otherwise.
@@ -133,7 +176,7 @@ struct SweepVisitor<'a> {
 }
 
 impl SystemVisitor for SweepVisitor<'_> {
-    type Output = Result<SystemOutcome, CliError>;
+    type Output = Result<(SystemMeta, Vec<TransitionFile>), CliError>;
     fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
         self,
         meta: &SystemMeta,
@@ -167,43 +210,146 @@ impl SystemVisitor for SweepVisitor<'_> {
                 &|f| progress.finished(f),
             ),
         };
-        // The metric field on an 11 × 11 grid (first two joints; others at 0).
+        Ok((meta.clone(), files))
+    }
+}
+
+/// Samples the metric and the gaits for a system's shape panels.
+struct ViewVisitor<'a> {
+    gaits: &'a GaitLibrary,
+    /// Every transition of the demo (all systems): a projected window covers them all, so the
+    /// columns share their axes.
+    files: &'a [TransitionFile],
+}
+
+impl SystemVisitor for ViewVisitor<'_> {
+    type Output = Result<ShapeView, CliError>;
+    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
+        self,
+        meta: &SystemMeta,
+        geom: &G,
+    ) -> Self::Output {
+        let from = gait::<N>(self.gaits, "forward")?;
+        let to = gait::<N>(self.gaits, "turning")?;
+        let sample = |g: &gaitspline_solver::Gait<N>| -> Vec<[f64; N]> {
+            (0..GAIT_SAMPLES)
+                .map(|k| g.eval(g.period * k as f64 / GAIT_SAMPLES as f64, 0))
+                .collect()
+        };
+        let (fs, ts) = (sample(&from), sample(&to));
+        let projection = if N > 2 {
+            let all: Vec<Vec<f64>> = fs.iter().chain(&ts).map(|r| r.to_vec()).collect();
+            ShapeProjection::principal(&all)
+        } else {
+            None
+        };
+        let Some(p) = projection else {
+            return Ok(joint_view(geom, &from.name, &fs, &to.name, &ts));
+        };
+        let gaits = vec![
+            GaitTrace {
+                name: from.name.clone(),
+                points: fs.iter().map(|r| p.project(r)).collect(),
+            },
+            GaitTrace {
+                name: to.name.clone(),
+                points: ts.iter().map(|r| p.project(r)).collect(),
+            },
+        ];
+        // A window symmetric about the gaits' mean covering the gaits and every converged
+        // transition, with a margin, rounded up to a quarter radian.
+        let reach = gaits
+            .iter()
+            .flat_map(|g| g.points.iter().copied())
+            .chain(
+                self.files
+                    .iter()
+                    .filter(|f| f.record.status == "converged")
+                    .flat_map(|f| f.transition.r.iter().map(|r| p.project(r))),
+            )
+            .flat_map(|c| c.into_iter())
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let half = (reach.max(0.25) * 1.12 * 4.0).ceil() / 4.0;
+        let window = (-half, half);
         let mut metric = Vec::new();
-        let cells = 11;
-        for i in 0..cells {
-            for j in 0..cells {
-                let span = WINDOW.1 - WINDOW.0;
-                let a = WINDOW.0 + span * (i as f64 + 0.5) / cells as f64;
-                let b = WINDOW.0 + span * (j as f64 + 0.5) / cells as f64;
+        for i in 0..METRIC_CELLS {
+            for j in 0..METRIC_CELLS {
+                let span = window.1 - window.0;
+                let a = window.0 + span * (i as f64 + 0.5) / METRIC_CELLS as f64;
+                let b = window.0 + span * (j as f64 + 0.5) / METRIC_CELLS as f64;
+                let lifted = p.lift([a, b]);
                 let mut r = [0.0; N];
-                if N >= 2 {
-                    r[0] = a;
-                    r[1] = b;
+                for (d, s) in r.iter_mut().zip(&lifted) {
+                    *d = *s;
                 }
                 let mut jet = GeometryJet::<f64, N>::default();
-                if N >= 2 && geom.eval(&r, Level::Metric, &mut jet).is_ok() {
+                if geom.eval(&r, Level::Metric, &mut jet).is_ok() {
                     metric.push(MetricGlyph {
                         at: [a, b],
-                        g: [[jet.g[0][0], jet.g[0][1]], [jet.g[1][0], jet.g[1][1]]],
+                        g: p.restrict(|i, j| jet.g[i][j]),
                     });
                 }
             }
         }
-        let trace = |g: &gaitspline_solver::Gait<N>| GaitTrace {
-            name: g.name.clone(),
-            points: (0..240)
-                .map(|k| {
-                    let x = g.eval(g.period * k as f64 / 240.0, 0);
-                    [x[0], if N >= 2 { x[1] } else { 0.0 }]
-                })
-                .collect(),
-        };
-        Ok(SystemOutcome {
-            meta: meta.clone(),
-            files,
+        let limit_slice = meta
+            .joint_limits
+            .as_ref()
+            .map(|l| p.limit_slice(l, window))
+            .unwrap_or_default();
+        Ok(ShapeView {
+            projection: Some(p),
+            window,
             metric,
-            gaits: vec![trace(&from), trace(&to)],
+            gaits,
+            limit_slice,
         })
+    }
+}
+
+/// The view of a swimmer with at most two joints: the joint angles themselves over [`WINDOW`].
+fn joint_view<const N: usize, G: Geometry<N>>(
+    geom: &G,
+    from: &str,
+    fs: &[[f64; N]],
+    to: &str,
+    ts: &[[f64; N]],
+) -> ShapeView {
+    // The metric field on an 11 × 11 grid (first two joints; others at 0).
+    let mut metric = Vec::new();
+    let cells = METRIC_CELLS;
+    for i in 0..cells {
+        for j in 0..cells {
+            let span = WINDOW.1 - WINDOW.0;
+            let a = WINDOW.0 + span * (i as f64 + 0.5) / cells as f64;
+            let b = WINDOW.0 + span * (j as f64 + 0.5) / cells as f64;
+            let mut r = [0.0; N];
+            if N >= 2 {
+                r[0] = a;
+                r[1] = b;
+            }
+            let mut jet = GeometryJet::<f64, N>::default();
+            if N >= 2 && geom.eval(&r, Level::Metric, &mut jet).is_ok() {
+                metric.push(MetricGlyph {
+                    at: [a, b],
+                    g: [[jet.g[0][0], jet.g[0][1]], [jet.g[1][0], jet.g[1][1]]],
+                });
+            }
+        }
+    }
+    let trace = |name: &str, xs: &[[f64; N]]| GaitTrace {
+        name: name.to_string(),
+        points: xs
+            .iter()
+            .map(|x| [x[0], if N >= 2 { x[1] } else { 0.0 }])
+            .collect(),
+    };
+    ShapeView {
+        projection: None,
+        window: WINDOW,
+        metric,
+        gaits: vec![trace(from, fs), trace(to, ts)],
+        limit_slice: Vec::new(),
     }
 }
 
@@ -251,11 +397,20 @@ pub fn panels(outcomes: &[SystemOutcome]) -> Vec<ProblemPanel> {
             .as_ref()
             .and_then(|l| l.first().copied())
             .map(|[lo, hi]| (lo, hi));
+        let view = &o.view;
+        // A shape in the panel's coordinates.
+        let flat = |r: &Vec<f64>| match &view.projection {
+            Some(p) => p.project(r),
+            None => [r[0], r.get(1).copied().unwrap_or(0.0)],
+        };
         for cost in costs {
-            let runs = o
+            let files: Vec<&TransitionFile> = o
                 .files
                 .iter()
                 .filter(|f| f.record.cost_kind == cost)
+                .collect();
+            let runs = files
+                .iter()
                 .map(|f| {
                     let s = &f.scenario;
                     let start = f
@@ -263,7 +418,7 @@ pub fn panels(outcomes: &[SystemOutcome]) -> Vec<ProblemPanel> {
                         .r
                         .first()
                         .or_else(|| s.r.last())
-                        .map(|r| [r[0], r.get(1).copied().unwrap_or(0.0)])
+                        .map(flat)
                         .unwrap_or([f64::NAN; 2]);
                     let ok = f.record.ok();
                     let converged = f.record.status == "converged";
@@ -272,11 +427,7 @@ pub fn panels(outcomes: &[SystemOutcome]) -> Vec<ProblemPanel> {
                         ok,
                         start,
                         transition: if converged {
-                            f.transition
-                                .r
-                                .iter()
-                                .map(|r| [r[0], r.get(1).copied().unwrap_or(0.0)])
-                                .collect()
+                            f.transition.r.iter().map(flat).collect()
                         } else {
                             Vec::new()
                         },
@@ -288,18 +439,49 @@ pub fn panels(outcomes: &[SystemOutcome]) -> Vec<ProblemPanel> {
                     }
                 })
                 .collect();
+            let joints = view.projection.as_ref().and_then(|_| {
+                let f = joint_scenario(&files)?;
+                Some(JointSeries {
+                    start_phase: f.record.start_phase,
+                    t: f.scenario.t.clone(),
+                    r: f.scenario.r.clone(),
+                    transition_window: f.transition_window.map(|[a, b]| (a, b)),
+                })
+            });
             out.push(ProblemPanel {
                 title: panel_title(&o.meta, cost),
                 cost_label: cost_label(&o.meta, cost),
-                window: WINDOW,
+                window: view.window,
                 joint_limits: limits,
-                gaits: o.gaits.clone(),
-                metric: o.metric.clone(),
+                gaits: view.gaits.clone(),
+                metric: view.metric.clone(),
                 runs,
+                projection: view.projection.clone(),
+                limit_slice: view.limit_slice.clone(),
+                joints,
             });
         }
     }
     out
+}
+
+/// The scenario whose joint angles a panel draws: the one closest to start phase 0.25 that
+/// converged within the joint limits, else the closest that converged, else the closest.
+fn joint_scenario<'a>(files: &[&'a TransitionFile]) -> Option<&'a TransitionFile> {
+    let rank = |f: &TransitionFile| {
+        let tier = if f.record.ok() {
+            0.0
+        } else if f.record.status == "converged" {
+            10.0
+        } else {
+            20.0
+        };
+        tier + (f.record.start_phase - 0.25).abs()
+    };
+    files
+        .iter()
+        .copied()
+        .min_by(|a, b| rank(a).total_cmp(&rank(b)))
 }
 
 /// The body-motion picture of one scenario: `per_period` snapshots over the last forward cycle
@@ -360,6 +542,17 @@ pub fn body_picture(meta: &SystemMeta, f: &TransitionFile, per_period: usize) ->
 
 /// Validate the demo's arguments.
 fn check_args(a: &DemoArgs) -> Result<(), CliError> {
+    if !LINKS.contains(&a.links) {
+        return Err(CliError::InvalidValue {
+            option: "--links",
+            message: format!(
+                "{} is not in {}..={} (the link counts with bundled swimmers and gaits)",
+                a.links,
+                LINKS.start(),
+                LINKS.end()
+            ),
+        });
+    }
     if a.points == 0 || a.points > 1000 {
         return Err(CliError::InvalidValue {
             option: "--points",
@@ -378,19 +571,21 @@ fn check_args(a: &DemoArgs) -> Result<(), CliError> {
             message: "0 worker threads".into(),
         });
     }
-    if a.out.exists() && !a.out.is_dir() {
+    let out = a.out_dir();
+    if out.exists() && !out.is_dir() {
         return Err(CliError::InvalidValue {
             option: "--out",
-            message: format!("{} exists and is not a directory", a.out.display()),
+            message: format!("{} exists and is not a directory", out.display()),
         });
     }
     Ok(())
 }
 
-/// Run the demo and return its summary (also written to `args.out`).
+/// Run the demo and return its summary (also written to `args.out_dir()`).
 pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
     check_args(args)?;
     let clock = Instant::now();
+    let out_dir = args.out_dir();
     let jobs = args
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -401,7 +596,11 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
             option: "--jobs",
             message: e.to_string(),
         })?;
-    let gaits = GaitLibrary::bundled_three_link();
+    let problems = problems(args.links).ok_or_else(|| CliError::InvalidValue {
+        option: "--links",
+        message: format!("no bundled swimmers of {} links", args.links),
+    })?;
+    let gaits = crate::transition_cmd::gaits_for(None, args.links)?.into_owned();
     let settings = SweepSettings {
         formulation: args.formulation,
         samples: 201,
@@ -409,14 +608,14 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
         tf_starts: args.tf_starts,
     };
     let preloaded = if args.replot {
-        Some(load_transitions(&args.out)?)
+        Some(load_transitions(&out_dir)?)
     } else {
         None
     };
-    let total: usize = PROBLEMS.iter().map(|(_, c)| c.len() * args.points).sum();
+    let total: usize = problems.iter().map(|(_, c)| c.len() * args.points).sum();
     let progress = Progress::new(total);
-    let outcomes: Vec<SystemOutcome> = pool.install(|| {
-        PROBLEMS
+    let solved: Vec<(SystemMeta, Vec<TransitionFile>)> = pool.install(|| {
+        problems
             .iter()
             .map(|(name, costs)| {
                 visit_bundled(
@@ -441,18 +640,31 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
     progress.finish();
     let solve_wall_seconds = clock.elapsed().as_secs_f64();
 
-    let owned: Vec<TransitionFile> = outcomes
+    let owned: Vec<TransitionFile> = solved
         .iter()
-        .flat_map(|o| o.files.iter().cloned())
+        .flat_map(|(_, files)| files.iter().cloned())
         .collect();
     if !args.replot {
-        output::write_transitions(&args.out, &owned)?;
+        output::write_transitions(&out_dir, &owned)?;
     }
     let mut figures_written = Vec::new();
     if !args.no_figures {
-        let fig = figures::write_overview(&args.out, "fig3_transitions", &panels(&outcomes))?;
+        let outcomes: Vec<SystemOutcome> = solved
+            .into_iter()
+            .map(|(meta, files)| {
+                let view = visit_bundled(
+                    &meta.name,
+                    ViewVisitor {
+                        gaits: &gaits,
+                        files: &owned,
+                    },
+                )??;
+                Ok(SystemOutcome { meta, files, view })
+            })
+            .collect::<Result<_, CliError>>()?;
+        let fig = figures::write_overview(&out_dir, "fig3_transitions", &panels(&outcomes))?;
         for p in [fig.svg, fig.png] {
-            figures_written.push(rel(&args.out, &p));
+            figures_written.push(rel(&out_dir, &p));
         }
         // one landscape per cost: the scenario with the most local optima (earliest on ties)
         for cost in ["path", "acceleration", "torque"] {
@@ -467,23 +679,24 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
                 .max_by_key(|f| (f.local_optima.len(), std::cmp::Reverse(f.record.point)));
             if let Some(pic) = pick.and_then(|f| f.landscape.as_ref()) {
                 let fig =
-                    landscape_fig::write_landscape(&args.out, &format!("landscape_{cost}"), pic)?;
+                    landscape_fig::write_landscape(&out_dir, &format!("landscape_{cost}"), pic)?;
                 for p in [fig.svg, fig.png] {
-                    figures_written.push(rel(&args.out, &p));
+                    figures_written.push(rel(&out_dir, &p));
                 }
             }
         }
         if let Some((meta, f)) = pick_body_scenario(&outcomes) {
             let pic = body_picture(meta, f, 4);
-            let fig = figures::write_body(&args.out, "body_motion", &pic)?;
+            let fig = figures::write_body(&out_dir, "body_motion", &pic)?;
             for p in [fig.svg, fig.png] {
-                figures_written.push(rel(&args.out, &p));
+                figures_written.push(rel(&out_dir, &p));
             }
         }
     }
     let records: Vec<_> = owned.iter().map(|f| f.record.clone()).collect();
     let summary = Summary {
         schema_version: crate::transition_cmd::SCHEMA_VERSION,
+        links: args.links,
         formulation: args.formulation,
         points: args.points,
         jobs,
@@ -493,7 +706,7 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
         transitions: records,
         figures: figures_written,
     };
-    output::write_summary(&args.out, &summary)?;
+    output::write_summary(&out_dir, &summary)?;
     Ok(summary)
 }
 
@@ -558,7 +771,7 @@ pub fn run(args: &DemoArgs) -> Result<(), CliError> {
         "{}",
         output::render_table(&summary.table, summary.wall_seconds)
     );
-    println!("outputs in {}", args.out.display());
+    println!("outputs in {}", args.out_dir().display());
     let failed = summary
         .transitions
         .iter()

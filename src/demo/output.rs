@@ -37,6 +37,8 @@ pub struct TableRow {
 pub struct Summary {
     /// The format's version ([`crate::transition_cmd::SCHEMA_VERSION`]).
     pub schema_version: u32,
+    /// Number of links of the swimmers (`--links`).
+    pub links: usize,
     /// The formulation.
     pub formulation: FormulationArg,
     /// Start points per problem.

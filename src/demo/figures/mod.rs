@@ -114,6 +114,30 @@ pub struct ProblemPanel {
     pub metric: Vec<MetricGlyph>,
     /// Scenarios.
     pub runs: Vec<RunTrace>,
+    /// More than two joints: the plane the shape panel shows. `gaits`, `metric` (the metric
+    /// restricted to the plane), the runs' `start` and `transition` and `window` are then in
+    /// its coordinates, and `joint_limits` is not drawn as a box (see `limit_slice`). `None`: the
+    /// panel's axes are the two joint angles themselves.
+    pub projection: Option<ShapeProjection>,
+    /// With a projection: the joint-limit box's section by the plane, a convex polygon in plane
+    /// coordinates (empty when not drawn).
+    pub limit_slice: Vec<[f64; 2]>,
+    /// More than two joints: one scenario's joint angles against time, drawn in a panel of
+    /// their own below the shape panel.
+    pub joints: Option<JointSeries>,
+}
+
+/// One scenario's joint angles against time.
+#[derive(Clone, Debug)]
+pub struct JointSeries {
+    /// The scenario's start phase t₀ (gait periods).
+    pub start_phase: f64,
+    /// Scenario time samples.
+    pub t: Vec<f64>,
+    /// The shape (all joint angles) at each sample.
+    pub r: Vec<Vec<f64>>,
+    /// Scenario times at which the transition starts and ends (None for a failed solve).
+    pub transition_window: Option<(f64, f64)>,
 }
 
 /// The body-motion picture: one scenario in the world frame.
@@ -202,7 +226,7 @@ pub fn write_overview(
     stem: &str,
     panels: &[ProblemPanel],
 ) -> Result<FigureFiles, CliError> {
-    let (w, h) = overview_size(panels.len());
+    let (w, h) = overview_size(panels.len(), has_joint_row(panels));
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
     register_fonts(&svg)?;
@@ -240,11 +264,13 @@ pub fn write_body(dir: &Path, stem: &str, pic: &BodyPicture) -> Result<FigureFil
 
 mod body_motion;
 mod overview;
+pub mod projection;
 #[cfg(test)]
 pub(crate) mod synthetic;
 
 use body_motion::*;
 use overview::*;
+pub use projection::ShapeProjection;
 
 #[cfg(test)]
 mod tests {

@@ -8,9 +8,48 @@ pub(super) const SERIES_H: u32 = 340;
 pub(super) const TITLE_H: u32 = 56;
 pub(super) const BAR_H: u32 = 130;
 
-pub(super) fn overview_size(columns: usize) -> (u32, u32) {
+/// Height of the strip above a projected shape panel that names the plane's directions.
+pub(super) const PLANE_NOTE_H: u32 = 84;
+
+/// The figure's size: `columns` columns, with a joint-angle row when `joint_row`.
+pub(super) fn overview_size(columns: usize, joint_row: bool) -> (u32, u32) {
     let c = columns.max(1) as u32;
-    (c * COL_W, TITLE_H + SHAPE_H + 3 * SERIES_H + BAR_H)
+    let joints = if joint_row { SERIES_H } else { 0 };
+    (c * COL_W, TITLE_H + SHAPE_H + joints + 3 * SERIES_H + BAR_H)
+}
+
+/// Whether any panel has a joint-angle series (then every column gets the joint-angle row).
+pub(super) fn has_joint_row(panels: &[ProblemPanel]) -> bool {
+    panels.iter().any(|p| p.joints.is_some())
+}
+
+/// The number of links as a word, for titles ("three-link").
+fn links_word(links: usize) -> String {
+    const WORDS: [&str; 9] = [
+        "one", "two", "three", "four", "five", "six", "seven", "eight", "nine",
+    ];
+    match links.checked_sub(1).and_then(|k| WORDS.get(k)) {
+        Some(w) => format!("{w}-link"),
+        None => format!("{links}-link"),
+    }
+}
+
+/// The figure's title, naming the swimmers by their number of links (the panels' shape
+/// dimension plus one; two joints when no panel is projected).
+pub(super) fn overview_title(panels: &[ProblemPanel]) -> String {
+    let n = panels
+        .iter()
+        .find_map(|p| p.projection.as_ref().map(ShapeProjection::dim))
+        .unwrap_or(2);
+    let base = format!(
+        "Optimal gait transitions: forward gait → turning gait ({} swimmers)",
+        links_word(n + 1)
+    );
+    if n > 2 {
+        format!("{base}, shape space projected onto the gaits' principal plane")
+    } else {
+        base
+    }
 }
 
 pub(super) fn draw_overview<DB: DrawingBackend>(
@@ -21,11 +60,13 @@ pub(super) fn draw_overview<DB: DrawingBackend>(
     let (title, rest) = root.split_vertically(TITLE_H);
     title
         .titled(
-            "Optimal gait transitions: forward gait → turning gait (three-link swimmers)",
+            &overview_title(panels),
             (FONT, 28).into_font().style(FontStyle::Bold),
         )
         .map_err(e2s)?;
-    let (body, bar) = rest.split_vertically(SHAPE_H + 3 * SERIES_H);
+    let joint_row = has_joint_row(panels);
+    let joints_h = if joint_row { SERIES_H } else { 0 };
+    let (body, bar) = rest.split_vertically(SHAPE_H + joints_h + 3 * SERIES_H);
     let columns = body.split_evenly((1, panels.len().max(1)));
     // Shared time range for all time-series panels.
     let t_max = panels
@@ -36,6 +77,13 @@ pub(super) fn draw_overview<DB: DrawingBackend>(
     for (col, panel) in columns.iter().zip(panels) {
         let (shape_area, series) = col.split_vertically(SHAPE_H);
         draw_shape_panel(&shape_area, panel)?;
+        let series = if joint_row {
+            let (joints, rest) = series.split_vertically(SERIES_H);
+            draw_joint_panel(&joints, panel, t_max)?;
+            rest
+        } else {
+            series
+        };
         let rows = series.split_evenly((3, 1));
         draw_series_panel(
             &rows[0],
@@ -49,7 +97,7 @@ pub(super) fn draw_overview<DB: DrawingBackend>(
         })?;
         draw_series_panel(&rows[2], panel, t_max, &panel.cost_label, |r| &r.cost)?;
     }
-    draw_colour_bar(&bar)?;
+    draw_colour_bar(&bar, panels.iter().any(|p| p.projection.is_some()))?;
     Ok(())
 }
 
@@ -72,8 +120,29 @@ pub(super) fn draw_shape_panel<DB: DrawingBackend>(
     panel: &ProblemPanel,
 ) -> DrawResult<()> {
     let (lo, hi) = panel.window;
-    let mut chart = ChartBuilder::on(area)
-        .caption(&panel.title, (FONT, 24))
+    let (x_desc, y_desc, area) = match &panel.projection {
+        None => (
+            "joint angle α₁ (rad)".to_string(),
+            "joint angle α₂ (rad)".to_string(),
+            area.clone(),
+        ),
+        Some(p) => {
+            let (caption, rest) = area.split_vertically(PLANE_NOTE_H);
+            draw_plane_note(&caption, &panel.title, p)?;
+            let share =
+                |k: usize| format!("{:.0} % of the gaits' variance", 100.0 * p.explained[k]);
+            (
+                format!("c₁ = p₁·(r − r̄) (rad), {}", share(0)),
+                format!("c₂ = p₂·(r − r̄) (rad), {}", share(1)),
+                rest,
+            )
+        }
+    };
+    let mut builder = ChartBuilder::on(&area);
+    if panel.projection.is_none() {
+        builder.caption(&panel.title, (FONT, 24));
+    }
+    let mut chart = builder
         .margin(12)
         .margin_right(24)
         .x_label_area_size(50)
@@ -82,8 +151,8 @@ pub(super) fn draw_shape_panel<DB: DrawingBackend>(
         .map_err(e2s)?;
     chart
         .configure_mesh()
-        .x_desc("joint angle α₁ (rad)")
-        .y_desc("joint angle α₂ (rad)")
+        .x_desc(x_desc)
+        .y_desc(y_desc)
         .label_style((FONT, 17))
         .axis_desc_style((FONT, 19))
         .light_line_style(WHITE.mix(0.0))
@@ -129,7 +198,19 @@ pub(super) fn draw_shape_panel<DB: DrawingBackend>(
         }
     }
 
-    if let Some((jl, jh)) = panel.joint_limits {
+    if panel.projection.is_some() && !panel.limit_slice.is_empty() {
+        let mut pts: Vec<(f64, f64)> = panel.limit_slice.iter().map(|c| (c[0], c[1])).collect();
+        pts.push(pts[0]);
+        chart
+            .draw_series(DashedLineSeries::new(
+                pts,
+                8,
+                6,
+                ShapeStyle::from(&BLACK.mix(0.5)).stroke_width(1),
+            ))
+            .map_err(e2s)?;
+    }
+    if let Some((jl, jh)) = panel.joint_limits.filter(|_| panel.projection.is_none()) {
         let pts = vec![(jl, jl), (jh, jl), (jh, jh), (jl, jh), (jl, jl)];
         chart
             .draw_series(DashedLineSeries::new(
@@ -244,6 +325,186 @@ pub(super) fn draw_shape_panel<DB: DrawingBackend>(
         }))
         .map_err(e2s)?;
     Ok(())
+}
+
+/// The strip above a projected shape panel: the panel's title, then the plane's directions.
+pub(super) fn draw_plane_note<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    p: &ShapeProjection,
+) -> DrawResult<()> {
+    let (w, _) = area.dim_in_pixel();
+    let centred = |text: &str, size: u32, y: i32| -> DrawResult<()> {
+        let font: TextStyle<'_> = (FONT, size).into_font().into();
+        let tw = area
+            .estimate_text_size(text, &font)
+            .map(|s| s.0 as i32)
+            .unwrap_or(9 * text.chars().count() as i32);
+        area.draw(&Text::new(text.to_string(), ((w as i32 - tw) / 2, y), font))
+            .map_err(e2s)
+    };
+    centred(title, 24, 10)?;
+    let vector = |v: &[f64]| {
+        let entries: Vec<String> = v.iter().map(|x| format_signed(*x)).collect();
+        format!("({})", entries.join(", "))
+    };
+    centred(
+        &format!(
+            "plane through the gaits' mean r̄ along p₁ = {}",
+            vector(&p.directions[0])
+        ),
+        16,
+        42,
+    )?;
+    centred(&format!("and p₂ = {}", vector(&p.directions[1])), 16, 62)?;
+    Ok(())
+}
+
+/// A direction's entry with two decimals and an explicit sign (a true minus sign), zero unsigned.
+fn format_signed(x: f64) -> String {
+    let t = format!("{:.2}", x.abs());
+    if t == "0.00" {
+        t
+    } else if x < 0.0 {
+        format!("−{t}")
+    } else {
+        format!("+{t}")
+    }
+}
+
+/// Colours of the joint-angle curves (no red: red marks the transition).
+pub(super) const JOINT_COLOURS: [RGBColor; 5] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+];
+
+/// The joint-angle panel: every joint angle of one scenario against time, its transition
+/// shaded, the joint limits dashed, a key above the plot.
+pub(super) fn draw_joint_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &ProblemPanel,
+    t_max: f64,
+) -> DrawResult<()> {
+    let Some(js) = &panel.joints else {
+        return Ok(());
+    };
+    let (key, plot) = area.split_vertically(34);
+    let n = js.r.iter().map(Vec::len).max().unwrap_or(0);
+    let (mut lo, mut hi) = panel
+        .joint_limits
+        .unwrap_or((f64::INFINITY, f64::NEG_INFINITY));
+    for v in js.r.iter().flatten().copied().filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    let pad = 0.06 * (hi - lo);
+    let (ylo, yhi) = (lo - pad, hi + pad);
+    let mut chart = ChartBuilder::on(&plot)
+        .margin(12)
+        .margin_top(4)
+        .margin_right(24)
+        .x_label_area_size(46)
+        .y_label_area_size(80)
+        .build_cartesian_2d(0.0..t_max * 1.02, ylo..yhi)
+        .map_err(e2s)?;
+    chart
+        .configure_mesh()
+        .x_desc("time t (gait periods)")
+        .y_desc("joint angles αⱼ (rad)")
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 17))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.08))
+        .y_label_formatter(&|v| format_tick(*v, ylo, yhi))
+        .draw()
+        .map_err(e2s)?;
+    if let Some((a, b)) = js.transition_window {
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(a, ylo), (b, yhi)],
+                ShapeStyle::from(&TRANSITION.mix(0.12)).filled(),
+            )))
+            .map_err(e2s)?;
+    }
+    if let Some((jl, jh)) = panel.joint_limits {
+        for y in [jl, jh] {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    vec![(0.0, y), (t_max * 1.02, y)],
+                    8,
+                    6,
+                    ShapeStyle::from(&BLACK.mix(0.5)).stroke_width(1),
+                ))
+                .map_err(e2s)?;
+        }
+    }
+    for j in 0..n {
+        let colour = JOINT_COLOURS[j % JOINT_COLOURS.len()];
+        let pts =
+            js.t.iter()
+                .zip(&js.r)
+                .filter_map(|(t, r)| r.get(j).map(|v| (*t, *v)));
+        chart
+            .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
+            .map_err(e2s)?;
+    }
+    // The key: what the panel shows, then one swatch per joint and the transition's shading.
+    let font: TextStyle<'_> = (FONT, 16).into_font().into();
+    let width = |t: &str| {
+        key.estimate_text_size(t, &font)
+            .map(|s| s.0 as i32)
+            .unwrap_or(8 * t.chars().count() as i32)
+    };
+    let lead = format!("joint angles, start phase t₀ = {:.3}:", js.start_phase);
+    let names: Vec<String> = (1..=n).map(|j| format!("α{}", subscript(j))).collect();
+    let total = width(&lead)
+        + names.iter().map(|t| 12 + 26 + width(t)).sum::<i32>()
+        + 12
+        + 26
+        + width("transition");
+    let (w, _) = key.dim_in_pixel();
+    let mut x = ((w as i32 - total) / 2).max(8);
+    let y = 20;
+    key.draw(&Text::new(lead.clone(), (x, y - 9), font.clone()))
+        .map_err(e2s)?;
+    x += width(&lead) + 12;
+    for (j, name) in names.iter().enumerate() {
+        let colour = JOINT_COLOURS[j % JOINT_COLOURS.len()];
+        key.draw(&PathElement::new(
+            vec![(x, y), (x + 22, y)],
+            colour.stroke_width(3),
+        ))
+        .map_err(e2s)?;
+        key.draw(&Text::new(name.clone(), (x + 26, y - 9), font.clone()))
+            .map_err(e2s)?;
+        x += 26 + width(name) + 12;
+    }
+    key.draw(&Rectangle::new(
+        [(x, y - 8), (x + 22, y + 8)],
+        ShapeStyle::from(&TRANSITION.mix(0.25)).filled(),
+    ))
+    .map_err(e2s)?;
+    key.draw(&Text::new("transition", (x + 26, y - 9), font))
+        .map_err(e2s)?;
+    Ok(())
+}
+
+/// `k` in Unicode subscript digits.
+fn subscript(k: usize) -> String {
+    k.to_string()
+        .chars()
+        .map(|c| {
+            c.to_digit(10)
+                .and_then(|d| char::from_u32(0x2080 + d))
+                .unwrap_or(c)
+        })
+        .collect()
 }
 
 /// A five-pointed star polygon in pixel offsets.
@@ -424,6 +685,7 @@ pub(super) fn gaits_centre(gaits: &[GaitTrace]) -> [f64; 2] {
 pub(super) fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     y: i32,
+    projected: bool,
 ) -> DrawResult<()> {
     let font: TextStyle<'_> = (FONT, 17).into_font().into();
     let (w, _) = area.dim_in_pixel();
@@ -443,7 +705,11 @@ pub(super) fn draw_legend<DB: DrawingBackend>(
                 ))
                 .map_err(e2s)
             }),
-            "metric: shape velocities of unit cost rate (large = cheap)",
+            if projected {
+                "metric in the plane: velocities of unit cost rate (large = cheap)"
+            } else {
+                "metric: shape velocities of unit cost rate (large = cheap)"
+            },
         ),
         (
             Box::new(|a, x, y| {
@@ -494,7 +760,11 @@ pub(super) fn draw_legend<DB: DrawingBackend>(
                 ))
                 .map_err(e2s)
             }),
-            "joint limits",
+            if projected {
+                "joint limits (in the plane)"
+            } else {
+                "joint limits"
+            },
         ),
         (
             Box::new(|a, x, y| {
@@ -530,8 +800,11 @@ pub(super) fn draw_legend<DB: DrawingBackend>(
     Ok(())
 }
 
-pub(super) fn draw_colour_bar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>) -> DrawResult<()> {
-    draw_legend(area, 22)?;
+pub(super) fn draw_colour_bar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    projected: bool,
+) -> DrawResult<()> {
+    draw_legend(area, 22, projected)?;
     let (w, h) = area.dim_in_pixel();
     let (w, h) = (w as i32, h as i32);
     let x0 = w / 4;

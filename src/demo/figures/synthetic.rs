@@ -90,6 +90,9 @@ pub(crate) fn panels() -> Vec<ProblemPanel> {
             gaits: gaits.clone(),
             metric: metric.clone(),
             runs,
+            projection: None,
+            limit_slice: Vec::new(),
+            joints: None,
         }
     })
     .collect()
