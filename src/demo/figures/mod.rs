@@ -14,6 +14,12 @@
 //!
 //! Time series are coloured by start phase (one colour scale shared by all panels, shown as a
 //! colour bar); the transition segment of every time series is overdrawn in red.
+//!
+//! With more than two joints (a panel with a [`ShapeProjection`]) the shape panel shows the
+//! gaits' principal plane instead: coordinates c = Pᵀ(r − m), the plane's directions and origin
+//! named above the plot, the metric restricted to the plane as the ellipse field, and the
+//! joint-limit box's section by the plane dashed. A joint-angle panel (one scenario's αⱼ against
+//! time, the transition shaded) is then added below it; panels 2–4 follow unchanged.
 
 use crate::atomic::produce_atomic;
 use crate::demo::body::{link_frames, BaseFrame};
@@ -298,6 +304,27 @@ mod tests {
         assert!(sym_eig2([[1.0, 2.0], [2.0, 1.0]]).is_none());
     }
 
+    /// Width and height from a PNG's IHDR chunk.
+    fn png_size(p: &Path) -> (u32, u32) {
+        let bytes = std::fs::read(p).unwrap();
+        let be =
+            |k: usize| u32::from_be_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
+        (be(16), be(20))
+    }
+
+    #[test]
+    fn titles_name_the_link_count() {
+        assert_eq!(
+            overview_title(&synthetic::panels()),
+            "Optimal gait transitions: forward gait → turning gait (three-link swimmers)"
+        );
+        let five = overview_title(&synthetic::projected_panels(4));
+        assert!(five.contains("(five-link swimmers)"), "{five}");
+        assert!(five.contains("principal plane"), "{five}");
+        assert!(!has_joint_row(&synthetic::panels()));
+        assert!(has_joint_row(&synthetic::projected_panels(4)));
+    }
+
     #[test]
     fn draws_synthetic_figures() {
         let dir = std::env::var_os("GAITSPLINE_FIGURE_DIR")
@@ -307,7 +334,21 @@ mod tests {
             });
         let files = write_overview(&dir, "overview", &synthetic::panels()).unwrap();
         let body = write_body(&dir, "body", &synthetic::body()).unwrap();
-        for f in [&files.png, &files.svg, &body.png, &body.svg] {
+        // Projected shape panels and the joint-angle row, for 3 and 5 joints.
+        let three = write_overview(&dir, "overview_3", &synthetic::projected_panels(3)).unwrap();
+        let five = write_overview(&dir, "overview_5", &synthetic::projected_panels(5)).unwrap();
+        for f in [&three.png, &five.png] {
+            let (w, h) = png_size(f);
+            assert_eq!(
+                (w, h),
+                overview_size(3, true),
+                "{}: a joint-angle row is added",
+                f.display()
+            );
+        }
+        for f in [
+            &files.png, &files.svg, &body.png, &body.svg, &three.png, &five.svg,
+        ] {
             let len = std::fs::metadata(f).unwrap().len();
             assert!(len > 20_000, "{} is only {len} bytes", f.display());
         }

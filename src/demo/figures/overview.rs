@@ -8,9 +8,6 @@ pub(super) const SERIES_H: u32 = 340;
 pub(super) const TITLE_H: u32 = 56;
 pub(super) const BAR_H: u32 = 130;
 
-/// Height of the strip above a projected shape panel that names the plane's directions.
-pub(super) const PLANE_NOTE_H: u32 = 84;
-
 /// The figure's size: `columns` columns, with a joint-angle row when `joint_row`.
 pub(super) fn overview_size(columns: usize, joint_row: bool) -> (u32, u32) {
     let c = columns.max(1) as u32;
@@ -127,13 +124,21 @@ pub(super) fn draw_shape_panel<DB: DrawingBackend>(
             area.clone(),
         ),
         Some(p) => {
-            let (caption, rest) = area.split_vertically(PLANE_NOTE_H);
-            draw_plane_note(&caption, &panel.title, p)?;
+            let font: TextStyle<'_> = (FONT, NOTE_FONT).into_font().into();
+            let measure = |t: &str| {
+                area.estimate_text_size(t, &font)
+                    .map(|s| s.0 as i32)
+                    .unwrap_or(9 * t.chars().count() as i32)
+            };
+            let width = area.dim_in_pixel().0 as i32 - 24;
+            let lines = plane_note_lines(p, width, &measure);
+            let (caption, rest) = area.split_vertically(plane_note_height(lines.len()));
+            draw_plane_note(&caption, &panel.title, &lines)?;
             let share =
                 |k: usize| format!("{:.0} % of the gaits' variance", 100.0 * p.explained[k]);
             (
-                format!("c₁ = p₁·(r − r̄) (rad), {}", share(0)),
-                format!("c₂ = p₂·(r − r̄) (rad), {}", share(1)),
+                format!("c₁ = p₁·(r − m) (rad), {}", share(0)),
+                format!("c₂ = p₂·(r − m) (rad), {}", share(1)),
                 rest,
             )
         }
@@ -198,17 +203,27 @@ pub(super) fn draw_shape_panel<DB: DrawingBackend>(
         }
     }
 
-    if panel.projection.is_some() && !panel.limit_slice.is_empty() {
-        let mut pts: Vec<(f64, f64)> = panel.limit_slice.iter().map(|c| (c[0], c[1])).collect();
-        pts.push(pts[0]);
-        chart
-            .draw_series(DashedLineSeries::new(
-                pts,
-                8,
-                6,
-                ShapeStyle::from(&BLACK.mix(0.5)).stroke_width(1),
-            ))
-            .map_err(e2s)?;
+    if panel.projection.is_some() {
+        // The section's edges inside the window (those on its border are the window's).
+        let slice = &panel.limit_slice;
+        let tol = 1e-9 * (hi - lo);
+        let on_border = |v: f64| (v - lo).abs() <= tol || (v - hi).abs() <= tol;
+        for k in 0..slice.len() {
+            let (a, b) = (slice[k], slice[(k + 1) % slice.len()]);
+            let along_border = (on_border(a[0]) && (a[0] - b[0]).abs() <= tol)
+                || (on_border(a[1]) && (a[1] - b[1]).abs() <= tol);
+            if along_border {
+                continue;
+            }
+            chart
+                .draw_series(DashedLineSeries::new(
+                    vec![(a[0], a[1]), (b[0], b[1])],
+                    8,
+                    6,
+                    ShapeStyle::from(&BLACK.mix(0.5)).stroke_width(1),
+                ))
+                .map_err(e2s)?;
+        }
     }
     if let Some((jl, jh)) = panel.joint_limits.filter(|_| panel.projection.is_none()) {
         let pts = vec![(jl, jl), (jh, jl), (jh, jh), (jl, jh), (jl, jl)];
@@ -327,11 +342,48 @@ pub(super) fn draw_shape_panel<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The lines naming a projected panel's plane (its directions p₁, p₂ and origin m), joined
+/// two to a line where they fit in `width` pixels by `measure`.
+pub(super) fn plane_note_lines(
+    p: &ShapeProjection,
+    width: i32,
+    measure: &dyn Fn(&str) -> i32,
+) -> Vec<String> {
+    let vector = |v: &[f64]| {
+        let entries: Vec<String> = v.iter().map(|x| format_signed(*x)).collect();
+        format!("({})", entries.join(", "))
+    };
+    let parts = [
+        format!("p₁ = {}", vector(&p.directions[0])),
+        format!("p₂ = {}", vector(&p.directions[1])),
+        format!("gaits' mean shape m = {}", vector(&p.mean)),
+    ];
+    let mut lines: Vec<String> = Vec::new();
+    for part in parts {
+        match lines.last_mut() {
+            Some(last) if measure(&format!("{last}    {part}")) <= width => {
+                last.push_str("    ");
+                last.push_str(&part);
+            }
+            _ => lines.push(part),
+        }
+    }
+    lines
+}
+
+/// Height of the strip above a projected shape panel of `lines` note lines.
+pub(super) fn plane_note_height(lines: usize) -> u32 {
+    40 + 20 * lines as u32 + 6
+}
+
+/// Font size of the plane note.
+const NOTE_FONT: u32 = 16;
+
 /// The strip above a projected shape panel: the panel's title, then the plane's directions.
 pub(super) fn draw_plane_note<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
-    p: &ShapeProjection,
+    lines: &[String],
 ) -> DrawResult<()> {
     let (w, _) = area.dim_in_pixel();
     let centred = |text: &str, size: u32, y: i32| -> DrawResult<()> {
@@ -344,19 +396,9 @@ pub(super) fn draw_plane_note<DB: DrawingBackend>(
             .map_err(e2s)
     };
     centred(title, 24, 10)?;
-    let vector = |v: &[f64]| {
-        let entries: Vec<String> = v.iter().map(|x| format_signed(*x)).collect();
-        format!("({})", entries.join(", "))
-    };
-    centred(
-        &format!(
-            "plane through the gaits' mean r̄ along p₁ = {}",
-            vector(&p.directions[0])
-        ),
-        16,
-        42,
-    )?;
-    centred(&format!("and p₂ = {}", vector(&p.directions[1])), 16, 62)?;
+    for (k, line) in lines.iter().enumerate() {
+        centred(line, NOTE_FONT, 42 + 20 * k as i32)?;
+    }
     Ok(())
 }
 
@@ -421,6 +463,7 @@ pub(super) fn draw_joint_panel<DB: DrawingBackend>(
         .axis_desc_style((FONT, 17))
         .light_line_style(WHITE.mix(0.0))
         .bold_line_style(BLACK.mix(0.08))
+        .y_labels(7)
         .y_label_formatter(&|v| format_tick(*v, ylo, yhi))
         .draw()
         .map_err(e2s)?;
@@ -461,14 +504,20 @@ pub(super) fn draw_joint_panel<DB: DrawingBackend>(
             .map(|s| s.0 as i32)
             .unwrap_or(8 * t.chars().count() as i32)
     };
-    let lead = format!("joint angles, start phase t₀ = {:.3}:", js.start_phase);
     let names: Vec<String> = (1..=n).map(|j| format!("α{}", subscript(j))).collect();
-    let total = width(&lead)
-        + names.iter().map(|t| 12 + 26 + width(t)).sum::<i32>()
-        + 12
-        + 26
-        + width("transition");
+    let total_with = |lead: &str| {
+        width(lead)
+            + names.iter().map(|t| 12 + 26 + width(t)).sum::<i32>()
+            + 12
+            + 26
+            + width("transition")
+    };
     let (w, _) = key.dim_in_pixel();
+    let mut lead = format!("joint angles, start phase t₀ = {:.3}:", js.start_phase);
+    if total_with(&lead) > w as i32 - 16 {
+        lead = format!("start phase t₀ = {:.3}:", js.start_phase);
+    }
+    let total = total_with(&lead);
     let mut x = ((w as i32 - total) / 2).max(8);
     let y = 20;
     key.draw(&Text::new(lead.clone(), (x, y - 9), font.clone()))

@@ -132,3 +132,115 @@ pub(crate) fn body() -> BodyPicture {
         path,
     }
 }
+
+/// Panels of a made-up swimmer with `n` > 2 joints: travelling-wave gaits (the turning one
+/// biased), projected onto their principal plane, with a joint-angle panel each.
+pub(crate) fn projected_panels(n: usize) -> Vec<ProblemPanel> {
+    let wave = |bias: f64, t: f64| -> Vec<f64> {
+        (0..n)
+            .map(|j| {
+                bias + 0.9 * (std::f64::consts::TAU * t - 1.5 * j as f64 / (n - 1) as f64).sin()
+            })
+            .collect()
+    };
+    let fwd: Vec<Vec<f64>> = (0..240).map(|k| wave(0.0, k as f64 / 240.0)).collect();
+    let turn: Vec<Vec<f64>> = (0..240).map(|k| wave(1.0, k as f64 / 240.0)).collect();
+    let all: Vec<Vec<f64>> = fwd.iter().chain(&turn).cloned().collect();
+    let Some(p) = ShapeProjection::principal(&all) else {
+        return Vec::new();
+    };
+    let window = (-2.5, 2.5);
+    let limits = vec![[-2.5, 2.5]; n];
+    let gaits = vec![
+        GaitTrace {
+            name: "forward".into(),
+            points: fwd.iter().map(|r| p.project(r)).collect(),
+        },
+        GaitTrace {
+            name: "turning".into(),
+            points: turn.iter().map(|r| p.project(r)).collect(),
+        },
+    ];
+    let metric: Vec<MetricGlyph> = (0..121)
+        .map(|k| {
+            let span = window.1 - window.0;
+            let c = [
+                window.0 + span * ((k / 11) as f64 + 0.5) / 11.0,
+                window.0 + span * ((k % 11) as f64 + 0.5) / 11.0,
+            ];
+            let r = p.lift(c);
+            MetricGlyph {
+                at: c,
+                g: p.restrict(|i, j| {
+                    if i == j {
+                        2.0 + r[i].cos()
+                    } else {
+                        0.2 * (r[i] - r[j]).cos()
+                    }
+                }),
+            }
+        })
+        .collect();
+    let scenario = |t0: f64| {
+        let (ts, te, tend) = (1.0 + t0, 1.6 + t0, 2.6 + t0);
+        let t: Vec<f64> = (0..=400).map(|s| s as f64 / 400.0 * tend).collect();
+        let r: Vec<Vec<f64>> = t
+            .iter()
+            .map(|&s| {
+                let f = ((s - ts) / (te - ts)).clamp(0.0, 1.0);
+                wave(f, s)
+            })
+            .collect();
+        (t, r, (ts, te))
+    };
+    [
+        "viscous — path-optimal",
+        "perfect — acceleration",
+        "perfect — torque",
+    ]
+    .iter()
+    .map(|title| {
+        let runs: Vec<RunTrace> = (0..4)
+            .map(|k| {
+                let t0 = k as f64 / 4.0;
+                let (t, r, (ts, te)) = scenario(t0);
+                let transition = t
+                    .iter()
+                    .zip(&r)
+                    .filter(|(s, _)| (ts..=te).contains(*s))
+                    .map(|(_, r)| p.project(r))
+                    .collect::<Vec<_>>();
+                RunTrace {
+                    start_phase: t0,
+                    ok: true,
+                    start: transition.first().copied().unwrap_or([0.0; 2]),
+                    transition,
+                    x: t.iter().map(|s| 0.3 * s).collect(),
+                    theta: t.iter().map(|s| 0.5 * (s - te).max(0.0)).collect(),
+                    cost: t.iter().map(|s| 0.2 * s).collect(),
+                    t,
+                    transition_window: Some((ts, te)),
+                }
+            })
+            .collect();
+        let (t, r, window_t) = scenario(0.25);
+        ProblemPanel {
+            title: title.to_string(),
+            cost_label: "accumulated cost (–)".into(),
+            window,
+            joint_limits: Some((-2.5, 2.5)),
+            gaits: gaits.clone(),
+            metric: metric.clone(),
+            runs,
+            limit_slice: p.limit_slice(&limits, window),
+            projection: Some(p.clone()),
+            joints: Some(JointSeries {
+                start_phase: 0.25,
+                t,
+                r,
+                transition_window: Some(window_t),
+            }),
+        }
+    })
+    .collect()
+}
