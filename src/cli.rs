@@ -272,4 +272,26 @@ mod tests {
         let shape = Cli::try_parse_from(["gaitspline", "inspect", "s.toml", "--shape", "-0.5,0.2"]);
         assert!(shape.is_ok(), "{shape:?}");
     }
+
+    #[test]
+    fn demo_links_choose_the_default_output_directory() {
+        let demo = |args: &[&str]| {
+            let cli = Cli::try_parse_from(["gaitspline", "demo"].iter().chain(args)).unwrap();
+            let Command::Demo(d) = cli.command else {
+                panic!("not a demo")
+            };
+            d
+        };
+        let three = demo(&[]);
+        assert_eq!(three.links, 3);
+        assert_eq!(three.out_dir(), PathBuf::from("out/demo"));
+        assert_eq!(
+            demo(&["--links", "5"]).out_dir(),
+            PathBuf::from("out/demo-5-link")
+        );
+        assert_eq!(
+            demo(&["--links", "5", "--out", "x"]).out_dir(),
+            PathBuf::from("x")
+        );
+    }
 }

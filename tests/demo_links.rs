@@ -2,7 +2,7 @@
 //! three four-link transitions converge and meet their boundary conditions (recomputed here
 //! from the saved samples and the bundled four-link gaits), the JSON outputs are valid against
 //! `docs/schemas/`, and the figures are written, with the projected layout (a joint-angle row
-//! added to the overview).
+//! added to the overview), and `--replot` redraws the same overview from the files.
 
 mod support;
 
@@ -187,6 +187,23 @@ fn four_link_demo_converges_and_writes_valid_outputs_and_figures() {
     for text in ["four-link swimmers", "principal plane", "joint angles"] {
         assert!(svg.contains(text), "the overview SVG lacks {text:?}");
     }
+    // --replot redraws from the transition files (whose landscapes hold nulls for unsolved
+    // nodes) the same overview.
+    let replot = Command::new(env!("CARGO_BIN_EXE_gaitspline"))
+        .args(["demo", "--links", "4", "--points", "1", "--replot", "--out"])
+        .arg(&dir)
+        .output()
+        .expect("run the binary");
+    assert!(
+        replot.status.success(),
+        "replot failed: {}",
+        String::from_utf8_lossy(&replot.stderr)
+    );
+    assert_eq!(
+        std::fs::read(dir.join("fig3_transitions.png")).unwrap(),
+        overview,
+        "the replotted overview differs"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
