@@ -14,6 +14,12 @@
 //!
 //! Time series are coloured by start phase (one colour scale shared by all panels, shown as a
 //! colour bar); the transition segment of every time series is overdrawn in red.
+//!
+//! With more than two joints (a panel with a [`ShapeProjection`]) the shape panel shows the
+//! gaits' principal plane instead: coordinates c = Pᵀ(r − m), the plane's directions and origin
+//! named above the plot, the metric restricted to the plane as the ellipse field, and the
+//! joint-limit box's section by the plane dashed. A joint-angle panel (one scenario's αⱼ against
+//! time, the transition shaded) is then added below it; panels 2–4 follow unchanged.
 
 use crate::atomic::produce_atomic;
 use crate::demo::body::{link_frames, BaseFrame};
@@ -114,6 +120,30 @@ pub struct ProblemPanel {
     pub metric: Vec<MetricGlyph>,
     /// Scenarios.
     pub runs: Vec<RunTrace>,
+    /// More than two joints: the plane the shape panel shows. `gaits`, `metric` (the metric
+    /// restricted to the plane), the runs' `start` and `transition` and `window` are then in
+    /// its coordinates, and `joint_limits` is not drawn as a box (see `limit_slice`). `None`: the
+    /// panel's axes are the two joint angles themselves.
+    pub projection: Option<ShapeProjection>,
+    /// With a projection: the joint-limit box's section by the plane, a convex polygon in plane
+    /// coordinates (empty when not drawn).
+    pub limit_slice: Vec<[f64; 2]>,
+    /// More than two joints: one scenario's joint angles against time, drawn in a panel of
+    /// their own below the shape panel.
+    pub joints: Option<JointSeries>,
+}
+
+/// One scenario's joint angles against time.
+#[derive(Clone, Debug)]
+pub struct JointSeries {
+    /// The scenario's start phase t₀ (gait periods).
+    pub start_phase: f64,
+    /// Scenario time samples.
+    pub t: Vec<f64>,
+    /// The shape (all joint angles) at each sample.
+    pub r: Vec<Vec<f64>>,
+    /// Scenario times at which the transition starts and ends (None for a failed solve).
+    pub transition_window: Option<(f64, f64)>,
 }
 
 /// The body-motion picture: one scenario in the world frame.
@@ -193,7 +223,7 @@ pub fn write_overview(
     stem: &str,
     panels: &[ProblemPanel],
 ) -> Result<FigureFiles, CliError> {
-    let (w, h) = overview_size(panels.len());
+    let (w, h) = overview_size(panels.len(), has_joint_row(panels));
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
     register_fonts(&svg)?;
@@ -231,11 +261,13 @@ pub fn write_body(dir: &Path, stem: &str, pic: &BodyPicture) -> Result<FigureFil
 
 mod body_motion;
 mod overview;
+pub mod projection;
 #[cfg(test)]
 pub(crate) mod synthetic;
 
 use body_motion::*;
 use overview::*;
+pub use projection::ShapeProjection;
 
 #[cfg(test)]
 mod tests {
@@ -263,6 +295,27 @@ mod tests {
         assert!(sym_eig2([[1.0, 2.0], [2.0, 1.0]]).is_none());
     }
 
+    /// Width and height from a PNG's IHDR chunk.
+    fn png_size(p: &Path) -> (u32, u32) {
+        let bytes = std::fs::read(p).unwrap();
+        let be =
+            |k: usize| u32::from_be_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);
+        (be(16), be(20))
+    }
+
+    #[test]
+    fn titles_name_the_link_count() {
+        assert_eq!(
+            overview_title(&synthetic::panels()),
+            "Optimal gait transitions: forward gait → turning gait (three-link swimmers)"
+        );
+        let five = overview_title(&synthetic::projected_panels(4));
+        assert!(five.contains("(five-link swimmers)"), "{five}");
+        assert!(five.contains("principal plane"), "{five}");
+        assert!(!has_joint_row(&synthetic::panels()));
+        assert!(has_joint_row(&synthetic::projected_panels(4)));
+    }
+
     #[test]
     fn draws_synthetic_figures() {
         let dir = std::env::var_os("GAITSPLINE_FIGURE_DIR")
@@ -272,7 +325,21 @@ mod tests {
             });
         let files = write_overview(&dir, "overview", &synthetic::panels()).unwrap();
         let body = write_body(&dir, "body", &synthetic::body()).unwrap();
-        for f in [&files.png, &files.svg, &body.png, &body.svg] {
+        // Projected shape panels and the joint-angle row, for 3 and 5 joints.
+        let three = write_overview(&dir, "overview_3", &synthetic::projected_panels(3)).unwrap();
+        let five = write_overview(&dir, "overview_5", &synthetic::projected_panels(5)).unwrap();
+        for f in [&three.png, &five.png] {
+            let (w, h) = png_size(f);
+            assert_eq!(
+                (w, h),
+                overview_size(3, true),
+                "{}: a joint-angle row is added",
+                f.display()
+            );
+        }
+        for f in [
+            &files.png, &files.svg, &body.png, &body.svg, &three.png, &five.svg,
+        ] {
             let len = std::fs::metadata(f).unwrap().len();
             assert!(len > 20_000, "{} is only {len} bytes", f.display());
         }
