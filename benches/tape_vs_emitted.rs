@@ -1,17 +1,18 @@
-//! The run-time tape geometry behind `--spec FILE` against the emitted code, per evaluation,
-//! for every bundled swimmer (3–6 links, both fluids), in one criterion run: each level in
-//! `f64`, and the effort level in `Dual<N + 1>` (the geodesic shooting width; the generated
-//! crate's `eval` bench has every width of the emitted code).
+//! The run-time tape geometry behind `--spec FILE` against the emitted code, per evaluation, for
+//! every bundled swimmer (3–6 links, both fluids), each level in `f64`, both measured in one
+//! criterion run so that the ratio is taken under the same machine load.
 //!
-//! `cargo bench --bench tape_vs_emitted -- --warm-up-time 1 --measurement-time 2`
+//! `cargo bench --bench tape_vs_emitted -- --warm-up-time 1 --measurement-time 3`
 //!
-//! Benchmark ids are `<system>/<level>/<scalar>/<emitted|tape>`.
+//! Benchmark ids are `<system>/<level>/<emitted|tape>`. The emitted code is instantiated in
+//! `f64` only (the generated crate's `eval` bench has every dual width), which keeps this
+//! bench's build short.
 
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use gaitspline::generated::*;
 use gaitspline::systems::{bundled_spec, derive_spec, meta_of_spec};
 use gaitspline::tape_geometry::TapeGeometry;
-use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};
+use gaitspline_solver::{Geometry, GeometryJet, Level};
 use std::hint::black_box;
 
 type Group<'a> = BenchmarkGroup<'a, criterion::measurement::WallTime>;
@@ -23,7 +24,7 @@ const LEVELS: [(&str, Level); 4] = [
     ("effort", Level::Effort),
 ];
 
-/// The run-time geometry of a bundled spec, built exactly as `--spec FILE` builds it.
+/// The run-time geometry of a bundled spec, built as `--spec FILE` builds it.
 fn tape<const N: usize>(name: &str) -> TapeGeometry<N> {
     let spec = bundled_spec(name).expect("bundled spec");
     let meta = meta_of_spec(&spec);
@@ -42,76 +43,55 @@ fn tape<const N: usize>(name: &str) -> TapeGeometry<N> {
     .expect("bundled tapes are well formed")
 }
 
-/// A shape well inside every swimmer's joint limits, with distinct joint angles.
+/// A shape well inside every swimmer's joint limits, with distinct joint angles (the same as
+/// the generated crate's `eval` bench).
 fn shape<const N: usize>() -> [f64; N] {
     core::array::from_fn(|k| 0.4 - 0.27 * k as f64)
 }
 
-fn one<S: Scalar, G: Geometry<N>, const N: usize>(
+fn one<G: Geometry<N>, const N: usize>(
     group: &mut Group<'_>,
     id: &str,
     geometry: &G,
-    r: &[S; N],
+    r: &[f64; N],
     level: Level,
 ) {
-    let mut jet = GeometryJet::<S, N>::default();
+    let mut jet = GeometryJet::<f64, N>::default();
     geometry
         .eval(r, level, &mut jet)
         .expect("shape inside the domain");
     group.bench_function(id, |b| {
-        b.iter(|| geometry.eval(black_box(r), level, &mut jet))
+        b.iter(|| geometry.eval(black_box(r), level, black_box(&mut jet)))
     });
 }
 
-fn both<S: Scalar, G: Geometry<N>, const N: usize>(
-    group: &mut Group<'_>,
-    id: &str,
-    emitted: &G,
-    tape: &TapeGeometry<N>,
-    r: &[S; N],
-    level: Level,
-) {
-    one(group, &format!("{id}/emitted"), emitted, r, level);
-    one(group, &format!("{id}/tape"), tape, r, level);
-}
-
-/// One system: `K1 = N + 1` (stable Rust cannot compute it from `N`).
-fn system<G: Geometry<N>, const N: usize, const K1: usize>(c: &mut Criterion, emitted: G) {
+fn system<G: Geometry<N>, const N: usize>(c: &mut Criterion, emitted: G) {
     let name = emitted.info().name;
     let tg = tape::<N>(name);
     let mut group = c.benchmark_group(name);
     let r = shape::<N>();
     for (level_name, level) in LEVELS {
-        both(
+        one(
             &mut group,
-            &format!("{level_name}/f64"),
+            &format!("{level_name}/emitted"),
             &emitted,
-            &tg,
             &r,
             level,
         );
+        one(&mut group, &format!("{level_name}/tape"), &tg, &r, level);
     }
-    let r1: [Dual<K1>; N] = core::array::from_fn(|k| Dual::variable(r[k], k));
-    both(
-        &mut group,
-        &format!("effort/dual{K1}"),
-        &emitted,
-        &tg,
-        &r1,
-        Level::Effort,
-    );
     group.finish();
 }
 
 fn bench(c: &mut Criterion) {
-    system::<_, 2, 3>(c, ThreeLinkViscous);
-    system::<_, 2, 3>(c, ThreeLinkPerfect);
-    system::<_, 3, 4>(c, FourLinkViscous);
-    system::<_, 3, 4>(c, FourLinkPerfect);
-    system::<_, 4, 5>(c, FiveLinkViscous);
-    system::<_, 4, 5>(c, FiveLinkPerfect);
-    system::<_, 5, 6>(c, SixLinkViscous);
-    system::<_, 5, 6>(c, SixLinkPerfect);
+    system::<_, 2>(c, ThreeLinkViscous);
+    system::<_, 2>(c, ThreeLinkPerfect);
+    system::<_, 3>(c, FourLinkViscous);
+    system::<_, 3>(c, FourLinkPerfect);
+    system::<_, 4>(c, FiveLinkViscous);
+    system::<_, 4>(c, FiveLinkPerfect);
+    system::<_, 5>(c, SixLinkViscous);
+    system::<_, 5>(c, SixLinkPerfect);
 }
 
 criterion_group!(benches, bench);

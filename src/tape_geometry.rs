@@ -2,31 +2,37 @@
 //!
 //! The generated crate covers the bundled swimmers with emitted straight-line Rust; a spec file
 //! given on the command line is derived at run time instead. This module runs the derivation's
-//! shape tapes (`r ↦ (g, ∂g, ∂²g)` and `r ↦ A`) through codegen's one tape interpreter
-//! ([`Program`]) generically over [`Scalar`], so dual numbers flow through them exactly as
-//! through emitted code, and hands the numbers to [`jet_from_metric_derivatives`] for g⁻¹, Γ,
-//! R, h*, ∇h*.
+//! stages exactly as the emitted `eval` does — the shape tape (`r ↦ g`, `(g, ∂g)` or
+//! `(g, ∂g, ∂²g)` by level), then the inverse with its pivots, Γ, R and h*, ∇h* — through
+//! codegen's linked interpreter ([`Linked`]), generically over [`Scalar`] so that dual numbers
+//! flow through them as through emitted code.
 //!
 //! Everything that can be decided once is decided in [`TapeGeometry::new`]: each tape is
-//! validated and compiled (a malformed tape is a [`TapeGeometryError`], never a silent zero),
-//! and where each tape input comes from and where each output goes (with the symmetric copies
-//! of g, ∂g, ∂²g) becomes a flat list. Evaluation then only runs the program and scatters.
+//! validated (a malformed tape is a [`TapeGeometryError`], never a silent zero) and linked into
+//! one program over one register file, where every stage reads the registers its predecessors
+//! wrote (no copies between stages), and each level becomes a list of program segments with the
+//! emitted code's checks between them and a list of the registers each [`GeometryJet`] entry is
+//! read from. In `f64` the program runs on codegen's branch-free interpreter, whose values are
+//! bit for bit those of the generic one.
 //!
-//! Evaluation does not allocate once warmed up: each thread keeps one scratch register file per
-//! scalar type (keyed by `TypeId`), grown on first use.
+//! Evaluation does not allocate once warmed up: each thread keeps its register files (one per
+//! scalar type, and the fixed-size `f64` one) and reuses them.
 
-use gaitspline_codegen::cas::{Program, TapeArithmetic, TapeError};
-use gaitspline_codegen::geometry::{layout::sym_pairs, DerivedGeometry, Field, Stage};
-use gaitspline_solver::{
-    jet_from_metric_derivatives, Fluid, Geometry, GeometryError, GeometryJet, Level, Scalar,
-    SystemInfo,
-};
+use gaitspline_codegen::cas::{Linked, Linker, Reg, TapeArithmetic, TapeError, F64_REGISTERS};
+use gaitspline_codegen::geometry::{DerivedGeometry, Field, Slot, Stage};
+use gaitspline_solver::{Fluid, Geometry, GeometryError, GeometryJet, Level, Scalar, SystemInfo};
 use std::any::Any;
 use std::cell::RefCell;
+use std::collections::HashMap;
 use std::marker::PhantomData;
+
+/// The `f64` register file of the branch-free interpreter, with the id of the program whose
+/// constants it holds.
+type F64File = (u64, Box<[f64; F64_REGISTERS]>);
 
 thread_local! {
     static SCRATCH: RefCell<Vec<Box<dyn Any>>> = const { RefCell::new(Vec::new()) };
+    static F64_FILES: RefCell<Vec<F64File>> = const { RefCell::new(Vec::new()) };
 }
 
 /// Run `f` with this thread's scratch vector of scalar type `S` (taken out of the pool while in
@@ -45,6 +51,35 @@ fn with_scratch<S: Scalar, R>(f: impl FnOnce(&mut Vec<S>) -> R) -> R {
     };
     SCRATCH.with(|cell| cell.borrow_mut().push(boxed));
     result
+}
+
+/// Run `f` with one of this thread's `f64` register files, its constants those of `program`
+/// (loaded only when the file last served another program). `None` if no file can be made.
+fn with_f64_file<R>(program: &Linked, f: impl FnOnce(&mut [f64; F64_REGISTERS]) -> R) -> Option<R> {
+    let taken = F64_FILES.with(|cell| {
+        let mut pool = cell.borrow_mut();
+        let at = pool.iter().position(|(id, _)| *id == program.id());
+        match at {
+            Some(i) => Some(pool.swap_remove(i)),
+            None => pool.pop(),
+        }
+    });
+    let (id, mut file) = match taken {
+        Some(t) => t,
+        None => {
+            let file: Box<[f64; F64_REGISTERS]> = vec![0.0; F64_REGISTERS]
+                .into_boxed_slice()
+                .try_into()
+                .ok()?;
+            (u64::MAX, file)
+        }
+    };
+    if id != program.id() {
+        program.load_constants_f64(&mut file);
+    }
+    let result = f(&mut file);
+    F64_FILES.with(|cell| cell.borrow_mut().push((program.id(), file)));
+    Some(result)
 }
 
 /// The solver's [`Scalar`] operations as the arithmetic of codegen's tape interpreter (a
@@ -101,146 +136,81 @@ impl<S: Scalar> TapeArithmetic for ScalarArithmetic<S> {
     }
 }
 
-/// Where one tape output is written (indices checked against `N` at construction).
+/// The jet fields an evaluation fills, in the order of [`Field`]'s row-major layouts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Target {
-    /// `g[i][j]`.
-    G(usize, usize),
-    /// `dg[k][i][j]` = ∂ₖgᵢⱼ.
-    Dg(usize, usize, usize),
-    /// `d2g[k][l][i][j]` = ∂ₖ∂ₗgᵢⱼ.
-    Ddg(usize, usize, usize, usize),
-    /// `a[row][k]` of the connection.
-    Connection(usize, usize),
+enum JetField {
+    G,
+    GInv,
+    Christoffel,
+    Riemann,
+    HInv,
+    NablaHInv,
 }
 
-/// One scatter step: output `output` (negated if `negate`) goes to `target`.
+impl JetField {
+    fn field(self) -> Field {
+        match self {
+            JetField::G => Field::G,
+            JetField::GInv => Field::GInv,
+            JetField::Christoffel => Field::Christoffel,
+            JetField::Riemann => Field::Riemann,
+            JetField::HInv => Field::HInv,
+            JetField::NablaHInv => Field::NablaHInv,
+        }
+    }
+
+    fn slice<S, const N: usize>(self, jet: &mut GeometryJet<S, N>) -> &mut [S] {
+        match self {
+            JetField::G => jet.g.as_flattened_mut(),
+            JetField::GInv => jet.g_inv.as_flattened_mut(),
+            JetField::Christoffel => jet.christoffel.as_flattened_mut().as_flattened_mut(),
+            JetField::Riemann => jet
+                .riemann
+                .as_flattened_mut()
+                .as_flattened_mut()
+                .as_flattened_mut(),
+            JetField::HInv => jet.h_inv.as_flattened_mut(),
+            JetField::NablaHInv => jet.nabla_h_inv.as_flattened_mut().as_flattened_mut(),
+        }
+    }
+}
+
+/// One entry read out of the register file: `out[index] = ±registers[reg]`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Put {
-    output: usize,
+struct Read {
+    index: u32,
+    reg: u32,
     negate: bool,
-    target: Target,
 }
 
-/// A shape stage ready to run: its program, which shape coordinate feeds each tape input, and
-/// where each output goes.
-#[derive(Clone, Debug)]
-struct ShapeProgram {
-    program: Program,
-    shape_index: Vec<usize>,
-    puts: Vec<Put>,
+/// One program segment (a stage) and the emitted code's check after it.
+#[derive(Clone, Debug, PartialEq)]
+struct Step {
+    segment: usize,
+    /// Registers that must be finite, else [`GeometryError::NonFinite`] naming `quantity`.
+    finite: Vec<u32>,
+    quantity: &'static str,
+    /// After the inverse: the metric's pivots, checked before `finite`.
+    pivots: Vec<u32>,
 }
 
-impl ShapeProgram {
-    /// Compile `stage`, whose inputs must all be shape coordinates below `n` and whose outputs
-    /// must be g, ∂g, ∂²g or connection slots of an `n`-dimensional system.
-    fn new(stage: &Stage, n: usize) -> Result<Self, TapeGeometryError> {
-        let program = stage
-            .tape
-            .compile()
-            .map_err(|source| TapeGeometryError::Tape {
-                stage: stage.name,
-                source,
-            })?;
-        let layout = |detail: String| TapeGeometryError::Layout {
-            stage: stage.name,
-            detail,
-        };
-        if stage.inputs.len() != program.n_inputs() {
-            return Err(layout(format!(
-                "{} input slots for a tape of {} inputs",
-                stage.inputs.len(),
-                program.n_inputs()
-            )));
-        }
-        if stage.outputs.len() != program.n_outputs() {
-            return Err(layout(format!(
-                "{} output destinations for a tape of {} outputs",
-                stage.outputs.len(),
-                program.n_outputs()
-            )));
-        }
-        let shape_index = stage
-            .inputs
-            .iter()
-            .map(|slot| match (slot.field, slot.index.as_slice()) {
-                (Field::Shape, [k]) if *k < n => Ok(*k),
-                _ => Err(layout(format!("input {slot:?} is not a shape coordinate"))),
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        let pairs = sym_pairs(n);
-        let ns = pairs.len();
-        let mut puts = Vec::new();
-        for (output, dests) in stage.outputs.iter().enumerate() {
-            for d in dests {
-                let mut put = |target| {
-                    puts.push(Put {
-                        output,
-                        negate: d.negate,
-                        target,
-                    })
-                };
-                let bad = || layout(format!("output slot {:?} out of range", d.slot));
-                match (d.slot.field, d.slot.index.as_slice()) {
-                    (Field::G, [i, j]) if *i < n && *j < n => put(Target::G(*i, *j)),
-                    (Field::Dg, [flat]) => {
-                        let &(i, j) = pairs.get(flat / n.max(1)).ok_or_else(bad)?;
-                        let k = flat % n.max(1);
-                        put(Target::Dg(k, i, j));
-                        put(Target::Dg(k, j, i));
-                    }
-                    (Field::Ddg, [flat]) if ns > 0 => {
-                        let &(i, j) = pairs.get(flat / ns).ok_or_else(bad)?;
-                        let &(k, l) = pairs.get(flat % ns).ok_or_else(bad)?;
-                        for (a, b) in [(i, j), (j, i)] {
-                            put(Target::Ddg(k, l, a, b));
-                            put(Target::Ddg(l, k, a, b));
-                        }
-                    }
-                    (Field::Connection, [row, k]) if *row < 3 && *k < n => {
-                        put(Target::Connection(*row, *k))
-                    }
-                    _ => return Err(bad()),
-                }
-            }
-        }
-        Ok(Self {
-            program,
-            shape_index,
-            puts,
-        })
-    }
+/// How one level is evaluated.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Plan {
+    steps: Vec<Step>,
+    reads: Vec<(JetField, Vec<Read>)>,
+}
 
-    /// Run on the shape `r` and hand every (output, target) pair to `put`. Allocates nothing
-    /// once this thread's scratch for `S` is large enough.
-    #[inline]
-    fn run<S: Scalar, const N: usize>(&self, r: &[S; N], mut put: impl FnMut(Target, S)) {
-        with_scratch::<S, _>(|buf| {
-            // One buffer per scalar type: [outputs | registers (inputs first)].
-            let n_out = self.program.n_outputs();
-            let need = n_out + self.program.n_registers();
-            if buf.len() < need {
-                buf.resize(need, S::zero());
-            }
-            let (outs, regs) = buf[..need].split_at_mut(n_out);
-            for (reg, &k) in regs.iter_mut().zip(&self.shape_index) {
-                *reg = r.get(k).copied().unwrap_or_default();
-            }
-            if self
-                .program
-                .run_in_place::<ScalarArithmetic<S>>(regs, outs)
-                .is_err()
-            {
-                // Cannot happen (the buffer was sized above); NaN makes the caller's finiteness
-                // checks report it rather than passing on stale numbers.
-                outs.iter_mut().for_each(|o| *o = S::from_f64(f64::NAN));
-            }
-            for p in &self.puts {
-                let v = outs.get(p.output).copied().unwrap_or_default();
-                put(p.target, if p.negate { -v } else { v });
-            }
-        })
-    }
+/// Registers of every slot written so far while a level is linked: `(register, negated)`.
+type Slots = HashMap<(Field, usize), (Reg, bool)>;
+
+/// A [`Step`] still in terms of [`Reg`].
+#[derive(Clone)]
+struct StepDraft {
+    segment: usize,
+    finite: Vec<Reg>,
+    quantity: &'static str,
+    pivots: Vec<Reg>,
 }
 
 /// A swimmer geometry derived at run time from a spec, evaluated by interpreting its tapes.
@@ -248,11 +218,11 @@ impl ShapeProgram {
 pub struct TapeGeometry<const N: usize> {
     derived: DerivedGeometry,
     info: SystemInfo<N>,
-    cometric: [[f64; N]; N],
-    metric: ShapeProgram,
-    metric_d1: ShapeProgram,
-    metric_d2: ShapeProgram,
-    connection: ShapeProgram,
+    program: Linked,
+    shape: [u32; N],
+    levels: [Plan; 4],
+    connection_segment: usize,
+    connection: Vec<Read>,
 }
 
 /// Why a [`TapeGeometry`] cannot be built.
@@ -291,9 +261,73 @@ pub enum TapeGeometryError {
     },
 }
 
+/// The key of `slot` in an `n`-dimensional system, if its index is in range.
+fn slot_key(slot: &Slot, n: usize) -> Option<(Field, usize)> {
+    let dims = slot.field.dims(n);
+    (slot.index.len() == dims.len() && slot.index.iter().zip(&dims).all(|(i, d)| i < d))
+        .then(|| (slot.field, slot.flat(n)))
+}
+
+/// Link `stage` after what `lk` holds: its inputs from `slots`, its outputs and zeros into
+/// `slots`. Returns the registers of its outputs.
+fn link_stage(
+    lk: &mut Linker,
+    stage: &Stage,
+    n: usize,
+    slots: &mut Slots,
+) -> Result<Vec<Reg>, TapeGeometryError> {
+    let layout = |detail: String| TapeGeometryError::Layout {
+        stage: stage.name,
+        detail,
+    };
+    if stage.outputs.len() != stage.tape.outputs.len() {
+        return Err(layout(format!(
+            "{} output destinations for a tape of {} outputs",
+            stage.outputs.len(),
+            stage.tape.outputs.len()
+        )));
+    }
+    let mut inputs = Vec::with_capacity(stage.inputs.len());
+    for slot in &stage.inputs {
+        let key =
+            slot_key(slot, n).ok_or_else(|| layout(format!("input {slot:?} out of range")))?;
+        let &(reg, negate) = slots
+            .get(&key)
+            .ok_or_else(|| layout(format!("input {slot:?} is read before any stage writes it")))?;
+        inputs.push(if negate { lk.negated(reg) } else { reg });
+    }
+    let outs = lk
+        .append(&stage.tape, &inputs)
+        .map_err(|source| TapeGeometryError::Tape {
+            stage: stage.name,
+            source,
+        })?;
+    for (&reg, dests) in outs.iter().zip(&stage.outputs) {
+        for d in dests {
+            let key = slot_key(&d.slot, n)
+                .ok_or_else(|| layout(format!("output slot {:?} out of range", d.slot)))?;
+            slots.insert(key, (reg, d.negate));
+        }
+    }
+    for z in &stage.zeros {
+        let key = slot_key(z, n).ok_or_else(|| layout(format!("zero slot {z:?} out of range")))?;
+        let zero = lk.constant(0.0);
+        slots.insert(key, (zero, false));
+    }
+    Ok(outs)
+}
+
+/// The registers of every written entry of `field`, in its row-major order.
+fn reads_of(slots: &Slots, field: Field, n: usize) -> Vec<(u32, Reg, bool)> {
+    (0..field.len(n))
+        .filter_map(|i| slots.get(&(field, i)).map(|&(r, neg)| (i as u32, r, neg)))
+        .collect()
+}
+
 impl<const N: usize> TapeGeometry<N> {
-    /// Wrap a derivation, validating and compiling its shape tapes. `name` is leaked once to
-    /// give the `'static` name that [`SystemInfo`] carries (one small string per loaded spec).
+    /// Wrap a derivation, validating and linking its tapes. `name` is leaked once to give the
+    /// `'static` name that [`SystemInfo`] carries (one small string per loaded spec). The
+    /// cometric is checked for shape; the derivation's effort stage already contains it.
     pub fn new(
         derived: DerivedGeometry,
         name: &str,
@@ -308,17 +342,146 @@ impl<const N: usize> TapeGeometry<N> {
                 expected: N,
             });
         }
-        let mut c = [[0.0; N]; N];
         if cometric.len() != N || cometric.iter().any(|row| row.len() != N) {
             return Err(TapeGeometryError::Cometric { n: N });
         }
-        for (dst, src) in c.iter_mut().zip(cometric) {
-            dst.copy_from_slice(src);
+        let mut lk = Linker::new();
+        let shape: [Reg; N] = core::array::from_fn(|_| lk.input());
+        let mut base = Slots::new();
+        for (k, &r) in shape.iter().enumerate() {
+            base.insert((Field::Shape, k), (r, false));
         }
-        let metric = ShapeProgram::new(&derived.metric, N)?;
-        let metric_d1 = ShapeProgram::new(&derived.metric_d1, N)?;
-        let metric_d2 = ShapeProgram::new(&derived.metric_d2, N)?;
-        let connection = ShapeProgram::new(&derived.connection, N)?;
+
+        // Levels Metric, Christoffel, Curvature; Effort continues Curvature's slots.
+        let mut drafts: Vec<(Vec<StepDraft>, Slots)> = Vec::new();
+        for (level, first) in [
+            (Level::Metric, &derived.metric),
+            (Level::Christoffel, &derived.metric_d1),
+            (Level::Curvature, &derived.metric_d2),
+        ] {
+            let mut slots = base.clone();
+            let mut steps = Vec::new();
+            let finite = link_stage(&mut lk, first, N, &mut slots)?;
+            steps.push(StepDraft {
+                segment: lk.mark(),
+                finite,
+                quantity: "metric",
+                pivots: Vec::new(),
+            });
+            link_stage(&mut lk, &derived.inverse, N, &mut slots)?;
+            let pivots = (0..N)
+                .map(|k| slots.get(&(Field::Pivot, k)).map(|&(r, _)| r))
+                .collect::<Option<Vec<_>>>()
+                .ok_or_else(|| TapeGeometryError::Layout {
+                    stage: derived.inverse.name,
+                    detail: format!("the inverse does not write all {N} pivots"),
+                })?;
+            steps.push(StepDraft {
+                segment: lk.mark(),
+                finite: reads_of(&slots, Field::GInv, N)
+                    .into_iter()
+                    .map(|(_, r, _)| r)
+                    .collect(),
+                quantity: "metric inverse",
+                pivots,
+            });
+            if level >= Level::Christoffel {
+                let finite = link_stage(&mut lk, &derived.christoffel, N, &mut slots)?;
+                steps.push(StepDraft {
+                    segment: lk.mark(),
+                    finite,
+                    quantity: "Christoffel symbols",
+                    pivots: Vec::new(),
+                });
+            }
+            if level >= Level::Curvature {
+                let finite = link_stage(&mut lk, &derived.curvature, N, &mut slots)?;
+                steps.push(StepDraft {
+                    segment: lk.mark(),
+                    finite,
+                    quantity: "Riemann tensor",
+                    pivots: Vec::new(),
+                });
+            }
+            drafts.push((steps, slots));
+        }
+        let (curvature_steps, curvature_slots) =
+            drafts.pop().ok_or(TapeGeometryError::Dimension {
+                derived: derived.n,
+                expected: N,
+            })?;
+        let mut slots = curvature_slots.clone();
+        let mut steps: Vec<StepDraft> = curvature_steps.clone();
+        let finite = link_stage(&mut lk, &derived.effort, N, &mut slots)?;
+        steps.push(StepDraft {
+            segment: lk.mark(),
+            finite,
+            quantity: "effort metric",
+            pivots: Vec::new(),
+        });
+        drafts.push((curvature_steps, curvature_slots));
+        drafts.push((steps, slots));
+
+        let mut conn_slots = base;
+        link_stage(&mut lk, &derived.connection, N, &mut conn_slots)?;
+        let connection_segment = lk.mark();
+        let conn_reads = reads_of(&conn_slots, Field::Connection, N);
+
+        let program = lk.finish();
+        let ix = |r: Reg| program.index(r) as u32;
+        let fields: [&[JetField]; 4] = [
+            &[JetField::G, JetField::GInv],
+            &[JetField::G, JetField::GInv, JetField::Christoffel],
+            &[
+                JetField::G,
+                JetField::GInv,
+                JetField::Christoffel,
+                JetField::Riemann,
+            ],
+            &[
+                JetField::G,
+                JetField::GInv,
+                JetField::Christoffel,
+                JetField::Riemann,
+                JetField::HInv,
+                JetField::NablaHInv,
+            ],
+        ];
+        let mut levels: [Plan; 4] = Default::default();
+        for ((plan, (steps, slots)), fields) in levels.iter_mut().zip(&drafts).zip(fields) {
+            plan.steps = steps
+                .iter()
+                .map(|s| Step {
+                    segment: s.segment,
+                    finite: s.finite.iter().map(|&r| ix(r)).collect(),
+                    quantity: s.quantity,
+                    pivots: s.pivots.iter().map(|&r| ix(r)).collect(),
+                })
+                .collect();
+            plan.reads = fields
+                .iter()
+                .map(|&f| {
+                    let reads = reads_of(slots, f.field(), N)
+                        .into_iter()
+                        .map(|(index, r, negate)| Read {
+                            index,
+                            reg: ix(r),
+                            negate,
+                        })
+                        .collect();
+                    (f, reads)
+                })
+                .collect();
+        }
+        let connection = conn_reads
+            .into_iter()
+            .map(|(index, r, negate)| Read {
+                index,
+                reg: ix(r),
+                negate,
+            })
+            .collect();
+        let shape = shape.map(ix);
         let name: &'static str = Box::leak(name.to_string().into_boxed_str());
         Ok(Self {
             derived,
@@ -328,10 +491,10 @@ impl<const N: usize> TapeGeometry<N> {
                 fluid,
                 joint_limits,
             },
-            cometric: c,
-            metric,
-            metric_d1,
-            metric_d2,
+            program,
+            shape,
+            levels,
+            connection_segment,
             connection,
         })
     }
@@ -339,6 +502,67 @@ impl<const N: usize> TapeGeometry<N> {
     /// The underlying derivation.
     pub fn derived(&self) -> &DerivedGeometry {
         &self.derived
+    }
+
+    /// Run `plan` on the shape `r` in `regs` (constants loaded), each segment by `run`, with
+    /// the emitted code's checks between stages, and read the results into `out`.
+    fn run_plan<S: Scalar>(
+        &self,
+        plan: &Plan,
+        r: &[S; N],
+        regs: &mut [S],
+        mut run: impl FnMut(usize, &mut [S]) -> Result<(), TapeError>,
+        out: &mut GeometryJet<S, N>,
+    ) -> Result<(), GeometryError> {
+        for (&k, &x) in self.shape.iter().zip(r) {
+            if let Some(reg) = regs.get_mut(k as usize) {
+                *reg = x;
+            }
+        }
+        let get = |regs: &[S], k: u32| regs.get(k as usize).copied();
+        for step in &plan.steps {
+            // The buffers were sized for this program, so running cannot fail; NaN-like
+            // failure is reported rather than stale numbers passed on.
+            run(step.segment, regs).map_err(|_| GeometryError::NonFinite {
+                quantity: step.quantity,
+            })?;
+            for (pivot, &p) in step.pivots.iter().enumerate() {
+                let value = get(regs, p).map_or(f64::NAN, |v| v.re());
+                if value.is_nan() {
+                    return Err(GeometryError::NonFinite { quantity: "metric" });
+                }
+                if value <= 0.0 {
+                    return Err(GeometryError::NotPositiveDefinite {
+                        which: "metric",
+                        pivot,
+                        value,
+                    });
+                }
+            }
+            if !step
+                .finite
+                .iter()
+                .all(|&k| get(regs, k).is_some_and(|v| v.re().is_finite()))
+            {
+                return Err(GeometryError::NonFinite {
+                    quantity: step.quantity,
+                });
+            }
+        }
+        for (field, reads) in &plan.reads {
+            read_out(reads, regs, field.slice(out));
+        }
+        Ok(())
+    }
+}
+
+/// `out[index] = ±regs[reg]` for every read (indices were range-checked when built).
+#[inline]
+fn read_out<S: Scalar>(reads: &[Read], regs: &[S], out: &mut [S]) {
+    for rd in reads {
+        if let (Some(o), Some(&v)) = (out.get_mut(rd.index as usize), regs.get(rd.reg as usize)) {
+            *o = if rd.negate { -v } else { v };
+        }
     }
 }
 
@@ -356,36 +580,87 @@ impl<const N: usize> Geometry<N> for TapeGeometry<N> {
         if !r.iter().all(|x| x.re().is_finite()) {
             return Err(GeometryError::NonFinite { quantity: "shape" });
         }
-        let stage = match level {
-            Level::Metric => &self.metric,
-            Level::Christoffel => &self.metric_d1,
-            Level::Curvature | Level::Effort => &self.metric_d2,
-        };
-        let z = S::zero();
-        let mut g = [[z; N]; N];
-        let mut dg = [[[z; N]; N]; N];
-        let mut d2g = [[[[z; N]; N]; N]; N];
-        // Targets were range-checked against N when the program was built.
-        stage.run(r, |target, v| match target {
-            Target::G(i, j) => g[i][j] = v,
-            Target::Dg(k, i, j) => dg[k][i][j] = v,
-            Target::Ddg(k, l, i, j) => d2g[k][l][i][j] = v,
-            Target::Connection(..) => {}
-        });
-        if !g.iter().flatten().all(|x| x.re().is_finite()) {
-            return Err(GeometryError::NonFinite { quantity: "metric" });
+        let plan = &self.levels[match level {
+            Level::Metric => 0,
+            Level::Christoffel => 1,
+            Level::Curvature => 2,
+            Level::Effort => 3,
+        }];
+        let p = &self.program;
+        if p.has_f64_form() {
+            let r_any: &dyn Any = r;
+            let out_any: &mut dyn Any = out;
+            if let (Some(r), Some(out)) = (
+                r_any.downcast_ref::<[f64; N]>(),
+                out_any.downcast_mut::<GeometryJet<f64, N>>(),
+            ) {
+                if let Some(result) = with_f64_file(p, |file| {
+                    let mut run = |k: usize, regs: &mut [f64]| match regs.try_into() {
+                        Ok(file) => p.run_segment_f64(k, file),
+                        Err(_) => Err(TapeError::TooLarge {
+                            registers: p.n_registers(),
+                        }),
+                    };
+                    self.run_plan(plan, r, &mut file[..], &mut run, out)
+                }) {
+                    return result;
+                }
+                return self.eval_generic(plan, r, out);
+            }
         }
-        jet_from_metric_derivatives(&g, &dg, &d2g, &self.cometric, level, out)
+        self.eval_generic(plan, r, out)
     }
 
     fn connection<S: Scalar>(&self, r: &[S; N]) -> [[S; N]; 3] {
         let mut a = [[S::zero(); N]; 3];
-        self.connection.run(r, |target, v| {
-            if let Target::Connection(row, k) = target {
-                a[row][k] = v;
+        let p = &self.program;
+        with_scratch::<S, _>(|buf| {
+            if buf.len() < p.n_registers() {
+                buf.resize(p.n_registers(), S::zero());
+            }
+            let ok = p.load_constants::<ScalarArithmetic<S>>(buf).is_ok() && {
+                for (&k, &x) in self.shape.iter().zip(r) {
+                    if let Some(reg) = buf.get_mut(k as usize) {
+                        *reg = x;
+                    }
+                }
+                p.run_segment::<ScalarArithmetic<S>>(self.connection_segment, buf)
+                    .is_ok()
+            };
+            if ok {
+                read_out(&self.connection, buf, a.as_flattened_mut());
+            } else {
+                a.as_flattened_mut()
+                    .iter_mut()
+                    .for_each(|x| *x = S::from_f64(f64::NAN));
             }
         });
         a
+    }
+}
+
+impl<const N: usize> TapeGeometry<N> {
+    fn eval_generic<S: Scalar>(
+        &self,
+        plan: &Plan,
+        r: &[S; N],
+        out: &mut GeometryJet<S, N>,
+    ) -> Result<(), GeometryError> {
+        let p = &self.program;
+        with_scratch::<S, _>(|buf| {
+            if buf.len() < p.n_registers() {
+                buf.resize(p.n_registers(), S::zero());
+            }
+            p.load_constants::<ScalarArithmetic<S>>(buf)
+                .map_err(|_| GeometryError::NonFinite { quantity: "metric" })?;
+            self.run_plan(
+                plan,
+                r,
+                buf,
+                |k, regs| p.run_segment::<ScalarArithmetic<S>>(k, regs),
+                out,
+            )
+        })
     }
 }
 

@@ -1,6 +1,7 @@
 //! The run-time geometry behind `--spec FILE` (the codegen tapes interpreted over any
-//! `Scalar`) equals the emitted code of the generated crate for bundled swimmers of three and
-//! four links (f64 and dual numbers), and evaluating it allocates nothing once warm.
+//! `Scalar`) equals the emitted code of the generated crate for every bundled swimmer: bit for
+//! bit in f64 at every level, to 1e-10 with dual numbers; and evaluating it allocates nothing
+//! once warm.
 //!
 //! Runs without the test harness (`harness = false`) on the main thread only, so the
 //! process-wide allocation counter sees nothing but the code under test.
@@ -99,11 +100,60 @@ fn compare<S: Scalar, const N: usize>(
     }
 }
 
+/// Every f64 entry of two jets is the same number, bit for bit.
+fn identical<const N: usize>(
+    name: &str,
+    level: Level,
+    a: &GeometryJet<f64, N>,
+    b: &GeometryJet<f64, N>,
+) {
+    let fields: [(&str, &[f64], &[f64]); 6] = [
+        ("g", a.g.as_flattened(), b.g.as_flattened()),
+        ("g_inv", a.g_inv.as_flattened(), b.g_inv.as_flattened()),
+        (
+            "christoffel",
+            a.christoffel.as_flattened().as_flattened(),
+            b.christoffel.as_flattened().as_flattened(),
+        ),
+        (
+            "riemann",
+            a.riemann.as_flattened().as_flattened().as_flattened(),
+            b.riemann.as_flattened().as_flattened().as_flattened(),
+        ),
+        ("h_inv", a.h_inv.as_flattened(), b.h_inv.as_flattened()),
+        (
+            "nabla_h_inv",
+            a.nabla_h_inv.as_flattened().as_flattened(),
+            b.nabla_h_inv.as_flattened().as_flattened(),
+        ),
+    ];
+    for (field, x, y) in fields {
+        for (k, (p, q)) in x.iter().zip(y).enumerate() {
+            assert!(
+                p.to_bits() == q.to_bits(),
+                "{name} {level:?} {field}[{k}]: interpreted {p:e} vs emitted {q:e}"
+            );
+        }
+    }
+}
+
 fn check_against<const N: usize, G: Geometry<N>>(name: &str, emitted: &G) -> usize {
     let tg = tape::<N>(name);
     let mut checked = 0;
     for s in 0..5 {
         let r: [f64; N] = std::array::from_fn(|k| 1.7 * ((s * 7 + k * 3) as f64 * 0.37).sin());
+        // f64: every level, bit for bit (fresh jets, so entries above a level stay zero in both).
+        for level in [
+            Level::Metric,
+            Level::Christoffel,
+            Level::Curvature,
+            Level::Effort,
+        ] {
+            let (mut a, mut b) = (GeometryJet::default(), GeometryJet::default());
+            tg.eval(&r, level, &mut a).unwrap();
+            emitted.eval(&r, level, &mut b).unwrap();
+            identical(name, level, &a, &b);
+        }
         let (mut a, mut b) = (GeometryJet::default(), GeometryJet::default());
         tg.eval(&r, Level::Effort, &mut a).unwrap();
         emitted.eval(&r, Level::Effort, &mut b).unwrap();
@@ -137,47 +187,87 @@ fn check_against<const N: usize, G: Geometry<N>>(name: &str, emitted: &G) -> usi
     checked
 }
 
-fn main() {
-    let mut passed = 0;
-    // 1. Interpreted tapes equal the emitted code.
-    assert_eq!(
-        check_against::<2, _>(
-            "three_link_perfect",
-            &gaitspline_generated::ThreeLinkPerfect
-        ),
-        5
-    );
-    assert_eq!(
-        check_against::<3, _>("four_link_viscous", &gaitspline_generated::FourLinkViscous),
-        5
-    );
-    passed += 1;
-
-    // 2. No allocation once warm (the thread-local scratch registers exist).
-    let tg = tape::<3>("four_link_perfect");
-    let r = [0.4, -0.7, 1.1];
-    let rd: [Dual<8>; 3] = std::array::from_fn(|k| Dual::variable(r[k], k));
-    let mut jet = GeometryJet::<f64, 3>::default();
-    let mut jd = GeometryJet::<Dual<8>, 3>::default();
-    tg.eval(&r, Level::Effort, &mut jet).unwrap();
-    tg.eval(&rd, Level::Effort, &mut jd).unwrap();
+/// Allocations while evaluating `tg` 50 times at every level (f64 and `Dual<8>`), once warm.
+fn allocations<const N: usize>(name: &str) -> usize {
+    let tg = tape::<N>(name);
+    let r: [f64; N] = std::array::from_fn(|k| 0.4 - 0.3 * k as f64);
+    let rd: [Dual<8>; N] = std::array::from_fn(|k| Dual::variable(r[k], k));
+    let mut jet = GeometryJet::<f64, N>::default();
+    let mut jd = GeometryJet::<Dual<8>, N>::default();
+    let levels = [
+        Level::Metric,
+        Level::Christoffel,
+        Level::Curvature,
+        Level::Effort,
+    ];
+    for level in levels {
+        tg.eval(&r, level, &mut jet).unwrap();
+        tg.eval(&rd, level, &mut jd).unwrap();
+    }
     let _ = tg.connection(&r);
     let _ = tg.connection(&rd);
     let region = Region::new(GLOBAL);
     let mut acc = 0.0;
     for k in 0..50 {
-        let x = [r[0] + 1e-3 * k as f64, r[1], r[2]];
-        tg.eval(&x, Level::Effort, &mut jet).unwrap();
-        tg.eval(&rd, Level::Effort, &mut jd).unwrap();
-        acc += jet.riemann[0][0][1][1] + tg.connection(&x)[2][0] + tg.connection(&rd)[0][1].re;
+        let mut x = r;
+        x[0] += 1e-3 * k as f64;
+        for level in levels {
+            tg.eval(&x, level, &mut jet).unwrap();
+            tg.eval(&rd, level, &mut jd).unwrap();
+        }
+        acc += jet.g[0][0] + tg.connection(&x)[2][0] + tg.connection(&rd)[0][0].re + jd.g[0][0].re;
     }
     let stats = region.change();
     assert!(acc.is_finite());
+    stats.allocations + stats.reallocations
+}
+
+fn main() {
+    use gaitspline_generated::*;
+    let mut passed = 0;
+    // 1. Interpreted tapes equal the emitted code, every bundled system.
     assert_eq!(
-        stats.allocations + stats.reallocations,
-        0,
-        "run-time geometry allocated: {stats:?}"
+        check_against::<2, _>("three_link_viscous", &ThreeLinkViscous),
+        5
     );
+    assert_eq!(
+        check_against::<2, _>("three_link_perfect", &ThreeLinkPerfect),
+        5
+    );
+    assert_eq!(
+        check_against::<3, _>("four_link_viscous", &FourLinkViscous),
+        5
+    );
+    assert_eq!(
+        check_against::<3, _>("four_link_perfect", &FourLinkPerfect),
+        5
+    );
+    assert_eq!(
+        check_against::<4, _>("five_link_viscous", &FiveLinkViscous),
+        5
+    );
+    assert_eq!(
+        check_against::<4, _>("five_link_perfect", &FiveLinkPerfect),
+        5
+    );
+    assert_eq!(
+        check_against::<5, _>("six_link_viscous", &SixLinkViscous),
+        5
+    );
+    assert_eq!(
+        check_against::<5, _>("six_link_perfect", &SixLinkPerfect),
+        5
+    );
+    passed += 1;
+
+    // 2. No allocation once warm (the thread-local register files exist).
+    for (name, n) in [
+        ("three_link_perfect", allocations::<2>("three_link_perfect")),
+        ("four_link_perfect", allocations::<3>("four_link_perfect")),
+        ("six_link_viscous", allocations::<5>("six_link_viscous")),
+    ] {
+        assert_eq!(n, 0, "run-time geometry of {name} allocated {n} times");
+    }
     passed += 1;
     println!("cli_runtime_geometry: {passed} passed, 0 failed");
 }

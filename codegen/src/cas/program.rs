@@ -197,7 +197,7 @@ pub enum TapeError {
 /// One validated instruction: destination register first, then operand registers (and a
 /// folded constant or exponent).
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Code {
+pub(super) enum Code {
     Add(u32, u32, u32),
     Sub(u32, u32, u32),
     Mul(u32, u32, u32),
@@ -241,8 +241,8 @@ pub struct Program {
 }
 
 /// A resolved operand during validation.
-#[derive(Clone, Copy)]
-enum Arg {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Arg {
     Reg(u32),
     Const(f64),
 }
@@ -396,28 +396,9 @@ impl Program {
                 got: registers.len(),
             });
         };
-        // Every register number below was checked against `n_registers` when the program was
-        // built, so the indexing cannot go out of bounds.
-        for c in &self.code {
-            match *c {
-                Code::Add(d, a, b) => r[d as usize] = A::add(r[a as usize], r[b as usize]),
-                Code::Sub(d, a, b) => r[d as usize] = A::sub(r[a as usize], r[b as usize]),
-                Code::Mul(d, a, b) => r[d as usize] = A::mul(r[a as usize], r[b as usize]),
-                Code::Div(d, a, b) => r[d as usize] = A::div(r[a as usize], r[b as usize]),
-                Code::AddC(d, a, k) => r[d as usize] = A::add(A::constant(k), r[a as usize]),
-                Code::SubC(d, a, k) => r[d as usize] = A::sub(r[a as usize], A::constant(k)),
-                Code::CSub(d, a, k) => r[d as usize] = A::sub(A::constant(k), r[a as usize]),
-                Code::Scale(d, a, k) => r[d as usize] = A::scale(r[a as usize], k),
-                Code::DivC(d, a, k) => r[d as usize] = A::div(r[a as usize], A::constant(k)),
-                Code::CDiv(d, a, k) => r[d as usize] = A::div(A::constant(k), r[a as usize]),
-                Code::Neg(d, a) => r[d as usize] = A::neg(r[a as usize]),
-                Code::Sqrt(d, a) => r[d as usize] = A::sqrt(r[a as usize]),
-                Code::Sin(d, a) => r[d as usize] = A::sin(r[a as usize]),
-                Code::Cos(d, a) => r[d as usize] = A::cos(r[a as usize]),
-                Code::Powi(d, a, n) => r[d as usize] = A::powi(r[a as usize], n),
-                Code::Const(d, k) => r[d as usize] = A::constant(k),
-            }
-        }
+        // Every register number in the code was checked against `n_registers` when the program
+        // was built, so the indexing cannot go out of bounds.
+        exec::<A>(&self.code, r);
         for (o, s) in outputs.iter_mut().zip(&self.outputs) {
             *o = match *s {
                 Source::Reg(i) => r[i as usize],
@@ -428,8 +409,34 @@ impl Program {
     }
 }
 
+/// Run `code` on the register file `r` over the arithmetic `A` (the generic interpreter loop;
+/// every register number must be below `r.len()`).
+#[inline]
+pub(super) fn exec<A: TapeArithmetic>(code: &[Code], r: &mut [A::Value]) {
+    for c in code {
+        match *c {
+            Code::Add(d, a, b) => r[d as usize] = A::add(r[a as usize], r[b as usize]),
+            Code::Sub(d, a, b) => r[d as usize] = A::sub(r[a as usize], r[b as usize]),
+            Code::Mul(d, a, b) => r[d as usize] = A::mul(r[a as usize], r[b as usize]),
+            Code::Div(d, a, b) => r[d as usize] = A::div(r[a as usize], r[b as usize]),
+            Code::AddC(d, a, k) => r[d as usize] = A::add(A::constant(k), r[a as usize]),
+            Code::SubC(d, a, k) => r[d as usize] = A::sub(r[a as usize], A::constant(k)),
+            Code::CSub(d, a, k) => r[d as usize] = A::sub(A::constant(k), r[a as usize]),
+            Code::Scale(d, a, k) => r[d as usize] = A::scale(r[a as usize], k),
+            Code::DivC(d, a, k) => r[d as usize] = A::div(r[a as usize], A::constant(k)),
+            Code::CDiv(d, a, k) => r[d as usize] = A::div(A::constant(k), r[a as usize]),
+            Code::Neg(d, a) => r[d as usize] = A::neg(r[a as usize]),
+            Code::Sqrt(d, a) => r[d as usize] = A::sqrt(r[a as usize]),
+            Code::Sin(d, a) => r[d as usize] = A::sin(r[a as usize]),
+            Code::Cos(d, a) => r[d as usize] = A::cos(r[a as usize]),
+            Code::Powi(d, a, n) => r[d as usize] = A::powi(r[a as usize], n),
+            Code::Const(d, k) => r[d as usize] = A::constant(k),
+        }
+    }
+}
+
 /// One instruction with resolved operands; constants folded into the instruction.
-fn lower(op: Op, d: u32, a: Arg, b: Option<Arg>) -> Code {
+pub(super) fn lower(op: Op, d: u32, a: Arg, b: Option<Arg>) -> Code {
     use Arg::{Const as K, Reg as R};
     match (op, a, b) {
         (Op::Add, R(a), Some(R(b))) => Code::Add(d, a, b),
@@ -460,7 +467,7 @@ fn lower(op: Op, d: u32, a: Arg, b: Option<Arg>) -> Code {
     }
 }
 
-fn fold(op: Op, x: f64, y: f64) -> f64 {
+pub(super) fn fold(op: Op, x: f64, y: f64) -> f64 {
     match op {
         Op::Add => x + y,
         Op::Sub => x - y,

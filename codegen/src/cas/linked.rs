@@ -1,0 +1,951 @@
+//! Several tapes linked into one register file, run either by the generic interpreter over any
+//! [`TapeArithmetic`] or, in `f64`, by a branch-free one.
+//!
+//! A [`Linker`] appends validated tapes one after the other. A tape's inputs are registers that
+//! earlier tapes (or the caller) wrote; its outputs land in registers of their own that later
+//! tapes read directly: the last instruction that defines an output writes straight into its
+//! register (no copies), an output that is a constant or an input is that register. Temporaries
+//! share one region that every tape reuses. The result, a [`Linked`] program, is cut into
+//! *segments* (see [`Linker::mark`]) so that a caller can check values between them.
+//!
+//! The register file is `[constants | long-lived registers | temporaries | scratch]`. Constants
+//! live in registers so that the `f64` interpreter ([`Linked::run_segment_f64`]) needs only
+//! three arithmetic forms, all computed without a branch: `a + b`, `a + (−b)` (that is, `a − b`,
+//! exactly: IEEE subtraction is the addition of the negation) and `a · b`, `a · (−b)`; the
+//! negation is a flip of the sign bit and the choice between sum and product a bit mask, so the
+//! common instructions cost no mispredicted jump. Division, square root, sine and cosine leave
+//! that path through one rarely taken branch; integer powers are unrolled into the products
+//! `f64::powi` computes (binary powering, the order of compiler-rt's `__powidf2` and of LLVM's
+//! expansion of a constant exponent), so `f64` results are bit for bit those of the generic
+//! interpreter. Register numbers are 16-bit and the register file a fixed array of
+//! [`F64_REGISTERS`], so indexing needs no bounds check; a larger program has no `f64` form and
+//! runs generically.
+
+use super::program::{exec, fold, lower, Arg, Code, Program, TapeArithmetic, TapeError};
+use super::tape::{Op, Operand, Tape};
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The size of the `f64` interpreter's register file ([`Linked::run_segment_f64`]).
+pub const F64_REGISTERS: usize = 1 << 16;
+
+/// Where a value lives while a program is built (numbered per region; laid out by
+/// [`Linker::finish`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum Loc {
+    Const(u32),
+    Fixed(u32),
+    Temp(u32),
+}
+
+/// A register of a linked program that keeps its value once written: a constant, an input the
+/// caller fills, or an output of an appended tape.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Reg(Loc);
+
+/// An operand while building.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Src {
+    At(Loc),
+    K(f64),
+}
+
+/// One instruction while building.
+#[derive(Clone, Copy, Debug)]
+struct Ins {
+    op: Op,
+    d: Loc,
+    a: Src,
+    b: Option<Src>,
+}
+
+/// Builds a [`Linked`] program from tapes.
+#[derive(Debug, Default)]
+pub struct Linker {
+    consts: Vec<f64>,
+    const_ix: HashMap<u64, u32>,
+    fixed: u32,
+    temps: u32,
+    code: Vec<Ins>,
+    marks: Vec<usize>,
+}
+
+impl Linker {
+    /// An empty program.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A fresh register for the caller to write before running (an input of the program).
+    pub fn input(&mut self) -> Reg {
+        Reg(self.fresh())
+    }
+
+    fn fresh(&mut self) -> Loc {
+        self.fixed += 1;
+        Loc::Fixed(self.fixed - 1)
+    }
+
+    fn intern(&mut self, c: f64) -> u32 {
+        let next = self.consts.len() as u32;
+        let ix = *self.const_ix.entry(c.to_bits()).or_insert(next);
+        if ix == next {
+            self.consts.push(c);
+        }
+        ix
+    }
+
+    /// The register holding the constant `c` (one per distinct bit pattern).
+    pub fn constant(&mut self, c: f64) -> Reg {
+        Reg(Loc::Const(self.intern(c)))
+    }
+
+    /// A register holding `−r`: the constant's negation, or a new register written by a
+    /// negation at this point of the program.
+    pub fn negated(&mut self, r: Reg) -> Reg {
+        if let Loc::Const(i) = r.0 {
+            let c = self.consts[i as usize];
+            return self.constant(-c);
+        }
+        let d = self.fresh();
+        self.code.push(Ins {
+            op: Op::Neg,
+            d,
+            a: Src::At(r.0),
+            b: None,
+        });
+        Reg(d)
+    }
+
+    /// Append `tape` reading its `i`-th input from `inputs[i]`; returns the register of each of
+    /// its outputs, in order. The tape is validated first ([`Program::new`]); a malformed tape
+    /// or a wrong number of inputs is an error and leaves the program unchanged.
+    pub fn append(&mut self, tape: &Tape, inputs: &[Reg]) -> Result<Vec<Reg>, TapeError> {
+        Program::new(tape)?;
+        if inputs.len() != tape.inputs.len() {
+            return Err(TapeError::Inputs {
+                expected: tape.inputs.len(),
+                got: inputs.len(),
+            });
+        }
+        let n_temps = tape.n_temps;
+        self.temps = self.temps.max(n_temps as u32);
+        // The last write of each temporary, and which temporaries are outputs: an output's last
+        // definition goes straight to a long-lived register.
+        let mut last_write = vec![usize::MAX; n_temps];
+        for (k, ins) in tape.instrs.iter().enumerate() {
+            last_write[ins.dst as usize] = k;
+        }
+        let mut is_output = vec![false; n_temps];
+        for o in &tape.outputs {
+            if let Operand::Temp(t) = o {
+                is_output[*t as usize] = true;
+            }
+        }
+        let mut loc: Vec<Loc> = (0..n_temps as u32).map(Loc::Temp).collect();
+        let src = |o: Operand, loc: &[Loc]| match o {
+            Operand::Input(i) => Src::At(inputs[i as usize].0),
+            Operand::Temp(t) => Src::At(loc[t as usize]),
+            Operand::Const(c) => Src::K(c),
+        };
+        for (k, ins) in tape.instrs.iter().enumerate() {
+            let a = src(ins.a, &loc);
+            let b = ins.b.map(|b| src(b, &loc));
+            let t = ins.dst as usize;
+            if let (Src::K(x), None | Some(Src::K(_))) = (a, b) {
+                // Only constants: fold in f64, as the generic interpreter does.
+                let y = match b {
+                    Some(Src::K(y)) => y,
+                    _ => 0.0,
+                };
+                loc[t] = Loc::Const(self.intern(fold(ins.op, x, y)));
+                continue;
+            }
+            let d = if is_output[t] && last_write[t] == k {
+                self.fresh()
+            } else {
+                Loc::Temp(t as u32)
+            };
+            self.code.push(Ins {
+                op: ins.op,
+                d,
+                a,
+                b,
+            });
+            loc[t] = d;
+        }
+        Ok(tape
+            .outputs
+            .iter()
+            .map(|&o| match o {
+                Operand::Input(i) => inputs[i as usize],
+                Operand::Temp(t) => Reg(loc[t as usize]),
+                Operand::Const(c) => self.constant(c),
+            })
+            .collect())
+    }
+
+    /// End the current segment (everything appended since the previous mark) and return its
+    /// number.
+    pub fn mark(&mut self) -> usize {
+        self.marks.push(self.code.len());
+        self.marks.len() - 1
+    }
+
+    /// Products consumed once by a sum, `c ± a·b`, become one `x · m + y` instruction of the
+    /// `f64` form (the same two roundings, in the same order): for each instruction, whether it
+    /// stays, is dropped (a product folded into its consumer) or becomes such a fused
+    /// instruction. Interns the negated constants it needs.
+    fn fuse(&mut self) -> Vec<Fusion> {
+        let n = self.code.len();
+        let mut out = vec![Fusion::Keep; n];
+        // The instruction that last wrote each location, the definition each operand read, and
+        // how often each definition is read.
+        let mut def: HashMap<Loc, usize> = HashMap::new();
+        let mut reads = vec![0usize; n];
+        let mut operand_defs: Vec<[Option<usize>; 2]> = Vec::with_capacity(n);
+        let mut segment_of = Vec::with_capacity(n);
+        let mut seg = 0;
+        for (k, ins) in self.code.iter().enumerate() {
+            while self.marks.get(seg).is_some_and(|&m| m <= k) {
+                seg += 1;
+            }
+            segment_of.push(seg);
+            let mut defs = [None, None];
+            for (slot, s) in defs.iter_mut().zip(std::iter::once(ins.a).chain(ins.b)) {
+                if let Src::At(l) = s {
+                    *slot = def.get(&l).copied();
+                    if let Some(i) = *slot {
+                        reads[i] += 1;
+                    }
+                }
+            }
+            operand_defs.push(defs);
+            def.insert(ins.d, k);
+        }
+        // For each operand, the next instruction after this one that overwrites it.
+        let mut next_write: Vec<[Option<usize>; 2]> = vec![[None, None]; n];
+        let mut seen: HashMap<Loc, usize> = HashMap::new();
+        for (k, ins) in self.code.iter().enumerate().rev() {
+            for (slot, s) in next_write[k]
+                .iter_mut()
+                .zip(std::iter::once(ins.a).chain(ins.b))
+            {
+                if let Src::At(l) = s {
+                    *slot = seen.get(&l).copied();
+                }
+            }
+            seen.insert(ins.d, k);
+        }
+        for j in 0..n {
+            let cons = self.code[j];
+            if !matches!(cons.op, Op::Add | Op::Sub) {
+                continue;
+            }
+            let Some(b) = cons.b else { continue };
+            // Which operand is a fusable product: defined by a `Mul` into a temporary, read
+            // only here, in the same segment, its operands unchanged since.
+            let candidate = |side: usize| -> Option<usize> {
+                let i = operand_defs[j][side]?;
+                let prod = self.code[i];
+                let ok = prod.op == Op::Mul
+                    && matches!(prod.d, Loc::Temp(_))
+                    && reads[i] == 1
+                    && out[i] == Fusion::Keep
+                    && segment_of[i] == segment_of[j]
+                    && operand_defs[j][1 - side] != Some(i);
+                // No write to the product's operands between it and its consumer (nor by the
+                // product itself).
+                let unchanged = || {
+                    next_write[i]
+                        .iter()
+                        .zip(std::iter::once(prod.a).chain(prod.b))
+                        .all(|(&w, s)| match s {
+                            Src::At(l) => l != prod.d && w.is_none_or(|w| w >= j),
+                            Src::K(_) => true,
+                        })
+                };
+                (ok && unchanged()).then_some(i)
+            };
+            let (x, m, y, i) = match cons.op {
+                Op::Add => {
+                    if let Some(i) = candidate(1) {
+                        let p = self.code[i];
+                        (p.a, p.b.unwrap_or(p.a), cons.a, i)
+                    } else if let Some(i) = candidate(0) {
+                        let p = self.code[i];
+                        (p.a, p.b.unwrap_or(p.a), b, i)
+                    } else {
+                        continue;
+                    }
+                }
+                // c − a·k = a·(−k) + c.
+                _ => match candidate(1) {
+                    Some(i) => {
+                        let p = self.code[i];
+                        match (p.a, p.b) {
+                            (Src::K(k), Some(other)) | (other, Some(Src::K(k))) => {
+                                self.intern(-k);
+                                (other, Src::K(-k), cons.a, i)
+                            }
+                            _ => continue,
+                        }
+                    }
+                    // a·b − k = a·b + (−k).
+                    None => match (candidate(0), b) {
+                        (Some(i), Src::K(k)) => {
+                            self.intern(-k);
+                            let p = self.code[i];
+                            (p.a, p.b.unwrap_or(p.a), Src::K(-k), i)
+                        }
+                        _ => continue,
+                    },
+                },
+            };
+            out[i] = Fusion::Dropped;
+            out[j] = Fusion::Fma(x, m, y);
+        }
+        out
+    }
+
+    /// Lay the registers out and encode the program (instructions after the last mark belong
+    /// to no segment and are dropped).
+    pub fn finish(mut self) -> Linked {
+        // Every constant operand gets a register (the f64 form reads them from there), and so
+        // do the 1 of a negation and the −0 of a copy (x + (−0) = x exactly, signed zeros too).
+        let one = self.intern(1.0);
+        let minus_zero = self.intern(-0.0);
+        self.intern(-1.0);
+        let fused = self.fuse();
+        for k in 0..self.code.len() {
+            let ins = self.code[k];
+            for s in std::iter::once(ins.a).chain(ins.b) {
+                if let Src::K(c) = s {
+                    self.intern(c);
+                }
+            }
+        }
+        let nc = self.consts.len();
+        let nf = self.fixed as usize;
+        let nt = self.temps as usize;
+        let scratch0 = nc + nf + nt;
+        let phys = |l: Loc| match l {
+            Loc::Const(i) => i as usize,
+            Loc::Fixed(i) => nc + i as usize,
+            Loc::Temp(i) => nc + nf + i as usize,
+        };
+        let const_reg = |c: f64, ix: &HashMap<u64, u32>| ix.get(&c.to_bits()).map(|&i| i as usize);
+
+        // Generic form: constants stay immediates.
+        let arg = |s: Src| match s {
+            Src::At(l) => Arg::Reg(phys(l) as u32),
+            Src::K(c) => Arg::Const(c),
+        };
+        let mut code = Vec::with_capacity(self.code.len());
+        let mut code_marks = Vec::with_capacity(self.marks.len());
+        let mut at = 0;
+        for &end in &self.marks {
+            for ins in &self.code[at..end] {
+                code.push(lower(
+                    ins.op,
+                    phys(ins.d) as u32,
+                    arg(ins.a),
+                    ins.b.map(arg),
+                ));
+            }
+            code_marks.push(code.len());
+            at = end;
+        }
+
+        // f64 form: constants in registers, powers unrolled into scratch registers.
+        let minus_one = self.intern(-1.0);
+        let mut enc = Encoder {
+            one: one as usize,
+            minus_one: minus_one as usize,
+            minus_zero: minus_zero as usize,
+            fast: Vec::with_capacity(self.code.len()),
+            runs: Vec::new(),
+            fits: true,
+        };
+        let mut run_marks = Vec::with_capacity(self.marks.len());
+        let mut scratch = 0usize;
+        let mut at = 0;
+        for &end in &self.marks {
+            for (k, ins) in self.code.iter().enumerate().take(end).skip(at) {
+                let reg = |s: Src| match s {
+                    Src::At(l) => phys(l),
+                    Src::K(c) => const_reg(c, &self.const_ix).unwrap_or(one as usize),
+                };
+                match fused[k] {
+                    Fusion::Dropped => continue,
+                    Fusion::Fma(x, m, y) => {
+                        enc.fma(reg(x), reg(m), reg(y), phys(ins.d));
+                        continue;
+                    }
+                    Fusion::Keep => {}
+                }
+                let (d, a) = (phys(ins.d), reg(ins.a));
+                let b = ins.b.map(reg).unwrap_or(a);
+                match ins.op {
+                    Op::Add => enc.put(a, b, d, ADD),
+                    Op::Sub => enc.put(a, b, d, SUB),
+                    Op::Mul => enc.put(a, b, d, MUL),
+                    Op::Div => enc.put(a, b, d, DIV),
+                    Op::Neg => enc.put(a, a, d, NEG),
+                    Op::Sqrt => enc.put(a, a, d, SQRT),
+                    Op::Sin => enc.put(a, a, d, SIN),
+                    Op::Cos => enc.put(a, a, d, COS),
+                    Op::Powi(n) => {
+                        let used = unroll_powi(n, a, d, scratch0, &mut enc);
+                        scratch = scratch.max(used);
+                    }
+                }
+            }
+            enc.end_run(None);
+            run_marks.push(enc.runs.len());
+            at = end;
+        }
+        let n_registers = scratch0 + scratch;
+        let fits = enc.fits && n_registers <= F64_REGISTERS;
+        let fast = fits.then_some(FastCode {
+            code: enc.fast,
+            runs: enc.runs,
+            run_marks,
+        });
+        static NEXT_ID: AtomicU64 = AtomicU64::new(0);
+        Linked {
+            id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
+            consts: self.consts,
+            n_registers,
+            code,
+            code_marks,
+            fast,
+            n_const: nc,
+            n_fixed: nf,
+        }
+    }
+}
+
+/// Emit `d = aⁿ` as products in the order of binary powering (`__powidf2`: the result starts at
+/// the lowest set bit's power, multiplied by each higher one; the power squares each step), the
+/// last one written to `d`, intermediate values to scratch registers from `scratch0` on. A
+/// negative `n` is `1 / a⁻ⁿ`, `n = 0` is 1. Returns the number of scratch registers used.
+fn unroll_powi(n: i32, a: usize, d: usize, scratch0: usize, enc: &mut Encoder) -> usize {
+    let mut m = n.unsigned_abs();
+    if m == 0 {
+        enc.put(enc.one, enc.one, d, COPY);
+        return 0;
+    }
+    // Products as (lhs, rhs) over value numbers: 0 is `a`, k ≥ 1 the k-th product.
+    let mut prods: Vec<(usize, usize)> = Vec::new();
+    let mut cur = 0usize;
+    let mut res: Option<usize> = None;
+    loop {
+        if m & 1 == 1 {
+            res = Some(match res {
+                None => cur,
+                Some(r) => {
+                    prods.push((r, cur));
+                    prods.len()
+                }
+            });
+        }
+        m >>= 1;
+        if m == 0 {
+            break;
+        }
+        prods.push((cur, cur));
+        cur = prods.len();
+    }
+    let res = res.unwrap_or(0);
+    let last = prods.len();
+    let reg = |v: usize| if v == 0 { a } else { scratch0 + v - 1 };
+    let positive = n > 0;
+    for (k, &(x, y)) in prods.iter().enumerate() {
+        let v = k + 1;
+        let to = if v == last && res == last && positive {
+            d
+        } else {
+            reg(v)
+        };
+        enc.put(reg(x), reg(y), to, MUL);
+    }
+    if positive {
+        if res != last || res == 0 {
+            // The result is `a` itself (n = 1), or not the last product: copy it.
+            enc.put(reg(res), reg(res), d, COPY);
+        }
+    } else {
+        enc.put(enc.one, reg(res), d, DIV);
+    }
+    prods.len()
+}
+
+/// What [`Linker::fuse`] decided for one instruction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Fusion {
+    Keep,
+    Dropped,
+    Fma(Src, Src, Src),
+}
+
+/// Operations handed to [`Encoder::put`].
+const ADD: u8 = 0;
+const SUB: u8 = 1;
+const MUL: u8 = 2;
+const NEG: u8 = 3;
+const COPY: u8 = 4;
+const DIV: u8 = 5;
+const SQRT: u8 = 6;
+const SIN: u8 = 7;
+const COS: u8 = 8;
+
+/// One instruction of the `f64` form: `d = x · m + y`, exactly the tape's operation:
+/// `a + b` is `a · 1 + b`, `a − b` is `b · (−1) + a`, `a · b` is `a · b + (−0)`, `−a` is
+/// `a · (−1) + (−0)` (each an identity in IEEE arithmetic, signed zeros included).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Fast {
+    x: u16,
+    m: u16,
+    y: u16,
+    d: u16,
+}
+
+/// An operation outside the `x · m + y` form, run between two stretches of [`Fast`] code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Special {
+    op: u8,
+    a: u16,
+    b: u16,
+    d: u16,
+}
+
+/// A stretch of [`Fast`] instructions ending at `end`, then at most one [`Special`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Run {
+    end: u32,
+    special: Option<Special>,
+}
+
+/// The `f64` form of a program: segment `k` is `runs[run_marks[k − 1]..run_marks[k]]`.
+#[derive(Clone, Debug, PartialEq)]
+struct FastCode {
+    code: Vec<Fast>,
+    runs: Vec<Run>,
+    run_marks: Vec<usize>,
+}
+
+/// Encodes instructions into the `f64` form.
+struct Encoder {
+    one: usize,
+    minus_one: usize,
+    minus_zero: usize,
+    fast: Vec<Fast>,
+    runs: Vec<Run>,
+    fits: bool,
+}
+
+impl Encoder {
+    fn put(&mut self, a: usize, b: usize, d: usize, op: u8) {
+        let (x, m, y) = match op {
+            ADD => (a, self.one, b),
+            SUB => (b, self.minus_one, a),
+            MUL => (a, b, self.minus_zero),
+            NEG => (a, self.minus_one, self.minus_zero),
+            COPY => (a, self.one, self.minus_zero),
+            _ => {
+                let special = match (u16::try_from(a), u16::try_from(b), u16::try_from(d)) {
+                    (Ok(a), Ok(b), Ok(d)) => Some(Special { op, a, b, d }),
+                    _ => {
+                        self.fits = false;
+                        None
+                    }
+                };
+                self.end_run(special);
+                return;
+            }
+        };
+        match (
+            u16::try_from(x),
+            u16::try_from(m),
+            u16::try_from(y),
+            u16::try_from(d),
+        ) {
+            (Ok(x), Ok(m), Ok(y), Ok(d)) => self.fast.push(Fast { x, m, y, d }),
+            _ => self.fits = false,
+        }
+    }
+
+    /// `d = x · m + y`.
+    fn fma(&mut self, x: usize, m: usize, y: usize, d: usize) {
+        match (
+            u16::try_from(x),
+            u16::try_from(m),
+            u16::try_from(y),
+            u16::try_from(d),
+        ) {
+            (Ok(x), Ok(m), Ok(y), Ok(d)) => self.fast.push(Fast { x, m, y, d }),
+            _ => self.fits = false,
+        }
+    }
+
+    /// Close the current stretch (possibly empty) with `special`.
+    fn end_run(&mut self, special: Option<Special>) {
+        let end = self.fast.len() as u32;
+        if special.is_none()
+            && self
+                .runs
+                .last()
+                .is_some_and(|r| r.end == end && r.special.is_none())
+        {
+            return;
+        }
+        self.runs.push(Run { end, special });
+    }
+}
+
+/// Several tapes linked into one program over one register file (see the module docs).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Linked {
+    id: u64,
+    consts: Vec<f64>,
+    n_registers: usize,
+    code: Vec<Code>,
+    code_marks: Vec<usize>,
+    fast: Option<FastCode>,
+    n_const: usize,
+    n_fixed: usize,
+}
+
+impl Linked {
+    /// A number unique to this program (shared by its clones), for callers that keep register
+    /// files with the constants already loaded ([`Linked::load_constants_f64`]).
+    pub fn id(&self) -> u64 {
+        self.id
+    }
+
+    /// Length of the register file the generic interpreter needs.
+    pub fn n_registers(&self) -> usize {
+        self.n_registers
+    }
+
+    /// Number of segments.
+    pub fn segments(&self) -> usize {
+        self.code_marks.len()
+    }
+
+    /// Number of instructions of segment `k` in the generic form (0 if there is no such
+    /// segment).
+    pub fn segment_len(&self, k: usize) -> usize {
+        segment(&self.code, &self.code_marks, k).len()
+    }
+
+    /// Number of distinct constants.
+    pub fn n_constants(&self) -> usize {
+        self.n_const
+    }
+
+    /// Where `r` lives in the register file.
+    pub fn index(&self, r: Reg) -> usize {
+        match r.0 {
+            Loc::Const(i) => i as usize,
+            Loc::Fixed(i) => self.n_const + i as usize,
+            Loc::Temp(i) => self.n_const + self.n_fixed + i as usize,
+        }
+    }
+
+    /// Whether the `f64` form exists (every register number fits in [`F64_REGISTERS`]).
+    pub fn has_f64_form(&self) -> bool {
+        self.fast.is_some()
+    }
+
+    /// Write the constants into `registers` (at least [`Linked::n_registers`] long).
+    pub fn load_constants<A: TapeArithmetic>(
+        &self,
+        registers: &mut [A::Value],
+    ) -> Result<(), TapeError> {
+        let r = self.registers_mut(registers)?;
+        for (x, &c) in r.iter_mut().zip(&self.consts) {
+            *x = A::constant(c);
+        }
+        Ok(())
+    }
+
+    /// Run segment `k` with the generic interpreter. The constants must be loaded and the
+    /// inputs written; a segment number beyond [`Linked::segments`] runs nothing.
+    pub fn run_segment<A: TapeArithmetic>(
+        &self,
+        k: usize,
+        registers: &mut [A::Value],
+    ) -> Result<(), TapeError> {
+        let r = self.registers_mut(registers)?;
+        exec::<A>(segment(&self.code, &self.code_marks, k), r);
+        Ok(())
+    }
+
+    /// Write the constants into an `f64` register file of [`F64_REGISTERS`].
+    pub fn load_constants_f64(&self, registers: &mut [f64; F64_REGISTERS]) {
+        registers[..self.n_const].copy_from_slice(&self.consts);
+    }
+
+    /// Run segment `k` with the branch-free `f64` interpreter; an error if the program has no
+    /// `f64` form ([`Linked::has_f64_form`]). Bit for bit the result of
+    /// [`Linked::run_segment`] with [`super::F64Arithmetic`].
+    pub fn run_segment_f64(
+        &self,
+        k: usize,
+        registers: &mut [f64; F64_REGISTERS],
+    ) -> Result<(), TapeError> {
+        let Some(fast) = &self.fast else {
+            return Err(TapeError::TooLarge {
+                registers: self.n_registers,
+            });
+        };
+        let runs = segment(&fast.runs, &fast.run_marks, k);
+        let start = (k > 0)
+            .then(|| {
+                fast.run_marks
+                    .get(k - 1)
+                    .and_then(|&m| m.checked_sub(1))
+                    .and_then(|i| fast.runs.get(i))
+                    .map_or(0, |r| r.end as usize)
+            })
+            .unwrap_or(0);
+        exec_f64(&fast.code, start, runs, registers);
+        Ok(())
+    }
+
+    fn registers_mut<'r, V>(&self, registers: &'r mut [V]) -> Result<&'r mut [V], TapeError> {
+        let got = registers.len();
+        registers
+            .get_mut(..self.n_registers)
+            .ok_or(TapeError::Registers {
+                needed: self.n_registers,
+                got,
+            })
+    }
+}
+
+fn segment<'c, T>(code: &'c [T], marks: &[usize], k: usize) -> &'c [T] {
+    let start = if k == 0 {
+        0
+    } else {
+        marks.get(k - 1).copied().unwrap_or(code.len())
+    };
+    let end = marks.get(k).copied().unwrap_or(start);
+    code.get(start..end).unwrap_or(&[])
+}
+
+/// The `f64` loop (module docs): stretches of `d = x · m + y`, each followed by at most one
+/// other operation. Register numbers are `u16` and the file has 2¹⁶ entries, so no register
+/// index is checked at run time.
+fn exec_f64(code: &[Fast], start: usize, runs: &[Run], r: &mut [f64; F64_REGISTERS]) {
+    let mut at = start;
+    for run in runs {
+        let end = run.end as usize;
+        for c in code.get(at..end).unwrap_or(&[]) {
+            r[usize::from(c.d)] = r[usize::from(c.x)] * r[usize::from(c.m)] + r[usize::from(c.y)];
+        }
+        at = end;
+        if let Some(s) = run.special {
+            let (a, b) = (r[usize::from(s.a)], r[usize::from(s.b)]);
+            r[usize::from(s.d)] = match s.op {
+                DIV => a / b,
+                SQRT => a.sqrt(),
+                SIN => a.sin(),
+                _ => a.cos(),
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cas::{Ctx, F64Arithmetic};
+
+    /// Two tapes in sequence: `u = sin(x)·y − x/y + 3 + y⁵ − x⁻²`, `v = 2x`, then
+    /// `w = u·v − cos(u)`, `z = −u`, `c = 7` on `(u, v)`.
+    fn tapes() -> (Tape, Tape) {
+        let mut ctx = Ctx::new();
+        let x = ctx.symbol("x");
+        let y = ctx.symbol("y");
+        let s = ctx.sin(x);
+        let sy = ctx.mul(s, y);
+        let yi = ctx.pow(y, -1).unwrap();
+        let q0 = ctx.mul(x, yi);
+        let m1 = ctx.int(-1);
+        let q = ctx.mul(m1, q0);
+        let three = ctx.int(3);
+        let y5 = ctx.pow(y, 5).unwrap();
+        let xm2 = ctx.pow(x, -2).unwrap();
+        let nxm2 = ctx.mul(m1, xm2);
+        let u = ctx.sum(&[sy, q, three, y5, nxm2]);
+        let two = ctx.int(2);
+        let v = ctx.mul(two, x);
+        let first = Tape::lower(&ctx, &[x, y], &[u, v]).unwrap();
+        let mut c2 = Ctx::new();
+        let u = c2.symbol("u");
+        let v = c2.symbol("v");
+        let uv = c2.mul(u, v);
+        let cu = c2.cos(u);
+        let m1 = c2.int(-1);
+        let ncu = c2.mul(m1, cu);
+        let w = c2.add(uv, ncu);
+        let z = c2.mul(m1, u);
+        let seven = c2.int(7);
+        let second = Tape::lower(&c2, &[u, v], &[w, z, seven]).unwrap();
+        (first, second)
+    }
+
+    fn reference(first: &Tape, second: &Tape, x: f64, y: f64) -> Vec<f64> {
+        let mut uv = [0.0; 2];
+        first.eval(&[x, y], &mut uv, &mut Vec::new());
+        let mut out = [0.0; 3];
+        second.eval(&uv, &mut out, &mut Vec::new());
+        let mut all = uv.to_vec();
+        all.extend(out);
+        all
+    }
+
+    #[test]
+    fn linked_tapes_equal_the_tapes_run_one_by_one_bit_for_bit() {
+        let (first, second) = tapes();
+        let mut lk = Linker::new();
+        let x = lk.input();
+        let y = lk.input();
+        let uv = lk.append(&first, &[x, y]).unwrap();
+        assert_eq!(lk.mark(), 0);
+        let out = lk.append(&second, &uv).unwrap();
+        assert_eq!(lk.mark(), 1);
+        let p = lk.finish();
+        assert_eq!(p.segments(), 2);
+        assert!(p.has_f64_form());
+        let regs_of: Vec<Reg> = uv.iter().chain(&out).copied().collect();
+        for (xv, yv) in [(0.7, -1.3), (-2.0, 0.4), (1e-3, 5.0)] {
+            let want = reference(&first, &second, xv, yv);
+            // Generic interpreter.
+            let mut regs = vec![0.0; p.n_registers()];
+            p.load_constants::<F64Arithmetic>(&mut regs).unwrap();
+            regs[p.index(x)] = xv;
+            regs[p.index(y)] = yv;
+            p.run_segment::<F64Arithmetic>(0, &mut regs).unwrap();
+            p.run_segment::<F64Arithmetic>(1, &mut regs).unwrap();
+            let got: Vec<f64> = regs_of.iter().map(|&r| regs[p.index(r)]).collect();
+            assert_eq!(
+                got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                "generic {got:?} vs {want:?}"
+            );
+            // Branch-free f64 interpreter.
+            let mut fr: Box<[f64; F64_REGISTERS]> = vec![f64::NAN; F64_REGISTERS]
+                .into_boxed_slice()
+                .try_into()
+                .unwrap();
+            p.load_constants_f64(&mut fr);
+            fr[p.index(x)] = xv;
+            fr[p.index(y)] = yv;
+            p.run_segment_f64(0, &mut fr).unwrap();
+            p.run_segment_f64(1, &mut fr).unwrap();
+            let got: Vec<f64> = regs_of.iter().map(|&r| fr[p.index(r)]).collect();
+            assert_eq!(
+                got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                "f64 form {got:?} vs {want:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn unrolled_powers_equal_powi_bit_for_bit() {
+        for n in [-9, -2, -1, 0, 1, 2, 3, 4, 5, 7, 8, 13, 31, 64, 1000] {
+            let mut ctx = Ctx::new();
+            let x = ctx.symbol("x");
+            let e = ctx.pow(x, n).unwrap();
+            let Ok(tape) = Tape::lower(&ctx, &[x], &[e]) else {
+                continue;
+            };
+            let mut lk = Linker::new();
+            let xr = lk.input();
+            let out = lk.append(&tape, &[xr]).unwrap();
+            lk.mark();
+            let p = lk.finish();
+            let mut fr: Box<[f64; F64_REGISTERS]> = vec![0.0; F64_REGISTERS]
+                .into_boxed_slice()
+                .try_into()
+                .unwrap();
+            p.load_constants_f64(&mut fr);
+            for xv in [0.7_f64, -1.3, 1.0000001, -0.0, 3.5] {
+                fr[p.index(xr)] = xv;
+                p.run_segment_f64(0, &mut fr).unwrap();
+                let mut want = [0.0];
+                tape.eval(&[xv], &mut want, &mut Vec::new());
+                let got = fr[p.index(out[0])];
+                assert!(
+                    got.to_bits() == want[0].to_bits() || (got.is_nan() && want[0].is_nan()),
+                    "x^{n} at {xv}: {got} vs {}",
+                    want[0]
+                );
+            }
+        }
+        // Direct unrolling, also for exponents the CAS never produces.
+        for n in [-7, -1, 0, 1, 2, 3, 6, 11, 100, i32::MAX, i32::MIN] {
+            let mut enc = Encoder {
+                one: 2,
+                minus_one: 3,
+                minus_zero: 4,
+                fast: Vec::new(),
+                runs: Vec::new(),
+                fits: true,
+            };
+            let used = unroll_powi(n, 0, 1, 8, &mut enc);
+            enc.end_run(None);
+            assert!(used <= 64 && enc.fits);
+            let mut r: Box<[f64; F64_REGISTERS]> = vec![0.0; F64_REGISTERS]
+                .into_boxed_slice()
+                .try_into()
+                .unwrap();
+            for xv in [0.9999_f64, -1.0001, 1.5] {
+                r[0] = xv;
+                r[2] = 1.0;
+                r[3] = -1.0;
+                r[4] = -0.0;
+                exec_f64(&enc.fast, 0, &enc.runs, &mut r);
+                let want = xv.powi(n);
+                assert!(
+                    r[1].to_bits() == want.to_bits() || (r[1].is_nan() && want.is_nan()),
+                    "x^{n} at {xv}: {} vs {want}",
+                    r[1]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn malformed_tapes_and_wrong_inputs_are_errors() {
+        let (first, _) = tapes();
+        let mut lk = Linker::new();
+        let x = lk.input();
+        assert_eq!(
+            lk.append(&first, &[x]),
+            Err(TapeError::Inputs {
+                expected: 2,
+                got: 1
+            })
+        );
+        let mut bad = first.clone();
+        let k = bad.instrs.iter().position(|i| i.op.is_binary()).unwrap();
+        bad.instrs[k].b = None;
+        let y = lk.input();
+        assert!(matches!(
+            lk.append(&bad, &[x, y]),
+            Err(TapeError::MissingOperand { .. })
+        ));
+        let p = lk.finish();
+        assert_eq!(p.segments(), 0);
+        let mut short = vec![0.0; p.n_registers().saturating_sub(1)];
+        if p.n_registers() > 0 {
+            assert!(p.run_segment::<F64Arithmetic>(0, &mut short).is_err());
+        }
+    }
+}
