@@ -806,15 +806,16 @@ impl Linked {
             });
         };
         let runs = segment(&fast.runs, &fast.run_marks, k);
-        let start = (k > 0)
-            .then(|| {
-                fast.run_marks
-                    .get(k - 1)
-                    .and_then(|&m| m.checked_sub(1))
-                    .and_then(|i| fast.runs.get(i))
-                    .map_or(0, |r| r.end as usize)
-            })
-            .unwrap_or(0);
+        // The stretch of segment `k` starts where the previous segment's last run ended.
+        let start = if k == 0 {
+            0
+        } else {
+            fast.run_marks
+                .get(k - 1)
+                .and_then(|&m| m.checked_sub(1))
+                .and_then(|i| fast.runs.get(i))
+                .map_or(0, |r| r.end as usize)
+        };
         exec_f64(&fast.code, start, runs, registers);
         Ok(())
     }
