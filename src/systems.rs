@@ -45,9 +45,10 @@ pub fn meta_of_spec(spec: &Spec) -> SystemMeta {
 
 /// A typed callback receiving a system's geometry with its dimension as a constant.
 ///
-/// `MG = N + 1` and `MS = 2N + 2` are the dual-number widths of the shooting solver
-/// ([`gaitspline_solver::solve_transition_lanes`]); they are spelled out at each concrete call
-/// site so that every geometry is compiled once per problem kind, not once per possible width.
+/// `MG` and `MS` are the dual-number widths of the shooting solver for the geodesic and the
+/// splines ([`gaitspline_solver::solve_transition_lanes`], [`lanes`]); they are spelled out at
+/// each concrete call site so that every geometry is compiled once per problem kind, not once
+/// per possible width.
 pub trait SystemVisitor {
     /// What the visit returns.
     type Output;
@@ -103,7 +104,7 @@ pub fn visit_spec<V: SystemVisitor>(spec: &Spec, visitor: V) -> Result<V::Output
                         &spec.actuation.cometric,
                     )
                     .map_err(|e| CliError::Spec { message: e.to_string() })?;
-                    Ok(visitor.visit::<$n, { $n + 1 }, { 2 * $n + 2 }, _>(&meta, &g))
+                    Ok(visitor.visit::<$n, { lanes::geodesic($n) }, { lanes::spline($n) }, _>(&meta, &g))
                 })*
                 n => Err(CliError::Unsupported {
                     message: format!(
@@ -159,25 +160,53 @@ pub fn visit_selected<T, V: SystemVisitor<Output = Result<T, CliError>>>(
     }
 }
 
-/// Visit a bundled system by name, through the generated registry's dispatch.
+/// Visit a bundled system by name, through the generated registry's dispatch: every bundled
+/// system runs on its generated (emitted, allocation-free) code from `gaitspline-generated`.
 ///
-/// Bundled systems with two joints (the paper's three-link swimmers, or any other three-link
-/// spec added to `specs/`) run on their generated (emitted, allocation-free) code from
-/// `gaitspline-generated`; the others are derived at run time into a [`TapeGeometry`] (a
-/// second or so for six links). This keeps the binary's compile time in check: the solver
-/// instantiates every geometry with a dual-number type per shooting system, and the emitted
-/// code of the larger swimmers is tens of thousands of lines.
+/// The solver is instantiated with `f64` and one dual type per geometry, which bounds the
+/// compile time whatever the number of shooting unknowns (see [`lanes`]).
 pub fn visit_bundled<V: SystemVisitor>(name: &str, visitor: V) -> Result<V::Output, CliError> {
     let meta = registry::meta(name).ok_or_else(|| unknown_system(name))?;
     macro_rules! run {
-        ($ty:path, 2) => {
-            Ok(visitor.visit::<2, 3, 6, _>(&meta, &$ty))
-        };
         ($ty:path, $n:literal) => {
-            visit_spec(&bundled_spec(name)?, visitor)
+            Ok(visitor.visit::<$n, { lanes::geodesic($n) }, { lanes::spline($n) }, _>(&meta, &$ty))
         };
     }
     gaitspline_generated::dispatch_system!(name, run).ok_or_else(|| unknown_system(name))?
+}
+
+/// The dual-number widths (derivative lanes per Jacobian chunk) the command line compiles each
+/// bundled geometry with, by shape dimension `n`: one dual type per geometry.
+///
+/// The solver's Jacobians are exact for any width ([`gaitspline_solver::solve_transition_lanes`]
+/// computes them in chunks, and every width gives the same Jacobian to the last bit); the width
+/// only trades run time against compile time. The geodesic has `n + 1` unknowns, the splines
+/// `2n + 2`.
+/// - `n = 2` (the paper's three-link swimmers, 2 600 emitted lines each): the full widths
+///   `Dual<3>` and `Dual<6>`, one dual evaluation per Jacobian.
+/// - `n = 3` (four links, 7 400 lines): `Dual<4>` for both; a spline Jacobian takes two
+///   evaluations.
+/// - `n ≥ 4` (five and six links, 15 000–34 000 lines): `Dual<2>`; Jacobians take
+///   `⌈unknowns / 2⌉` evaluations. Compiling a geometry for a dual type costs time roughly in
+///   proportion to the type's width and the geometry's length, and these two would otherwise
+///   dominate the build.
+pub mod lanes {
+    /// Lanes of the geodesic's Jacobian.
+    pub const fn geodesic(n: usize) -> usize {
+        if n <= 3 {
+            n + 1
+        } else {
+            2
+        }
+    }
+    /// Lanes of the splines' Jacobian.
+    pub const fn spline(n: usize) -> usize {
+        match n {
+            0..=2 => 2 * n + 2,
+            3 => 4,
+            _ => 2,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -194,7 +223,7 @@ mod tests {
             meta: &SystemMeta,
             geom: &G,
         ) -> Self::Output {
-            assert_eq!((MG, MS), (N + 1, 2 * N + 2));
+            assert_eq!((MG, MS), (lanes::geodesic(N), lanes::spline(N)));
             (meta.clone(), meta.describes(&geom.info()), N)
         }
     }
