@@ -21,7 +21,7 @@ fn transition(system: &[&str], cost: &str) -> Value {
     if cost != "path" {
         args.extend_from_slice(&[
             "--duration",
-            "0.3",
+            "0.15",
             "--search",
             "multistart",
             "--tf-starts",
