@@ -260,12 +260,16 @@ pub fn write_body(dir: &Path, stem: &str, pic: &BodyPicture) -> Result<FigureFil
 }
 
 mod body_motion;
+mod joints;
+mod legend;
 mod overview;
 pub mod projection;
 #[cfg(test)]
 pub(crate) mod synthetic;
 
 use body_motion::*;
+use joints::*;
+use legend::*;
 use overview::*;
 pub use projection::ShapeProjection;
 

@@ -1,0 +1,189 @@
+//! Unit tests of the linked program and its `f64` interpreter.
+
+use super::*;
+use crate::cas::{Ctx, F64Arithmetic};
+
+/// Two tapes in sequence: `u = sin(x)·y − x/y + 3 + y⁵ − x⁻²`, `v = 2x`, then
+/// `w = u·v − cos(u)`, `z = −u`, `c = 7` on `(u, v)`.
+fn tapes() -> (Tape, Tape) {
+    let mut ctx = Ctx::new();
+    let x = ctx.symbol("x");
+    let y = ctx.symbol("y");
+    let s = ctx.sin(x);
+    let sy = ctx.mul(s, y);
+    let yi = ctx.pow(y, -1).unwrap();
+    let q0 = ctx.mul(x, yi);
+    let m1 = ctx.int(-1);
+    let q = ctx.mul(m1, q0);
+    let three = ctx.int(3);
+    let y5 = ctx.pow(y, 5).unwrap();
+    let xm2 = ctx.pow(x, -2).unwrap();
+    let nxm2 = ctx.mul(m1, xm2);
+    let u = ctx.sum(&[sy, q, three, y5, nxm2]);
+    let two = ctx.int(2);
+    let v = ctx.mul(two, x);
+    let first = Tape::lower(&ctx, &[x, y], &[u, v]).unwrap();
+    let mut c2 = Ctx::new();
+    let u = c2.symbol("u");
+    let v = c2.symbol("v");
+    let uv = c2.mul(u, v);
+    let cu = c2.cos(u);
+    let m1 = c2.int(-1);
+    let ncu = c2.mul(m1, cu);
+    let w = c2.add(uv, ncu);
+    let z = c2.mul(m1, u);
+    let seven = c2.int(7);
+    let second = Tape::lower(&c2, &[u, v], &[w, z, seven]).unwrap();
+    (first, second)
+}
+
+fn reference(first: &Tape, second: &Tape, x: f64, y: f64) -> Vec<f64> {
+    let mut uv = [0.0; 2];
+    first.eval(&[x, y], &mut uv, &mut Vec::new());
+    let mut out = [0.0; 3];
+    second.eval(&uv, &mut out, &mut Vec::new());
+    let mut all = uv.to_vec();
+    all.extend(out);
+    all
+}
+
+#[test]
+fn linked_tapes_equal_the_tapes_run_one_by_one_bit_for_bit() {
+    let (first, second) = tapes();
+    let mut lk = Linker::new();
+    let x = lk.input();
+    let y = lk.input();
+    let uv = lk.append(&first, &[x, y]).unwrap();
+    assert_eq!(lk.mark(), 0);
+    let out = lk.append(&second, &uv).unwrap();
+    assert_eq!(lk.mark(), 1);
+    let p = lk.finish();
+    assert_eq!(p.segments(), 2);
+    assert!(p.has_f64_form());
+    let regs_of: Vec<Reg> = uv.iter().chain(&out).copied().collect();
+    for (xv, yv) in [(0.7, -1.3), (-2.0, 0.4), (1e-3, 5.0)] {
+        let want = reference(&first, &second, xv, yv);
+        // Generic interpreter.
+        let mut regs = vec![0.0; p.n_registers()];
+        p.load_constants::<F64Arithmetic>(&mut regs).unwrap();
+        regs[p.index(x)] = xv;
+        regs[p.index(y)] = yv;
+        p.run_segment::<F64Arithmetic>(0, &mut regs).unwrap();
+        p.run_segment::<F64Arithmetic>(1, &mut regs).unwrap();
+        let got: Vec<f64> = regs_of.iter().map(|&r| regs[p.index(r)]).collect();
+        assert_eq!(
+            got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            "generic {got:?} vs {want:?}"
+        );
+        // Branch-free f64 interpreter.
+        let mut fr: Box<[f64; F64_REGISTERS]> = vec![f64::NAN; F64_REGISTERS]
+            .into_boxed_slice()
+            .try_into()
+            .unwrap();
+        p.load_constants_f64(&mut fr);
+        fr[p.index(x)] = xv;
+        fr[p.index(y)] = yv;
+        p.run_segment_f64(0, &mut fr).unwrap();
+        p.run_segment_f64(1, &mut fr).unwrap();
+        let got: Vec<f64> = regs_of.iter().map(|&r| fr[p.index(r)]).collect();
+        assert_eq!(
+            got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            "f64 form {got:?} vs {want:?}"
+        );
+    }
+}
+
+#[test]
+fn unrolled_powers_equal_powi_bit_for_bit() {
+    for n in [-9, -2, -1, 0, 1, 2, 3, 4, 5, 7, 8, 13, 31, 64, 1000] {
+        let mut ctx = Ctx::new();
+        let x = ctx.symbol("x");
+        let e = ctx.pow(x, n).unwrap();
+        let Ok(tape) = Tape::lower(&ctx, &[x], &[e]) else {
+            continue;
+        };
+        let mut lk = Linker::new();
+        let xr = lk.input();
+        let out = lk.append(&tape, &[xr]).unwrap();
+        lk.mark();
+        let p = lk.finish();
+        let mut fr: Box<[f64; F64_REGISTERS]> = vec![0.0; F64_REGISTERS]
+            .into_boxed_slice()
+            .try_into()
+            .unwrap();
+        p.load_constants_f64(&mut fr);
+        for xv in [0.7_f64, -1.3, 1.0000001, -0.0, 3.5] {
+            fr[p.index(xr)] = xv;
+            p.run_segment_f64(0, &mut fr).unwrap();
+            let mut want = [0.0];
+            tape.eval(&[xv], &mut want, &mut Vec::new());
+            let got = fr[p.index(out[0])];
+            assert!(
+                got.to_bits() == want[0].to_bits() || (got.is_nan() && want[0].is_nan()),
+                "x^{n} at {xv}: {got} vs {}",
+                want[0]
+            );
+        }
+    }
+    // Direct unrolling, also for exponents the CAS never produces.
+    for n in [-7, -1, 0, 1, 2, 3, 6, 11, 100, i32::MAX, i32::MIN] {
+        let mut enc = Encoder {
+            one: 2,
+            minus_one: 3,
+            minus_zero: 4,
+            fast: Vec::new(),
+            runs: Vec::new(),
+            fits: true,
+        };
+        let used = unroll_powi(n, 0, 1, 8, &mut enc);
+        enc.end_run(None);
+        assert!(used <= 64 && enc.fits);
+        let mut r: Box<[f64; F64_REGISTERS]> = vec![0.0; F64_REGISTERS]
+            .into_boxed_slice()
+            .try_into()
+            .unwrap();
+        for xv in [0.9999_f64, -1.0001, 1.5] {
+            r[0] = xv;
+            r[2] = 1.0;
+            r[3] = -1.0;
+            r[4] = -0.0;
+            exec_f64(&enc.fast, 0, &enc.runs, &mut r);
+            let want = xv.powi(n);
+            assert!(
+                r[1].to_bits() == want.to_bits() || (r[1].is_nan() && want.is_nan()),
+                "x^{n} at {xv}: {} vs {want}",
+                r[1]
+            );
+        }
+    }
+}
+
+#[test]
+fn malformed_tapes_and_wrong_inputs_are_errors() {
+    let (first, _) = tapes();
+    let mut lk = Linker::new();
+    let x = lk.input();
+    assert_eq!(
+        lk.append(&first, &[x]),
+        Err(TapeError::Inputs {
+            expected: 2,
+            got: 1
+        })
+    );
+    let mut bad = first.clone();
+    let k = bad.instrs.iter().position(|i| i.op.is_binary()).unwrap();
+    bad.instrs[k].b = None;
+    let y = lk.input();
+    assert!(matches!(
+        lk.append(&bad, &[x, y]),
+        Err(TapeError::MissingOperand { .. })
+    ));
+    let p = lk.finish();
+    assert_eq!(p.segments(), 0);
+    let mut short = vec![0.0; p.n_registers().saturating_sub(1)];
+    if p.n_registers() > 0 {
+        assert!(p.run_segment::<F64Arithmetic>(0, &mut short).is_err());
+    }
+}

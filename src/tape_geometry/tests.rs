@@ -1,0 +1,152 @@
+//! Unit tests of the run-time tape geometry.
+
+use super::*;
+use gaitspline_codegen::cas::{Ctx, SymMatrix};
+use gaitspline_codegen::geometry::{derive, GeometryInput};
+use gaitspline_solver::testgeom::ClosedForm;
+use gaitspline_solver::Dual;
+
+/// The closed-form test metric, derived by the CAS and interpreted at run time, must equal
+/// the solver's hand-written closed form (Γ, R, h*, ∇h*; f64 and dual numbers).
+fn closed_form_by_cas() -> TapeGeometry<2> {
+    let mut ctx = Ctx::new();
+    let a1 = ctx.symbol("r0");
+    let a2 = ctx.symbol("r1");
+    let two = ctx.int(2);
+    let c1 = ctx.cos(a1);
+    let c2 = ctx.cos(a2);
+    let s = ctx.add(a1, a2);
+    let cs = ctx.cos(s);
+    let quarter = ctx.rational(1, 4).unwrap();
+    let half = ctx.rational(1, 2).unwrap();
+    let q = ctx.mul(quarter, cs);
+    let g01 = ctx.add(half, q);
+    let g00 = ctx.add(two, c2);
+    let g11 = ctx.add(two, c1);
+    let metric = SymMatrix::from_fn(2, 2, |i, j| match (i, j) {
+        (0, 0) => g00,
+        (1, 1) => g11,
+        _ => g01,
+    });
+    // A made-up connection so the connection tape is exercised too.
+    let sa1 = ctx.sin(a1);
+    let prod = ctx.mul(a1, a2);
+    let zero = ctx.zero();
+    let connection = SymMatrix::from_fn(3, 2, |i, j| match (i, j) {
+        (0, 0) => sa1,
+        (2, 1) => prod,
+        _ => zero,
+    });
+    let cometric = vec![vec![1.0, 0.0], vec![0.0, 1.0]];
+    let derived = derive(
+        &mut ctx,
+        &GeometryInput {
+            shape: &[a1, a2],
+            metric: &metric,
+            connection: &connection,
+            cometric: &cometric,
+        },
+    )
+    .unwrap();
+    TapeGeometry::new(
+        derived,
+        "closed_form_cas",
+        0,
+        Fluid::Synthetic,
+        None,
+        &cometric,
+    )
+    .unwrap()
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * (1.0 + a.abs().max(b.abs()))
+}
+
+#[test]
+fn interpreted_tapes_match_the_closed_form() {
+    let tg = closed_form_by_cas();
+    for r in [[0.3, -1.2], [2.0, 0.7], [-0.4, 0.05]] {
+        let mut a = GeometryJet::<f64, 2>::default();
+        let mut b = GeometryJet::<f64, 2>::default();
+        tg.eval(&r, Level::Effort, &mut a).unwrap();
+        ClosedForm.eval(&r, Level::Effort, &mut b).unwrap();
+        let fa = [
+            a.g.as_flattened(),
+            a.g_inv.as_flattened(),
+            a.christoffel.as_flattened().as_flattened(),
+            a.riemann.as_flattened().as_flattened().as_flattened(),
+            a.h_inv.as_flattened(),
+            a.nabla_h_inv.as_flattened().as_flattened(),
+        ];
+        let fb = [
+            b.g.as_flattened(),
+            b.g_inv.as_flattened(),
+            b.christoffel.as_flattened().as_flattened(),
+            b.riemann.as_flattened().as_flattened().as_flattened(),
+            b.h_inv.as_flattened(),
+            b.nabla_h_inv.as_flattened().as_flattened(),
+        ];
+        for (x, y) in fa.iter().zip(&fb) {
+            for (p, q) in x.iter().zip(y.iter()) {
+                assert!(close(*p, *q), "{r:?}: {p} vs {q}");
+            }
+        }
+        let conn = tg.connection(&r);
+        assert!(close(conn[0][0], r[0].sin()) && close(conn[2][1], r[0] * r[1]));
+        assert_eq!(conn[1], [0.0, 0.0]);
+    }
+}
+
+#[test]
+fn a_malformed_tape_is_an_error_not_zero() {
+    let good = closed_form_by_cas();
+    let mut derived = good.derived;
+    let tape = &mut derived.metric_d2.tape;
+    let k = tape
+        .instrs
+        .iter()
+        .position(|i| i.op.is_binary())
+        .expect("the metric tape has a binary operation");
+    tape.instrs[k].b = None;
+    let err = TapeGeometry::<2>::new(
+        derived,
+        "broken",
+        0,
+        Fluid::Synthetic,
+        None,
+        &[vec![1.0, 0.0], vec![0.0, 1.0]],
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            TapeGeometryError::Tape {
+                stage: "metric_d2",
+                source: TapeError::MissingOperand { .. }
+            }
+        ),
+        "{err:?}"
+    );
+}
+
+#[test]
+fn dual_numbers_flow_through_the_interpreter() {
+    let tg = closed_form_by_cas();
+    let r = [Dual::<2>::variable(0.3, 0), Dual::<2>::variable(-1.2, 1)];
+    let mut a = GeometryJet::<Dual<2>, 2>::default();
+    let mut b = GeometryJet::<Dual<2>, 2>::default();
+    tg.eval(&r, Level::Curvature, &mut a).unwrap();
+    ClosedForm.eval(&r, Level::Curvature, &mut b).unwrap();
+    for k in 0..2 {
+        for i in 0..2 {
+            for j in 0..2 {
+                let (p, q) = (a.christoffel[k][i][j], b.christoffel[k][i][j]);
+                assert!(close(p.re, q.re));
+                assert!(close(p.du[0], q.du[0]) && close(p.du[1], q.du[1]));
+            }
+        }
+    }
+    let bad = tg.eval(&[f64::NAN, 0.0], Level::Metric, &mut GeometryJet::default());
+    assert!(matches!(bad, Err(GeometryError::NonFinite { .. })));
+}
