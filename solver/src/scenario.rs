@@ -114,15 +114,6 @@ pub enum ScenarioError {
     EmptyTrajectory,
 }
 
-/// The spline kind whose cost rate measures `cost` (`None`: the path length's).
-pub fn spline_kind(cost: CostKind) -> Option<SplineKind> {
-    match cost {
-        CostKind::Path => None,
-        CostKind::Acceleration => Some(SplineKind::Cubic),
-        CostKind::Torque => Some(SplineKind::Effort),
-    }
-}
-
 /// Samples under construction (fixed-size shapes).
 struct Series<const N: usize> {
     t: Vec<f64>,
@@ -284,7 +275,7 @@ pub fn play<G: Geometry<N>, const N: usize>(
     samples_per_cycle: usize,
 ) -> Result<Playback, ScenarioError> {
     let n = samples_per_cycle.max(2);
-    let kind = spline_kind(tr.cost_kind);
+    let kind = tr.cost_kind.spline();
     let (t, r, rdot, rate) = rows::<N>(tr)?;
     let mut s = Series::new();
     let start = s.push_lead(geom, from, tr.t0, kind, n)?;
@@ -309,7 +300,7 @@ pub fn play_lead<G: Geometry<N>, const N: usize>(
     samples_per_cycle: usize,
 ) -> Result<Playback, ScenarioError> {
     let mut s = Series::new();
-    s.push_lead(geom, from, t0, spline_kind(cost), samples_per_cycle.max(2))?;
+    s.push_lead(geom, from, t0, cost.spline(), samples_per_cycle.max(2))?;
     Ok(s.finish(geom, None))
 }
 

@@ -23,7 +23,9 @@ impl CostKind {
         }
     }
 
-    pub(super) fn spline(self) -> Option<SplineKind> {
+    /// The spline kind whose equations and cost rate belong to this cost (`None`: the path
+    /// length's geodesic).
+    pub fn spline(self) -> Option<SplineKind> {
         match self {
             Self::Path => None,
             Self::Acceleration => Some(SplineKind::Cubic),
