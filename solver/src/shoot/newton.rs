@@ -109,26 +109,24 @@ fn seed_chunk<const M: usize>(zd: &mut [Dual<M>], z: &[f64], first: usize) {
     }
 }
 
-/// Residual and exact Jacobian at `z`, by chunked forward mode: the residual is evaluated in
-/// `Dual<M>` once per chunk of `M` unknowns (`⌈n / M⌉` evaluations for `n` unknowns), each
-/// giving `M` columns. The residual is the real part of the first chunk.
-///
-/// # Errors
-/// [`EvalError`] from the residual, [`EvalError::NonFinite`] for a non-finite Jacobian.
-pub fn jacobian<Sys: System, const M: usize>(
-    sys: &Sys,
+/// Value and exact Jacobian at `z` of a function with `rows` outputs, by chunked forward mode:
+/// `f` is evaluated in `Dual<M>` once per chunk of `M` unknowns (`⌈n / M⌉` evaluations for `n`
+/// unknowns), each giving `M` columns. The value is the real part of the first chunk's.
+fn chunked<const M: usize, E>(
     z: &[f64],
-) -> Result<(DVector<f64>, DMatrix<f64>), EvalError> {
+    rows: usize,
+    mut f: impl FnMut(&[Dual<M>], &mut [Dual<M>]) -> Result<(), E>,
+) -> Result<(DVector<f64>, DMatrix<f64>), E> {
     let n = z.len();
     let mut zd = vec![Dual::<M>::constant(0.0); n];
-    let mut out = vec![Dual::<M>::constant(0.0); n];
-    let mut r = DVector::zeros(n);
-    let mut j = DMatrix::zeros(n, n);
+    let mut out = vec![Dual::<M>::constant(0.0); rows];
+    let mut value = DVector::zeros(rows);
+    let mut j = DMatrix::zeros(rows, n);
     for first in (0..n).step_by(M.max(1)) {
         seed_chunk(&mut zd, z, first);
-        sys.residual(&zd, &mut out)?;
+        f(&zd, &mut out)?;
         if first == 0 {
-            r = DVector::from_iterator(n, out.iter().map(|d| d.re));
+            value = DVector::from_iterator(rows, out.iter().map(|d| d.re));
         }
         for (i, o) in out.iter().enumerate() {
             for (lane, &d) in o.du.iter().enumerate().take(n - first) {
@@ -136,6 +134,19 @@ pub fn jacobian<Sys: System, const M: usize>(
             }
         }
     }
+    Ok((value, j))
+}
+
+/// Residual and exact Jacobian at `z`, by chunked forward mode ([`chunked`]): `⌈n / M⌉`
+/// evaluations of the residual in `Dual<M>` for `n` unknowns.
+///
+/// # Errors
+/// [`EvalError`] from the residual, [`EvalError::NonFinite`] for a non-finite Jacobian.
+pub fn jacobian<Sys: System, const M: usize>(
+    sys: &Sys,
+    z: &[f64],
+) -> Result<(DVector<f64>, DMatrix<f64>), EvalError> {
+    let (r, j) = chunked::<M, _>(z, z.len(), |zd, out| sys.residual(zd, out))?;
     if j.iter().any(|x| !x.is_finite()) {
         return Err(EvalError::NonFinite);
     }
@@ -151,21 +162,11 @@ pub fn gradient<const M: usize, E>(
     z: &[f64],
     mut f: impl FnMut(&[Dual<M>]) -> Result<Dual<M>, E>,
 ) -> Result<(f64, DVector<f64>), E> {
-    let n = z.len();
-    let mut zd = vec![Dual::<M>::constant(0.0); n];
-    let mut g = DVector::zeros(n);
-    let mut value = 0.0;
-    for first in (0..n).step_by(M.max(1)) {
-        seed_chunk(&mut zd, z, first);
-        let v = f(&zd)?;
-        if first == 0 {
-            value = v.re;
-        }
-        for (lane, &d) in v.du.iter().enumerate().take(n - first) {
-            g[first + lane] = d;
-        }
-    }
-    Ok((value, g))
+    let (v, j) = chunked::<M, _>(z, 1, |zd, out| {
+        out[0] = f(zd)?;
+        Ok(())
+    })?;
+    Ok((v[0], j.row(0).transpose()))
 }
 
 fn residual_f64<Sys: System>(sys: &Sys, z: &[f64]) -> Result<DVector<f64>, EvalError> {
