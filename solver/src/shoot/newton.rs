@@ -137,7 +137,7 @@ fn chunked<const M: usize, E>(
     Ok((value, j))
 }
 
-/// Residual and exact Jacobian at `z`, by chunked forward mode ([`chunked`]): `⌈n / M⌉`
+/// Residual and exact Jacobian at `z`, by chunked forward mode: `⌈n / M⌉`
 /// evaluations of the residual in `Dual<M>` for `n` unknowns.
 ///
 /// # Errors
