@@ -118,7 +118,7 @@ pub struct TransitionArgs {
     #[arg(long)]
     pub tf_starts: Option<usize>,
     /// How the free boundary data are searched.
-    #[arg(long, value_enum, default_value_t = SearchArg::Landscape)]
+    #[arg(long, value_enum, default_value_t = SearchArg::Ritz)]
     pub search: SearchArg,
     /// Report the best local optimum that stays inside the spec's joint limits.
     #[arg(long)]
@@ -133,8 +133,11 @@ pub struct TransitionArgs {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SearchArg {
-    /// Map the value landscape on a grid, then polish its best local minima (default).
+    /// Map the landscape of the direct (Ritz) approximation on a grid, then polish its best
+    /// local minima by shooting (default; geodesics scan their shot landscape).
     #[default]
+    Ritz,
+    /// Map the landscape of shot fixed-end problems on a grid, then polish its best local minima.
     Landscape,
     /// The legacy Hermite multistart with continuations (for comparison).
     Multistart,

@@ -6,7 +6,7 @@ use crate::systems::{visit_selected, SystemMeta, SystemVisitor};
 use gaitspline_solver::scenario::transition_poses;
 use gaitspline_solver::transition::{
     solve_transition_lanes, CostKind as SolverCost, FailureReason, Formulation, Landscape,
-    LocalOptimum, Search, SolveMethod, Status, Transition, TransitionOptions,
+    LandscapeOptions, LocalOptimum, Search, SolveMethod, Status, Transition, TransitionOptions,
 };
 use gaitspline_solver::{Gait, GaitLibrary, Geometry};
 use serde::Serialize;
@@ -32,7 +32,8 @@ pub fn solver_formulation(f: FormulationArg) -> Formulation {
 /// The solver's search for the CLI's.
 pub fn solver_search(s: SearchArg) -> Search {
     match s {
-        SearchArg::Landscape => Search::default(),
+        SearchArg::Ritz => Search::default(),
+        SearchArg::Landscape => Search::Landscape(LandscapeOptions::default()),
         SearchArg::Multistart => Search::Multistart,
     }
 }

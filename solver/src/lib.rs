@@ -9,6 +9,7 @@ pub mod geometry;
 pub mod jet;
 pub mod ode;
 pub mod problem;
+pub mod ritz;
 pub mod scalar;
 pub mod scenario;
 pub mod se2;

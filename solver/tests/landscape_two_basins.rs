@@ -11,7 +11,7 @@
 
 use gaitspline_solver::testgeom::FlatCartesian;
 use gaitspline_solver::transition::{
-    solve_transition, CostKind, LandscapeOptions, Search, Status, TransitionOptions,
+    solve_transition, CostKind, LandscapeOptions, RitzOptions, Search, Status, TransitionOptions,
 };
 use gaitspline_solver::Gait;
 use std::f64::consts::TAU;
@@ -125,11 +125,12 @@ fn phase_gap(a: f64, b: f64) -> f64 {
     d.min(1.0 - d)
 }
 
-fn run_splines(cost: CostKind) {
+fn run_splines(cost: CostKind, search: Search) {
     let (from, to) = gaits();
     let opts = TransitionOptions::new(cost)
         .with_time_penalty(C)
-        .with_samples(11);
+        .with_samples(11)
+        .with_search(search);
     let mut two_basins = 0;
     for k in 0..12 {
         let t0 = k as f64 / 12.0;
@@ -161,26 +162,44 @@ fn run_splines(cost: CostKind) {
 
 #[test]
 fn cubic_finds_the_deeper_basin_from_every_start_phase() {
-    run_splines(CostKind::Acceleration);
+    run_splines(CostKind::Acceleration, Search::default());
+}
+
+#[test]
+fn cubic_shot_landscape_finds_the_deeper_basin_from_every_start_phase() {
+    run_splines(
+        CostKind::Acceleration,
+        Search::Landscape(LandscapeOptions::default()),
+    );
 }
 
 #[test]
 fn torque_finds_the_deeper_basin_from_every_start_phase() {
     // flat metric, identity cometric: h = g g = I, the effort spline is the cubic
-    run_splines(CostKind::Torque);
+    run_splines(CostKind::Torque, Search::default());
 }
 
 #[test]
 fn a_coarse_grid_misses_the_deep_basin() {
-    let (from, to) = gaits();
-    let coarse = LandscapeOptions {
+    let coarse_shot = Search::Landscape(LandscapeOptions {
         tf_points: 1,
         ..LandscapeOptions::default()
-    };
+    });
+    let coarse_ritz = Search::Ritz(RitzOptions {
+        tf_points: 1,
+        ..RitzOptions::default()
+    });
+    for search in [coarse_shot, coarse_ritz] {
+        coarse_grid_misses(search);
+    }
+}
+
+fn coarse_grid_misses(search: Search) {
+    let (from, to) = gaits();
     let opts = TransitionOptions::new(CostKind::Acceleration)
         .with_time_penalty(C)
         .with_samples(11)
-        .with_search(Search::Landscape(coarse));
+        .with_search(search.clone());
     let mut missed = 0;
     for k in 0..12 {
         let t0 = k as f64 / 12.0;
@@ -192,7 +211,7 @@ fn a_coarse_grid_misses_the_deep_basin() {
     }
     assert!(
         missed >= 6,
-        "the one-column grid found the deep basin {} times out of 12",
+        "the one-column grid ({search:?}) found the deep basin {} times out of 12",
         12 - missed
     );
 }

@@ -103,16 +103,16 @@ pub fn christoffel_covector<S: Scalar, const N: usize>(
     out
 }
 
-/// Solve `m x = b` for a symmetric positive definite `m` by Cholesky, generic over the scalar.
+/// The lower Cholesky factor `l` of a symmetric positive definite `m` (`m = l lᵀ`), generic over
+/// the scalar.
 ///
 /// # Errors
 /// [`GeometryError::NotPositiveDefinite`] when a pivot is not positive (or not finite).
 #[allow(clippy::needless_range_loop)] // triangular index ranges
-pub fn spd_solve<S: Scalar, const N: usize>(
+pub fn cholesky<S: Scalar, const N: usize>(
     m: &Mat<S, N>,
-    b: &[S; N],
     which: &'static str,
-) -> Result<[S; N], GeometryError> {
+) -> Result<Mat<S, N>, GeometryError> {
     let mut l = [[S::zero(); N]; N];
     for j in 0..N {
         let mut d = m[j][j];
@@ -137,6 +137,20 @@ pub fn spd_solve<S: Scalar, const N: usize>(
             l[i][j] = s / dj;
         }
     }
+    Ok(l)
+}
+
+/// Solve `m x = b` for a symmetric positive definite `m` by Cholesky, generic over the scalar.
+///
+/// # Errors
+/// [`GeometryError::NotPositiveDefinite`] when a pivot is not positive (or not finite).
+#[allow(clippy::needless_range_loop)] // triangular index ranges
+pub fn spd_solve<S: Scalar, const N: usize>(
+    m: &Mat<S, N>,
+    b: &[S; N],
+    which: &'static str,
+) -> Result<[S; N], GeometryError> {
+    let l = cholesky(m, which)?;
     let mut y = [S::zero(); N];
     for i in 0..N {
         let mut s = b[i];

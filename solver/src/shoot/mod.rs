@@ -8,6 +8,7 @@
 //! * [`paper`]: the paper's own (penalty) formulation, for reproduction.
 
 pub mod guess;
+pub mod multiple;
 pub mod newton;
 pub mod paper;
 pub mod systems;

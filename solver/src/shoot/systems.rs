@@ -214,6 +214,21 @@ impl<G: Geometry<N>, const N: usize> SplineSystem<'_, G, N> {
         observer: O,
     ) -> Result<(cubic::State<S, N>, OdeStats), EvalError> {
         let y0 = [lift(&self.x0), lift(&self.v0), p0, q0, [S::zero(); N]];
+        self.shoot_segment(t_scale, y0, (0.0, 1.0), observer)
+    }
+
+    /// Integrate from the full state `y0` at `τ₀` to `τ₁` (`span = (τ₀, τ₁)`) with duration
+    /// `t_scale`, with an observer: one segment of a multiple shot.
+    ///
+    /// # Errors
+    /// [`EvalError::Integrator`] when the integration fails.
+    pub fn shoot_segment<S: Scalar, O: FnMut(&Step<'_, cubic::State<S, N>>)>(
+        &self,
+        t_scale: S,
+        y0: cubic::State<S, N>,
+        span: (f64, f64),
+        observer: O,
+    ) -> Result<(cubic::State<S, N>, OdeStats), EvalError> {
         let mut jet = GeometryJet::<S, N>::default();
         let (kind, flags) = (self.kind, self.flags);
         let out = integrate(
@@ -225,8 +240,8 @@ impl<G: Geometry<N>, const N: usize> SplineSystem<'_, G, N> {
                 }
                 .map_err(RhsError::from)
             },
-            0.0,
-            1.0,
+            span.0,
+            span.1,
             y0,
             &self.tol,
             observer,
@@ -256,7 +271,11 @@ impl<G: Geometry<N>, const N: usize> SplineSystem<'_, G, N> {
     }
 
     /// `⟨E, a_d⟩ − ⟨P, v⟩` at the end state `y` for target phase `tf`.
-    fn tf_condition<S: Scalar>(&self, y: &cubic::State<S, N>, tf: S) -> Result<S, EvalError> {
+    pub(crate) fn tf_condition<S: Scalar>(
+        &self,
+        y: &cubic::State<S, N>,
+        tf: S,
+    ) -> Result<S, EvalError> {
         let mut jet = GeometryJet::<S, N>::default();
         self.geom.eval(&y[0], Level::Christoffel, &mut jet)?;
         let a_d =
@@ -301,24 +320,36 @@ impl<G: Geometry<N>, const N: usize> SplineSystem<'_, G, N> {
     }
 }
 
-impl<G: Geometry<N>, const N: usize> System for SplineSystem<'_, G, N> {
-    fn dim(&self) -> usize {
-        2 * N + 2
-    }
-
-    fn residual<S: Scalar>(&self, z: &[S], out: &mut [S]) -> Result<(), EvalError> {
-        let (tf, t, p0, q0) = Self::split(z);
-        if t.re().is_nan() || t.re() <= 0.0 {
-            return Err(EvalError::NonPositiveDuration { duration: t.re() });
+impl<G: Geometry<N>, const N: usize> SplineSystem<'_, G, N> {
+    /// A duration the shot can use: positive, finite and at most [`Self::t_max`].
+    ///
+    /// # Errors
+    /// [`EvalError::NonPositiveDuration`] or [`EvalError::DurationTooLong`].
+    pub(crate) fn check_duration(&self, t: f64) -> Result<(), EvalError> {
+        if t.is_nan() || t <= 0.0 {
+            return Err(EvalError::NonPositiveDuration { duration: t });
         }
-        if t.re() > self.t_max {
+        if t > self.t_max {
             return Err(EvalError::DurationTooLong {
-                duration: t.re(),
+                duration: t,
                 limit: self.t_max,
             });
         }
-        let (y, _) = self.shoot(t, p0, q0, |_: &Step<'_, cubic::State<S, N>>| {})?;
-        self.last_cost.set(y[4][0].re());
+        Ok(())
+    }
+
+    /// The `2N + 2` rows of the square system for unknowns `(t_f, T, p₀, q₀)` whose shot ends
+    /// at `y`: position and velocity mismatch, then the T and t_f rows.
+    ///
+    /// # Errors
+    /// The geometry's error at either end; [`EvalError::NonFinite`] for a non-finite row.
+    pub(crate) fn end_rows<S: Scalar>(
+        &self,
+        (tf, t): (S, S),
+        (p0, q0): (&[S; N], &[S; N]),
+        y: &cubic::State<S, N>,
+        out: &mut [S],
+    ) -> Result<(), EvalError> {
         let phi = self.target.eval(tf, 0);
         let phid = self.target.eval(tf, 1);
         for k in 0..N {
@@ -328,18 +359,32 @@ impl<G: Geometry<N>, const N: usize> System for SplineSystem<'_, G, N> {
         out[2 * N] = match self.fixed_duration {
             Some(tfix) => (t - S::from_f64(tfix)).scale(1.0 / tfix),
             None => {
-                let h0 = self.hamiltonian(&lift(&self.x0), &lift(&self.v0), &p0, &q0)?;
+                let h0 = self.hamiltonian(&lift(&self.x0), &lift(&self.v0), p0, q0)?;
                 (h0.scale(2.0) + S::from_f64(self.c)).scale(self.w_h)
             }
         };
         out[2 * N + 1] = match self.fixed_phase {
             Some(p) => tf - S::from_f64(p),
-            None => self.tf_condition(&y, tf)?.scale(self.w_h),
+            None => self.tf_condition(y, tf)?.scale(self.w_h),
         };
-        if out.iter().any(|r| !r.re().is_finite()) {
+        if out[..2 * N + 2].iter().any(|r| !r.re().is_finite()) {
             return Err(EvalError::NonFinite);
         }
         Ok(())
+    }
+}
+
+impl<G: Geometry<N>, const N: usize> System for SplineSystem<'_, G, N> {
+    fn dim(&self) -> usize {
+        2 * N + 2
+    }
+
+    fn residual<S: Scalar>(&self, z: &[S], out: &mut [S]) -> Result<(), EvalError> {
+        let (tf, t, p0, q0) = Self::split(z);
+        self.check_duration(t.re())?;
+        let (y, _) = self.shoot(t, p0, q0, |_: &Step<'_, cubic::State<S, N>>| {})?;
+        self.last_cost.set(y[4][0].re());
+        self.end_rows((tf, t), (&p0, &q0), &y, out)
     }
 
     fn rhs_evals(&self) -> usize {

@@ -69,8 +69,14 @@ pub(super) fn solve_geodesic<G: Geometry<N>, const N: usize, const M: usize>(
     };
     let mut att = Attempts::new(to.period);
     let extra_evals = Cell::new(0);
-    let landscape = match &opts.search {
-        Search::Landscape(lo) => {
+    // the geodesic's landscape is the shot scan of L(t_f) under either landscape search
+    let scan_opts = match &opts.search {
+        Search::Landscape(lo) => Some(lo.clone()),
+        Search::Ritz(_) => Some(LandscapeOptions::default()),
+        Search::Multistart => None,
+    };
+    let landscape = match &scan_opts {
+        Some(lo) => {
             let (land, candidates) = scan::<_, N, M>(&setup, lo, lambda, &extra_evals)?;
             for (k, z) in candidates.iter().take(lo.polish).enumerate() {
                 att.tried += 1;
@@ -91,7 +97,7 @@ pub(super) fn solve_geodesic<G: Geometry<N>, const N: usize, const M: usize>(
             }
             Some(land)
         }
-        Search::Multistart => {
+        None => {
             multistart::<_, N, M>(&setup, opts.tf_starts, &mut att)?;
             None
         }
@@ -395,6 +401,7 @@ fn finish<G: Geometry<N>, const N: usize>(
         h_drift: drift,
         iterations: att.iterations,
         rhs_evals: sys.rhs_evals() + extra_evals,
+        geometry_evals: 0,
         starts_tried: att.tried,
         solutions_found: att.found,
         method,

@@ -75,6 +75,9 @@ pub struct Landscape {
 pub(super) struct Candidate {
     /// The node's unknowns.
     pub(super) z: Vec<f64>,
+    /// Interior states `[x, v, p, q]` at `τ = s / S`, s = 1 … S − 1, flat (`4N` each), for a
+    /// multiple shot; `None` for a single shot.
+    pub(super) interior: Option<Vec<f64>>,
 }
 
 /// Indices of the grid's local minima, best first: nodes with a finite value not above any of
@@ -356,7 +359,7 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
     };
     let candidates = minima
         .into_iter()
-        .filter_map(|(j, i)| zs[j][i].clone().map(|z| Candidate { z }))
+        .filter_map(|(j, i)| zs[j][i].clone().map(|z| Candidate { z, interior: None }))
         .collect();
     Ok((
         Landscape {

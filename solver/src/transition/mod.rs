@@ -60,8 +60,10 @@ mod landscape;
 mod node;
 mod options;
 mod paper;
+mod polish;
 mod reach;
 mod report;
+mod ritz_grid;
 mod spline;
 
 use geodesic::solve_geodesic;
@@ -76,6 +78,7 @@ pub use report::{
     FailureReason, LocalOptimum, SolveMethod, Status, Strategy, Trajectory, Transition,
     TransitionError,
 };
+pub use ritz_grid::RitzOptions;
 use spline::solve_spline;
 use spline::SplineSetup;
 

@@ -87,7 +87,12 @@ pub struct TransitionOptions {
 /// How the free boundary data `(t_f, T)` (geodesics: `t_f`) are searched.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum Search {
-    /// Map the value landscape on a grid, then polish its best local minima (the default).
+    /// Map the value landscape of the direct (Ritz) approximation on a grid, then polish its
+    /// best local minima by shooting (the default for the splines; geodesics use
+    /// [`Search::Landscape`]'s scan of `L(t_f)`).
+    Ritz(RitzOptions),
+    /// Map the value landscape on a grid of shot fixed-end problems, then polish its best
+    /// local minima.
     Landscape(LandscapeOptions),
     /// The legacy search: Hermite-guess multistart over `tf_starts` target phases, followed by
     /// continuation strategies. Kept for comparison.
@@ -96,7 +101,7 @@ pub enum Search {
 
 impl Default for Search {
     fn default() -> Self {
-        Self::Landscape(LandscapeOptions::default())
+        Self::Ritz(RitzOptions::default())
     }
 }
 

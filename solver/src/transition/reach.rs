@@ -233,7 +233,7 @@ pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
     let out = minima
         .into_iter()
         .filter(|&(_, i)| i != 0 && value[i] < reference * (1.0 - 1e-9))
-        .filter_map(|(_, i)| zs[i].clone().map(|z| Candidate { z }))
+        .filter_map(|(_, i)| zs[i].clone().map(|z| Candidate { z, interior: None }))
         .collect();
     Ok((out, sys.rhs_evals() + hop_evals))
 }

@@ -172,6 +172,9 @@ pub struct Transition {
     pub iterations: usize,
     /// Right-hand-side evaluations (all starts, f64 and dual).
     pub rhs_evals: usize,
+    /// Geometry evaluations outside the integrator: the direct (Ritz) global phase's
+    /// quadrature nodes, f64 and dual (0 for the other searches).
+    pub geometry_evals: usize,
     /// Starts tried (including continuation stages).
     pub starts_tried: usize,
     /// Converged solutions found (before keeping the best).
@@ -345,6 +348,8 @@ pub(super) struct Attempts {
     pub(super) iterations: usize,
     pub(super) tried: usize,
     pub(super) found: usize,
+    /// Geometry evaluations of the direct global phase.
+    pub(super) geometry_evals: usize,
     period: f64,
 }
 
@@ -357,6 +362,7 @@ impl Attempts {
             iterations: 0,
             tried: 0,
             found: 0,
+            geometry_evals: 0,
             period,
         }
     }

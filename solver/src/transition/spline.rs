@@ -1,6 +1,7 @@
 //! Acceleration- and torque-optimal transitions: the set-up shared by every spline strategy,
 //! and the post-processing of a solution into a [`Transition`].
 
+use super::polish::polish_candidates;
 use super::*;
 
 // ---------------------------------------------------------------------------------------------
@@ -217,6 +218,27 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     let (setup, sg, c_phys, lambda) = spline_setup(geom, kind, from, t0, to, opts)?;
     let mut att = Attempts::new(to.period);
     let landscape = match &opts.search {
+        Search::Ritz(ro) => {
+            let (mut land, candidates, geometry_evals) =
+                ritz_grid::spline_ritz::<_, N, M>(&sg, &setup, ro)?;
+            att.geometry_evals += geometry_evals;
+            polish_candidates::<_, N, M>(&sg, &setup, &candidates, ro.polish, &mut att)?;
+            if att.optima.is_empty() {
+                // nothing polished: the shot landscape, then the multistart
+                let lo = LandscapeOptions::default();
+                let (shot, cands) = spline_landscape::<_, N, M>(&sg, &setup, &lo)?;
+                land.rhs_evals += shot.rhs_evals;
+                polish_candidates::<_, N, M>(&sg, &setup, &cands, lo.polish, &mut att)?;
+                if att.optima.is_empty() {
+                    continuation::multistart::<_, N, M>(&sg, &setup, &mut att)?;
+                }
+            }
+            let scale = lambda.powf(opts.cost.scale_power());
+            for v in land.value.iter_mut().flatten() {
+                *v *= scale;
+            }
+            Some(land)
+        }
         Search::Landscape(lo) => {
             let (mut land, candidates) = spline_landscape::<_, N, M>(&sg, &setup, lo)?;
             polish_candidates::<_, N, M>(&sg, &setup, &candidates, lo.polish, &mut att)?;
@@ -282,33 +304,6 @@ fn hop<G: Geometry<N>, const N: usize, const M: usize>(
 
 /// Basin hops at most ([`hop`]).
 const HOPS: usize = 3;
-
-/// Polish the best `count` landscape minima on the free-boundary system.
-fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
-    sg: &G,
-    setup: &SplineSetup<'_, N>,
-    candidates: &[landscape::Candidate],
-    count: usize,
-    att: &mut Attempts,
-) -> Result<(), TransitionError> {
-    for (k, cand) in candidates.iter().take(count).enumerate() {
-        att.tried += 1;
-        let (rep, method) = setup.run::<_, M>(sg, setup.c, setup.opts.fixed_duration, &cand.z)?;
-        let obj = (rep.outcome == Outcome::Converged)
-            .then(|| setup.objective(sg, &rep.z))
-            .flatten();
-        att.record(
-            rep,
-            obj,
-            SolveMethod {
-                strategy: Strategy::Landscape,
-                iteration: method,
-                start: k,
-            },
-        );
-    }
-    Ok(())
-}
 
 /// Shoot `z` at the full tolerances and sample it at `samples` points.
 fn sampled<G: Geometry<N>, const N: usize>(
@@ -503,6 +498,7 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
         h_drift: drift,
         iterations: att.iterations,
         rhs_evals: setup.evals.get() + sys.rhs_evals(),
+        geometry_evals: att.geometry_evals,
         starts_tried: att.tried,
         solutions_found: att.found,
         method,

@@ -1,0 +1,378 @@
+//! The fixed-end spline problem on the curve family of [`Basis`], minimized by Gauss–Newton.
+//!
+//! With both ends and the duration `T` fixed, the cost of a curve of the family is a sum of
+//! squares over the quadrature nodes `τ_q` (weights `w_q`):
+//!
+//! ```text
+//! J(c) = T Σ_q w_q ‖a(τ_q)‖²_m = Σ_q ‖r_q‖²,    r_q = √(T w_q) B(x_q) a(τ_q),
+//! a = ẍ + Γ(ẋ, ẋ)   (the covariant acceleration, physical time t = T τ)
+//! ```
+//!
+//! with `m = g` and `B = Lᵀ` (`g = L Lᵀ`) for the Riemannian cubic, and `m = h` (the induced
+//! metric) and `B = U⁻¹` (`h* = U Uᵀ`) for the effort spline, so that `‖B a‖² = ‖a‖²_m` in
+//! both cases. Each `r_q` depends on the coefficients only through the shape, velocity and
+//! acceleration at its node, which are linear in them: the Jacobian is assembled from the
+//! `N × 3N` local derivatives of `r_q`, computed exactly in dual numbers (`⌈3N / M⌉`
+//! evaluations of the geometry per node for `Dual<M>`), times the basis tables.
+
+use super::basis::Basis;
+use crate::dual::Dual;
+use crate::geometry::{Geometry, GeometryError, GeometryJet, Level};
+use crate::problem::{cholesky, cubic};
+use crate::scalar::Scalar;
+use crate::shoot::systems::SplineKind;
+
+/// Why a direct solve failed.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum RitzError {
+    /// The geometry failed at a quadrature node.
+    #[error("geometry at a quadrature node: {0}")]
+    Geometry(#[from] GeometryError),
+    /// The cost or a residual was not finite.
+    #[error("non-finite cost")]
+    NonFinite,
+}
+
+/// The fixed-end problem: boundary data `(x₀, v₀)` at `t = 0` and `(x₁, v₁)` at `t = T`.
+#[derive(Clone, Copy, Debug)]
+pub struct FixedEnds<'a, G, const N: usize> {
+    /// The (scaled) geometry.
+    pub geom: &'a G,
+    /// Which spline's cost.
+    pub kind: SplineKind,
+    /// The curve family and quadrature.
+    pub basis: &'a Basis,
+    /// Start shape.
+    pub x0: [f64; N],
+    /// Start velocity.
+    pub v0: [f64; N],
+    /// End shape.
+    pub x1: [f64; N],
+    /// End velocity.
+    pub v1: [f64; N],
+    /// The duration `T > 0`.
+    pub duration: f64,
+}
+
+/// Scratch space of [`FixedEnds::minimize`], reused across solves (sized on first use).
+#[derive(Clone, Debug, Default)]
+pub struct Workspace {
+    r: Vec<f64>,
+    jac: Vec<f64>,
+    normal: Vec<f64>,
+    grad: Vec<f64>,
+    step: Vec<f64>,
+    trial: Vec<f64>,
+    factor: Vec<f64>,
+    /// Geometry evaluations so far (`f64` and dual).
+    pub evals: usize,
+}
+
+impl Workspace {
+    fn size(&mut self, rows: usize, cols: usize) {
+        self.r.resize(rows, 0.0);
+        self.jac.resize(rows * cols, 0.0);
+        self.normal.resize(cols * cols, 0.0);
+        self.grad.resize(cols, 0.0);
+        self.step.resize(cols, 0.0);
+        self.trial.resize(cols, 0.0);
+        self.factor.resize(cols * cols, 0.0);
+    }
+}
+
+/// Gauss–Newton iterations at most per solve.
+const MAX_ITERATIONS: usize = 30;
+/// A solve stops when an accepted step lowers the cost by less than this, relatively.
+const REL_DECREASE: f64 = 1e-11;
+
+impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
+    /// Number of coefficients (`K N`, laid out `c[k N + i]`).
+    pub fn unknowns(&self) -> usize {
+        self.basis.modes * N
+    }
+
+    fn level(&self) -> Level {
+        match self.kind {
+            SplineKind::Cubic => Level::Christoffel,
+            SplineKind::Effort => Level::Effort,
+        }
+    }
+
+    /// The boundary data as the Hermite curve's coefficients `[x₀, T v₀, x₁, T v₁]`.
+    fn data(&self, i: usize) -> [f64; 4] {
+        let t = self.duration;
+        [self.x0[i], t * self.v0[i], self.x1[i], t * self.v1[i]]
+    }
+
+    /// Shape, velocity and acceleration (physical time) at quadrature node `q`.
+    pub fn curve(&self, c: &[f64], q: usize) -> [[f64; N]; 3] {
+        let b = self.basis;
+        let t = self.duration;
+        let h = &b.hermite[q];
+        let bub = &b.bubbles[q * b.modes..(q + 1) * b.modes];
+        let mut out = [[0.0; N]; 3];
+        for i in 0..N {
+            let d = self.data(i);
+            for (deriv, o) in out.iter_mut().enumerate() {
+                let mut s: f64 = (0..4).map(|m| h[deriv][m] * d[m]).sum();
+                for (k, bk) in bub.iter().enumerate() {
+                    s += c[k * N + i] * bk[deriv];
+                }
+                o[i] = s / t.powi(deriv as i32);
+            }
+        }
+        out
+    }
+
+    /// Shape and its first three derivatives (physical time) at `τ ∈ [0, 1]`.
+    pub fn derivatives_at(&self, c: &[f64], tau: f64) -> [[f64; N]; 4] {
+        let t = self.duration;
+        let h = super::basis::hermite_weights(tau);
+        let bub: Vec<[f64; 4]> = (0..self.basis.modes)
+            .map(|k| super::basis::bubble(k, tau))
+            .collect();
+        let mut out = [[0.0; N]; 4];
+        for i in 0..N {
+            let d = self.data(i);
+            for (deriv, o) in out.iter_mut().enumerate() {
+                let mut s: f64 = (0..4).map(|m| h[deriv][m] * d[m]).sum();
+                for (k, bk) in bub.iter().enumerate() {
+                    s += c[k * N + i] * bk[deriv];
+                }
+                o[i] = s / t.powi(deriv as i32);
+            }
+        }
+        out
+    }
+
+    /// Acceleration and jerk (physical time) at `t = 0`; position and velocity are the data.
+    pub fn start_derivatives(&self, c: &[f64]) -> ([f64; N], [f64; N]) {
+        let [_, _, acc, jerk] = self.derivatives_at(c, 0.0);
+        (acc, jerk)
+    }
+
+    /// `B(x) a` with `a = ẍ + Γ(ẋ, ẋ)`, so that `‖B a‖² = ‖a‖²_m`.
+    fn local<S: Scalar>(
+        &self,
+        x: &[S; N],
+        xd: &[S; N],
+        xdd: &[S; N],
+        jet: &mut GeometryJet<S, N>,
+    ) -> Result<[S; N], GeometryError> {
+        self.geom.eval(x, self.level(), jet)?;
+        let a = cubic::covariant_acceleration(jet, xd, xdd);
+        let mut r = [S::zero(); N];
+        match self.kind {
+            SplineKind::Cubic => {
+                let l = cholesky(&jet.g, "metric")?;
+                for (i, ri) in r.iter_mut().enumerate() {
+                    for (j, aj) in a.iter().enumerate().skip(i) {
+                        *ri += l[j][i] * *aj;
+                    }
+                }
+            }
+            SplineKind::Effort => {
+                let u = cholesky(&jet.h_inv, "induced metric")?;
+                for i in 0..N {
+                    let mut s = a[i];
+                    for j in 0..i {
+                        s -= u[i][j] * r[j];
+                    }
+                    r[i] = s / u[i][i];
+                }
+            }
+        }
+        Ok(r)
+    }
+
+    /// The cost `J(c)`; leaves the residuals in `ws`.
+    ///
+    /// # Errors
+    /// [`RitzError`] when the geometry fails at a node or the cost is not finite.
+    pub fn value(&self, c: &[f64], ws: &mut Workspace) -> Result<f64, RitzError> {
+        let q_n = self.basis.nodes.len();
+        ws.size(q_n * N, self.unknowns());
+        let mut jet = GeometryJet::<f64, N>::default();
+        let mut total = 0.0;
+        for q in 0..q_n {
+            let [x, xd, xdd] = self.curve(c, q);
+            let r = self.local(&x, &xd, &xdd, &mut jet)?;
+            ws.evals += 1;
+            let sq = (self.duration * self.basis.weights[q]).sqrt();
+            for (i, ri) in r.iter().enumerate() {
+                let v = sq * ri;
+                ws.r[q * N + i] = v;
+                total += v * v;
+            }
+        }
+        if total.is_finite() {
+            Ok(total)
+        } else {
+            Err(RitzError::NonFinite)
+        }
+    }
+
+    /// Residuals and their exact Jacobian at `c`, in `ws` (row-major, `Q N × K N`).
+    fn jacobian<const M: usize>(&self, c: &[f64], ws: &mut Workspace) -> Result<(), RitzError> {
+        let b = self.basis;
+        let p = self.unknowns();
+        let q_n = b.nodes.len();
+        ws.size(q_n * N, p);
+        let t = self.duration;
+        let mut jet = GeometryJet::<Dual<M>, N>::default();
+        for q in 0..q_n {
+            let base = self.curve(c, q);
+            // d[i][blk][j] = ∂rᵢ / ∂(x, ẋ, ẍ)[blk][j]
+            let mut d = [[[0.0; N]; 3]; N];
+            let mut r0 = [0.0; N];
+            let mut s = 0;
+            while s < 3 * N {
+                // input u = blk N + j is lane u − s of this chunk (a constant outside 0..M)
+                let seeded: [[Dual<M>; N]; 3] = core::array::from_fn(|blk| {
+                    core::array::from_fn(|j| {
+                        let lane = (blk * N + j).checked_sub(s).unwrap_or(usize::MAX);
+                        Dual::variable(base[blk][j], lane)
+                    })
+                });
+                let r = self.local(&seeded[0], &seeded[1], &seeded[2], &mut jet)?;
+                ws.evals += 1;
+                for (i, ri) in r.iter().enumerate() {
+                    r0[i] = ri.re;
+                    for l in 0..M {
+                        let u = s + l;
+                        if u < 3 * N {
+                            d[i][u / N][u % N] = ri.du[l];
+                        }
+                    }
+                }
+                s += M;
+            }
+            let sq = (t * b.weights[q]).sqrt();
+            let bub = &b.bubbles[q * b.modes..(q + 1) * b.modes];
+            for i in 0..N {
+                let row = q * N + i;
+                ws.r[row] = sq * r0[i];
+                let jr = &mut ws.jac[row * p..(row + 1) * p];
+                for (k, bk) in bub.iter().enumerate() {
+                    let w = [bk[0], bk[1] / t, bk[2] / (t * t)];
+                    for j in 0..N {
+                        jr[k * N + j] =
+                            sq * (d[i][0][j] * w[0] + d[i][1][j] * w[1] + d[i][2][j] * w[2]);
+                    }
+                }
+            }
+        }
+        if ws.r.iter().chain(&ws.jac).all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(RitzError::NonFinite)
+        }
+    }
+
+    /// Minimize `J` over the coefficients from `c` (updated in place) by Levenberg-damped
+    /// Gauss–Newton with exact Jacobians in `Dual<M>`; returns the minimal cost.
+    ///
+    /// # Errors
+    /// [`RitzError`] when the geometry fails at the start coefficients.
+    pub fn minimize<const M: usize>(
+        &self,
+        c: &mut [f64],
+        ws: &mut Workspace,
+    ) -> Result<f64, RitzError> {
+        let p = self.unknowns();
+        let mut v = self.value(c, ws)?;
+        let mut mu = 1e-10;
+        for _ in 0..MAX_ITERATIONS {
+            self.jacobian::<M>(c, ws)?;
+            let rows = ws.r.len();
+            // normal equations JᵀJ δ = −Jᵀ r
+            for a in 0..p {
+                let mut g = 0.0;
+                for row in 0..rows {
+                    g += ws.jac[row * p + a] * ws.r[row];
+                }
+                ws.grad[a] = g;
+                for bcol in 0..=a {
+                    let mut s = 0.0;
+                    for row in 0..rows {
+                        s += ws.jac[row * p + a] * ws.jac[row * p + bcol];
+                    }
+                    ws.normal[a * p + bcol] = s;
+                    ws.normal[bcol * p + a] = s;
+                }
+            }
+            let mut accepted = None;
+            for _ in 0..12 {
+                if !damped_solve(&ws.normal, &ws.grad, mu, &mut ws.factor, &mut ws.step) {
+                    mu = (mu * 10.0).max(1e-8);
+                    continue;
+                }
+                for a in 0..p {
+                    ws.trial[a] = c[a] - ws.step[a];
+                }
+                let trial = core::mem::take(&mut ws.trial);
+                let got = self.value(&trial, ws);
+                ws.trial = trial;
+                match got {
+                    Ok(vt) if vt <= v => {
+                        accepted = Some(vt);
+                        mu = (mu / 4.0).max(1e-12);
+                        break;
+                    }
+                    _ => mu = (mu * 10.0).max(1e-8),
+                }
+            }
+            let Some(vt) = accepted else { break };
+            c.copy_from_slice(&ws.trial);
+            let decrease = v - vt;
+            v = vt;
+            if decrease <= REL_DECREASE * v.max(f64::MIN_POSITIVE) {
+                break;
+            }
+        }
+        Ok(v)
+    }
+}
+
+/// Solve `(A + μ diag(A)) δ = g` by Cholesky (factor in `l`) into `out`; `false` when not
+/// positive definite.
+fn damped_solve(a: &[f64], g: &[f64], mu: f64, l: &mut [f64], out: &mut [f64]) -> bool {
+    let p = g.len();
+    l.copy_from_slice(a);
+    for i in 0..p {
+        l[i * p + i] += mu * a[i * p + i].abs().max(1e-300);
+    }
+    for j in 0..p {
+        let mut d = l[j * p + j];
+        for k in 0..j {
+            d -= l[j * p + k] * l[j * p + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let dj = d.sqrt();
+        l[j * p + j] = dj;
+        for i in (j + 1)..p {
+            let mut s = l[i * p + j];
+            for k in 0..j {
+                s -= l[i * p + k] * l[j * p + k];
+            }
+            l[i * p + j] = s / dj;
+        }
+    }
+    for i in 0..p {
+        let mut s = g[i];
+        for k in 0..i {
+            s -= l[i * p + k] * out[k];
+        }
+        out[i] = s / l[i * p + i];
+    }
+    for i in (0..p).rev() {
+        let mut s = out[i];
+        for k in (i + 1)..p {
+            s -= l[k * p + i] * out[k];
+        }
+        out[i] = s / l[i * p + i];
+    }
+    true
+}

@@ -1,0 +1,18 @@
+//! The direct (Ritz) approximation of the fixed-end spline problems: the global phase's cheap,
+//! well-conditioned map of the value landscape.
+//!
+//! Shooting the fixed-end problem integrates the costate equations, which are unstable over
+//! long arcs; minimizing the cost directly over a family of curves that meet the boundary data
+//! (the cubic Hermite curve plus polynomial bubble modes, [`Basis`]) needs only the metric and
+//! Christoffel symbols (the effort spline: the induced metric) at quadrature nodes, is well
+//! conditioned for every duration, and converges spectrally in the number of modes for smooth
+//! optima. Its minima rank the basins; [`crate::transition`] polishes them exactly by shooting,
+//! from the costates of the direct solution ([`FixedEnds::start_derivatives`]).
+
+mod basis;
+mod fixed_ends;
+mod quadrature;
+
+pub use basis::{bubble, hermite_weights, Basis};
+pub use fixed_ends::{FixedEnds, RitzError, Workspace};
+pub use quadrature::gauss_legendre;

@@ -1,0 +1,90 @@
+//! The polish: the global phase's best minima solved exactly on the square free-boundary
+//! system, through a multiple shot where the candidate carries interior states.
+
+use super::landscape::Candidate;
+use super::*;
+use crate::shoot::multiple::MultipleShooting;
+
+/// Segments of the multiple shot for a duration `t` of a target gait of period `period`:
+/// one per [`SEGMENT_PERIODS`] of the duration, at least 2, at most [`MAX_SEGMENTS`].
+pub(super) fn segments_for(t: f64, period: f64) -> usize {
+    ((t / (SEGMENT_PERIODS * period)).ceil() as usize).clamp(2, MAX_SEGMENTS)
+}
+
+/// Longest segment of a multiple shot, in target periods.
+const SEGMENT_PERIODS: f64 = 0.15;
+/// Most segments of a multiple shot.
+pub(super) const MAX_SEGMENTS: usize = 8;
+
+/// Solve the candidate's multiple shot at the loose tolerances; the leading `2N + 2` unknowns
+/// of its solution, or `None` when it does not converge.
+fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    cand: &Candidate,
+    interior: &[[[f64; N]; 4]],
+) -> Result<Option<Vec<f64>>, TransitionError> {
+    let mut sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
+    sys.tol = loose_tolerances(&setup.opts.ode);
+    let w = sys.w_v;
+    let ms = MultipleShooting {
+        single: &sys,
+        segments: interior.len() + 1,
+        // x, v, p, q scale like amplitude × ω⁰…³ with ω ~ 1 / w_v
+        w_blocks: [sys.w_x, w, w * w, w * w * w],
+    };
+    let z0 = MultipleShooting::<G, N>::unknowns(&cand.z, interior);
+    let mut o = setup.nopts.clone();
+    o.tol = setup.nopts.tol.max(LOOSE_RESIDUAL);
+    o.max_iterations = o.max_iterations.min(LOOSE_ITERATIONS);
+    let (rep, _) = newton_then_lm::<_, M>(&ms, &z0, &o)?;
+    setup.evals.set(setup.evals.get() + sys.rhs_evals());
+    Ok((rep.outcome == Outcome::Converged).then(|| rep.z[..2 * N + 2].to_vec()))
+}
+
+/// Polish the best `count` landscape minima on the free-boundary system.
+pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    candidates: &[Candidate],
+    count: usize,
+    att: &mut Attempts,
+) -> Result<(), TransitionError> {
+    for (k, cand) in candidates.iter().take(count).enumerate() {
+        att.tried += 1;
+        let start = match cand.interior.as_deref() {
+            Some(interior) if !interior.is_empty() => {
+                multiple_shot::<G, N, M>(sg, setup, cand, &decode::<N>(interior))?
+                    .unwrap_or_else(|| cand.z.clone())
+            }
+            _ => cand.z.clone(),
+        };
+        let (rep, method) = setup.run::<_, M>(sg, setup.c, setup.opts.fixed_duration, &start)?;
+        let obj = (rep.outcome == Outcome::Converged)
+            .then(|| setup.objective(sg, &rep.z))
+            .flatten();
+        if std::env::var("GS_DEBUG").is_ok() {
+            eprintln!(
+                "polish {k}: from tf {:.4} T {:.4} (ms start tf {:.4} T {:.4}) -> {:?} tf {:.4} T {:.4} obj {:?} iters {} norm {:.2e}",
+                cand.z[0], cand.z[1], start[0], start[1], rep.outcome, rep.z[0], rep.z[1], obj, rep.iterations, rep.norm
+            );
+        }
+        att.record(
+            rep,
+            obj,
+            SolveMethod {
+                strategy: Strategy::Landscape,
+                iteration: method,
+                start: k,
+            },
+        );
+    }
+    Ok(())
+}
+
+/// Interior states stored flat (`4N` per state) back as `[x, v, p, q]` blocks.
+fn decode<const N: usize>(flat: &[f64]) -> Vec<[[f64; N]; 4]> {
+    flat.chunks_exact(4 * N)
+        .map(|c| core::array::from_fn(|b| core::array::from_fn(|k| c[b * N + k])))
+        .collect()
+}

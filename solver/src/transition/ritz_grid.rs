@@ -1,0 +1,299 @@
+//! The default global phase ([`Search::Ritz`]): the value landscape of the direct (Ritz)
+//! approximation of the fixed-end problems, whose minima are polished by shooting.
+//!
+//! For each node `(t_f, T)` of the grid the fixed-end spline problem is minimized over the
+//! curve family of [`crate::ritz::Basis`] (the Hermite curve plus polynomial bubble modes) by
+//! Gauss–Newton, warm-started from the solved neighbour of the node; the node's value is
+//! `V(t_f, T) = J_K(t_f, T) + c T`. No costate equation is integrated, so every duration is as
+//! well conditioned as a short one and no node is lost to a shot that cannot be integrated.
+//! `J_K` is an upper bound of the fixed-end optimum on the family, converging to it
+//! spectrally in the number of modes; it only has to rank the basins. The grid's local minima
+//! are refined in `(t_f, T)` (a parabola through each minimum and its neighbours along each
+//! axis), re-solved there, and turned into shooting unknowns `(t_f, T, p₀, q₀)` by the covariant
+//! initial data of the direct solution; [`super::spline`] polishes them exactly on the square
+//! free-boundary system.
+
+use super::landscape::{local_minima, rows, Candidate, Landscape};
+use super::*;
+use crate::ritz::{Basis, FixedEnds, Workspace};
+
+/// Settings of the default global phase ([`Search::Ritz`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RitzOptions {
+    /// Target-phase columns over one period of the target gait.
+    pub tf_points: usize,
+    /// Shortest duration, in target periods.
+    pub t_min: f64,
+    /// Largest duration step between rows, in target periods (rows are geometric, ratio 1.5,
+    /// while that is finer).
+    pub t_step: f64,
+    /// Longest duration, in target periods (rows stop earlier once `c T` exceeds the best value).
+    pub t_max: f64,
+    /// Bubble modes of the curve family (polynomial degree `modes + 3`).
+    pub modes: usize,
+    /// Gauss–Legendre nodes of the cost quadrature.
+    pub nodes: usize,
+    /// How many of the best local minima are polished.
+    pub polish: usize,
+}
+
+impl Default for RitzOptions {
+    /// 48 columns, rows from 0.02 P (geometric, ratio 1.5) up to steps of 0.05 P and 2 P,
+    /// 8 modes, 20 nodes, 6 minima polished. See `docs/solver.md` for how they were chosen.
+    fn default() -> Self {
+        Self {
+            tf_points: 48,
+            t_min: 0.02,
+            t_step: 0.05,
+            t_max: 2.0,
+            modes: 8,
+            nodes: 20,
+            polish: 6,
+        }
+    }
+}
+
+/// Modes and quadrature nodes (at least) of the family the candidates are re-solved on.
+const FINE_MODES: usize = 16;
+const FINE_NODES: usize = 32;
+
+/// The covariant data `(p, q)` of a curve through `x` with coordinate derivatives
+/// `xd, xdd, xddd`: the spline's costates there.
+fn covariant_data<G: Geometry<N>, const N: usize>(
+    sg: &G,
+    kind: SplineKind,
+    x: &[f64; N],
+    xd: &[f64; N],
+    xdd: &[f64; N],
+    xddd: &[f64; N],
+) -> Result<([f64; N], [f64; N]), crate::geometry::GeometryError> {
+    match kind {
+        SplineKind::Cubic => cubic::initial_data(sg, x, xd, xdd, xddd),
+        SplineKind::Effort => crate::problem::effort::initial_data(sg, x, xd, xdd, xddd),
+    }
+}
+
+/// The direct problem at `(tf, t)`.
+fn problem<'a, G: Geometry<N>, const N: usize>(
+    sg: &'a G,
+    setup: &SplineSetup<'_, N>,
+    basis: &'a Basis,
+    tf: f64,
+    t: f64,
+) -> FixedEnds<'a, G, N> {
+    FixedEnds {
+        geom: sg,
+        kind: setup.kind,
+        basis,
+        x0: setup.x0,
+        v0: setup.v0,
+        x1: setup.to.eval(tf, 0),
+        v1: setup.to.eval(tf, 1),
+        duration: t,
+    }
+}
+
+/// Minimize the direct problem at `(tf, t)` from each guess, keeping the lowest cost.
+fn solve_node<G: Geometry<N>, const N: usize, const M: usize>(
+    prob: &FixedEnds<'_, G, N>,
+    guesses: &[&[f64]],
+    ws: &mut Workspace,
+) -> Option<(f64, Vec<f64>)> {
+    let mut best: Option<(f64, Vec<f64>)> = None;
+    for g in guesses {
+        let mut c = g.to_vec();
+        if let Ok(j) = prob.minimize::<M>(&mut c, ws) {
+            if j.is_finite() && best.as_ref().is_none_or(|(b, _)| j < *b) {
+                best = Some((j, c));
+            }
+        }
+    }
+    best
+}
+
+/// The vertex offset (in units of the spacing, within ±1) of the parabola through `(−a, l)`,
+/// `(0, m)`, `(b, r)`; 0 when the three points do not bracket a minimum.
+fn vertex(l: f64, m: f64, r: f64, a: f64, b: f64) -> f64 {
+    if !(l.is_finite() && r.is_finite()) {
+        return 0.0;
+    }
+    // p(x) = m + βx + γx² through the three points
+    let d1 = (m - l) / a; // β − aγ
+    let d2 = (r - m) / b; // β + bγ
+    let gamma = (d2 - d1) / (a + b);
+    if !(gamma > 0.0) {
+        return 0.0;
+    }
+    let beta = d2 - b * gamma;
+    let x = -beta / (2.0 * gamma);
+    x.clamp(-a, b)
+}
+
+/// The direct landscape over `(t_f, T)` on the (scaled) geometry `sg`, and its refined local
+/// minima as polishing candidates (best first). Also returns the geometry evaluations spent.
+pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    ro: &RitzOptions,
+) -> Result<(Landscape, Vec<Candidate>, usize), TransitionError> {
+    let period = setup.to.period;
+    let n = ro.tf_points.max(1);
+    let fixed = setup.opts.fixed_duration;
+    let basis = Basis::new(ro.modes.max(1), ro.nodes.max(4));
+    let t_end = fixed.unwrap_or(ro.t_max * period);
+    // with a fixed duration only its own row is needed
+    let rows = match fixed {
+        Some(t) => vec![t],
+        None => rows(ro.t_min * period, ro.t_step * period, t_end, false),
+    };
+    let tf: Vec<f64> = (0..n).map(|i| period * i as f64 / n as f64).collect();
+    let mut value = vec![vec![f64::NAN; n]; rows.len()];
+    let mut cs: Vec<Vec<Option<Vec<f64>>>> = vec![vec![None; n]; rows.len()];
+    let mut ws = Workspace::default();
+    let zero = vec![0.0; basis.modes * N];
+    let mut v_best = f64::INFINITY;
+    let (mut solved, mut failed) = (0, 0);
+    for (j, &tj) in rows.iter().enumerate() {
+        if fixed.is_none() && setup.c * tj > v_best {
+            break;
+        }
+        // forward sweep: each node from its left neighbour and the node below (the Hermite
+        // curve in the first row); backward sweep: from its right neighbour where that is lower
+        for dir in [1_isize, -1] {
+            for k in 0..n {
+                let i = (k as isize * dir).rem_euclid(n as isize) as usize;
+                let prev = (i as isize - dir).rem_euclid(n as isize) as usize;
+                let prob = problem(sg, setup, &basis, tf[i], tj);
+                let mut guesses: Vec<&[f64]> = Vec::with_capacity(3);
+                if dir > 0 {
+                    if let Some(c) = cs[j][prev].as_deref() {
+                        guesses.push(c);
+                    }
+                    match j.checked_sub(1).and_then(|jj| cs[jj][i].as_deref()) {
+                        Some(c) => guesses.push(c),
+                        None => guesses.push(&zero),
+                    }
+                    if k == 0 || cs[j][prev].is_none() {
+                        guesses.push(&zero);
+                    }
+                } else {
+                    // only worth a solve where the neighbour is lower: another branch
+                    let here = value[j][i];
+                    let there = value[j][prev];
+                    if !(there.is_finite() && (!here.is_finite() || there < here)) {
+                        continue;
+                    }
+                    if let Some(c) = cs[j][prev].as_deref() {
+                        guesses.push(c);
+                    }
+                }
+                let got = solve_node::<G, N, M>(&prob, &guesses, &mut ws);
+                if let Some((jv, c)) = got {
+                    let v = jv + setup.c * tj;
+                    if !value[j][i].is_finite() || v < value[j][i] - 1e-12 * v.abs() {
+                        value[j][i] = v;
+                        cs[j][i] = Some(c);
+                        v_best = v_best.min(v);
+                    }
+                }
+            }
+        }
+        let ok = cs[j].iter().filter(|c| c.is_some()).count();
+        solved += ok;
+        failed += n - ok;
+    }
+    let minima = local_minima(&value);
+    let mut candidates = Vec::new();
+    // candidates are re-solved on a richer family: the shooting polish starts from the
+    // derivatives of the direct solution at t = 0, which converge more slowly than the cost
+    let fine = Basis::new(
+        (basis.modes * 2).max(FINE_MODES),
+        (basis.nodes.len() * 2).max(FINE_NODES),
+    );
+    for (j, i) in minima.into_iter().take(ro.polish.max(1) * 2) {
+        let Some(c0) = cs[j][i].clone() else { continue };
+        // refine (t_f, T) by the parabola through the minimum and its neighbours on each axis
+        let dtf = period / n as f64;
+        let (il, ir) = ((i + n - 1) % n, (i + 1) % n);
+        let mut tf_ref = tf[i] + dtf * vertex(value[j][il], value[j][i], value[j][ir], 1.0, 1.0);
+        if i == 0 && tf_ref < 0.0 {
+            tf_ref += period;
+        }
+        let t_ref = if fixed.is_none() && j > 0 && j + 1 < rows.len() {
+            let (a, b) = (rows[j] - rows[j - 1], rows[j + 1] - rows[j]);
+            let x = vertex(value[j - 1][i], value[j][i], value[j + 1][i], a, b);
+            rows[j] + x
+        } else {
+            rows[j]
+        };
+        // the modes are hierarchical: the grid's coefficients, padded with zeros, are the same
+        // curve on the finer family
+        let mut c0 = c0;
+        c0.resize(fine.modes * N, 0.0);
+        for (tfc, tc, guess) in [(tf_ref, t_ref, &c0), (tf[i], rows[j], &c0)] {
+            let prob = problem(sg, setup, &fine, tfc, tc);
+            let Some((_, c)) = solve_node::<G, N, M>(&prob, &[guess], &mut ws) else {
+                continue;
+            };
+            let (acc, jerk) = prob.start_derivatives(&c);
+            let Ok((p, q)) = covariant_data(sg, setup.kind, &setup.x0, &setup.v0, &acc, &jerk)
+            else {
+                continue;
+            };
+            let mut z = vec![tfc, tc];
+            z.extend_from_slice(&p);
+            z.extend_from_slice(&q);
+            // interior states of the direct solution for the multiple shot
+            let segments = super::polish::segments_for(tc, period);
+            let mut interior = Vec::with_capacity(4 * N * (segments - 1));
+            for s in 1..segments {
+                let [x, xd, xdd, xddd] = prob.derivatives_at(&c, s as f64 / segments as f64);
+                let Ok((p, q)) = covariant_data(sg, setup.kind, &x, &xd, &xdd, &xddd) else {
+                    break;
+                };
+                for blk in [x, xd, p, q] {
+                    interior.extend_from_slice(&blk);
+                }
+            }
+            let complete = interior.len() == 4 * N * (segments - 1);
+            if std::env::var("GS_DEBUG").is_ok() {
+                eprintln!(
+                    "ritz min ({j},{i}) tf {:.4} T {:.4} V {:.6} -> refined tf {tfc:.4} T {tc:.4}",
+                    tf[i], rows[j], value[j][i]
+                );
+            }
+            candidates.push(Candidate {
+                z,
+                interior: complete.then_some(interior),
+            });
+            break;
+        }
+    }
+    Ok((
+        Landscape {
+            t_f: tf,
+            duration: rows,
+            value,
+            nodes_solved: solved,
+            nodes_failed: failed,
+            rhs_evals: 0,
+        },
+        candidates,
+        ws.evals,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::vertex;
+
+    #[test]
+    fn parabola_vertex_on_uneven_spacing() {
+        // f(x) = (x − 0.3)², points at −1, 0, 2
+        let f = |x: f64| (x - 0.3) * (x - 0.3);
+        let v = vertex(f(-1.0), f(0.0), f(2.0), 1.0, 2.0);
+        assert!((v - 0.3).abs() < 1e-12, "{v}");
+        // a maximum is not refined
+        assert_eq!(vertex(-f(-1.0), -f(0.0), -f(2.0), 1.0, 2.0), 0.0);
+    }
+}
