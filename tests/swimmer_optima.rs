@@ -4,13 +4,11 @@
 //! with boundary residuals below 1e-9 and the Hamiltonian conserved to 1e-8; it reaches the reference optimum when its length or
 //! `J + c T` is within 1e-6 relative, or lower.
 //!
-//! Not every case does yet: the start phases listed in `KNOWN_MISSES` end at a worse local
-//! optimum. Their best optima lie at long durations (T ≈ 0.5–0.8 P) on a branch of the
-//! fixed-end problems that the landscape's continuation from short durations does not follow:
-//! single shooting is ill-conditioned there, and a row swept through the reported optimum stays
-//! on its own branch. The test holds exactly that claim — every other case
-//! reaches the reference, and a listed case that starts reaching it fails the test until the
-//! list is updated.
+//! Every spline case does (the direct global phase and the multiple-shooting polish); the one
+//! geodesic listed in `KNOWN_MISSES` ends at a worse local optimum: its scan of `L(t_f)`
+//! follows one branch of the fixed-end geodesics and misses the shorter one. The test holds
+//! exactly that claim — every other case reaches the reference, and a listed case that starts
+//! reaching it fails the test until the list is updated.
 
 use gaitspline_generated::{ThreeLinkPerfect, ThreeLinkViscous};
 use gaitspline_solver::transition::{solve_transition_lanes, CostKind, Status, TransitionOptions};
@@ -31,12 +29,7 @@ fn gaits() -> (Gait<2>, Gait<2>) {
 }
 
 /// (cost, start-phase key) of the cases that do not reach the reference optimum yet.
-const KNOWN_MISSES: [(&str, &str); 4] = [
-    ("path", "0.5000"),
-    ("acceleration", "0.3333"),
-    ("torque", "0.4167"),
-    ("torque", "0.5000"),
-];
+const KNOWN_MISSES: [(&str, &str); 1] = [("path", "0.5000")];
 
 fn check<G: Geometry<2>>(geom: &G, cost: CostKind, key: &str, value_key: &str) {
     let r = reference();

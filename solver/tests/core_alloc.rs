@@ -1,5 +1,6 @@
 //! Hot paths allocate nothing: DOPRI5 integration (with dense output in the observer) of
-//! geodesics in `f64` and in dual numbers, jet evaluation at every level, gait evaluation.
+//! geodesics in `f64` and in dual numbers, jet evaluation at every level, gait evaluation, the
+//! direct (Ritz) fixed-end solve.
 //!
 //! Runs without the test harness (`harness = false`), on the main thread only, so the
 //! process-wide allocation counter of `stats_alloc` sees nothing but the code under test.
@@ -9,6 +10,8 @@
 use gaitspline_solver::gait::{Gait, GaitLibrary};
 use gaitspline_solver::geometry::{Geometry, GeometryError, GeometryJet, Level};
 use gaitspline_solver::ode::{integrate, OdeError, Tolerances};
+use gaitspline_solver::ritz::{Basis, FixedEnds, Workspace};
+use gaitspline_solver::shoot::systems::SplineKind;
 use gaitspline_solver::testgeom::{ClosedForm, Sphere};
 use gaitspline_solver::{Dual, Scalar};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
@@ -140,6 +143,26 @@ fn main() {
     });
     println!("gait evaluation (f64 and Dual<3>, d = 0..3): allocations = {n}");
     failed |= n != 0 || !sum.is_finite();
+    // The direct (Ritz) fixed-end solve with a warm workspace: cost, exact Jacobians in
+    // Dual<6>, the damped Gauss–Newton iteration.
+    let basis = Basis::new(8, 18);
+    let prob = FixedEnds {
+        geom: &ClosedForm,
+        kind: SplineKind::Effort,
+        basis: &basis,
+        x0: [0.3, -0.2],
+        v0: [0.5, 1.0],
+        x1: [-0.4, 0.6],
+        v1: [1.0, -0.3],
+        duration: 1.2,
+    };
+    let mut ws = Workspace::default();
+    let mut c = vec![0.0; prob.unknowns()];
+    let warm = prob.minimize::<6>(&mut c, &mut ws);
+    c.iter_mut().for_each(|x| *x *= 0.5);
+    let (again, n) = allocations(|| prob.minimize::<6>(&mut c, &mut ws));
+    println!("direct fixed-end solve (warm workspace, Dual<6>): allocations = {n}");
+    failed |= n != 0 || warm.is_err() || again.is_err();
     assert!(!failed, "a hot path failed or allocated");
     println!("core_alloc: all hot paths allocation-free");
 }

@@ -75,7 +75,6 @@ impl Workspace {
         self.normal.resize(cols * cols, 0.0);
         self.grad.resize(cols, 0.0);
         self.step.resize(cols, 0.0);
-        self.trial.resize(cols, 0.0);
         self.factor.resize(cols * cols, 0.0);
     }
 }
@@ -279,8 +278,24 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         c: &mut [f64],
         ws: &mut Workspace,
     ) -> Result<f64, RitzError> {
+        self.minimize_to::<M>(c, ws, REL_DECREASE)
+    }
+
+    /// [`Self::minimize`], stopping once an accepted step lowers the cost by less than `rel`
+    /// relatively.
+    ///
+    /// # Errors
+    /// [`RitzError`] when the geometry fails at the start coefficients.
+    pub fn minimize_to<const M: usize>(
+        &self,
+        c: &mut [f64],
+        ws: &mut Workspace,
+        rel: f64,
+    ) -> Result<f64, RitzError> {
         let p = self.unknowns();
         let mut v = self.value(c, ws)?;
+        // sized here only: the trial point is moved out of `ws` while it is evaluated
+        ws.trial.resize(p, 0.0);
         let mut mu = 1e-10;
         for _ in 0..MAX_ITERATIONS {
             self.jacobian::<M>(c, ws)?;
@@ -307,8 +322,8 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
                     mu = (mu * 10.0).max(1e-8);
                     continue;
                 }
-                for a in 0..p {
-                    ws.trial[a] = c[a] - ws.step[a];
+                for ((t, ci), st) in ws.trial.iter_mut().zip(c.iter()).zip(&ws.step) {
+                    *t = ci - st;
                 }
                 let trial = core::mem::take(&mut ws.trial);
                 let got = self.value(&trial, ws);
@@ -326,7 +341,7 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
             c.copy_from_slice(&ws.trial);
             let decrease = v - vt;
             v = vt;
-            if decrease <= REL_DECREASE * v.max(f64::MIN_POSITIVE) {
+            if decrease <= rel * v.max(f64::MIN_POSITIVE) {
                 break;
             }
         }

@@ -63,12 +63,6 @@ pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
         let obj = (rep.outcome == Outcome::Converged)
             .then(|| setup.objective(sg, &rep.z))
             .flatten();
-        if std::env::var("GS_DEBUG").is_ok() {
-            eprintln!(
-                "polish {k}: from tf {:.4} T {:.4} (ms start tf {:.4} T {:.4}) -> {:?} tf {:.4} T {:.4} obj {:?} iters {} norm {:.2e}",
-                cand.z[0], cand.z[1], start[0], start[1], rep.outcome, rep.z[0], rep.z[1], obj, rep.iterations, rep.norm
-            );
-        }
         att.record(
             rep,
             obj,

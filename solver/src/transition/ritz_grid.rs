@@ -29,25 +29,31 @@ pub struct RitzOptions {
     pub t_step: f64,
     /// Longest duration, in target periods (rows stop earlier once `c T` exceeds the best value).
     pub t_max: f64,
-    /// Bubble modes of the curve family (polynomial degree `modes + 3`).
+    /// Bubble modes of the curve family at the shortest durations (polynomial degree
+    /// `modes + 3`).
     pub modes: usize,
-    /// Gauss–Legendre nodes of the cost quadrature.
-    pub nodes: usize,
+    /// Modes added per target period of duration: a row of duration `T` uses
+    /// `modes + ⌈modes_per_period · T / P⌉` modes, on `2 (modes + 1)` Gauss–Legendre nodes.
+    pub modes_per_period: f64,
+    /// A node's Gauss–Newton iteration stops once a step lowers its cost by less than this,
+    /// relatively.
+    pub node_tolerance: f64,
     /// How many of the best local minima are polished.
     pub polish: usize,
 }
 
 impl Default for RitzOptions {
     /// 48 columns, rows from 0.02 P (geometric, ratio 1.5) up to steps of 0.05 P and 2 P,
-    /// 8 modes, 20 nodes, 6 minima polished. See `docs/solver.md` for how they were chosen.
+    /// 4 + 8 T / P modes, node tolerance 1e-7, 6 minima polished. See `docs/solver.md` for how they were chosen.
     fn default() -> Self {
         Self {
             tf_points: 48,
             t_min: 0.02,
-            t_step: 0.05,
+            t_step: 0.1,
             t_max: 2.0,
-            modes: 8,
-            nodes: 20,
+            modes: 4,
+            modes_per_period: 8.0,
+            node_tolerance: 1e-7,
             polish: 6,
         }
     }
@@ -93,16 +99,19 @@ fn problem<'a, G: Geometry<N>, const N: usize>(
     }
 }
 
-/// Minimize the direct problem at `(tf, t)` from each guess, keeping the lowest cost.
+/// Minimize the direct problem at `(tf, t)` from each guess (to relative decrease `rel`),
+/// keeping the lowest minimum: at long durations the direct problem has several local minima
+/// (curves winding differently), and the neighbours' solutions may lie on different ones.
 fn solve_node<G: Geometry<N>, const N: usize, const M: usize>(
     prob: &FixedEnds<'_, G, N>,
     guesses: &[&[f64]],
     ws: &mut Workspace,
+    rel: f64,
 ) -> Option<(f64, Vec<f64>)> {
     let mut best: Option<(f64, Vec<f64>)> = None;
     for g in guesses {
         let mut c = g.to_vec();
-        if let Ok(j) = prob.minimize::<M>(&mut c, ws) {
+        if let Ok(j) = prob.minimize_to::<M>(&mut c, ws, rel) {
             if j.is_finite() && best.as_ref().is_none_or(|(b, _)| j < *b) {
                 best = Some((j, c));
             }
@@ -121,7 +130,7 @@ fn vertex(l: f64, m: f64, r: f64, a: f64, b: f64) -> f64 {
     let d1 = (m - l) / a; // β − aγ
     let d2 = (r - m) / b; // β + bγ
     let gamma = (d2 - d1) / (a + b);
-    if !(gamma > 0.0) {
+    if gamma.is_nan() || gamma <= 0.0 {
         return 0.0;
     }
     let beta = d2 - b * gamma;
@@ -139,7 +148,9 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
     let period = setup.to.period;
     let n = ro.tf_points.max(1);
     let fixed = setup.opts.fixed_duration;
-    let basis = Basis::new(ro.modes.max(1), ro.nodes.max(4));
+    let modes_at =
+        |t: f64| ro.modes.max(1) + (ro.modes_per_period.max(0.0) * t / period).ceil() as usize;
+    let mut bases: Vec<Option<Basis>> = Vec::new();
     let t_end = fixed.unwrap_or(ro.t_max * period);
     // with a fixed duration only its own row is needed
     let rows = match fixed {
@@ -150,26 +161,47 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
     let mut value = vec![vec![f64::NAN; n]; rows.len()];
     let mut cs: Vec<Vec<Option<Vec<f64>>>> = vec![vec![None; n]; rows.len()];
     let mut ws = Workspace::default();
-    let zero = vec![0.0; basis.modes * N];
     let mut v_best = f64::INFINITY;
     let (mut solved, mut failed) = (0, 0);
     for (j, &tj) in rows.iter().enumerate() {
         if fixed.is_none() && setup.c * tj > v_best {
             break;
         }
-        // forward sweep: each node from its left neighbour and the node below (the Hermite
-        // curve in the first row); backward sweep: from its right neighbour where that is lower
+        let modes = modes_at(tj);
+        if bases.len() <= modes {
+            bases.resize_with(modes + 1, || None);
+        }
+        let basis: &Basis = bases[modes].get_or_insert_with(|| Basis::new(modes, 2 * (modes + 1)));
+        let p = modes * N;
+        let zero = vec![0.0; p];
+        // the row below on this row's family (modes are hierarchical: pad or truncate)
+        let below: Vec<Option<Vec<f64>>> = match j.checked_sub(1) {
+            Some(jj) => cs[jj]
+                .iter()
+                .map(|c| {
+                    c.as_ref().map(|c| {
+                        let mut c = c.clone();
+                        c.resize(p, 0.0);
+                        c
+                    })
+                })
+                .collect(),
+            None => vec![None; n],
+        };
+        // forward sweep: each node from its left neighbour or the node below, whichever costs
+        // less there (the Hermite curve in the first row); backward sweep: from its right
+        // neighbour where that costs less than the node's own solution (another branch)
         for dir in [1_isize, -1] {
             for k in 0..n {
                 let i = (k as isize * dir).rem_euclid(n as isize) as usize;
                 let prev = (i as isize - dir).rem_euclid(n as isize) as usize;
-                let prob = problem(sg, setup, &basis, tf[i], tj);
+                let prob = problem(sg, setup, basis, tf[i], tj);
                 let mut guesses: Vec<&[f64]> = Vec::with_capacity(3);
                 if dir > 0 {
                     if let Some(c) = cs[j][prev].as_deref() {
                         guesses.push(c);
                     }
-                    match j.checked_sub(1).and_then(|jj| cs[jj][i].as_deref()) {
+                    match below[i].as_deref() {
                         Some(c) => guesses.push(c),
                         None => guesses.push(&zero),
                     }
@@ -177,17 +209,20 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
                         guesses.push(&zero);
                     }
                 } else {
-                    // only worth a solve where the neighbour is lower: another branch
-                    let here = value[j][i];
-                    let there = value[j][prev];
-                    if !(there.is_finite() && (!here.is_finite() || there < here)) {
+                    let Some(c) = cs[j][prev].as_deref() else {
+                        continue;
+                    };
+                    let here = value[j][i] - setup.c * tj;
+                    // worth a solve unless the node's own solution is known to cost no more
+                    let worth = prob
+                        .value(c, &mut ws)
+                        .is_ok_and(|v| here.is_nan() || v < here);
+                    if !worth {
                         continue;
                     }
-                    if let Some(c) = cs[j][prev].as_deref() {
-                        guesses.push(c);
-                    }
+                    guesses.push(c);
                 }
-                let got = solve_node::<G, N, M>(&prob, &guesses, &mut ws);
+                let got = solve_node::<G, N, M>(&prob, &guesses, &mut ws, ro.node_tolerance);
                 if let Some((jv, c)) = got {
                     let v = jv + setup.c * tj;
                     if !value[j][i].is_finite() || v < value[j][i] - 1e-12 * v.abs() {
@@ -206,10 +241,8 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
     let mut candidates = Vec::new();
     // candidates are re-solved on a richer family: the shooting polish starts from the
     // derivatives of the direct solution at t = 0, which converge more slowly than the cost
-    let fine = Basis::new(
-        (basis.modes * 2).max(FINE_MODES),
-        (basis.nodes.len() * 2).max(FINE_NODES),
-    );
+    let fine_modes = bases.len().saturating_sub(1).max(1) * 2;
+    let fine = Basis::new(fine_modes.max(FINE_MODES), (2 * fine_modes).max(FINE_NODES));
     for (j, i) in minima.into_iter().take(ro.polish.max(1) * 2) {
         let Some(c0) = cs[j][i].clone() else { continue };
         // refine (t_f, T) by the parabola through the minimum and its neighbours on each axis
@@ -232,7 +265,7 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
         c0.resize(fine.modes * N, 0.0);
         for (tfc, tc, guess) in [(tf_ref, t_ref, &c0), (tf[i], rows[j], &c0)] {
             let prob = problem(sg, setup, &fine, tfc, tc);
-            let Some((_, c)) = solve_node::<G, N, M>(&prob, &[guess], &mut ws) else {
+            let Some((_, c)) = solve_node::<G, N, M>(&prob, &[guess], &mut ws, 1e-12) else {
                 continue;
             };
             let (acc, jerk) = prob.start_derivatives(&c);
@@ -256,12 +289,6 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
                 }
             }
             let complete = interior.len() == 4 * N * (segments - 1);
-            if std::env::var("GS_DEBUG").is_ok() {
-                eprintln!(
-                    "ritz min ({j},{i}) tf {:.4} T {:.4} V {:.6} -> refined tf {tfc:.4} T {tc:.4}",
-                    tf[i], rows[j], value[j][i]
-                );
-            }
             candidates.push(Candidate {
                 z,
                 interior: complete.then_some(interior),
