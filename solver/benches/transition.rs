@@ -1,5 +1,6 @@
-//! One transition of each kind on the closed-form metric, with the default landscape search and
-//! with the legacy multistart in the same run, and the three right-hand sides (f64 and with the
+//! One transition of each kind on the closed-form metric, with the default search (the direct
+//! landscape for the splines, the shot scan for the geodesic), the shot landscape and the
+//! legacy multistart in the same run, and the three right-hand sides (f64 and with the
 //! Jacobian's `Dual<6>`).
 //!
 //! `cargo bench -p gaitspline-solver --bench transition -- --warm-up-time 1 --measurement-time 2`
@@ -7,7 +8,9 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use gaitspline_solver::problem::{cubic, effort, geodesic, RhsFlags};
 use gaitspline_solver::testgeom::ClosedForm;
-use gaitspline_solver::transition::{solve_transition, CostKind, Search, TransitionOptions};
+use gaitspline_solver::transition::{
+    solve_transition, CostKind, LandscapeOptions, Search, TransitionOptions,
+};
 use gaitspline_solver::{Dual, GeometryJet, Scalar};
 use std::hint::black_box;
 
@@ -27,9 +30,17 @@ fn transitions(c: &mut Criterion) {
         let opts = TransitionOptions::new(cost)
             .with_time_penalty(1.0)
             .with_samples(21);
-        g.bench_function(format!("{name}/landscape"), |b| {
+        g.bench_function(format!("{name}/default"), |b| {
             b.iter(|| solve_transition(&ClosedForm, &from, black_box(0.0), &to, &opts).unwrap())
         });
+        if cost != CostKind::Path {
+            let shot = opts
+                .clone()
+                .with_search(Search::Landscape(LandscapeOptions::default()));
+            g.bench_function(format!("{name}/shot_landscape"), |b| {
+                b.iter(|| solve_transition(&ClosedForm, &from, black_box(0.0), &to, &shot).unwrap())
+            });
+        }
         let legacy = opts.clone().with_search(Search::Multistart);
         g.bench_function(format!("{name}/multistart"), |b| {
             b.iter(|| solve_transition(&ClosedForm, &from, black_box(0.0), &to, &legacy).unwrap())

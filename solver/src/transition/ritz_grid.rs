@@ -53,7 +53,7 @@ impl Default for RitzOptions {
             t_max: 2.0,
             modes: 4,
             modes_per_period: 8.0,
-            node_tolerance: 1e-7,
+            node_tolerance: 1e-5,
             polish: 6,
         }
     }
@@ -119,6 +119,9 @@ fn solve_node<G: Geometry<N>, const N: usize, const M: usize>(
     }
     best
 }
+
+/// Only minima whose direct value is at most this multiple of the best one are polished.
+const POLISH_WINDOW: f64 = 1.25;
 
 /// The vertex offset (in units of the spacing, within ±1) of the parabola through `(−a, l)`,
 /// `(0, m)`, `(b, r)`; 0 when the three points do not bracket a minimum.
@@ -243,7 +246,13 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
     // derivatives of the direct solution at t = 0, which converge more slowly than the cost
     let fine_modes = bases.len().saturating_sub(1).max(1) * 2;
     let fine = Basis::new(fine_modes.max(FINE_MODES), (2 * fine_modes).max(FINE_NODES));
+    let v_min = minima.first().map_or(f64::NAN, |&(j, i)| value[j][i]);
     for (j, i) in minima.into_iter().take(ro.polish.max(1) * 2) {
+        // a minimum far above the best one will not polish below it: on the bundled swimmers
+        // the direct values exceed the polished optima by about 1 % or less
+        if value[j][i] > POLISH_WINDOW * v_min {
+            break;
+        }
         let Some(c0) = cs[j][i].clone() else { continue };
         // refine (t_f, T) by the parabola through the minimum and its neighbours on each axis
         let dtf = period / n as f64;
