@@ -120,7 +120,8 @@ fn solve_node<G: Geometry<N>, const N: usize, const M: usize>(
     best
 }
 
-/// Only minima whose direct value is at most this multiple of the best one are polished.
+/// Only minima whose direct value is at most this multiple of the best one are polished
+/// (unless the best optimum inside the joint limits is asked for).
 const POLISH_WINDOW: f64 = 1.25;
 
 /// The vertex offset (in units of the spacing, within ±1) of the parabola through `(−a, l)`,
@@ -249,8 +250,9 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
     let v_min = minima.first().map_or(f64::NAN, |&(j, i)| value[j][i]);
     for (j, i) in minima.into_iter().take(ro.polish.max(1) * 2) {
         // a minimum far above the best one will not polish below it: on the bundled swimmers
-        // the direct values exceed the polished optima by about 1 % or less
-        if value[j][i] > POLISH_WINDOW * v_min {
+        // the direct values exceed the polished optima by about 1 % or less (with
+        // `within_limits` every minimum is polished: the best admissible one may be far above)
+        if !setup.opts.within_limits && value[j][i] > POLISH_WINDOW * v_min {
             break;
         }
         let Some(c0) = cs[j][i].clone() else { continue };
