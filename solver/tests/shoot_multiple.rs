@@ -1,0 +1,179 @@
+//! Multiple shooting against single shooting on the closed-form metric: with the interior
+//! states taken from the single shot's own trajectory the continuity rows vanish and the end rows
+//! are the single shot's; a wrong interior state shows in its own continuity rows only; and
+//! Newton on the multiple shot from perturbed interior states returns to the single shot's
+//! unknowns.
+
+use gaitspline_solver::ode::{Step, Tolerances};
+use gaitspline_solver::problem::{cubic, RhsFlags};
+use gaitspline_solver::shoot::multiple::MultipleShooting;
+use gaitspline_solver::shoot::newton::{self, Method, NewtonOptions, Outcome};
+use gaitspline_solver::shoot::systems::{SplineKind, SplineSystem};
+use gaitspline_solver::shoot::System;
+use gaitspline_solver::testgeom::ClosedForm;
+use std::cell::Cell;
+
+#[path = "support/reference_gaits.rs"]
+mod reference_gaits;
+
+fn system<'a>(
+    kind: SplineKind,
+    target: &'a gaitspline_solver::Gait<2>,
+) -> SplineSystem<'a, ClosedForm, 2> {
+    SplineSystem {
+        geom: &ClosedForm,
+        kind,
+        flags: RhsFlags::default(),
+        x0: [0.4, -0.3],
+        v0: [0.8, 0.5],
+        target,
+        c: 1.0,
+        fixed_duration: None,
+        fixed_phase: None,
+        tol: Tolerances::default(),
+        x_box: [[-20.0, 20.0]; 2],
+        w_x: 1.0,
+        w_v: 1.0,
+        w_h: 1.0,
+        t_max: 100.0,
+        evals: Cell::new(0),
+        last_cost: Cell::new(f64::NAN),
+    }
+}
+
+/// The single shot's state at `τ = s / segments`, s = 1 … segments − 1, as `[x, v, p, q]`.
+fn interior(
+    sys: &SplineSystem<'_, ClosedForm, 2>,
+    z: &[f64],
+    segments: usize,
+) -> Vec<[[f64; 2]; 4]> {
+    let (_, t, p0, q0) = SplineSystem::<ClosedForm, 2>::split(z);
+    let mut y = [sys.x0, sys.v0, p0, q0, [0.0; 2]];
+    let mut out = Vec::new();
+    for s in 1..segments {
+        let span = ((s - 1) as f64 / segments as f64, s as f64 / segments as f64);
+        let (end, _) = sys
+            .shoot_segment(t, y, span, |_: &Step<'_, cubic::State<f64, 2>>| {})
+            .unwrap();
+        out.push([end[0], end[1], end[2], end[3]]);
+        y = end;
+    }
+    out
+}
+
+#[test]
+fn multiple_shot_agrees_with_the_single_shot() {
+    let (_, target) = reference_gaits::reference_gaits();
+    for kind in [SplineKind::Cubic, SplineKind::Effort] {
+        let sys = system(kind, &target);
+        let z = [1.3, 1.7, 0.2, -0.4, 0.3, 0.1];
+        let mut single = [0.0; 6];
+        sys.residual(&z, &mut single).unwrap();
+        for segments in [2, 3, 5] {
+            let ms = MultipleShooting {
+                single: &sys,
+                segments,
+                w_blocks: [1.0, 1.0, 1.0, 1.0],
+            };
+            let states = interior(&sys, &z, segments);
+            let zm = MultipleShooting::<ClosedForm, 2>::unknowns(&z, &states);
+            assert_eq!(zm.len(), ms.dim());
+            let mut r = vec![0.0; ms.dim()];
+            ms.residual(&zm, &mut r).unwrap();
+            // end rows first, then the continuity rows
+            for (a, b) in r[..6].iter().zip(&single) {
+                assert!(
+                    (a - b).abs() < 1e-8 * (1.0 + b.abs()),
+                    "{kind:?} S={segments}: {a} vs {b}"
+                );
+            }
+            assert!(
+                r[6..].iter().all(|c| c.abs() < 1e-9),
+                "{kind:?} S={segments}: {:?}",
+                &r[6..]
+            );
+            // a wrong interior state shows in the rows of its own junctions only
+            let mut zw = zm.clone();
+            zw[6] += 1e-3; // x of the first interior state
+            ms.residual(&zw, &mut r).unwrap();
+            assert!(
+                (r[6] + 1e-3).abs() < 1e-12,
+                "{kind:?}: junction 1 row {}",
+                r[6]
+            );
+            if segments > 2 {
+                assert!(r[6 + 8..].iter().skip(8).all(|c| c.abs() < 1e-9));
+            }
+        }
+    }
+}
+
+#[test]
+fn newton_on_the_multiple_shot_recovers_the_single_shot_solution() {
+    let (_, target) = reference_gaits::reference_gaits();
+    let mut sys = system(SplineKind::Cubic, &target);
+    // a fixed-(t_f, T) problem whose single-shot solution is the shot of these costates
+    let z = [1.3, 1.7, 0.2, -0.4, 0.3, 0.1];
+    let (_, t, p0, q0) = SplineSystem::<ClosedForm, 2>::split(&z);
+    let (end, _) = sys
+        .shoot(t, p0, q0, |_: &Step<'_, cubic::State<f64, 2>>| {})
+        .unwrap();
+    // aim the target at the shot's end: the rows vanish at z when the target gait passes
+    // through the end state, so instead fix (t_f, T) and compare against the single residual
+    sys.fixed_duration = Some(t);
+    sys.fixed_phase = Some(z[0]);
+    let mut r0 = [0.0; 6];
+    sys.residual(&z, &mut r0).unwrap();
+    assert!(end[0].iter().all(|x| x.is_finite()));
+    let segments = 4;
+    let ms = MultipleShooting {
+        single: &sys,
+        segments,
+        w_blocks: [1.0, 1.0, 1.0, 1.0],
+    };
+    let states = interior(&sys, &z, segments);
+    let exact = MultipleShooting::<ClosedForm, 2>::unknowns(&z, &states);
+    // perturb the costates and every interior state; Newton must return to the single shot's
+    // unknowns and trajectory
+    let mut z0 = exact.clone();
+    for (k, v) in z0.iter_mut().enumerate().skip(2) {
+        *v += 1e-2 * ((k as f64) * 0.7).sin();
+    }
+    let shifted = Shifted {
+        inner: &ms,
+        offset: r0,
+    };
+    let mut o = NewtonOptions::new(Method::Newton);
+    o.tol = 1e-11;
+    let rep = newton::solve::<_, 6>(&shifted, &z0, &o).unwrap();
+    assert_eq!(rep.outcome, Outcome::Converged, "{rep:?}");
+    for (a, b) in rep.z.iter().zip(&exact) {
+        assert!((a - b).abs() < 1e-8 * (1.0 + b.abs()), "{a} vs {b}");
+    }
+}
+
+/// A system minus constant end-row offsets.
+struct Shifted<'a, S> {
+    inner: &'a S,
+    offset: [f64; 6],
+}
+
+impl<S: System> System for Shifted<'_, S> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn residual<T: gaitspline_solver::Scalar>(
+        &self,
+        z: &[T],
+        out: &mut [T],
+    ) -> Result<(), gaitspline_solver::shoot::EvalError> {
+        self.inner.residual(z, out)?;
+        for (o, c) in out.iter_mut().zip(self.offset) {
+            *o = o.add_f64(-c);
+        }
+        Ok(())
+    }
+    fn rhs_evals(&self) -> usize {
+        self.inner.rhs_evals()
+    }
+}
