@@ -23,6 +23,28 @@ fn to_polar(p: [f64; 2], v: [f64; 2]) -> ([f64; 2], [f64; 2]) {
     ([rho, phi], [rho_dot, phi_dot])
 }
 
+/// Cartesian boundary data `(p₀, u₀, p₁, u₁, T)` of a curve that turns around the origin, away
+/// from ρ = 0.
+const TURN: ([f64; 2], [f64; 2], [f64; 2], [f64; 2], f64) =
+    ([1.0, 0.0], [0.2, 1.0], [-0.3, 1.2], [-1.0, 0.1], 1.5);
+
+/// The cubic's fixed-end problem of [`TURN`] in polar coordinates on `basis`.
+fn polar_problem(basis: &Basis) -> FixedEnds<'_, FlatPolar, 2> {
+    let (p0, u0, p1, u1, t) = TURN;
+    let (x0, v0) = to_polar(p0, u0);
+    let (x1, v1) = to_polar(p1, u1);
+    FixedEnds {
+        geom: &FlatPolar,
+        kind: SplineKind::Cubic,
+        basis,
+        x0,
+        v0,
+        x1,
+        v1,
+        duration: t,
+    }
+}
+
 #[test]
 fn flat_cartesian_optimum_is_the_hermite_curve() {
     let basis = Basis::new(6, 12);
@@ -50,24 +72,12 @@ fn flat_cartesian_optimum_is_the_hermite_curve() {
 
 #[test]
 fn flat_polar_converges_to_the_euclidean_cubic_from_above() {
-    // Cartesian boundary data of a curve that turns around the origin, away from ρ = 0
-    let (p0, u0, p1, u1, t) = ([1.0, 0.0], [0.2, 1.0], [-0.3, 1.2], [-1.0, 0.1], 1.5);
+    let (p0, u0, p1, u1, t) = TURN;
     let exact = hermite_cost_cartesian(p0, u0, p1, u1, t);
-    let (x0, v0) = to_polar(p0, u0);
-    let (x1, v1) = to_polar(p1, u1);
     let mut last = f64::INFINITY;
     for (modes, lanes_case) in [(1, 0), (2, 1), (4, 2), (8, 3), (12, 4)] {
         let basis = Basis::new(modes, 24);
-        let prob = FixedEnds {
-            geom: &FlatPolar,
-            kind: SplineKind::Cubic,
-            basis: &basis,
-            x0,
-            v0,
-            x1,
-            v1,
-            duration: t,
-        };
+        let prob = polar_problem(&basis);
         let mut ws = Workspace::default();
         let mut c = vec![0.0; prob.unknowns()];
         // the Jacobian's chunk width does not change the answer
@@ -105,20 +115,9 @@ fn flat_polar_converges_to_the_euclidean_cubic_from_above() {
 /// coordinates: the data the shooting polish starts from.
 #[test]
 fn start_derivatives_of_the_flat_polar_optimum() {
-    let (p0, u0, p1, u1, t) = ([1.0, 0.0], [0.2, 1.0], [-0.3, 1.2], [-1.0, 0.1], 1.5);
-    let (x0, v0) = to_polar(p0, u0);
-    let (x1, v1) = to_polar(p1, u1);
+    let (p0, u0, p1, u1, t) = TURN;
     let basis = Basis::new(12, 24);
-    let prob = FixedEnds {
-        geom: &FlatPolar,
-        kind: SplineKind::Cubic,
-        basis: &basis,
-        x0,
-        v0,
-        x1,
-        v1,
-        duration: t,
-    };
+    let prob = polar_problem(&basis);
     let mut ws = Workspace::default();
     let mut c = vec![0.0; prob.unknowns()];
     prob.minimize::<6>(&mut c, &mut ws).unwrap();

@@ -83,7 +83,7 @@ pub fn hermite_weights(tau: f64) -> [[f64; 4]; 4] {
 }
 
 /// The family's tables: quadrature nodes and weights, and every basis function's value and
-/// derivatives at the nodes and at the start `τ = 0`.
+/// derivatives at the nodes.
 #[derive(Clone, Debug)]
 pub struct Basis {
     /// Number of bubble modes `K`.
@@ -96,8 +96,6 @@ pub struct Basis {
     pub bubbles: Vec<[f64; 3]>,
     /// `hermite[q][d]` = the `d`-th derivative of the Hermite weights at node `q` (d ≤ 2).
     pub hermite: Vec<[[f64; 4]; 3]>,
-    /// `start[k]` = `[φₖ''(0), φₖ'''(0)]` (value and slope vanish).
-    pub start: Vec<[f64; 2]>,
 }
 
 impl Basis {
@@ -114,19 +112,12 @@ impl Basis {
             let h = hermite_weights(x);
             hermite.push([h[0], h[1], h[2]]);
         }
-        let start = (0..modes)
-            .map(|k| {
-                let b = bubble(k, 0.0);
-                [b[2], b[3]]
-            })
-            .collect();
         Self {
             modes,
             nodes: xs,
             weights: ws,
             bubbles,
             hermite,
-            start,
         }
     }
 }

@@ -103,19 +103,22 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         [self.x0[i], t * self.v0[i], self.x1[i], t * self.v1[i]]
     }
 
-    /// Shape, velocity and acceleration (physical time) at quadrature node `q`.
-    pub fn curve(&self, c: &[f64], q: usize) -> [[f64; N]; 3] {
-        let b = self.basis;
+    /// The first `D` derivatives in physical time of the curve with coefficients `c`, from
+    /// the Hermite weights `h[d]` and the bubble modes' derivatives `bubble(k)[d]` at one τ.
+    fn assemble<const D: usize, B: AsRef<[f64]>>(
+        &self,
+        c: &[f64],
+        h: &[[f64; 4]],
+        bubbles: &[B],
+    ) -> [[f64; N]; D] {
         let t = self.duration;
-        let h = &b.hermite[q];
-        let bub = &b.bubbles[q * b.modes..(q + 1) * b.modes];
-        let mut out = [[0.0; N]; 3];
+        let mut out = [[0.0; N]; D];
         for i in 0..N {
             let d = self.data(i);
             for (deriv, o) in out.iter_mut().enumerate() {
                 let mut s: f64 = (0..4).map(|m| h[deriv][m] * d[m]).sum();
-                for (k, bk) in bub.iter().enumerate() {
-                    s += c[k * N + i] * bk[deriv];
+                for (k, bk) in bubbles.iter().enumerate() {
+                    s += c[k * N + i] * bk.as_ref()[deriv];
                 }
                 o[i] = s / t.powi(deriv as i32);
             }
@@ -123,25 +126,18 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         out
     }
 
+    /// Shape, velocity and acceleration (physical time) at quadrature node `q`.
+    pub fn curve(&self, c: &[f64], q: usize) -> [[f64; N]; 3] {
+        let b = self.basis;
+        self.assemble(c, &b.hermite[q], &b.bubbles[q * b.modes..(q + 1) * b.modes])
+    }
+
     /// Shape and its first three derivatives (physical time) at `τ ∈ [0, 1]`.
     pub fn derivatives_at(&self, c: &[f64], tau: f64) -> [[f64; N]; 4] {
-        let t = self.duration;
-        let h = super::basis::hermite_weights(tau);
-        let bub: Vec<[f64; 4]> = (0..self.basis.modes)
+        let bubbles: Vec<[f64; 4]> = (0..self.basis.modes)
             .map(|k| super::basis::bubble(k, tau))
             .collect();
-        let mut out = [[0.0; N]; 4];
-        for i in 0..N {
-            let d = self.data(i);
-            for (deriv, o) in out.iter_mut().enumerate() {
-                let mut s: f64 = (0..4).map(|m| h[deriv][m] * d[m]).sum();
-                for (k, bk) in bub.iter().enumerate() {
-                    s += c[k * N + i] * bk[deriv];
-                }
-                o[i] = s / t.powi(deriv as i32);
-            }
-        }
-        out
+        self.assemble(c, &super::basis::hermite_weights(tau), &bubbles)
     }
 
     /// Acceleration and jerk (physical time) at `t = 0`; position and velocity are the data.

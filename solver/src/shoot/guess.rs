@@ -5,7 +5,7 @@
 use super::systems::{cost_rate, SplineKind};
 use super::EvalError;
 use crate::gait::Gait;
-use crate::geometry::Geometry;
+use crate::geometry::{Geometry, GeometryError};
 use crate::problem::{cubic, effort};
 
 /// Position and first three derivatives of the cubic Hermite curve from `(x0, v0)` at 0 to
@@ -50,10 +50,26 @@ pub fn hermite_costates<G: Geometry<N>, const N: usize>(
     let x1 = target.eval(tf, 0);
     let v1 = target.eval(tf, 1);
     let [x, xd, xdd, xddd] = hermite(x0, v0, &x1, &v1, t_end, 0.0);
-    Ok(match kind {
-        SplineKind::Cubic => cubic::initial_data(geom, &x, &xd, &xdd, &xddd)?,
-        SplineKind::Effort => effort::initial_data(geom, &x, &xd, &xdd, &xddd)?,
-    })
+    Ok(covariant_data(geom, kind, &x, &xd, &xdd, &xddd)?)
+}
+
+/// The spline's covariant data `(p, q)` (the costates) of a coordinate curve through `x` with
+/// derivatives `xd, xdd, xddd` there (`docs/splines.md` §2).
+///
+/// # Errors
+/// Whatever the geometry reports at `x`.
+pub fn covariant_data<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    kind: SplineKind,
+    x: &[f64; N],
+    xd: &[f64; N],
+    xdd: &[f64; N],
+    xddd: &[f64; N],
+) -> Result<([f64; N], [f64; N]), GeometryError> {
+    match kind {
+        SplineKind::Cubic => cubic::initial_data(geom, x, xd, xdd, xddd),
+        SplineKind::Effort => effort::initial_data(geom, x, xd, xdd, xddd),
+    }
 }
 
 /// The cost of the Hermite curve (composite Simpson, `intervals` even).

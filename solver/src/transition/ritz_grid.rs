@@ -16,6 +16,7 @@
 use super::landscape::{local_minima, rows, Candidate, Landscape};
 use super::*;
 use crate::ritz::{Basis, FixedEnds, Workspace};
+use crate::shoot::guess::covariant_data;
 
 /// Settings of the default global phase ([`Search::Ritz`]).
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -62,22 +63,6 @@ impl Default for RitzOptions {
 /// Modes and quadrature nodes (at least) of the family the candidates are re-solved on.
 const FINE_MODES: usize = 16;
 const FINE_NODES: usize = 32;
-
-/// The covariant data `(p, q)` of a curve through `x` with coordinate derivatives
-/// `xd, xdd, xddd`: the spline's costates there.
-fn covariant_data<G: Geometry<N>, const N: usize>(
-    sg: &G,
-    kind: SplineKind,
-    x: &[f64; N],
-    xd: &[f64; N],
-    xdd: &[f64; N],
-    xddd: &[f64; N],
-) -> Result<([f64; N], [f64; N]), crate::geometry::GeometryError> {
-    match kind {
-        SplineKind::Cubic => cubic::initial_data(sg, x, xd, xdd, xddd),
-        SplineKind::Effort => crate::problem::effort::initial_data(sg, x, xd, xdd, xddd),
-    }
-}
 
 /// The direct problem at `(tf, t)`.
 fn problem<'a, G: Geometry<N>, const N: usize>(

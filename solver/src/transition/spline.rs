@@ -217,39 +217,23 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     }
     let (setup, sg, c_phys, lambda) = spline_setup(geom, kind, from, t0, to, opts)?;
     let mut att = Attempts::new(to.period);
-    let landscape = match &opts.search {
+    let mut landscape = match &opts.search {
         Search::Ritz(ro) => {
             let (mut land, candidates, geometry_evals) =
                 ritz_grid::spline_ritz::<_, N, M>(&sg, &setup, ro)?;
             att.geometry_evals += geometry_evals;
             polish_candidates::<_, N, M>(&sg, &setup, &candidates, ro.polish, &mut att)?;
             if att.optima.is_empty() {
-                // nothing polished: the shot landscape, then the multistart
+                // nothing polished: the shot landscape (then the multistart)
                 let lo = LandscapeOptions::default();
-                let (shot, cands) = spline_landscape::<_, N, M>(&sg, &setup, &lo)?;
+                let shot = shot_landscape::<_, N, M>(&sg, &setup, &lo, &mut att)?;
                 land.rhs_evals += shot.rhs_evals;
-                polish_candidates::<_, N, M>(&sg, &setup, &cands, lo.polish, &mut att)?;
-                if att.optima.is_empty() {
-                    continuation::multistart::<_, N, M>(&sg, &setup, &mut att)?;
-                }
-            }
-            let scale = lambda.powf(opts.cost.scale_power());
-            for v in land.value.iter_mut().flatten() {
-                *v *= scale;
             }
             Some(land)
         }
         Search::Landscape(lo) => {
-            let (mut land, candidates) = spline_landscape::<_, N, M>(&sg, &setup, lo)?;
-            polish_candidates::<_, N, M>(&sg, &setup, &candidates, lo.polish, &mut att)?;
-            if att.optima.is_empty() {
-                continuation::multistart::<_, N, M>(&sg, &setup, &mut att)?;
-            }
+            let mut land = shot_landscape::<_, N, M>(&sg, &setup, lo, &mut att)?;
             hop::<_, N, M>(&sg, &setup, lo, &mut att, &mut land)?;
-            let scale = lambda.powf(opts.cost.scale_power());
-            for v in land.value.iter_mut().flatten() {
-                *v *= scale;
-            }
             Some(land)
         }
         Search::Multistart => {
@@ -257,7 +241,29 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
             None
         }
     };
+    let scale = lambda.powf(opts.cost.scale_power());
+    for v in landscape
+        .iter_mut()
+        .flat_map(|l| l.value.iter_mut().flatten())
+    {
+        *v *= scale;
+    }
     finish_spline(geom, &sg, &setup, t0, att, c_phys, lambda, landscape)
+}
+
+/// The shot landscape with its polish, and the multistart when nothing polishes.
+fn shot_landscape<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    lo: &LandscapeOptions,
+    att: &mut Attempts,
+) -> Result<Landscape, TransitionError> {
+    let (land, candidates) = spline_landscape::<_, N, M>(sg, setup, lo)?;
+    polish_candidates::<_, N, M>(sg, setup, &candidates, lo.polish, att)?;
+    if att.optima.is_empty() {
+        continuation::multistart::<_, N, M>(sg, setup, att)?;
+    }
+    Ok(land)
 }
 
 /// Basin hopping from the best optimum found: sweep the row of its duration in t_f
