@@ -177,3 +177,55 @@ impl<S: System> System for Shifted<'_, S> {
         self.inner.rhs_evals()
     }
 }
+
+/// The block-structured Jacobian of the multiple shot (each segment differentiated in its own
+/// unknowns, the end rows chained through the last end state) equals the dense one (the whole
+/// residual differentiated in every unknown), for both splines, free and fixed `(t_f, T)`,
+/// several segment counts and chunk widths (so that chunks straddle the blocks).
+#[test]
+fn block_jacobian_equals_the_dense_jacobian() {
+    let (_, target) = reference_gaits::reference_gaits();
+    for kind in [SplineKind::Cubic, SplineKind::Effort] {
+        for fixed in [false, true] {
+            let mut sys = system(kind, &target);
+            let z = [1.3, 1.7, 0.2, -0.4, 0.3, 0.1];
+            if fixed {
+                sys.fixed_duration = Some(1.6);
+                sys.fixed_phase = Some(1.2);
+            }
+            for segments in [1, 2, 3, 5] {
+                let ms = MultipleShooting {
+                    single: &sys,
+                    segments,
+                    w_blocks: [1.0, 0.7, 0.5, 0.3],
+                };
+                // interior states off the trajectory: nonzero continuity rows
+                let mut states = interior(&sys, &z, segments);
+                for (s, y) in states.iter_mut().enumerate() {
+                    y[2][0] += 0.01 * (s as f64 + 1.0);
+                    y[0][1] -= 0.02;
+                }
+                let zm = MultipleShooting::<ClosedForm, 2>::unknowns(&z, &states);
+                let (r_dense, j_dense) = newton::dense_jacobian::<_, 6>(&ms, &zm).unwrap();
+                let scale = j_dense.amax();
+                let check = |r: &nalgebra::DVector<f64>, j: &nalgebra::DMatrix<f64>, m: usize| {
+                    assert!(
+                        (r - &r_dense).amax() < 1e-12 * (1.0 + r_dense.amax()),
+                        "{kind:?} fixed={fixed} S={segments} M={m}: residuals differ"
+                    );
+                    let err = (j - &j_dense).amax();
+                    assert!(
+                        err < 1e-10 * scale,
+                        "{kind:?} fixed={fixed} S={segments} M={m}: Jacobians differ by {err:e} (scale {scale:e})"
+                    );
+                };
+                let (r, j) = ms.residual_and_jacobian::<6>(&zm).unwrap();
+                check(&r, &j, 6);
+                let (r, j) = ms.residual_and_jacobian::<4>(&zm).unwrap();
+                check(&r, &j, 4);
+                let (r, j) = ms.residual_and_jacobian::<1>(&zm).unwrap();
+                check(&r, &j, 1);
+            }
+        }
+    }
+}

@@ -159,4 +159,19 @@ pub trait System {
     fn residual<S: crate::Scalar>(&self, z: &[S], out: &mut [S]) -> Result<(), EvalError>;
     /// Right-hand-side evaluations so far (any scalar type).
     fn rhs_evals(&self) -> usize;
+    /// `R(z)` and its exact Jacobian in `Dual<M>` chunks. The default differentiates the whole
+    /// residual ([`newton::dense_jacobian`]); a system with block structure overrides it (the
+    /// multiple shot differentiates each segment in its own unknowns only).
+    ///
+    /// # Errors
+    /// [`EvalError`] from the residual.
+    fn residual_and_jacobian<const M: usize>(
+        &self,
+        z: &[f64],
+    ) -> Result<(nalgebra::DVector<f64>, nalgebra::DMatrix<f64>), EvalError>
+    where
+        Self: Sized,
+    {
+        newton::dense_jacobian::<Self, M>(self, z)
+    }
 }

@@ -17,10 +17,12 @@
 
 use super::systems::SplineSystem;
 use super::{EvalError, System};
+use crate::dual::Dual;
 use crate::geometry::Geometry;
 use crate::ode::Step;
 use crate::problem::cubic;
 use crate::scalar::Scalar;
+use nalgebra::{DMatrix, DVector};
 
 /// The spline system shot over `segments` segments.
 #[derive(Debug)]
@@ -105,5 +107,168 @@ impl<G: Geometry<N>, const N: usize> System for MultipleShooting<'_, '_, G, N> {
 
     fn rhs_evals(&self) -> usize {
         self.single.rhs_evals()
+    }
+
+    /// Block-structured: each segment is shot in `Dual<M>` with lanes for its own unknowns only
+    /// (`T` and its start state, `2N + 1` or `4N + 1` of them), and the end rows are chained
+    /// through the last segment's end state. About `⌈(4N + 1) / M⌉` shots of the whole arc
+    /// instead of `⌈(2N + 2 + 4N (S − 1)) / M⌉`.
+    fn residual_and_jacobian<const M: usize>(
+        &self,
+        z: &[f64],
+    ) -> Result<(DVector<f64>, DMatrix<f64>), EvalError> {
+        let sys = self.single;
+        let n = self.dim();
+        let n_seg = self.segments.max(1);
+        let (_, t, p0, q0) = SplineSystem::<G, N>::split(z);
+        sys.check_duration(t)?;
+        let mut r = DVector::zeros(n);
+        let mut jac = DMatrix::zeros(n, n);
+        let mut cost = 0.0;
+        let mut row = 2 * N + 2;
+        // the last segment's end state, its derivatives in its inputs, and those inputs
+        let mut last: Option<(cubic::State<f64, N>, DMatrix<f64>, Vec<Input>)> = None;
+        for s in 0..n_seg {
+            let span = (s as f64 / n_seg as f64, (s + 1) as f64 / n_seg as f64);
+            let (y0, inputs) = if s == 0 {
+                let y0 = [sys.x0, sys.v0, p0, q0, [0.0; N]];
+                (y0, segment_inputs::<N>(1, [(2, 2), (3, 2 + N)]))
+            } else {
+                let base = 2 * N + 2 + 4 * N * (s - 1);
+                let blocks = [
+                    (0, base),
+                    (1, base + N),
+                    (2, base + 2 * N),
+                    (3, base + 3 * N),
+                ];
+                (Self::interior(z, s), segment_inputs::<N>(1, blocks))
+            };
+            let (end, d) = self.shoot_differentiated::<M>(t, &y0, &inputs, span)?;
+            cost += end[4][0];
+            if s + 1 == n_seg {
+                last = Some((end, d, inputs));
+                break;
+            }
+            let next = Self::interior(z, s + 1);
+            let next_base = 2 * N + 2 + 4 * N * s;
+            for b in 0..4 {
+                let w = self.w_blocks[b];
+                for k in 0..N {
+                    r[row] = (end[b][k] - next[b][k]) * w;
+                    for (i, input) in inputs.iter().enumerate() {
+                        jac[(row, input.col)] += w * d[(b * N + k, i)];
+                    }
+                    jac[(row, next_base + b * N + k)] -= w;
+                    row += 1;
+                }
+            }
+        }
+        sys.last_cost.set(cost);
+        let Some((end, d, inputs)) = last else {
+            return Err(EvalError::NonFinite);
+        };
+        // the end rows in (t_f, T, p₀, q₀, y_end), chained through y_end(T, y_{S−1})
+        let nv = 2 + 2 * N + cubic::BLOCKS * N;
+        let mut vars = Vec::with_capacity(nv);
+        vars.extend_from_slice(&z[..2 + 2 * N]);
+        vars.extend(end.iter().flatten().copied());
+        let rows_end = 2 * N + 2;
+        let mut vd = vec![Dual::<M>::constant(0.0); nv];
+        for first in (0..nv).step_by(M.max(1)) {
+            super::newton::seed_chunk(&mut vd, &vars, first);
+            let (tfd, td, p0d, q0d) = SplineSystem::<G, N>::split(&vd);
+            let yd: cubic::State<Dual<M>, N> =
+                core::array::from_fn(|b| core::array::from_fn(|k| vd[2 + 2 * N + b * N + k]));
+            let mut rows_d = vec![Dual::<M>::constant(0.0); rows_end];
+            sys.end_rows((tfd, td), (&p0d, &q0d), &yd, &mut rows_d)?;
+            for (i, o) in rows_d.iter().enumerate() {
+                if first == 0 {
+                    r[i] = o.re;
+                }
+                for (lane, &dv) in o.du.iter().enumerate().take(nv - first) {
+                    let v = first + lane;
+                    if v < 2 + 2 * N {
+                        jac[(i, v)] += dv;
+                    } else if dv != 0.0 {
+                        let m = v - (2 + 2 * N);
+                        for (ii, input) in inputs.iter().enumerate() {
+                            jac[(i, input.col)] += dv * d[(m, ii)];
+                        }
+                    }
+                }
+            }
+        }
+        if r.iter().any(|v| !v.is_finite()) {
+            return Err(EvalError::NonFinite);
+        }
+        Ok((r, jac))
+    }
+}
+
+/// One differentiated unknown of a segment's shot: the duration (`slot = None`) or an entry
+/// `(block, k)` of its start state, and its column in the multiple shot's unknowns.
+#[derive(Clone, Copy, Debug)]
+struct Input {
+    slot: Option<(usize, usize)>,
+    col: usize,
+}
+
+/// The inputs of a segment: the duration at column `t_col`, then whole state blocks
+/// `(block, first column)`.
+fn segment_inputs<const N: usize>(
+    t_col: usize,
+    blocks: impl IntoIterator<Item = (usize, usize)>,
+) -> Vec<Input> {
+    let mut v = vec![Input {
+        slot: None,
+        col: t_col,
+    }];
+    for (b, c0) in blocks {
+        v.extend((0..N).map(|k| Input {
+            slot: Some((b, k)),
+            col: c0 + k,
+        }));
+    }
+    v
+}
+
+impl<G: Geometry<N>, const N: usize> MultipleShooting<'_, '_, G, N> {
+    /// One segment shot from `y0` with duration `t`, differentiated in `inputs` by chunks of
+    /// `M` lanes: the end state and its `(BLOCKS N) × inputs` derivatives.
+    fn shoot_differentiated<const M: usize>(
+        &self,
+        t: f64,
+        y0: &cubic::State<f64, N>,
+        inputs: &[Input],
+        span: (f64, f64),
+    ) -> Result<(cubic::State<f64, N>, DMatrix<f64>), EvalError> {
+        let mut d = DMatrix::zeros(cubic::BLOCKS * N, inputs.len());
+        let mut end = [[0.0; N]; cubic::BLOCKS];
+        for first in (0..inputs.len()).step_by(M.max(1)) {
+            let mut yd: cubic::State<Dual<M>, N> =
+                core::array::from_fn(|b| core::array::from_fn(|k| Dual::constant(y0[b][k])));
+            let mut td = Dual::constant(t);
+            for (lane, input) in inputs[first..].iter().take(M).enumerate() {
+                match input.slot {
+                    None => td = Dual::variable(t, lane),
+                    Some((b, k)) => yd[b][k] = Dual::variable(y0[b][k], lane),
+                }
+            }
+            let (e, _) = self.single.shoot_segment(
+                td,
+                yd,
+                span,
+                |_: &Step<'_, cubic::State<Dual<M>, N>>| {},
+            )?;
+            for b in 0..cubic::BLOCKS {
+                for k in 0..N {
+                    end[b][k] = e[b][k].re;
+                    for (lane, &dv) in e[b][k].du.iter().enumerate().take(inputs.len() - first) {
+                        d[(b * N + k, first + lane)] = dv;
+                    }
+                }
+            }
+        }
+        Ok((end, d))
     }
 }

@@ -100,7 +100,7 @@ pub struct DimensionMismatch {
 }
 
 /// Seed `zd` with `z`, the unknowns `first .. first + M` as the `M` derivative lanes.
-fn seed_chunk<const M: usize>(zd: &mut [Dual<M>], z: &[f64], first: usize) {
+pub(crate) fn seed_chunk<const M: usize>(zd: &mut [Dual<M>], z: &[f64], first: usize) {
     for (k, (d, &x)) in zd.iter_mut().zip(z).enumerate() {
         *d = match k.checked_sub(first) {
             Some(lane) if lane < M => Dual::variable(x, lane),
@@ -146,11 +146,23 @@ pub fn jacobian<Sys: System, const M: usize>(
     sys: &Sys,
     z: &[f64],
 ) -> Result<(DVector<f64>, DMatrix<f64>), EvalError> {
-    let (r, j) = chunked::<M, _>(z, z.len(), |zd, out| sys.residual(zd, out))?;
-    if j.iter().any(|x| !x.is_finite()) {
+    let (r, j) = sys.residual_and_jacobian::<M>(z)?;
+    if r.iter().chain(j.iter()).any(|x| !x.is_finite()) {
         return Err(EvalError::NonFinite);
     }
     Ok((r, j))
+}
+
+/// Residual and Jacobian of the whole residual by chunked forward mode (the default of
+/// [`System::residual_and_jacobian`]).
+///
+/// # Errors
+/// [`EvalError`] from the residual.
+pub fn dense_jacobian<Sys: System, const M: usize>(
+    sys: &Sys,
+    z: &[f64],
+) -> Result<(DVector<f64>, DMatrix<f64>), EvalError> {
+    chunked::<M, _>(z, z.len(), |zd, out| sys.residual(zd, out))
 }
 
 /// Value and exact gradient of a scalar function of `z`, by chunked forward mode as

@@ -44,8 +44,8 @@ pub struct RitzOptions {
 }
 
 impl Default for RitzOptions {
-    /// 48 columns, rows from 0.02 P (geometric, ratio 1.5) up to steps of 0.05 P and 2 P,
-    /// 4 + 8 T / P modes, node tolerance 1e-7, 6 minima polished. See `docs/solver.md` for how they were chosen.
+    /// 48 columns, rows from 0.02 P (geometric, ratio 1.5) up to steps of 0.1 P and 2 P,
+    /// 4 + 8 T / P modes, node tolerance 1e-5, 6 minima polished. See `docs/solver.md` for how they were chosen.
     fn default() -> Self {
         Self {
             tf_points: 48,
@@ -84,26 +84,44 @@ fn problem<'a, G: Geometry<N>, const N: usize>(
     }
 }
 
-/// Minimize the direct problem at `(tf, t)` from each guess (to relative decrease `rel`),
+/// Minimize the direct problem at `(tf, t)` from the guesses (to relative decrease `rel`),
 /// keeping the lowest minimum: at long durations the direct problem has several local minima
 /// (curves winding differently), and the neighbours' solutions may lie on different ones.
+/// With several guesses each is first minimized to [`SCREEN_DECREASE`] only, and the lowest
+/// of those continues to `rel`.
 fn solve_node<G: Geometry<N>, const N: usize, const M: usize>(
     prob: &FixedEnds<'_, G, N>,
     guesses: &[&[f64]],
     ws: &mut Workspace,
     rel: f64,
 ) -> Option<(f64, Vec<f64>)> {
+    let screen = if guesses.len() > 1 {
+        SCREEN_DECREASE.max(rel)
+    } else {
+        rel
+    };
     let mut best: Option<(f64, Vec<f64>)> = None;
     for g in guesses {
         let mut c = g.to_vec();
-        if let Ok(j) = prob.minimize_to::<M>(&mut c, ws, rel) {
+        if let Ok(j) = prob.minimize_to::<M>(&mut c, ws, screen) {
             if j.is_finite() && best.as_ref().is_none_or(|(b, _)| j < *b) {
                 best = Some((j, c));
             }
         }
     }
+    if screen > rel {
+        let (_, mut c) = best?;
+        let j = prob.minimize_to::<M>(&mut c, ws, rel).ok()?;
+        return j.is_finite().then_some((j, c));
+    }
     best
 }
+
+/// The relative decrease at which the guesses of a node are compared (see [`solve_node`]):
+/// on the 24 demo spline cases, comparing them at their start values instead loses two deep
+/// basins, comparing at 1e-2 loses none and costs a third fewer evaluations than solving
+/// every guess to the node tolerance.
+const SCREEN_DECREASE: f64 = 1e-2;
 
 /// Only minima whose direct value is at most this multiple of the best one are polished
 /// (unless the best optimum inside the joint limits is asked for).
