@@ -220,7 +220,7 @@ pub struct TapeGeometry<const N: usize> {
     info: SystemInfo<N>,
     program: Linked,
     shape: [u32; N],
-    levels: [Plan; 4],
+    levels: [Plan; 5],
     connection_segment: usize,
     connection: Vec<Read>,
 }
@@ -352,7 +352,8 @@ impl<const N: usize> TapeGeometry<N> {
             base.insert((Field::Shape, k), (r, false));
         }
 
-        // Levels Metric, Christoffel, Curvature; Effort continues Curvature's slots.
+        // Levels Metric, Christoffel, Curvature; Effort continues Curvature's slots, Induced
+        // Christoffel's.
         let mut drafts: Vec<(Vec<StepDraft>, Slots)> = Vec::new();
         for (level, first) in [
             (Level::Metric, &derived.metric),
@@ -385,7 +386,7 @@ impl<const N: usize> TapeGeometry<N> {
                 quantity: "metric inverse",
                 pivots,
             });
-            if level >= Level::Christoffel {
+            if level.has_christoffel() {
                 let finite = link_stage(&mut lk, &derived.christoffel, N, &mut slots)?;
                 steps.push(StepDraft {
                     segment: lk.mark(),
@@ -394,7 +395,7 @@ impl<const N: usize> TapeGeometry<N> {
                     pivots: Vec::new(),
                 });
             }
-            if level >= Level::Curvature {
+            if level.has_curvature() {
                 let finite = link_stage(&mut lk, &derived.curvature, N, &mut slots)?;
                 steps.push(StepDraft {
                     segment: lk.mark(),
@@ -421,6 +422,16 @@ impl<const N: usize> TapeGeometry<N> {
         });
         drafts.push((curvature_steps, curvature_slots));
         drafts.push((steps, slots));
+        // Induced continues Christoffel's slots: the effort stage reads g⁻¹, ∂g and Γ only
+        let (mut steps, mut slots) = drafts[1].clone();
+        let finite = link_stage(&mut lk, &derived.effort, N, &mut slots)?;
+        steps.push(StepDraft {
+            segment: lk.mark(),
+            finite,
+            quantity: "effort metric",
+            pivots: Vec::new(),
+        });
+        drafts.push((steps, slots));
 
         let mut conn_slots = base;
         link_stage(&mut lk, &derived.connection, N, &mut conn_slots)?;
@@ -429,7 +440,7 @@ impl<const N: usize> TapeGeometry<N> {
 
         let program = lk.finish();
         let ix = |r: Reg| program.index(r) as u32;
-        let fields: [&[JetField]; 4] = [
+        let fields: [&[JetField]; 5] = [
             &[JetField::G, JetField::GInv],
             &[JetField::G, JetField::GInv, JetField::Christoffel],
             &[
@@ -446,8 +457,15 @@ impl<const N: usize> TapeGeometry<N> {
                 JetField::HInv,
                 JetField::NablaHInv,
             ],
+            &[
+                JetField::G,
+                JetField::GInv,
+                JetField::Christoffel,
+                JetField::HInv,
+                JetField::NablaHInv,
+            ],
         ];
-        let mut levels: [Plan; 4] = Default::default();
+        let mut levels: [Plan; 5] = Default::default();
         for ((plan, (steps, slots)), fields) in levels.iter_mut().zip(&drafts).zip(fields) {
             plan.steps = steps
                 .iter()
@@ -585,6 +603,7 @@ impl<const N: usize> Geometry<N> for TapeGeometry<N> {
             Level::Christoffel => 1,
             Level::Curvature => 2,
             Level::Effort => 3,
+            Level::Induced => 4,
         }];
         let p = &self.program;
         if p.has_f64_form() {

@@ -14940,7 +14940,8 @@ impl ::gaitspline_solver::Geometry<4> for FiveLinkPerfect {
         let mut pivot = [S::zero(); 4];
         match level {
             ::gaitspline_solver::Level::Metric => Self::metric(r, jet),
-            ::gaitspline_solver::Level::Christoffel => Self::metric_d1(r, jet, &mut dg),
+            ::gaitspline_solver::Level::Christoffel
+            | ::gaitspline_solver::Level::Induced => Self::metric_d1(r, jet, &mut dg),
             ::gaitspline_solver::Level::Curvature
             | ::gaitspline_solver::Level::Effort => {
                 Self::metric_d2(r, jet, &mut dg, &mut ddg)
@@ -14974,7 +14975,7 @@ impl ::gaitspline_solver::Geometry<4> for FiveLinkPerfect {
                 quantity: "metric inverse",
             });
         }
-        if level >= ::gaitspline_solver::Level::Christoffel {
+        if level.has_christoffel() {
             Self::christoffel(jet, &dg);
             if !Self::all_finite(jet.christoffel.as_flattened().as_flattened()) {
                 return ::core::result::Result::Err(::gaitspline_solver::GeometryError::NonFinite {
@@ -14982,7 +14983,7 @@ impl ::gaitspline_solver::Geometry<4> for FiveLinkPerfect {
                 });
             }
         }
-        if level >= ::gaitspline_solver::Level::Curvature {
+        if level.has_curvature() {
             Self::curvature(jet, &dg, &ddg);
             if !Self::all_finite(
                 jet.riemann.as_flattened().as_flattened().as_flattened(),
@@ -14992,7 +14993,7 @@ impl ::gaitspline_solver::Geometry<4> for FiveLinkPerfect {
                 });
             }
         }
-        if level >= ::gaitspline_solver::Level::Effort {
+        if level.has_induced() {
             Self::effort(jet, &dg);
             if !(Self::all_finite(jet.h_inv.as_flattened())
                 && Self::all_finite(jet.nabla_h_inv.as_flattened().as_flattened()))

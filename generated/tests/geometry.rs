@@ -304,6 +304,34 @@ fn nabla_h_inv<G: Geometry<N>, const N: usize>(sys: G, seed: u64) {
     }
 }
 
+/// `Level::Induced` fills g, g⁻¹, Γ, h*, ∇h* exactly as `Level::Effort` does (the same
+/// stages, bit for bit) and leaves R untouched: it is Effort without the second derivatives.
+fn induced_is_effort_without_curvature<G: Geometry<N>, const N: usize>(sys: G, seed: u64) {
+    let mut rng = Lcg(seed);
+    for _ in 0..4 {
+        let r: [f64; N] = rng.shape(-1.5, 1.5);
+        let full = jet(&sys, &r);
+        let mut ind = GeometryJet::<f64, N> {
+            riemann: [[[[7.0; N]; N]; N]; N],
+            ..Default::default()
+        };
+        sys.eval(&r, Level::Induced, &mut ind)
+            .expect("induced eval");
+        assert_eq!(ind.g, full.g);
+        assert_eq!(ind.g_inv, full.g_inv);
+        assert_eq!(ind.christoffel, full.christoffel);
+        assert_eq!(ind.h_inv, full.h_inv);
+        assert_eq!(ind.nabla_h_inv, full.nabla_h_inv);
+        assert!(ind
+            .riemann
+            .as_flattened()
+            .as_flattened()
+            .as_flattened()
+            .iter()
+            .all(|&x| x == 7.0));
+    }
+}
+
 macro_rules! geometry_tests {
     ($ty:ident, $spec:literal, $n:literal) => {
         #[allow(non_snake_case)]
@@ -319,6 +347,10 @@ macro_rules! geometry_tests {
             #[test]
             fn nabla_h_inv_is_minus_h_inv_nabla_h_h_inv() {
                 super::nabla_h_inv(super::$ty, 13);
+            }
+            #[test]
+            fn induced_level_is_effort_without_curvature() {
+                super::induced_is_effort_without_curvature(super::$ty, 14);
             }
         }
     };
@@ -427,6 +459,7 @@ fn non_finite_shapes_are_typed_errors_not_panics() {
     for level in [
         Level::Metric,
         Level::Christoffel,
+        Level::Induced,
         Level::Curvature,
         Level::Effort,
     ] {

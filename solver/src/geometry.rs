@@ -20,17 +20,44 @@ pub type Tensor3<S, const N: usize> = [[[S; N]; N]; N];
 /// A rank-4 array `t[a][b][c][d]`.
 pub type Tensor4<S, const N: usize> = [[[[S; N]; N]; N]; N];
 
-/// How much of the geometry an evaluation must fill in. Levels are cumulative.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+/// How much of the geometry an evaluation must fill in.
+///
+/// Every level has `g`, `g_inv`; all but [`Level::Metric`] have Γ. Above that they branch:
+/// the curvature needs the metric's second derivatives, the induced metric only its first, so
+/// [`Level::Induced`] (h*, ∇h* without R) costs about as little as [`Level::Christoffel`].
+/// Ask with [`Level::has_christoffel`], [`Level::has_curvature`] and [`Level::has_induced`];
+/// levels are deliberately not ordered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Level {
     /// `g`, `g_inv`.
     Metric,
-    /// … and Γ.
+    /// … and Γ (geodesics; the direct cost of the Riemannian cubic).
     Christoffel,
-    /// … and R.
+    /// … and h*, ∇h*, but not R (the direct cost of the effort spline).
+    Induced,
+    /// … and R (the Riemannian cubic).
     Curvature,
-    /// … and h*, ∇h* (the torque / effort problem).
+    /// … and R, h*, ∇h* (the torque / effort spline).
     Effort,
+}
+
+impl Level {
+    /// Γ is filled in (every level but [`Level::Metric`]).
+    #[inline]
+    pub const fn has_christoffel(self) -> bool {
+        !matches!(self, Level::Metric)
+    }
+    /// R is filled in ([`Level::Curvature`], [`Level::Effort`]): the metric's second
+    /// derivatives are needed.
+    #[inline]
+    pub const fn has_curvature(self) -> bool {
+        matches!(self, Level::Curvature | Level::Effort)
+    }
+    /// h* and ∇h* are filled in ([`Level::Induced`], [`Level::Effort`]).
+    #[inline]
+    pub const fn has_induced(self) -> bool {
+        matches!(self, Level::Induced | Level::Effort)
+    }
 }
 
 /// The fluid model a system was derived for.

@@ -147,7 +147,7 @@ pub fn jet_from_metric_derivatives<S: Scalar, const N: usize>(
     let g_inv = sym_inverse_named(g, "metric")?;
     out.g = *g;
     out.g_inv = g_inv;
-    if level < Level::Christoffel {
+    if !level.has_christoffel() {
         return Ok(());
     }
 
@@ -170,38 +170,10 @@ pub fn jet_from_metric_derivatives<S: Scalar, const N: usize>(
         }
     }
     out.christoffel = gam;
-    if level < Level::Curvature {
-        return Ok(());
+    if level.has_curvature() {
+        riemann(dg, d2g, &g_inv, &gam, out);
     }
-
-    // Riemann tensor R_ijkˡ (stored riemann[l][i][j][k]).
-    for i in 0..N {
-        for j in 0..N {
-            for k in 0..N {
-                let mut w = [S::zero(); N];
-                for (m, wm) in w.iter_mut().enumerate() {
-                    let mut s = (d2g[i][k][j][m] - d2g[i][m][j][k] - d2g[j][k][i][m]
-                        + d2g[j][m][i][k])
-                        .scale(0.5);
-                    for b in 0..N {
-                        s -= dg[i][m][b] * gam[b][j][k];
-                        s += dg[j][m][b] * gam[b][i][k];
-                    }
-                    *wm = s;
-                }
-                for l in 0..N {
-                    let mut r = S::zero();
-                    for m in 0..N {
-                        r += g_inv[l][m] * w[m];
-                        r += gam[m][j][k] * gam[l][i][m];
-                        r -= gam[m][i][k] * gam[l][j][m];
-                    }
-                    out.riemann[l][i][j][k] = r;
-                }
-            }
-        }
-    }
-    if level < Level::Effort {
+    if !level.has_induced() {
         return Ok(());
     }
 
@@ -232,4 +204,40 @@ pub fn jet_from_metric_derivatives<S: Scalar, const N: usize>(
         }
     }
     Ok(())
+}
+
+/// The Riemann tensor R_ijkˡ (stored `riemann[l][i][j][k]`) from ∂g, ∂²g, g⁻¹ and Γ.
+fn riemann<S: Scalar, const N: usize>(
+    dg: &Tensor3<S, N>,
+    d2g: &Tensor4<S, N>,
+    g_inv: &Mat<S, N>,
+    gam: &Tensor3<S, N>,
+    out: &mut GeometryJet<S, N>,
+) {
+    for i in 0..N {
+        for j in 0..N {
+            for k in 0..N {
+                let mut w = [S::zero(); N];
+                for (m, wm) in w.iter_mut().enumerate() {
+                    let mut s = (d2g[i][k][j][m] - d2g[i][m][j][k] - d2g[j][k][i][m]
+                        + d2g[j][m][i][k])
+                        .scale(0.5);
+                    for b in 0..N {
+                        s -= dg[i][m][b] * gam[b][j][k];
+                        s += dg[j][m][b] * gam[b][i][k];
+                    }
+                    *wm = s;
+                }
+                for l in 0..N {
+                    let mut r = S::zero();
+                    for m in 0..N {
+                        r += g_inv[l][m] * w[m];
+                        r += gam[m][j][k] * gam[l][i][m];
+                        r -= gam[m][i][k] * gam[l][j][m];
+                    }
+                    out.riemann[l][i][j][k] = r;
+                }
+            }
+        }
+    }
 }

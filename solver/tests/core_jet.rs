@@ -540,3 +540,22 @@ fn sym_inverse_inverts_and_checks_pivots() {
         Err(GeometryError::NonFinite { .. })
     ));
 }
+
+/// The numeric jet at `Level::Induced` (the closed-form geometries go through it) equals the
+/// `Level::Effort` jet except that R is left untouched.
+#[test]
+fn induced_level_is_effort_without_curvature() {
+    for r in [[0.3, -1.2], [1.1, 0.4]] {
+        let full = jet(&ClosedForm, r, Level::Effort);
+        let mut ind = GeometryJet::<f64, 2> {
+            riemann: [[[[7.0; 2]; 2]; 2]; 2],
+            ..Default::default()
+        };
+        ClosedForm.eval(&r, Level::Induced, &mut ind).unwrap();
+        assert_eq!(ind.g, full.g);
+        assert_eq!(ind.christoffel, full.christoffel);
+        assert_eq!(ind.h_inv, full.h_inv);
+        assert_eq!(ind.nabla_h_inv, full.nabla_h_inv);
+        assert_eq!(ind.riemann, [[[[7.0; 2]; 2]; 2]; 2]);
+    }
+}

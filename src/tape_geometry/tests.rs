@@ -99,6 +99,37 @@ fn interpreted_tapes_match_the_closed_form() {
 }
 
 #[test]
+fn induced_level_is_effort_without_curvature() {
+    let tg = closed_form_by_cas();
+    for r in [[0.3, -1.2], [2.0, 0.7]] {
+        let mut full = GeometryJet::<f64, 2>::default();
+        tg.eval(&r, Level::Effort, &mut full).unwrap();
+        let mut ind = GeometryJet::<f64, 2> {
+            riemann: [[[[7.0; 2]; 2]; 2]; 2],
+            ..Default::default()
+        };
+        tg.eval(&r, Level::Induced, &mut ind).unwrap();
+        assert_eq!(
+            (
+                ind.g,
+                ind.g_inv,
+                ind.christoffel,
+                ind.h_inv,
+                ind.nabla_h_inv
+            ),
+            (
+                full.g,
+                full.g_inv,
+                full.christoffel,
+                full.h_inv,
+                full.nabla_h_inv
+            )
+        );
+        assert_eq!(ind.riemann, [[[[7.0; 2]; 2]; 2]; 2]);
+    }
+}
+
+#[test]
 fn a_malformed_tape_is_an_error_not_zero() {
     let good = closed_form_by_cas();
     let mut derived = good.derived;

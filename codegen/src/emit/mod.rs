@@ -284,7 +284,7 @@ pub fn emit_system(
                 let mut pivot = [S::zero(); #nl];
                 match level {
                     #solver::Level::Metric => #c_metric,
-                    #solver::Level::Christoffel => #c_d1,
+                    #solver::Level::Christoffel | #solver::Level::Induced => #c_d1,
                     #solver::Level::Curvature | #solver::Level::Effort => #c_d2,
                 }
                 if !(Self::all_finite(jet.g.as_flattened()) && Self::all_finite(&dg) && Self::all_finite(&ddg)) {
@@ -307,19 +307,19 @@ pub fn emit_system(
                 if !Self::all_finite(jet.g_inv.as_flattened()) {
                     return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "metric inverse" });
                 }
-                if level >= #solver::Level::Christoffel {
+                if level.has_christoffel() {
                     #c_gam;
                     if !Self::all_finite(jet.christoffel.as_flattened().as_flattened()) {
                         return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "Christoffel symbols" });
                     }
                 }
-                if level >= #solver::Level::Curvature {
+                if level.has_curvature() {
                     #c_riem;
                     if !Self::all_finite(jet.riemann.as_flattened().as_flattened().as_flattened()) {
                         return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "Riemann tensor" });
                     }
                 }
-                if level >= #solver::Level::Effort {
+                if level.has_induced() {
                     #c_eff;
                     if !(Self::all_finite(jet.h_inv.as_flattened())
                         && Self::all_finite(jet.nabla_h_inv.as_flattened().as_flattened()))

@@ -42,7 +42,7 @@ impl<G: Geometry<N>, const N: usize> Geometry<N> for Scaled<'_, G> {
                 out.g_inv[i][j] = out.g_inv[i][j].scale(self.lambda);
             }
         }
-        if level >= Level::Effort {
+        if level.has_induced() {
             for i in 0..N {
                 for j in 0..N {
                     out.h_inv[i][j] = out.h_inv[i][j].scale(l2);
@@ -88,7 +88,7 @@ impl<G: Geometry<N>, const N: usize> Geometry<N> for Homotopy<'_, G, N> {
             S::from_f64(self.base[i]) + (r[i] - S::from_f64(self.base[i])).scale(s)
         });
         self.inner.eval(&phi, level, out)?;
-        if level >= Level::Christoffel {
+        if level.has_christoffel() {
             for gk in &mut out.christoffel {
                 for gki in gk.iter_mut() {
                     for x in gki.iter_mut() {
@@ -97,7 +97,7 @@ impl<G: Geometry<N>, const N: usize> Geometry<N> for Homotopy<'_, G, N> {
                 }
             }
         }
-        if level >= Level::Curvature {
+        if level.has_curvature() {
             let s2 = s * s;
             for rl in &mut out.riemann {
                 for a in rl.iter_mut() {
@@ -109,7 +109,7 @@ impl<G: Geometry<N>, const N: usize> Geometry<N> for Homotopy<'_, G, N> {
                 }
             }
         }
-        if level >= Level::Effort {
+        if level.has_induced() {
             for nk in &mut out.nabla_h_inv {
                 for a in nk.iter_mut() {
                     for x in a.iter_mut() {
@@ -132,7 +132,7 @@ impl<G: Geometry<N>, const N: usize> Geometry<N> for Homotopy<'_, G, N> {
 /// The effort problem's induced metric blended from the metric itself (s = 0, where the effort
 /// spline is the Riemannian cubic with E = a♭) to the true h = M g̃ M (s = 1):
 /// h_s = (1 − s) g + s h. Since ∇g = 0, ∇h_s = s ∇h = −s h (∇h*) h, so
-/// ∇ₖh*_s = s B (∇ₖh*) Bᵀ with B = h*_s h. Only [`Level::Effort`] quantities change.
+/// ∇ₖh*_s = s B (∇ₖh*) Bᵀ with B = h*_s h. Only h* and ∇h* change.
 #[derive(Clone, Copy, Debug)]
 pub struct EffortBlend<'a, G> {
     /// The wrapped geometry.
@@ -155,7 +155,7 @@ impl<G: Geometry<N>, const N: usize> Geometry<N> for EffortBlend<'_, G> {
         out: &mut GeometryJet<S, N>,
     ) -> Result<(), GeometryError> {
         self.inner.eval(r, level, out)?;
-        if level < Level::Effort {
+        if !level.has_induced() {
             return Ok(());
         }
         let s = self.s;

@@ -93,7 +93,7 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
     fn level(&self) -> Level {
         match self.kind {
             SplineKind::Cubic => Level::Christoffel,
-            SplineKind::Effort => Level::Effort,
+            SplineKind::Effort => Level::Induced,
         }
     }
 
@@ -180,6 +180,85 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         Ok(r)
     }
 
+    /// The local derivatives `d[i][blk][j] = ∂rᵢ / ∂(x, ẋ, ẍ)[blk][j]` and `r` at one node from a
+    /// single evaluation with only the shape seeded (needs `M ≥ N`): `r = B(x) a` with
+    /// `a = ẍ + Γ(x)(ẋ, ẋ)` is linear in `ẍ` and quadratic in `ẋ` at a fixed shape, so
+    /// `∂r/∂ẍ = B` and `∂r/∂ẋⱼ = 2 B Γ(ẋ, eⱼ)` come from the real parts of the same jet.
+    fn shape_seeded<const M: usize>(
+        &self,
+        base: &[[f64; N]; 3],
+        jet: &mut GeometryJet<Dual<M>, N>,
+        d: &mut [[[f64; N]; 3]; N],
+        r0: &mut [f64; N],
+    ) -> Result<(), GeometryError> {
+        let x: [Dual<M>; N] = core::array::from_fn(|j| Dual::variable(base[0][j], j));
+        let xd = base[1].map(Dual::constant);
+        let xdd = base[2].map(Dual::constant);
+        let r = self.local(&x, &xd, &xdd, jet)?;
+        for (i, ri) in r.iter().enumerate() {
+            r0[i] = ri.re;
+            for j in 0..N {
+                d[i][0][j] = ri.du[j];
+            }
+        }
+        // B = ∂r/∂a, column by column through the same triangular factor as `local`
+        let b = self.b_matrix(jet)?;
+        for i in 0..N {
+            for j in 0..N {
+                d[i][2][j] = b[i][j];
+                // ∂aᵏ/∂ẋⱼ = 2 Γᵏⱼₘ ẋᵐ
+                let mut s = 0.0;
+                for (k, bik) in b[i].iter().enumerate() {
+                    let da: f64 = (0..N)
+                        .map(|m| jet.christoffel[k][j][m].re * base[1][m])
+                        .sum();
+                    s += bik * 2.0 * da;
+                }
+                d[i][1][j] = s;
+            }
+        }
+        Ok(())
+    }
+
+    /// `B` (with `r = B a`) from the real parts of an evaluated jet.
+    fn b_matrix<const M: usize>(
+        &self,
+        jet: &GeometryJet<Dual<M>, N>,
+    ) -> Result<[[f64; N]; N], GeometryError> {
+        let mut b = [[0.0; N]; N];
+        match self.kind {
+            SplineKind::Cubic => {
+                let g = jet.g.map(|row| row.map(|v| v.re));
+                let l = cholesky(&g, "metric")?;
+                // rᵢ = Σ_{j ≥ i} L[j][i] aⱼ
+                for (i, bi) in b.iter_mut().enumerate() {
+                    for (j, bij) in bi.iter_mut().enumerate().skip(i) {
+                        *bij = l[j][i];
+                    }
+                }
+            }
+            SplineKind::Effort => {
+                let h = jet.h_inv.map(|row| row.map(|v| v.re));
+                let u = cholesky(&h, "induced metric")?;
+                // columns of U⁻¹ by forward substitution
+                for col in 0..N {
+                    let mut y = [0.0; N];
+                    for i in 0..N {
+                        let mut s = if i == col { 1.0 } else { 0.0 };
+                        for j in 0..i {
+                            s -= u[i][j] * y[j];
+                        }
+                        y[i] = s / u[i][i];
+                    }
+                    for i in 0..N {
+                        b[i][col] = y[i];
+                    }
+                }
+            }
+        }
+        Ok(b)
+    }
+
     /// The cost `J(c)`; leaves the residuals in `ws`.
     ///
     /// # Errors
@@ -220,7 +299,11 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
             // d[i][blk][j] = ∂rᵢ / ∂(x, ẋ, ẍ)[blk][j]
             let mut d = [[[0.0; N]; 3]; N];
             let mut r0 = [0.0; N];
-            let mut s = 0;
+            if M >= N {
+                self.shape_seeded(&base, &mut jet, &mut d, &mut r0)?;
+                ws.evals += 1;
+            }
+            let mut s = if M >= N { 3 * N } else { 0 };
             while s < 3 * N {
                 // input u = blk N + j is lane u − s of this chunk (a constant outside 0..M)
                 let seeded: [[Dual<M>; N]; 3] = core::array::from_fn(|blk| {
@@ -386,4 +469,41 @@ fn damped_solve(a: &[f64], g: &[f64], mu: f64, l: &mut [f64], out: &mut [f64]) -
         out[i] = s / l[i * p + i];
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testgeom::ClosedForm;
+
+    /// The shape-seeded Jacobian (one evaluation, ẋ and ẍ by hand) equals the one with every
+    /// local input in a dual lane (`M = 1 < N`: six evaluations), for both costs.
+    #[test]
+    fn shape_seeded_jacobian_equals_the_all_dual_one() {
+        let basis = Basis::new(5, 12);
+        for kind in [SplineKind::Cubic, SplineKind::Effort] {
+            let prob = FixedEnds {
+                geom: &ClosedForm,
+                kind,
+                basis: &basis,
+                x0: [0.4, -0.3],
+                v0: [0.8, 0.5],
+                x1: [1.1, 0.6],
+                v1: [-0.2, 0.9],
+                duration: 1.7,
+            };
+            let c: Vec<f64> = (0..prob.unknowns())
+                .map(|k| 0.1 * (k as f64 * 0.9).sin())
+                .collect();
+            let (mut all, mut seeded) = (Workspace::default(), Workspace::default());
+            prob.jacobian::<1>(&c, &mut all).unwrap();
+            prob.jacobian::<3>(&c, &mut seeded).unwrap();
+            assert_eq!(seeded.evals * 6, all.evals);
+            let scale = all.jac.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            for (a, b) in all.jac.iter().zip(&seeded.jac) {
+                assert!((a - b).abs() <= 1e-12 * scale, "{kind:?}: {a} vs {b}");
+            }
+            assert_eq!(all.r, seeded.r);
+        }
+    }
 }

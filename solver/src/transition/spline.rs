@@ -430,10 +430,7 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
     let mut jet = GeometryJet::<f64, N>::default();
     let h0 = end.as_ref().map_or(f64::NAN, |e| e.h0);
     for (tau, y) in &states {
-        if sg
-            .eval(&y[0], Level::Effort.min(setup.kind_level()), &mut jet)
-            .is_err()
-        {
+        if sg.eval(&y[0], setup.kind_level(), &mut jet).is_err() {
             continue;
         }
         let a = match setup.kind {
