@@ -166,7 +166,7 @@ pub fn solve_transition_lanes<G: Geometry<N>, const N: usize, const MG: usize, c
     }
     match (opts.cost, opts.formulation) {
         (CostKind::Path, _) => solve_geodesic::<G, N, MG>(geom, from, t0, to, opts),
-        (_, Formulation::WellPosed) => solve_spline::<G, N, MS>(geom, from, t0, to, opts),
+        (_, Formulation::WellPosed) => solve_spline::<G, N, MG, MS>(geom, from, t0, to, opts),
         (_, Formulation::Paper) => solve_paper::<G, N, MS>(geom, from, t0, to, opts),
     }
 }

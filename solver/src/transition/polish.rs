@@ -16,14 +16,14 @@ const SEGMENT_PERIODS: f64 = 0.15;
 /// Most segments of a multiple shot.
 pub(super) const MAX_SEGMENTS: usize = 8;
 
-/// Solve the candidate's multiple shot at the loose tolerances; the leading `2N + 2` unknowns
-/// of its solution, or `None` when it does not converge.
+/// Solve the candidate's multiple shot at the loose tolerances: the leading `2N + 2` unknowns
+/// of its solution, or `None` when it does not converge; and its Newton iterations.
 fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
     cand: &Candidate,
     interior: &[[[f64; N]; 4]],
-) -> Result<Option<Vec<f64>>, TransitionError> {
+) -> Result<(Option<Vec<f64>>, usize), TransitionError> {
     let mut sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
     sys.tol = loose_tolerances(&setup.opts.ode);
     let w = sys.w_v;
@@ -39,7 +39,10 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     o.max_iterations = o.max_iterations.min(LOOSE_ITERATIONS);
     let (rep, _) = newton_then_lm::<_, M>(&ms, &z0, &o)?;
     setup.evals.set(setup.evals.get() + sys.rhs_evals());
-    Ok((rep.outcome == Outcome::Converged).then(|| rep.z[..2 * N + 2].to_vec()))
+    Ok((
+        (rep.outcome == Outcome::Converged).then(|| rep.z[..2 * N + 2].to_vec()),
+        rep.iterations,
+    ))
 }
 
 /// Polish the best `count` landscape minima on the free-boundary system.
@@ -54,8 +57,16 @@ pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
         att.tried += 1;
         let start = match cand.interior.as_deref() {
             Some(interior) if !interior.is_empty() => {
-                multiple_shot::<G, N, M>(sg, setup, cand, &decode::<N>(interior))?
-                    .unwrap_or_else(|| cand.z.clone())
+                match multiple_shot::<G, N, M>(sg, setup, cand, &decode::<N>(interior))? {
+                    (Some(z), _) => z,
+                    // the multiple shot is the better conditioned problem: where it fails from
+                    // the direct solution a single shot from the same data fails too (the
+                    // demo's one such candidate took 24 more iterations to say so)
+                    (None, iterations) => {
+                        att.iterations += iterations;
+                        continue;
+                    }
+                }
             }
             _ => cand.z.clone(),
         };

@@ -200,7 +200,7 @@ pub(super) fn spline_kind(opts: &TransitionOptions) -> Result<SplineKind, Transi
     })
 }
 
-pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
+pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const MG: usize, const M: usize>(
     geom: &G,
     from: &Gait<N>,
     t0: f64,
@@ -220,7 +220,13 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     let mut landscape = match &opts.search {
         Search::Ritz(ro) => {
             let (mut land, candidates, geometry_evals) =
-                ritz_grid::spline_ritz::<_, N, M>(&sg, &setup, ro)?;
+                // the direct Jacobians seed the N shape lanes only: the narrower type when
+                // it has that many
+                if MG >= N {
+                    ritz_grid::spline_ritz::<_, N, MG>(&sg, &setup, ro)?
+                } else {
+                    ritz_grid::spline_ritz::<_, N, M>(&sg, &setup, ro)?
+                };
             att.geometry_evals += geometry_evals;
             polish_candidates::<_, N, M>(&sg, &setup, &candidates, ro.polish, &mut att)?;
             if att.optima.is_empty() {
