@@ -184,6 +184,7 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
     /// single evaluation with only the shape seeded (needs `M ≥ N`): `r = B(x) a` with
     /// `a = ẍ + Γ(x)(ẋ, ẋ)` is linear in `ẍ` and quadratic in `ẋ` at a fixed shape, so
     /// `∂r/∂ẍ = B` and `∂r/∂ẋⱼ = 2 B Γ(ẋ, eⱼ)` come from the real parts of the same jet.
+    #[allow(clippy::needless_range_loop)] // small dense matrix index arithmetic
     fn shape_seeded<const M: usize>(
         &self,
         base: &[[f64; N]; 3],
@@ -221,6 +222,7 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
     }
 
     /// `B` (with `r = B a`) from the real parts of an evaluated jet.
+    #[allow(clippy::needless_range_loop)] // small dense matrix index arithmetic
     fn b_matrix<const M: usize>(
         &self,
         jet: &GeometryJet<Dual<M>, N>,
