@@ -5,28 +5,33 @@
 //! from the same file). Both must converge, meet the boundary conditions to 1e-9, and agree on
 //! t_f, T and the cost to 1e-9 relative.
 //!
-//! The splines are solved at a fixed duration (T = 0.15 of the gait period) from one start of
-//! the multistart search: the point here is the geometry, which the two runs share nothing of,
-//! not the global search that `swimmer_optima` checks (a full landscape of a six-link swimmer
-//! on tapes takes minutes). Going through the binary also keeps this test from compiling every
+//! The splines are solved at a fixed duration (T = 0.15 of the gait period), by the default
+//! search over that one row (one multistart start for six links): the point here is the
+//! geometry, which the two runs share nothing of, not the global search that `swimmer_optima`
+//! checks. Going through the binary also keeps this test from compiling every
 //! geometry a second time.
 
 use serde_json::Value;
 use std::process::Command;
 
-fn transition(system: &[&str], cost: &str) -> Value {
+/// How the splines are searched: the default (the direct landscape of the one fixed-duration
+/// row, then its polish), or for the six-link swimmer one start of the multistart, because the
+/// default's polish does not converge there (see `six_links_emitted_equals_tape`).
+#[derive(Clone, Copy)]
+enum SplineSearch {
+    Default,
+    OneStart,
+}
+
+fn transition(system: &[&str], cost: &str, search: SplineSearch) -> Value {
     let mut args = vec!["transition"];
     args.extend_from_slice(system);
     args.extend_from_slice(&["--cost", cost, "--start-phase", "0.25", "--samples", "21"]);
     if cost != "path" {
-        args.extend_from_slice(&[
-            "--duration",
-            "0.15",
-            "--search",
-            "multistart",
-            "--tf-starts",
-            "1",
-        ]);
+        args.extend_from_slice(&["--duration", "0.15"]);
+        if let SplineSearch::OneStart = search {
+            args.extend_from_slice(&["--search", "multistart", "--tf-starts", "1"]);
+        }
     }
     args.push("--json");
     let out = Command::new(env!("CARGO_BIN_EXE_gaitspline"))
@@ -50,10 +55,10 @@ fn number(v: &Value, key: &str, label: &str) -> f64 {
         .unwrap_or_else(|| panic!("{label}: {key} is not a number: {}", v[key]))
 }
 
-fn check(name: &str, cost: &str) {
+fn check(name: &str, cost: &str, search: SplineSearch) {
     let spec = format!("specs/{name}.toml");
-    let emitted = transition(&["--system", name], cost);
-    let tape = transition(&["--spec", &spec], cost);
+    let emitted = transition(&["--system", name], cost, search);
+    let tape = transition(&["--spec", &spec], cost, search);
     let label = format!("{name} {cost}");
     for (which, tr) in [("emitted", &emitted), ("tape", &tape)] {
         assert_eq!(
@@ -82,37 +87,39 @@ fn check(name: &str, cost: &str) {
     );
 }
 
-fn run_links(links: &str, torque: bool) {
-    check(&format!("{links}_link_viscous"), "path");
+fn run_links(links: &str, torque: bool, search: SplineSearch) {
+    check(&format!("{links}_link_viscous"), "path", search);
     let perfect = format!("{links}_link_perfect");
-    check(&perfect, "acceleration");
+    check(&perfect, "acceleration", search);
     if torque {
-        check(&perfect, "torque");
+        check(&perfect, "torque", search);
     }
 }
 
 #[test]
 fn three_links_emitted_equals_tape() {
-    run_links("three", true);
+    run_links("three", true, SplineSearch::Default);
 }
 
 #[test]
 fn four_links_emitted_equals_tape() {
-    run_links("four", true);
+    run_links("four", true, SplineSearch::Default);
 }
 
-/// Five and six links: path and acceleration. Their torque-optimal transition does not
-/// converge from this start on either geometry (the effort spline's search fails for these
-/// swimmers, an open problem of the solver); their effort geometry itself is checked against
+/// Five and six links: path and acceleration. Their torque-optimal transition at this fixed
+/// duration does not converge on either geometry (the shot from the direct solution leaves the
+/// search box, an open problem of the solver); their effort geometry itself is checked against
 /// the tapes bit for bit by `cli_runtime_geometry`.
 #[test]
 fn five_links_emitted_equals_tape() {
-    run_links("five", false);
+    run_links("five", false, SplineSearch::Default);
 }
 
+/// Six links: the default's multiple shot from the direct solution does not converge at this
+/// duration (an open problem of the solver), so one multistart start is used instead.
 #[test]
 fn six_links_emitted_equals_tape() {
-    run_links("six", false);
+    run_links("six", false, SplineSearch::OneStart);
 }
 
 /// The list above covers every bundled system.

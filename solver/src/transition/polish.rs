@@ -11,6 +11,12 @@ pub(super) fn segments_for(t: f64, period: f64) -> usize {
     ((t / (SEGMENT_PERIODS * period)).ceil() as usize).clamp(2, MAX_SEGMENTS)
 }
 
+/// Newton iterations at most of a multiple shot. From the direct solutions of the demo's
+/// spline cases the converging ones take 2–8 (12 for one five-link candidate); one that has
+/// not converged by then stagnates (a five-link candidate spent 36 iterations and 0.7 million
+/// right-hand sides failing).
+const MULTIPLE_ITERATIONS: usize = 15;
+
 /// Longest segment of a multiple shot, in target periods.
 const SEGMENT_PERIODS: f64 = 0.15;
 /// Most segments of a multiple shot.
@@ -36,7 +42,7 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     let z0 = MultipleShooting::<G, N>::unknowns(&cand.z, interior);
     let mut o = setup.nopts.clone();
     o.tol = setup.nopts.tol.max(LOOSE_RESIDUAL);
-    o.max_iterations = o.max_iterations.min(LOOSE_ITERATIONS);
+    o.max_iterations = o.max_iterations.min(MULTIPLE_ITERATIONS);
     let (rep, _) = newton_then_lm::<_, M>(&ms, &z0, &o)?;
     setup.evals.set(setup.evals.get() + sys.rhs_evals());
     Ok((
@@ -59,9 +65,12 @@ pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
             Some(interior) if !interior.is_empty() => {
                 match multiple_shot::<G, N, M>(sg, setup, cand, &decode::<N>(interior))? {
                     (Some(z), _) => z,
-                    // the multiple shot is the better conditioned problem: where it fails from
-                    // the direct solution a single shot from the same data fails too (the
-                    // demo's one such candidate took 24 more iterations to say so)
+                    // a multiple shot that could not even be evaluated at its start (a segment
+                    // left the search box): the single shot from the direct costates
+                    (None, 0) => cand.z.clone(),
+                    // one that iterated and failed: the multiple shot is the better conditioned
+                    // problem, so a single shot from the same data fails too (the demo's one
+                    // such candidate took 24 more iterations to say so)
                     (None, iterations) => {
                         att.iterations += iterations;
                         continue;
