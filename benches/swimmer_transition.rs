@@ -1,12 +1,15 @@
 //! One transition of each cost on the bundled three-link swimmers (forward → turning, start
 //! phase ¼, the demo's defaults), with the default search, the shot landscape (the previous
-//! default) and the legacy multistart in the same run.
+//! default) and the legacy multistart in the same run; the three-link spline transitions at
+//! all 12 demo start phases with the default search; and the four-link perfect-fluid
+//! transitions with serpenoid gaits (`tests/data/gaits/four_link_serpenoid.toml`, start phase
+//! ¼) with the default search.
 //!
 //! `cargo bench --bench swimmer_transition -- --warm-up-time 1 --measurement-time 2`
 //! (filter with e.g. `-- default` to run one search only).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use gaitspline_generated::{ThreeLinkPerfect, ThreeLinkViscous};
+use gaitspline_generated::{FourLinkPerfect, ThreeLinkPerfect, ThreeLinkViscous};
 use gaitspline_solver::transition::{
     solve_transition_lanes, CostKind, LandscapeOptions, Search, Status, TransitionOptions,
 };
@@ -55,5 +58,74 @@ fn transitions(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, transitions);
+/// The default search at every demo start phase k/12 (the spline costs).
+fn sweep(c: &mut Criterion) {
+    let lib = GaitLibrary::bundled_three_link();
+    let (from, to) = (
+        lib.get("forward").expect("bundled gait"),
+        lib.get("turning").expect("bundled gait"),
+    );
+    let mut g = c.benchmark_group("swimmer_transition_phases");
+    g.sample_size(10);
+    for (name, cost) in [
+        ("acceleration", CostKind::Acceleration),
+        ("torque", CostKind::Torque),
+    ] {
+        let opts = TransitionOptions::new(cost).with_samples(21);
+        for k in 0..12 {
+            let t0 = k as f64 / 12.0 * from.period;
+            g.bench_function(format!("{name}/t0_{k:02}_12"), |b| {
+                b.iter(|| {
+                    let tr = solve_transition_lanes::<_, 2, 3, 6>(
+                        &ThreeLinkPerfect,
+                        &from,
+                        black_box(t0),
+                        &to,
+                        &opts,
+                    )
+                    .expect("valid options");
+                    assert_eq!(tr.status, Status::Converged);
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+/// The four-link perfect-fluid swimmer with serpenoid gaits, default search.
+fn four_link(c: &mut Criterion) {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/gaits/four_link_serpenoid.toml"
+    );
+    let lib = GaitLibrary::load(std::path::Path::new(path)).expect("gaits file");
+    let (from, to): (Gait<3>, Gait<3>) = (
+        lib.get("forward").expect("forward gait"),
+        lib.get("turning").expect("turning gait"),
+    );
+    let mut g = c.benchmark_group("four_link_transition");
+    g.sample_size(10);
+    for (name, cost) in [
+        ("acceleration", CostKind::Acceleration),
+        ("torque", CostKind::Torque),
+    ] {
+        let opts = TransitionOptions::new(cost).with_samples(21);
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let tr = solve_transition_lanes::<_, 3, 4, 4>(
+                    &FourLinkPerfect,
+                    &from,
+                    black_box(0.25 * from.period),
+                    &to,
+                    &opts,
+                )
+                .expect("valid options");
+                assert_eq!(tr.status, Status::Converged);
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, transitions, sweep, four_link);
 criterion_main!(benches);

@@ -12,8 +12,10 @@
 //! metric) and `B = U⁻¹` (`h* = U Uᵀ`) for the effort spline, so that `‖B a‖² = ‖a‖²_m` in
 //! both cases. Each `r_q` depends on the coefficients only through the shape, velocity and
 //! acceleration at its node, which are linear in them: the Jacobian is assembled from the
-//! `N × 3N` local derivatives of `r_q`, computed exactly in dual numbers (`⌈3N / M⌉`
-//! evaluations of the geometry per node for `Dual<M>`), times the basis tables.
+//! `N × 3N` local derivatives of `r_q`, times the basis tables. Those in the shape are computed
+//! exactly in dual numbers (`⌈N / M⌉` evaluations of the geometry per node for `Dual<M>`);
+//! `r_q` is linear in the acceleration and quadratic in the velocity at a fixed shape, so the
+//! others follow from the real parts of the same evaluation.
 
 use super::basis::Basis;
 use crate::dual::Dual;
@@ -180,9 +182,9 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         Ok(r)
     }
 
-    /// The local derivatives `d[i][blk][j] = ∂rᵢ / ∂(x, ẋ, ẍ)[blk][j]` and `r` at one node from a
-    /// single evaluation with only the shape seeded (needs `M ≥ N`): `r = B(x) a` with
-    /// `a = ẍ + Γ(x)(ẋ, ẋ)` is linear in `ẍ` and quadratic in `ẋ` at a fixed shape, so
+    /// The local derivatives `d[i][blk][j] = ∂rᵢ / ∂(x, ẋ, ẍ)[blk][j]` and `r` at one node, with
+    /// only the shape in dual lanes (`⌈N / M⌉` evaluations; the count is returned): `r = B(x) a`
+    /// with `a = ẍ + Γ(x)(ẋ, ẋ)` is linear in `ẍ` and quadratic in `ẋ` at a fixed shape, so
     /// `∂r/∂ẍ = B` and `∂r/∂ẋⱼ = 2 B Γ(ẋ, eⱼ)` come from the real parts of the same jet.
     #[allow(clippy::needless_range_loop)] // small dense matrix index arithmetic
     fn shape_seeded<const M: usize>(
@@ -191,16 +193,25 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         jet: &mut GeometryJet<Dual<M>, N>,
         d: &mut [[[f64; N]; 3]; N],
         r0: &mut [f64; N],
-    ) -> Result<(), GeometryError> {
-        let x: [Dual<M>; N] = core::array::from_fn(|j| Dual::variable(base[0][j], j));
+    ) -> Result<usize, GeometryError> {
         let xd = base[1].map(Dual::constant);
         let xdd = base[2].map(Dual::constant);
-        let r = self.local(&x, &xd, &xdd, jet)?;
-        for (i, ri) in r.iter().enumerate() {
-            r0[i] = ri.re;
-            for j in 0..N {
-                d[i][0][j] = ri.du[j];
+        let mut evals = 0;
+        let mut first = 0;
+        while first < N {
+            // shape coordinate j is lane j − first of this chunk (a constant outside 0..M)
+            let x: [Dual<M>; N] = core::array::from_fn(|j| {
+                Dual::variable(base[0][j], j.checked_sub(first).unwrap_or(usize::MAX))
+            });
+            let r = self.local(&x, &xd, &xdd, jet)?;
+            evals += 1;
+            for (i, ri) in r.iter().enumerate() {
+                r0[i] = ri.re;
+                for (lane, &dv) in ri.du.iter().enumerate().take(N - first) {
+                    d[i][0][first + lane] = dv;
+                }
             }
+            first += M.max(1);
         }
         // B = ∂r/∂a, column by column through the same triangular factor as `local`
         let b = self.b_matrix(jet)?;
@@ -218,7 +229,7 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
                 d[i][1][j] = s;
             }
         }
-        Ok(())
+        Ok(evals)
     }
 
     /// `B` (with `r = B a`) from the real parts of an evaluated jet.
@@ -301,32 +312,7 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
             // d[i][blk][j] = ∂rᵢ / ∂(x, ẋ, ẍ)[blk][j]
             let mut d = [[[0.0; N]; 3]; N];
             let mut r0 = [0.0; N];
-            if M >= N {
-                self.shape_seeded(&base, &mut jet, &mut d, &mut r0)?;
-                ws.evals += 1;
-            }
-            let mut s = if M >= N { 3 * N } else { 0 };
-            while s < 3 * N {
-                // input u = blk N + j is lane u − s of this chunk (a constant outside 0..M)
-                let seeded: [[Dual<M>; N]; 3] = core::array::from_fn(|blk| {
-                    core::array::from_fn(|j| {
-                        let lane = (blk * N + j).checked_sub(s).unwrap_or(usize::MAX);
-                        Dual::variable(base[blk][j], lane)
-                    })
-                });
-                let r = self.local(&seeded[0], &seeded[1], &seeded[2], &mut jet)?;
-                ws.evals += 1;
-                for (i, ri) in r.iter().enumerate() {
-                    r0[i] = ri.re;
-                    for l in 0..M {
-                        let u = s + l;
-                        if u < 3 * N {
-                            d[i][u / N][u % N] = ri.du[l];
-                        }
-                    }
-                }
-                s += M;
-            }
+            ws.evals += self.shape_seeded(&base, &mut jet, &mut d, &mut r0)?;
             let sq = (t * b.weights[q]).sqrt();
             let bub = &b.bubbles[q * b.modes..(q + 1) * b.modes];
             for i in 0..N {
@@ -478,10 +464,11 @@ mod tests {
     use super::*;
     use crate::testgeom::ClosedForm;
 
-    /// The shape-seeded Jacobian (one evaluation, ẋ and ẍ by hand) equals the one with every
-    /// local input in a dual lane (`M = 1 < N`: six evaluations), for both costs.
+    /// The Jacobian (the shape in dual lanes, ẋ and ẍ by hand) against central differences of
+    /// the residuals, and the same at chunk widths 1 and 3 (two evaluations per node and one),
+    /// for both costs.
     #[test]
-    fn shape_seeded_jacobian_equals_the_all_dual_one() {
+    fn jacobian_matches_finite_differences_at_every_width() {
         let basis = Basis::new(5, 12);
         for kind in [SplineKind::Cubic, SplineKind::Effort] {
             let prob = FixedEnds {
@@ -494,18 +481,34 @@ mod tests {
                 v1: [-0.2, 0.9],
                 duration: 1.7,
             };
-            let c: Vec<f64> = (0..prob.unknowns())
-                .map(|k| 0.1 * (k as f64 * 0.9).sin())
-                .collect();
-            let (mut all, mut seeded) = (Workspace::default(), Workspace::default());
-            prob.jacobian::<1>(&c, &mut all).unwrap();
-            prob.jacobian::<3>(&c, &mut seeded).unwrap();
-            assert_eq!(seeded.evals * 6, all.evals);
-            let scale = all.jac.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            for (a, b) in all.jac.iter().zip(&seeded.jac) {
-                assert!((a - b).abs() <= 1e-12 * scale, "{kind:?}: {a} vs {b}");
+            let p = prob.unknowns();
+            let c: Vec<f64> = (0..p).map(|k| 0.1 * (k as f64 * 0.9).sin()).collect();
+            let (mut one, mut three) = (Workspace::default(), Workspace::default());
+            prob.jacobian::<1>(&c, &mut one).unwrap();
+            prob.jacobian::<3>(&c, &mut three).unwrap();
+            assert_eq!(one.evals, 2 * three.evals);
+            let scale = one.jac.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            for (a, b) in one.jac.iter().zip(&three.jac) {
+                assert!((a - b).abs() <= 1e-13 * scale, "{kind:?}: {a} vs {b}");
             }
-            assert_eq!(all.r, seeded.r);
+            let mut ws = Workspace::default();
+            let h = 1e-6;
+            for col in 0..p {
+                let (mut cp, mut cm) = (c.clone(), c.clone());
+                cp[col] += h;
+                cm[col] -= h;
+                prob.value(&cp, &mut ws).unwrap();
+                let rp = ws.r.clone();
+                prob.value(&cm, &mut ws).unwrap();
+                for (row, (a, b)) in rp.iter().zip(&ws.r).enumerate() {
+                    let fd = (a - b) / (2.0 * h);
+                    let ad = three.jac[row * p + col];
+                    assert!(
+                        (fd - ad).abs() <= 1e-6 * scale,
+                        "{kind:?} row {row} col {col}: {ad} vs {fd}"
+                    );
+                }
+            }
         }
     }
 }

@@ -220,8 +220,8 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const MG: usize, cons
     let mut landscape = match &opts.search {
         Search::Ritz(ro) => {
             let (mut land, candidates, geometry_evals) =
-                // the direct Jacobians seed the N shape lanes only: the narrower type when
-                // it has that many
+                // the direct Jacobians seed the N shape lanes only (in ⌈N / M⌉ chunks): the
+                // narrower type when it has that many
                 if MG >= N {
                     ritz_grid::spline_ritz::<_, N, MG>(&sg, &setup, ro)?
                 } else {
