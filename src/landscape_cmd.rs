@@ -39,8 +39,12 @@ pub fn picture_of(
     period: f64,
 ) -> Option<LandscapePicture> {
     let land = tr.landscape.as_ref()?;
+    // the direct landscape (the default search, which counts geometry evaluations) holds the
+    // direct values J_K + c T, upper bounds of J* + c T; the shot landscape J* + c T itself
     let value_label = if land.duration.is_empty() {
         "path length L".to_string()
+    } else if tr.geometry_evals > 0 {
+        "J_K + c T (direct, ≥ J* + c T)".to_string()
     } else {
         "J* + c T".to_string()
     };

@@ -1,5 +1,5 @@
-//! The landscape figure: the value `V(t_f, T) = J* + c T` of one transition problem over its free
-//! boundary data, as a heat map with contours, with every local optimum marked — the reported
+//! The landscape figure: the value `V(t_f, T) = J* + c T` of one transition problem (or, from
+//! the default direct search, its upper bound `J_K + c T`) over its free boundary data, as a heat map with contours, with every local optimum marked — the reported
 //! one as a large filled star, the others as circles, those that leave the joint limits crossed.
 //! Geodesics have one free datum: their figure is the curve `L(t_f)` with the same markers.
 //!
