@@ -360,12 +360,16 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         rel: f64,
     ) -> Result<f64, RitzError> {
         let p = self.unknowns();
-        let mut v = self.value(c, ws)?;
+        // the first Jacobian's residuals give the start cost (no separate evaluation)
+        self.jacobian::<M>(c, ws)?;
+        let mut v: f64 = ws.r.iter().map(|r| r * r).sum();
         // sized here only: the trial point is moved out of `ws` while it is evaluated
         ws.trial.resize(p, 0.0);
         let mut mu = 1e-10;
-        for _ in 0..MAX_ITERATIONS {
-            self.jacobian::<M>(c, ws)?;
+        for it in 0..MAX_ITERATIONS {
+            if it > 0 {
+                self.jacobian::<M>(c, ws)?;
+            }
             let rows = ws.r.len();
             // normal equations JᵀJ δ = −Jᵀ r
             for a in 0..p {
