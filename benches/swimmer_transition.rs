@@ -16,12 +16,6 @@ use gaitspline_solver::transition::{
 use gaitspline_solver::{Gait, GaitLibrary, Geometry};
 use std::hint::black_box;
 
-fn run<G: Geometry<2>>(geom: &G, from: &Gait<2>, to: &Gait<2>, opts: &TransitionOptions) {
-    let tr = solve_transition_lanes::<G, 2, 3, 6>(geom, from, black_box(0.25), to, opts)
-        .expect("valid options");
-    assert_eq!(tr.status, Status::Converged);
-}
-
 fn transitions(c: &mut Criterion) {
     let lib = GaitLibrary::bundled_three_link();
     let (from, to) = (
@@ -49,13 +43,28 @@ fn transitions(c: &mut Criterion) {
                 .with_search(search.clone());
             g.bench_function(format!("{name}/{search_name}"), |b| {
                 b.iter(|| match cost {
-                    CostKind::Path => run(&ThreeLinkViscous, &from, &to, &opts),
-                    _ => run(&ThreeLinkPerfect, &from, &to, &opts),
+                    CostKind::Path => {
+                        converged::<_, 2, 3, 6>(&ThreeLinkViscous, &from, 0.25, &to, &opts)
+                    }
+                    _ => converged::<_, 2, 3, 6>(&ThreeLinkPerfect, &from, 0.25, &to, &opts),
                 })
             });
         }
     }
     g.finish();
+}
+
+/// One transition with the given dual widths, which must converge.
+fn converged<G: Geometry<N>, const N: usize, const MG: usize, const MS: usize>(
+    geom: &G,
+    from: &Gait<N>,
+    t0: f64,
+    to: &Gait<N>,
+    opts: &TransitionOptions,
+) {
+    let tr = solve_transition_lanes::<G, N, MG, MS>(geom, from, black_box(t0), to, opts)
+        .expect("valid options");
+    assert_eq!(tr.status, Status::Converged);
 }
 
 /// The default search at every demo start phase k/12 (the spline costs).
@@ -75,17 +84,7 @@ fn sweep(c: &mut Criterion) {
         for k in 0..12 {
             let t0 = k as f64 / 12.0 * from.period;
             g.bench_function(format!("{name}/t0_{k:02}_12"), |b| {
-                b.iter(|| {
-                    let tr = solve_transition_lanes::<_, 2, 3, 6>(
-                        &ThreeLinkPerfect,
-                        &from,
-                        black_box(t0),
-                        &to,
-                        &opts,
-                    )
-                    .expect("valid options");
-                    assert_eq!(tr.status, Status::Converged);
-                })
+                b.iter(|| converged::<_, 2, 3, 6>(&ThreeLinkPerfect, &from, t0, &to, &opts))
             });
         }
     }
@@ -110,18 +109,9 @@ fn four_link(c: &mut Criterion) {
         ("torque", CostKind::Torque),
     ] {
         let opts = TransitionOptions::new(cost).with_samples(21);
+        let t0 = 0.25 * from.period;
         g.bench_function(name, |b| {
-            b.iter(|| {
-                let tr = solve_transition_lanes::<_, 3, 4, 4>(
-                    &FourLinkPerfect,
-                    &from,
-                    black_box(0.25 * from.period),
-                    &to,
-                    &opts,
-                )
-                .expect("valid options");
-                assert_eq!(tr.status, Status::Converged);
-            })
+            b.iter(|| converged::<_, 3, 4, 4>(&FourLinkPerfect, &from, t0, &to, &opts))
         });
     }
     g.finish();

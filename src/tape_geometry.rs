@@ -411,27 +411,21 @@ impl<const N: usize> TapeGeometry<N> {
                 derived: derived.n,
                 expected: N,
             })?;
-        let mut slots = curvature_slots.clone();
-        let mut steps: Vec<StepDraft> = curvature_steps.clone();
-        let finite = link_stage(&mut lk, &derived.effort, N, &mut slots)?;
-        steps.push(StepDraft {
-            segment: lk.mark(),
-            finite,
-            quantity: "effort metric",
-            pivots: Vec::new(),
-        });
-        drafts.push((curvature_steps, curvature_slots));
-        drafts.push((steps, slots));
+        // the effort stage continuing a level's steps and slots
+        let mut with_effort = |(mut steps, mut slots): (Vec<StepDraft>, Slots)| {
+            let finite = link_stage(&mut lk, &derived.effort, N, &mut slots)?;
+            steps.push(StepDraft {
+                segment: lk.mark(),
+                finite,
+                quantity: "effort metric",
+                pivots: Vec::new(),
+            });
+            Ok::<_, TapeGeometryError>((steps, slots))
+        };
+        let effort = with_effort((curvature_steps.clone(), curvature_slots.clone()))?;
         // Induced continues Christoffel's slots: the effort stage reads g⁻¹, ∂g and Γ only
-        let (mut steps, mut slots) = drafts[1].clone();
-        let finite = link_stage(&mut lk, &derived.effort, N, &mut slots)?;
-        steps.push(StepDraft {
-            segment: lk.mark(),
-            finite,
-            quantity: "effort metric",
-            pivots: Vec::new(),
-        });
-        drafts.push((steps, slots));
+        let induced = with_effort(drafts[1].clone())?;
+        drafts.extend([(curvature_steps, curvature_slots), effort, induced]);
 
         let mut conn_slots = base;
         link_stage(&mut lk, &derived.connection, N, &mut conn_slots)?;

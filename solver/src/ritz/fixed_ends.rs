@@ -158,28 +158,45 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
     ) -> Result<[S; N], GeometryError> {
         self.geom.eval(x, self.level(), jet)?;
         let a = cubic::covariant_acceleration(jet, xd, xdd);
+        let f = self.factor(&jet.g, &jet.h_inv)?;
+        Ok(self.apply_b(&f, &a))
+    }
+
+    /// The Cholesky factor behind `B`: `L` of `g` (cubic) or `U` of `h*` (effort).
+    fn factor<S: Scalar>(
+        &self,
+        g: &[[S; N]; N],
+        h_inv: &[[S; N]; N],
+    ) -> Result<[[S; N]; N], GeometryError> {
+        match self.kind {
+            SplineKind::Cubic => cholesky(g, "metric"),
+            SplineKind::Effort => cholesky(h_inv, "induced metric"),
+        }
+    }
+
+    /// `B a` from the factor: `Lᵀ a` (cubic) or `U⁻¹ a` by forward substitution (effort).
+    #[allow(clippy::needless_range_loop)] // triangular index arithmetic
+    fn apply_b<S: Scalar>(&self, f: &[[S; N]; N], a: &[S; N]) -> [S; N] {
         let mut r = [S::zero(); N];
         match self.kind {
             SplineKind::Cubic => {
-                let l = cholesky(&jet.g, "metric")?;
                 for (i, ri) in r.iter_mut().enumerate() {
                     for (j, aj) in a.iter().enumerate().skip(i) {
-                        *ri += l[j][i] * *aj;
+                        *ri += f[j][i] * *aj;
                     }
                 }
             }
             SplineKind::Effort => {
-                let u = cholesky(&jet.h_inv, "induced metric")?;
                 for i in 0..N {
                     let mut s = a[i];
                     for j in 0..i {
-                        s -= u[i][j] * r[j];
+                        s -= f[i][j] * r[j];
                     }
-                    r[i] = s / u[i][i];
+                    r[i] = s / f[i][i];
                 }
             }
         }
-        Ok(r)
+        r
     }
 
     /// The local derivatives `d[i][blk][j] = ∂rᵢ / ∂(x, ẋ, ẍ)[blk][j]` and `r` at one node, with
@@ -232,41 +249,19 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         Ok(evals)
     }
 
-    /// `B` (with `r = B a`) from the real parts of an evaluated jet.
-    #[allow(clippy::needless_range_loop)] // small dense matrix index arithmetic
+    /// `B` (with `r = B a`, `b[i][j] = ∂rᵢ/∂aⱼ`) from the real parts of an evaluated jet: the
+    /// columns `B eⱼ`.
     fn b_matrix<const M: usize>(
         &self,
         jet: &GeometryJet<Dual<M>, N>,
     ) -> Result<[[f64; N]; N], GeometryError> {
+        let re = |m: &[[Dual<M>; N]; N]| m.map(|row| row.map(|v| v.re));
+        let f = self.factor(&re(&jet.g), &re(&jet.h_inv))?;
         let mut b = [[0.0; N]; N];
-        match self.kind {
-            SplineKind::Cubic => {
-                let g = jet.g.map(|row| row.map(|v| v.re));
-                let l = cholesky(&g, "metric")?;
-                // rᵢ = Σ_{j ≥ i} L[j][i] aⱼ
-                for (i, bi) in b.iter_mut().enumerate() {
-                    for (j, bij) in bi.iter_mut().enumerate().skip(i) {
-                        *bij = l[j][i];
-                    }
-                }
-            }
-            SplineKind::Effort => {
-                let h = jet.h_inv.map(|row| row.map(|v| v.re));
-                let u = cholesky(&h, "induced metric")?;
-                // columns of U⁻¹ by forward substitution
-                for col in 0..N {
-                    let mut y = [0.0; N];
-                    for i in 0..N {
-                        let mut s = if i == col { 1.0 } else { 0.0 };
-                        for j in 0..i {
-                            s -= u[i][j] * y[j];
-                        }
-                        y[i] = s / u[i][i];
-                    }
-                    for i in 0..N {
-                        b[i][col] = y[i];
-                    }
-                }
+        for col in 0..N {
+            let e: [f64; N] = core::array::from_fn(|k| if k == col { 1.0 } else { 0.0 });
+            for (bi, ci) in b.iter_mut().zip(self.apply_b(&f, &e)) {
+                bi[col] = ci;
             }
         }
         Ok(b)

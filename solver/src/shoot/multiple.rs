@@ -173,27 +173,22 @@ impl<G: Geometry<N>, const N: usize> System for MultipleShooting<'_, '_, G, N> {
         vars.extend_from_slice(&z[..2 + 2 * N]);
         vars.extend(end.iter().flatten().copied());
         let rows_end = 2 * N + 2;
-        let mut vd = vec![Dual::<M>::constant(0.0); nv];
-        for first in (0..nv).step_by(M.max(1)) {
-            super::newton::seed_chunk(&mut vd, &vars, first);
-            let (tfd, td, p0d, q0d) = SplineSystem::<G, N>::split(&vd);
+        let (r_end, j_end) = super::newton::chunked::<M, _>(&vars, rows_end, |vd, out| {
+            let (tfd, td, p0d, q0d) = SplineSystem::<G, N>::split(vd);
             let yd: cubic::State<Dual<M>, N> =
                 core::array::from_fn(|b| core::array::from_fn(|k| vd[2 + 2 * N + b * N + k]));
-            let mut rows_d = vec![Dual::<M>::constant(0.0); rows_end];
-            sys.end_rows((tfd, td), (&p0d, &q0d), &yd, &mut rows_d)?;
-            for (i, o) in rows_d.iter().enumerate() {
-                if first == 0 {
-                    r[i] = o.re;
-                }
-                for (lane, &dv) in o.du.iter().enumerate().take(nv - first) {
-                    let v = first + lane;
-                    if v < 2 + 2 * N {
-                        jac[(i, v)] += dv;
-                    } else if dv != 0.0 {
-                        let m = v - (2 + 2 * N);
-                        for (ii, input) in inputs.iter().enumerate() {
-                            jac[(i, input.col)] += dv * d[(m, ii)];
-                        }
+            sys.end_rows((tfd, td), (&p0d, &q0d), &yd, out)
+        })?;
+        for i in 0..rows_end {
+            r[i] = r_end[i];
+            for v in 0..2 + 2 * N {
+                jac[(i, v)] += j_end[(i, v)];
+            }
+            for m in 0..cubic::BLOCKS * N {
+                let dv = j_end[(i, 2 + 2 * N + m)];
+                if dv != 0.0 {
+                    for (ii, input) in inputs.iter().enumerate() {
+                        jac[(i, input.col)] += dv * d[(m, ii)];
                     }
                 }
             }

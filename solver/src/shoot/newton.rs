@@ -100,7 +100,7 @@ pub struct DimensionMismatch {
 }
 
 /// Seed `zd` with `z`, the unknowns `first .. first + M` as the `M` derivative lanes.
-pub(crate) fn seed_chunk<const M: usize>(zd: &mut [Dual<M>], z: &[f64], first: usize) {
+fn seed_chunk<const M: usize>(zd: &mut [Dual<M>], z: &[f64], first: usize) {
     for (k, (d, &x)) in zd.iter_mut().zip(z).enumerate() {
         *d = match k.checked_sub(first) {
             Some(lane) if lane < M => Dual::variable(x, lane),
@@ -112,7 +112,7 @@ pub(crate) fn seed_chunk<const M: usize>(zd: &mut [Dual<M>], z: &[f64], first: u
 /// Value and exact Jacobian at `z` of a function with `rows` outputs, by chunked forward mode:
 /// `f` is evaluated in `Dual<M>` once per chunk of `M` unknowns (`⌈n / M⌉` evaluations for `n`
 /// unknowns), each giving `M` columns. The value is the real part of the first chunk's.
-fn chunked<const M: usize, E>(
+pub(crate) fn chunked<const M: usize, E>(
     z: &[f64],
     rows: usize,
     mut f: impl FnMut(&[Dual<M>], &mut [Dual<M>]) -> Result<(), E>,

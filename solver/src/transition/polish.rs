@@ -22,14 +22,14 @@ const SEGMENT_PERIODS: f64 = 0.15;
 /// Most segments of a multiple shot.
 pub(super) const MAX_SEGMENTS: usize = 8;
 
-/// Solve the candidate's multiple shot at the loose tolerances: the leading `2N + 2` unknowns
-/// of its solution, or `None` when it does not converge; and its Newton iterations.
+/// Solve the candidate's multiple shot at the loose tolerances (its report; the leading
+/// `2N + 2` unknowns of a converged `z` are the single shot's).
 fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
     cand: &Candidate,
     interior: &[[[f64; N]; 4]],
-) -> Result<(Option<Vec<f64>>, usize), TransitionError> {
+) -> Result<NewtonReport, TransitionError> {
     let mut sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
     sys.tol = loose_tolerances(&setup.opts.ode);
     let w = sys.w_v;
@@ -45,10 +45,7 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     o.max_iterations = o.max_iterations.min(MULTIPLE_ITERATIONS);
     let (rep, _) = newton_then_lm::<_, M>(&ms, &z0, &o)?;
     setup.evals.set(setup.evals.get() + sys.rhs_evals());
-    Ok((
-        (rep.outcome == Outcome::Converged).then(|| rep.z[..2 * N + 2].to_vec()),
-        rep.iterations,
-    ))
+    Ok(rep)
 }
 
 /// Polish the best `count` landscape minima on the free-boundary system.
@@ -63,16 +60,17 @@ pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
         att.tried += 1;
         let start = match cand.interior.as_deref() {
             Some(interior) if !interior.is_empty() => {
-                match multiple_shot::<G, N, M>(sg, setup, cand, &decode::<N>(interior))? {
-                    (Some(z), _) => z,
+                let rep = multiple_shot::<G, N, M>(sg, setup, cand, &decode::<N>(interior))?;
+                match rep.outcome {
+                    Outcome::Converged => rep.z[..2 * N + 2].to_vec(),
                     // a multiple shot that could not even be evaluated at its start (a segment
                     // left the search box): the single shot from the direct costates
-                    (None, 0) => cand.z.clone(),
+                    Outcome::Eval(_) if rep.iterations == 0 => cand.z.clone(),
                     // one that iterated and failed: the multiple shot is the better conditioned
                     // problem, so a single shot from the same data fails too (the demo's one
                     // such candidate took 24 more iterations to say so)
-                    (None, iterations) => {
-                        att.iterations += iterations;
+                    _ => {
+                        att.iterations += rep.iterations;
                         continue;
                     }
                 }
