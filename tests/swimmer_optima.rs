@@ -4,11 +4,8 @@
 //! with boundary residuals below 1e-9 and the Hamiltonian conserved to 1e-8; it reaches the reference optimum when its length or
 //! `J + c T` is within 1e-6 relative, or lower.
 //!
-//! Every spline case does (the direct global phase and the multiple-shooting polish); the one
-//! geodesic listed in `KNOWN_MISSES` ends at a worse local optimum: its scan of `L(t_f)`
-//! follows one branch of the fixed-end geodesics and misses the shorter one. The test holds
-//! exactly that claim — every other case reaches the reference, and a listed case that starts
-//! reaching it fails the test until the list is updated.
+//! Every case does: the splines through the direct global phase and the multiple-shooting
+//! polish, the geodesics through the direct scan of `L(t_f)`.
 
 use gaitspline_generated::{ThreeLinkPerfect, ThreeLinkViscous};
 use gaitspline_solver::transition::{solve_transition_lanes, CostKind, Status, TransitionOptions};
@@ -27,9 +24,6 @@ fn gaits() -> (Gait<2>, Gait<2>) {
     let lib = GaitLibrary::bundled_three_link();
     (lib.get("forward").unwrap(), lib.get("turning").unwrap())
 }
-
-/// (cost, start-phase key) of the cases that do not reach the reference optimum yet.
-const KNOWN_MISSES: [(&str, &str); 1] = [("path", "0.5000")];
 
 fn check<G: Geometry<2>>(geom: &G, cost: CostKind, key: &str, value_key: &str) {
     let r = reference();
@@ -65,17 +59,10 @@ fn check<G: Geometry<2>>(geom: &G, cost: CostKind, key: &str, value_key: &str) {
             failures.push(format!("{t0_key}: boundary error {:e}", tr.boundary_error));
         } else if tr.h_drift >= 1e-8 {
             failures.push(format!("{t0_key}: H drift {:e}", tr.h_drift));
-        } else {
-            let known = KNOWN_MISSES.contains(&(key, t0_key.as_str()));
-            match (excess > 1e-6, known) {
-                (true, false) => failures.push(format!(
-                    "{t0_key}: value exceeds the reference by {excess:e}"
-                )),
-                (false, true) => failures.push(format!(
-                    "{t0_key}: now reaches the reference; remove it from KNOWN_MISSES"
-                )),
-                _ => {}
-            }
+        } else if excess > 1e-6 {
+            failures.push(format!(
+                "{t0_key}: value exceeds the reference by {excess:e}"
+            ));
         }
     }
     assert!(failures.is_empty(), "{key}: {failures:#?}");

@@ -18,6 +18,7 @@
 //! others follow from the real parts of the same evaluation.
 
 use super::basis::Basis;
+use super::gauss_newton::{self, SumOfSquares, Workspace};
 use crate::dual::Dual;
 use crate::geometry::{Geometry, GeometryError, GeometryJet, Level};
 use crate::problem::{cholesky, cubic};
@@ -56,33 +57,6 @@ pub struct FixedEnds<'a, G, const N: usize> {
     pub duration: f64,
 }
 
-/// Scratch space of [`FixedEnds::minimize`], reused across solves (sized on first use).
-#[derive(Clone, Debug, Default)]
-pub struct Workspace {
-    r: Vec<f64>,
-    jac: Vec<f64>,
-    normal: Vec<f64>,
-    grad: Vec<f64>,
-    step: Vec<f64>,
-    trial: Vec<f64>,
-    factor: Vec<f64>,
-    /// Geometry evaluations so far (`f64` and dual).
-    pub evals: usize,
-}
-
-impl Workspace {
-    fn size(&mut self, rows: usize, cols: usize) {
-        self.r.resize(rows, 0.0);
-        self.jac.resize(rows * cols, 0.0);
-        self.normal.resize(cols * cols, 0.0);
-        self.grad.resize(cols, 0.0);
-        self.step.resize(cols, 0.0);
-        self.factor.resize(cols * cols, 0.0);
-    }
-}
-
-/// Gauss–Newton iterations at most per solve.
-const MAX_ITERATIONS: usize = 30;
 /// A solve stops when an accepted step lowers the cost by less than this, relatively.
 const REL_DECREASE: f64 = 1e-11;
 
@@ -272,6 +246,44 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
     /// # Errors
     /// [`RitzError`] when the geometry fails at a node or the cost is not finite.
     pub fn value(&self, c: &[f64], ws: &mut Workspace) -> Result<f64, RitzError> {
+        SumOfSquares::value(self, c, ws)
+    }
+
+    /// Minimize `J` over the coefficients from `c` (updated in place) by Levenberg-damped
+    /// Gauss–Newton with exact Jacobians in `Dual<M>`; returns the minimal cost.
+    ///
+    /// # Errors
+    /// [`RitzError`] when the geometry fails at the start coefficients.
+    pub fn minimize<const M: usize>(
+        &self,
+        c: &mut [f64],
+        ws: &mut Workspace,
+    ) -> Result<f64, RitzError> {
+        self.minimize_to::<M>(c, ws, REL_DECREASE)
+    }
+
+    /// [`Self::minimize`], stopping once an accepted step lowers the cost by less than `rel`
+    /// relatively.
+    ///
+    /// # Errors
+    /// [`RitzError`] when the geometry fails at the start coefficients.
+    pub fn minimize_to<const M: usize>(
+        &self,
+        c: &mut [f64],
+        ws: &mut Workspace,
+        rel: f64,
+    ) -> Result<f64, RitzError> {
+        gauss_newton::minimize_to::<_, M>(self, c, ws, rel)
+    }
+}
+
+/// `J` as a sum of squares: the residuals `r_q` at the quadrature nodes.
+impl<G: Geometry<N>, const N: usize> SumOfSquares for FixedEnds<'_, G, N> {
+    fn unknowns(&self) -> usize {
+        FixedEnds::unknowns(self)
+    }
+
+    fn value(&self, c: &[f64], ws: &mut Workspace) -> Result<f64, RitzError> {
         let q_n = self.basis.nodes.len();
         ws.size(q_n * N, self.unknowns());
         let mut jet = GeometryJet::<f64, N>::default();
@@ -294,7 +306,6 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         }
     }
 
-    /// Residuals and their exact Jacobian at `c`, in `ws` (row-major, `Q N × K N`).
     fn jacobian<const M: usize>(&self, c: &[f64], ws: &mut Workspace) -> Result<(), RitzError> {
         let b = self.basis;
         let p = self.unknowns();
@@ -329,133 +340,6 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
             Err(RitzError::NonFinite)
         }
     }
-
-    /// Minimize `J` over the coefficients from `c` (updated in place) by Levenberg-damped
-    /// Gauss–Newton with exact Jacobians in `Dual<M>`; returns the minimal cost.
-    ///
-    /// # Errors
-    /// [`RitzError`] when the geometry fails at the start coefficients.
-    pub fn minimize<const M: usize>(
-        &self,
-        c: &mut [f64],
-        ws: &mut Workspace,
-    ) -> Result<f64, RitzError> {
-        self.minimize_to::<M>(c, ws, REL_DECREASE)
-    }
-
-    /// [`Self::minimize`], stopping once an accepted step lowers the cost by less than `rel`
-    /// relatively.
-    ///
-    /// # Errors
-    /// [`RitzError`] when the geometry fails at the start coefficients.
-    pub fn minimize_to<const M: usize>(
-        &self,
-        c: &mut [f64],
-        ws: &mut Workspace,
-        rel: f64,
-    ) -> Result<f64, RitzError> {
-        let p = self.unknowns();
-        // the first Jacobian's residuals give the start cost (no separate evaluation)
-        self.jacobian::<M>(c, ws)?;
-        let mut v: f64 = ws.r.iter().map(|r| r * r).sum();
-        // sized here only: the trial point is moved out of `ws` while it is evaluated
-        ws.trial.resize(p, 0.0);
-        let mut mu = 1e-10;
-        for it in 0..MAX_ITERATIONS {
-            if it > 0 {
-                self.jacobian::<M>(c, ws)?;
-            }
-            let rows = ws.r.len();
-            // normal equations JᵀJ δ = −Jᵀ r
-            for a in 0..p {
-                let mut g = 0.0;
-                for row in 0..rows {
-                    g += ws.jac[row * p + a] * ws.r[row];
-                }
-                ws.grad[a] = g;
-                for bcol in 0..=a {
-                    let mut s = 0.0;
-                    for row in 0..rows {
-                        s += ws.jac[row * p + a] * ws.jac[row * p + bcol];
-                    }
-                    ws.normal[a * p + bcol] = s;
-                    ws.normal[bcol * p + a] = s;
-                }
-            }
-            let mut accepted = None;
-            for _ in 0..12 {
-                if !damped_solve(&ws.normal, &ws.grad, mu, &mut ws.factor, &mut ws.step) {
-                    mu = (mu * 10.0).max(1e-8);
-                    continue;
-                }
-                for ((t, ci), st) in ws.trial.iter_mut().zip(c.iter()).zip(&ws.step) {
-                    *t = ci - st;
-                }
-                let trial = core::mem::take(&mut ws.trial);
-                let got = self.value(&trial, ws);
-                ws.trial = trial;
-                match got {
-                    Ok(vt) if vt <= v => {
-                        accepted = Some(vt);
-                        mu = (mu / 4.0).max(1e-12);
-                        break;
-                    }
-                    _ => mu = (mu * 10.0).max(1e-8),
-                }
-            }
-            let Some(vt) = accepted else { break };
-            c.copy_from_slice(&ws.trial);
-            let decrease = v - vt;
-            v = vt;
-            if decrease <= rel * v.max(f64::MIN_POSITIVE) {
-                break;
-            }
-        }
-        Ok(v)
-    }
-}
-
-/// Solve `(A + μ diag(A)) δ = g` by Cholesky (factor in `l`) into `out`; `false` when not
-/// positive definite.
-fn damped_solve(a: &[f64], g: &[f64], mu: f64, l: &mut [f64], out: &mut [f64]) -> bool {
-    let p = g.len();
-    l.copy_from_slice(a);
-    for i in 0..p {
-        l[i * p + i] += mu * a[i * p + i].abs().max(1e-300);
-    }
-    for j in 0..p {
-        let mut d = l[j * p + j];
-        for k in 0..j {
-            d -= l[j * p + k] * l[j * p + k];
-        }
-        if !(d > 0.0 && d.is_finite()) {
-            return false;
-        }
-        let dj = d.sqrt();
-        l[j * p + j] = dj;
-        for i in (j + 1)..p {
-            let mut s = l[i * p + j];
-            for k in 0..j {
-                s -= l[i * p + k] * l[j * p + k];
-            }
-            l[i * p + j] = s / dj;
-        }
-    }
-    for i in 0..p {
-        let mut s = g[i];
-        for k in 0..i {
-            s -= l[i * p + k] * out[k];
-        }
-        out[i] = s / l[i * p + i];
-    }
-    for i in (0..p).rev() {
-        let mut s = out[i];
-        for k in (i + 1)..p {
-            s -= l[k * p + i] * out[k];
-        }
-        out[i] = s / l[i * p + i];
-    }
-    true
 }
 
 #[cfg(test)]

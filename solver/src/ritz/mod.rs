@@ -11,8 +11,12 @@
 
 mod basis;
 mod fixed_ends;
+mod gauss_newton;
+mod geodesic;
 mod quadrature;
 
 pub use basis::{bubble, hermite_weights, Basis};
-pub use fixed_ends::{FixedEnds, RitzError, Workspace};
+pub use fixed_ends::{FixedEnds, RitzError};
+pub use gauss_newton::Workspace;
+pub use geodesic::{end_mode, GeodesicBasis, GeodesicEnds};
 pub use quadrature::gauss_legendre;

@@ -1,10 +1,13 @@
 //! Path-optimal transitions: the shortest geodesic from the start shape to the target gait,
 //! meeting it g-orthogonally.
 //!
-//! The default search scans `L(t_f)` — the length of the geodesic from the start shape to
-//! `φ_d(t_f)`, a two-point problem in the initial velocity alone — over a periodic grid of target
-//! phases, marching around the period with each node warm-started from its neighbour; the scan's
-//! local minima are then polished on the square system with the orthogonality condition.
+//! The default search scans `L(t_f)` — the length of the shortest geodesic from the start shape
+//! to `φ_d(t_f)` — over a periodic grid of target phases, marching around the period with each
+//! node warm-started from its neighbour. It minimizes the energy of a curve between the two
+//! fixed shapes directly ([`crate::ritz::GeodesicEnds`]), which keeps to the shortest branch;
+//! shooting the initial velocity instead (the shot scan, under [`Search::Landscape`]) stalls
+//! where a branch folds. The scan's local minima are then polished on the square shooting
+//! system with the orthogonality condition, from the direct curves' initial velocities.
 
 use super::*;
 use crate::problem::geodesic as ode;
@@ -69,15 +72,20 @@ pub(super) fn solve_geodesic<G: Geometry<N>, const N: usize, const M: usize>(
     };
     let mut att = Attempts::new(to.period);
     let extra_evals = Cell::new(0);
-    // the geodesic's landscape is the shot scan of L(t_f) under either landscape search
+    let geometry_evals = Cell::new(0);
+    // the shot scan of L(t_f) under the shot landscape, the direct scan under the direct search
     let scan_opts = match &opts.search {
-        Search::Landscape(lo) => Some(lo.clone()),
-        Search::Ritz(_) => Some(LandscapeOptions::default()),
+        Search::Landscape(lo) => Some((lo.clone(), false)),
+        Search::Ritz(_) => Some((LandscapeOptions::default(), true)),
         Search::Multistart => None,
     };
     let landscape = match &scan_opts {
-        Some(lo) => {
-            let (land, candidates) = scan::<_, N, M>(&setup, lo, lambda, &extra_evals)?;
+        Some((lo, direct)) => {
+            let (land, candidates) = if *direct {
+                direct_scan::<_, N, M>(&setup, lo, lambda, &geometry_evals)?
+            } else {
+                scan::<_, N, M>(&setup, lo, lambda, &extra_evals)?
+            };
             for (k, z) in candidates.iter().take(lo.polish).enumerate() {
                 att.tried += 1;
                 let (rep, method) = newton_then_lm::<_, M>(&setup.sys, z, &setup.nopts)?;
@@ -110,7 +118,7 @@ pub(super) fn solve_geodesic<G: Geometry<N>, const N: usize, const M: usize>(
         att,
         lambda,
         landscape,
-        extra_evals.get(),
+        (extra_evals.get(), geometry_evals.get()),
         opts,
     )
 }
@@ -230,6 +238,94 @@ fn scan<G: Geometry<N>, const N: usize, const M: usize>(
     ))
 }
 
+/// Modes and quadrature nodes of the direct scan's curve family.
+/// Six modes on twelve nodes: on the bundled viscous swimmer the scan's lengths are within
+/// 1e-5 relative of the shot geodesics' on the same branch (the polish is exact; eight modes
+/// found the same optima at 1.3× the cost).
+const DIRECT_MODES: usize = 6;
+/// See [`DIRECT_MODES`].
+const DIRECT_NODES: usize = 12;
+/// A column's energy minimization stops once a step lowers the energy by less than this,
+/// relatively (the landscape ranks basins; the polish is exact).
+const DIRECT_DECREASE: f64 = 1e-9;
+
+/// The direct scan of `L(t_f)`: at each column the energy of a curve from the start shape to
+/// `φ_d(t_f)` is minimized over [`crate::ritz::GeodesicEnds`]'s family, marching round the
+/// period forward and then backward, each column started from its neighbour's minimizer (the
+/// straight segment at the first) and keeping the lower of its two passes. Descent on the energy cannot stall where a shot geodesic branch folds, so
+/// the column keeps the shortest geodesic it reaches. Returns the landscape (one row, physical
+/// lengths of the direct curves) and the shooting unknowns `(t_f, ẋ(0))` of its local minima,
+/// best first.
+fn direct_scan<G: Geometry<N>, const N: usize, const M: usize>(
+    setup: &GeodesicSetup<'_, G, N>,
+    lo: &LandscapeOptions,
+    lambda: f64,
+    evals: &Cell<usize>,
+) -> Result<(Landscape, Vec<Vec<f64>>), TransitionError> {
+    use crate::ritz::{GeodesicBasis, GeodesicEnds, Workspace};
+    let sys = &setup.sys;
+    let period = sys.target.period;
+    let n = 2 * lo.tf_points.max(1);
+    let tf: Vec<f64> = (0..n).map(|i| period * i as f64 / n as f64).collect();
+    let basis = GeodesicBasis::new(DIRECT_MODES, DIRECT_NODES);
+    let mut ws = Workspace::default();
+    let mut energy = vec![f64::INFINITY; n];
+    let mut coeffs: Vec<Option<Vec<f64>>> = vec![None; n];
+    let problem = |i: usize| GeodesicEnds {
+        geom: sys.geom,
+        basis: &basis,
+        x0: sys.x0,
+        x1: sys.target.eval(tf[i], 0),
+    };
+    let p = problem(0).unknowns();
+    for dir in [1_isize, -1] {
+        for k in 0..n {
+            let i = (k as isize * dir).rem_euclid(n as isize) as usize;
+            let prob = problem(i);
+            let prev = coeffs[(i as isize - dir).rem_euclid(n as isize) as usize].clone();
+            // the neighbour's minimizer, or the straight segment where there is none yet
+            let mut c = prev.unwrap_or_else(|| vec![0.0; p]);
+            if let Ok(e) = prob.minimize_to::<M>(&mut c, &mut ws, DIRECT_DECREASE) {
+                if e < energy[i] {
+                    energy[i] = e;
+                    coeffs[i] = Some(c);
+                }
+            }
+        }
+    }
+    let mut value = vec![f64::NAN; n];
+    for (i, c) in coeffs.iter().enumerate() {
+        if let Some(c) = c {
+            if let Ok(l) = problem(i).length(c, &mut ws) {
+                value[i] = l * lambda.sqrt();
+            }
+        }
+    }
+    evals.set(evals.get() + ws.evals);
+    let solved = value.iter().filter(|v| v.is_finite()).count();
+    let rows = vec![value];
+    let candidates = landscape::local_minima(&rows)
+        .into_iter()
+        .filter_map(|(_, i)| {
+            let c = coeffs[i].as_ref()?;
+            let mut z = vec![tf[i]];
+            z.extend(problem(i).start_velocity(c));
+            Some(z)
+        })
+        .collect();
+    Ok((
+        Landscape {
+            t_f: tf,
+            duration: Vec::new(),
+            value: rows,
+            nodes_solved: solved,
+            nodes_failed: n - solved,
+            rhs_evals: 0,
+        },
+        candidates,
+    ))
+}
+
 /// The legacy search: Newton (then LM) from straight-line starts at `starts` target phases.
 fn multistart<G: Geometry<N>, const N: usize, const M: usize>(
     setup: &GeodesicSetup<'_, G, N>,
@@ -287,7 +383,7 @@ fn finish<G: Geometry<N>, const N: usize>(
     mut att: Attempts,
     lambda: f64,
     landscape: Option<Landscape>,
-    extra_evals: usize,
+    (extra_evals, geometry_evals): (usize, usize),
     opts: &TransitionOptions,
 ) -> Result<Transition, TransitionError> {
     let sys = &setup.sys;
@@ -401,7 +497,7 @@ fn finish<G: Geometry<N>, const N: usize>(
         h_drift: drift,
         iterations: att.iterations,
         rhs_evals: sys.rhs_evals() + extra_evals,
-        geometry_evals: 0,
+        geometry_evals,
         starts_tried: att.tried,
         solutions_found: att.found,
         method,

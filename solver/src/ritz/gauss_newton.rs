@@ -1,0 +1,162 @@
+//! Levenberg-damped Gauss–Newton for the direct problems: a cost that is a sum of squares of
+//! residuals with an exact Jacobian.
+
+use super::fixed_ends::RitzError;
+
+/// Scratch space of [`minimize_to`], reused across solves (sized on first use).
+#[derive(Clone, Debug, Default)]
+pub struct Workspace {
+    pub(super) r: Vec<f64>,
+    pub(super) jac: Vec<f64>,
+    normal: Vec<f64>,
+    grad: Vec<f64>,
+    step: Vec<f64>,
+    trial: Vec<f64>,
+    factor: Vec<f64>,
+    /// Geometry evaluations so far (`f64` and dual).
+    pub evals: usize,
+}
+
+impl Workspace {
+    /// Size the residual and Jacobian buffers for `rows` residuals in `cols` unknowns.
+    pub(super) fn size(&mut self, rows: usize, cols: usize) {
+        self.r.resize(rows, 0.0);
+        self.jac.resize(rows * cols, 0.0);
+        self.normal.resize(cols * cols, 0.0);
+        self.grad.resize(cols, 0.0);
+        self.step.resize(cols, 0.0);
+        self.factor.resize(cols * cols, 0.0);
+    }
+}
+
+/// A cost `Σ rᵢ(c)²` over `unknowns()` coefficients.
+pub(super) trait SumOfSquares {
+    /// Number of coefficients.
+    fn unknowns(&self) -> usize;
+    /// The cost at `c`; leaves the residuals in `ws.r`.
+    fn value(&self, c: &[f64], ws: &mut Workspace) -> Result<f64, RitzError>;
+    /// Residuals and their exact Jacobian at `c` in `ws` (row-major, rows × unknowns), with
+    /// dual numbers of `M` lanes.
+    fn jacobian<const M: usize>(&self, c: &[f64], ws: &mut Workspace) -> Result<(), RitzError>;
+}
+
+/// Gauss–Newton iterations at most per solve.
+const MAX_ITERATIONS: usize = 30;
+
+/// Minimize the cost over the coefficients from `c` (updated in place), stopping once an
+/// accepted step lowers it by less than `rel` relatively; returns the minimal cost.
+///
+/// # Errors
+/// [`RitzError`] when the problem cannot be evaluated at the start coefficients.
+pub(super) fn minimize_to<P: SumOfSquares, const M: usize>(
+    prob: &P,
+    c: &mut [f64],
+    ws: &mut Workspace,
+    rel: f64,
+) -> Result<f64, RitzError> {
+    let p = prob.unknowns();
+    // the first Jacobian's residuals give the start cost (no separate evaluation)
+    prob.jacobian::<M>(c, ws)?;
+    let mut v: f64 = ws.r.iter().map(|r| r * r).sum();
+    // sized here only: the trial point is moved out of `ws` while it is evaluated
+    ws.trial.resize(p, 0.0);
+    let mut mu = 1e-10;
+    for it in 0..MAX_ITERATIONS {
+        if it > 0 {
+            prob.jacobian::<M>(c, ws)?;
+        }
+        normal_equations(ws, p);
+        let mut accepted = None;
+        for _ in 0..12 {
+            if !damped_solve(&ws.normal, &ws.grad, mu, &mut ws.factor, &mut ws.step) {
+                mu = (mu * 10.0).max(1e-8);
+                continue;
+            }
+            for ((t, ci), st) in ws.trial.iter_mut().zip(c.iter()).zip(&ws.step) {
+                *t = ci - st;
+            }
+            let trial = core::mem::take(&mut ws.trial);
+            let got = prob.value(&trial, ws);
+            ws.trial = trial;
+            match got {
+                Ok(vt) if vt <= v => {
+                    accepted = Some(vt);
+                    mu = (mu / 4.0).max(1e-12);
+                    break;
+                }
+                _ => mu = (mu * 10.0).max(1e-8),
+            }
+        }
+        let Some(vt) = accepted else { break };
+        c.copy_from_slice(&ws.trial);
+        let decrease = v - vt;
+        v = vt;
+        if decrease <= rel * v.max(f64::MIN_POSITIVE) {
+            break;
+        }
+    }
+    Ok(v)
+}
+
+/// `JᵀJ` into `ws.normal` and `Jᵀr` into `ws.grad`.
+fn normal_equations(ws: &mut Workspace, p: usize) {
+    let rows = ws.r.len();
+    for a in 0..p {
+        let mut g = 0.0;
+        for row in 0..rows {
+            g += ws.jac[row * p + a] * ws.r[row];
+        }
+        ws.grad[a] = g;
+        for bcol in 0..=a {
+            let mut s = 0.0;
+            for row in 0..rows {
+                s += ws.jac[row * p + a] * ws.jac[row * p + bcol];
+            }
+            ws.normal[a * p + bcol] = s;
+            ws.normal[bcol * p + a] = s;
+        }
+    }
+}
+
+/// Solve `(A + μ diag(A)) δ = g` by Cholesky (factor in `l`) into `out`; `false` when not
+/// positive definite.
+fn damped_solve(a: &[f64], g: &[f64], mu: f64, l: &mut [f64], out: &mut [f64]) -> bool {
+    let p = g.len();
+    l.copy_from_slice(a);
+    for i in 0..p {
+        l[i * p + i] += mu * a[i * p + i].abs().max(1e-300);
+    }
+    for j in 0..p {
+        let mut d = l[j * p + j];
+        for k in 0..j {
+            d -= l[j * p + k] * l[j * p + k];
+        }
+        if !(d > 0.0 && d.is_finite()) {
+            return false;
+        }
+        let dj = d.sqrt();
+        l[j * p + j] = dj;
+        for i in (j + 1)..p {
+            let mut s = l[i * p + j];
+            for k in 0..j {
+                s -= l[i * p + k] * l[j * p + k];
+            }
+            l[i * p + j] = s / dj;
+        }
+    }
+    for i in 0..p {
+        let mut s = g[i];
+        for k in 0..i {
+            s -= l[i * p + k] * out[k];
+        }
+        out[i] = s / l[i * p + i];
+    }
+    for i in (0..p).rev() {
+        let mut s = out[i];
+        for k in (i + 1)..p {
+            s -= l[k * p + i] * out[k];
+        }
+        out[i] = s / l[i * p + i];
+    }
+    true
+}
