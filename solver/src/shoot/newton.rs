@@ -224,7 +224,8 @@ pub fn max_abs(xs: impl IntoIterator<Item = f64>) -> f64 {
     })
 }
 
-/// Solve `sys(z) = 0` from `z0`.
+/// Solve `sys(z) = 0` from `z0`. The residual is checked before each Jacobian is computed
+/// (at the start and at each accepted step), so a converged point costs no Jacobian.
 ///
 /// # Errors
 /// [`DimensionMismatch`] when `M != sys.dim()` or `z0.len() != sys.dim()`.
@@ -250,7 +251,29 @@ pub fn solve<Sys: System, const M: usize>(
         iterations,
         outcome,
     };
+    // The residual at `z` when it is known without a Jacobian (at the start, and from the
+    // accepted trial of a line search): a converged point costs no Jacobian.
+    let mut known = match residual_f64(sys, &z) {
+        Ok(r) => Some(r),
+        Err(e) => {
+            return Ok(NewtonReport {
+                z,
+                residual: Vec::new(),
+                norm: f64::INFINITY,
+                iterations,
+                outcome: Outcome::Eval(e),
+            })
+        }
+    };
     loop {
+        if let Some(r) = known.take() {
+            if max_norm(&r) < opts.tol {
+                return Ok(finish(z, &r, iterations, Outcome::Converged));
+            }
+            if iterations >= opts.max_iterations {
+                return Ok(finish(z, &r, iterations, Outcome::IterationLimit));
+            }
+        }
         let (r, j) = match jacobian::<Sys, M>(sys, &z) {
             Ok(rj) => rj,
             Err(e) => {
@@ -291,6 +314,7 @@ pub fn solve<Sys: System, const M: usize>(
                     if let Ok(rt) = residual_f64(sys, &trial) {
                         if rt.norm_squared() <= (1.0 - 1e-4 * alpha) * f0 {
                             z = trial;
+                            known = Some(rt);
                             accepted = true;
                             break;
                         }
@@ -323,12 +347,15 @@ pub fn solve<Sys: System, const M: usize>(
                     limit_step(&mut step, &z, opts);
                     let predicted = f0 - (&r + &j * &step).norm_squared();
                     let trial: Vec<f64> = z.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
-                    let rho = match residual_f64(sys, &trial) {
-                        Ok(rt) if predicted > 0.0 => (f0 - rt.norm_squared()) / predicted,
-                        _ => -1.0,
+                    let (rho, rt) = match residual_f64(sys, &trial) {
+                        Ok(rt) if predicted > 0.0 => {
+                            ((f0 - rt.norm_squared()) / predicted, Some(rt))
+                        }
+                        _ => (-1.0, None),
                     };
                     if rho > 0.0 {
                         z = trial;
+                        known = rt;
                         mu *= (1.0_f64 / 3.0).max(1.0 - (2.0 * rho - 1.0).powi(3));
                         mu = mu.max(1e-12);
                         nu = 2.0;
