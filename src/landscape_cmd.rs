@@ -40,9 +40,14 @@ pub fn picture_of(
 ) -> Option<LandscapePicture> {
     let land = tr.landscape.as_ref()?;
     // the direct landscape (the default search, which counts geometry evaluations) holds the
-    // direct values J_K + c T, upper bounds of J* + c T; the shot landscape J* + c T itself
+    // direct values J_K + c T, upper bounds of J* + c T, or the lengths of the direct curves;
+    // the shot landscape J* + c T or the shot geodesics' lengths
     let value_label = if land.duration.is_empty() {
-        "path length L".to_string()
+        if tr.geometry_evals > 0 {
+            "path length L (direct curves)".to_string()
+        } else {
+            "path length L".to_string()
+        }
     } else if tr.geometry_evals > 0 {
         "J_K + c T (direct, ≥ J* + c T)".to_string()
     } else {
