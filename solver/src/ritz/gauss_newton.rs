@@ -3,7 +3,8 @@
 
 use super::fixed_ends::RitzError;
 
-/// Scratch space of [`minimize_to`], reused across solves (sized on first use).
+/// Scratch space of the direct solves ([`super::FixedEnds::minimize`],
+/// [`super::GeodesicEnds::minimize`]), reused across solves (sized on first use).
 #[derive(Clone, Debug, Default)]
 pub struct Workspace {
     pub(super) r: Vec<f64>,

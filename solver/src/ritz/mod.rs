@@ -8,6 +8,10 @@
 //! conditioned for every duration, and converges spectrally in the number of modes for smooth
 //! optima. Its minima rank the basins; [`crate::transition`] polishes them exactly by shooting,
 //! from the costates of the direct solution ([`FixedEnds::start_derivatives`]).
+//!
+//! The geodesics' fixed-end problem is minimized the same way ([`GeodesicEnds`]: the energy on
+//! the straight segment plus end-vanishing modes), where shooting the initial velocity stalls
+//! at a fold of the geodesic branch.
 
 mod basis;
 mod fixed_ends;
