@@ -44,9 +44,9 @@ fn transitions(c: &mut Criterion) {
             g.bench_function(format!("{name}/{search_name}"), |b| {
                 b.iter(|| match cost {
                     CostKind::Path => {
-                        converged::<_, 2, 3, 6>(&ThreeLinkViscous, &from, 0.25, &to, &opts)
+                        converged::<_, 2, 2, 6>(&ThreeLinkViscous, &from, 0.25, &to, &opts)
                     }
-                    _ => converged::<_, 2, 3, 6>(&ThreeLinkPerfect, &from, 0.25, &to, &opts),
+                    _ => converged::<_, 2, 2, 6>(&ThreeLinkPerfect, &from, 0.25, &to, &opts),
                 })
             });
         }
@@ -84,7 +84,7 @@ fn sweep(c: &mut Criterion) {
         for k in 0..12 {
             let t0 = k as f64 / 12.0 * from.period;
             g.bench_function(format!("{name}/t0_{k:02}_12"), |b| {
-                b.iter(|| converged::<_, 2, 3, 6>(&ThreeLinkPerfect, &from, t0, &to, &opts))
+                b.iter(|| converged::<_, 2, 2, 6>(&ThreeLinkPerfect, &from, t0, &to, &opts))
             });
         }
     }

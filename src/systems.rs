@@ -182,8 +182,10 @@ pub fn visit_bundled<V: SystemVisitor>(name: &str, visitor: V) -> Result<V::Outp
 /// computes them in chunks, and every width gives the same Jacobian to the last bit); the width
 /// only trades run time against compile time. The geodesic has `n + 1` unknowns, the splines
 /// `2n + 2`.
-/// - `n = 2` (the paper's three-link swimmers, 2 600 emitted lines each): the full widths
-///   `Dual<3>` and `Dual<6>`, one dual evaluation per Jacobian.
+/// - `n = 2` (the paper's three-link swimmers, 2 600 emitted lines each): `Dual<2>` and the
+///   full spline width `Dual<6>`. The direct grid's Jacobians seed the shape only, so `Dual<2>`
+///   has no idle lane there (BENCHMARKS.md: 4–8 % less time summed over the demo's phases); the
+///   geodesic's shooting Jacobian takes two evaluations.
 /// - `n = 3` (four links, 7 400 lines): `Dual<4>` for both; a spline Jacobian takes two
 ///   evaluations.
 /// - `n ≥ 4` (five and six links, 15 000–34 000 lines): `Dual<2>`; Jacobians take
@@ -193,10 +195,11 @@ pub fn visit_bundled<V: SystemVisitor>(name: &str, visitor: V) -> Result<V::Outp
 pub mod lanes {
     /// Lanes of the geodesic's Jacobian.
     pub const fn geodesic(n: usize) -> usize {
-        if n <= 3 {
-            n + 1
-        } else {
-            2
+        match n {
+            0 => 1,
+            1 | 2 => n,
+            3 => 4,
+            _ => 2,
         }
     }
     /// Lanes of the splines' Jacobian.

@@ -38,7 +38,7 @@ fn check<G: Geometry<2>>(geom: &G, cost: CostKind, key: &str, value_key: &str) {
         let t0: f64 = t0_key.parse().expect("t0 key");
         // keys are rounded to 4 decimals: recover the exact k/12 phase
         let t0 = (t0 * 12.0).round() / 12.0 * from.period;
-        let tr = solve_transition_lanes::<G, 2, 3, 6>(geom, &from, t0, &to, &opts).unwrap();
+        let tr = solve_transition_lanes::<G, 2, 2, 6>(geom, &from, t0, &to, &opts).unwrap();
         let v_ref = row[value_key].as_f64().unwrap();
         let excess = (tr.objective - v_ref) / v_ref;
         println!(
