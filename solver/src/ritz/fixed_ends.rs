@@ -283,30 +283,27 @@ impl<G: Geometry<N>, const N: usize> SumOfSquares for FixedEnds<'_, G, N> {
         FixedEnds::unknowns(self)
     }
 
-    fn value(&self, c: &[f64], ws: &mut Workspace) -> Result<f64, RitzError> {
+    fn residuals(&self, c: &[f64], ws: &mut Workspace) -> Result<(), RitzError> {
         let q_n = self.basis.nodes.len();
         ws.size(q_n * N, self.unknowns());
         let mut jet = GeometryJet::<f64, N>::default();
-        let mut total = 0.0;
         for q in 0..q_n {
             let [x, xd, xdd] = self.curve(c, q);
             let r = self.local(&x, &xd, &xdd, &mut jet)?;
             ws.evals += 1;
             let sq = (self.duration * self.basis.weights[q]).sqrt();
             for (i, ri) in r.iter().enumerate() {
-                let v = sq * ri;
-                ws.r[q * N + i] = v;
-                total += v * v;
+                ws.r[q * N + i] = sq * ri;
             }
         }
-        if total.is_finite() {
-            Ok(total)
-        } else {
-            Err(RitzError::NonFinite)
-        }
+        Ok(())
     }
 
-    fn jacobian<const M: usize>(&self, c: &[f64], ws: &mut Workspace) -> Result<(), RitzError> {
+    fn residuals_and_jacobian<const M: usize>(
+        &self,
+        c: &[f64],
+        ws: &mut Workspace,
+    ) -> Result<(), RitzError> {
         let b = self.basis;
         let p = self.unknowns();
         let q_n = b.nodes.len();
@@ -334,11 +331,7 @@ impl<G: Geometry<N>, const N: usize> SumOfSquares for FixedEnds<'_, G, N> {
                 }
             }
         }
-        if ws.r.iter().chain(&ws.jac).all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(RitzError::NonFinite)
-        }
+        Ok(())
     }
 }
 

@@ -34,11 +34,36 @@ impl Workspace {
 pub(super) trait SumOfSquares {
     /// Number of coefficients.
     fn unknowns(&self) -> usize;
+    /// The residuals at `c` into `ws.r` (sized by the problem).
+    fn residuals(&self, c: &[f64], ws: &mut Workspace) -> Result<(), RitzError>;
+    /// The residuals and their exact Jacobian at `c` into `ws` (row-major, rows × unknowns),
+    /// with dual numbers of `M` lanes.
+    fn residuals_and_jacobian<const M: usize>(
+        &self,
+        c: &[f64],
+        ws: &mut Workspace,
+    ) -> Result<(), RitzError>;
+
     /// The cost at `c`; leaves the residuals in `ws.r`.
-    fn value(&self, c: &[f64], ws: &mut Workspace) -> Result<f64, RitzError>;
-    /// Residuals and their exact Jacobian at `c` in `ws` (row-major, rows × unknowns), with
-    /// dual numbers of `M` lanes.
-    fn jacobian<const M: usize>(&self, c: &[f64], ws: &mut Workspace) -> Result<(), RitzError>;
+    fn value(&self, c: &[f64], ws: &mut Workspace) -> Result<f64, RitzError> {
+        self.residuals(c, ws)?;
+        let total: f64 = ws.r.iter().map(|r| r * r).sum();
+        if total.is_finite() {
+            Ok(total)
+        } else {
+            Err(RitzError::NonFinite)
+        }
+    }
+
+    /// [`Self::residuals_and_jacobian`], failing when any entry is not finite.
+    fn jacobian<const M: usize>(&self, c: &[f64], ws: &mut Workspace) -> Result<(), RitzError> {
+        self.residuals_and_jacobian::<M>(c, ws)?;
+        if ws.r.iter().chain(&ws.jac).all(|v| v.is_finite()) {
+            Ok(())
+        } else {
+            Err(RitzError::NonFinite)
+        }
+    }
 }
 
 /// Gauss–Newton iterations at most per solve.

@@ -198,11 +198,10 @@ impl<G: Geometry<N>, const N: usize> SumOfSquares for GeodesicEnds<'_, G, N> {
         GeodesicEnds::unknowns(self)
     }
 
-    fn value(&self, c: &[f64], ws: &mut Workspace) -> Result<f64, RitzError> {
+    fn residuals(&self, c: &[f64], ws: &mut Workspace) -> Result<(), RitzError> {
         let q_n = self.basis.nodes.len();
         ws.size(q_n * N, self.unknowns());
         let mut jet = GeometryJet::<f64, N>::default();
-        let mut total = 0.0;
         for q in 0..q_n {
             let [x, v] = self.curve(c, q);
             let (r, _) = self.local(&x, &v, &mut jet)?;
@@ -210,19 +209,18 @@ impl<G: Geometry<N>, const N: usize> SumOfSquares for GeodesicEnds<'_, G, N> {
             let sq = self.basis.weights[q].sqrt();
             for (i, ri) in r.iter().enumerate() {
                 ws.r[q * N + i] = sq * ri;
-                total += (sq * ri) * (sq * ri);
             }
         }
-        if total.is_finite() {
-            Ok(total)
-        } else {
-            Err(RitzError::NonFinite)
-        }
+        Ok(())
     }
 
     /// The shape derivatives in `Dual<M>` lanes (`⌈N / M⌉` evaluations per node); `∂r/∂ẋ = Lᵀ`
     /// from their real parts.
-    fn jacobian<const M: usize>(&self, c: &[f64], ws: &mut Workspace) -> Result<(), RitzError> {
+    fn residuals_and_jacobian<const M: usize>(
+        &self,
+        c: &[f64],
+        ws: &mut Workspace,
+    ) -> Result<(), RitzError> {
         let b = self.basis;
         let p = self.unknowns();
         let q_n = b.nodes.len();
@@ -266,11 +264,7 @@ impl<G: Geometry<N>, const N: usize> SumOfSquares for GeodesicEnds<'_, G, N> {
                 }
             }
         }
-        if ws.r.iter().chain(&ws.jac).all(|v| v.is_finite()) {
-            Ok(())
-        } else {
-            Err(RitzError::NonFinite)
-        }
+        Ok(())
     }
 }
 

@@ -253,17 +253,17 @@ pub fn solve<Sys: System, const M: usize>(
     };
     // The residual at `z` when it is known without a Jacobian (at the start, and from the
     // accepted trial of a line search): a converged point costs no Jacobian.
+    // a point where the residual cannot be evaluated: no residual, infinite norm
+    let unevaluated = |z: Vec<f64>, iterations, e| NewtonReport {
+        z,
+        residual: Vec::new(),
+        norm: f64::INFINITY,
+        iterations,
+        outcome: Outcome::Eval(e),
+    };
     let mut known = match residual_f64(sys, &z) {
         Ok(r) => Some(r),
-        Err(e) => {
-            return Ok(NewtonReport {
-                z,
-                residual: Vec::new(),
-                norm: f64::INFINITY,
-                iterations,
-                outcome: Outcome::Eval(e),
-            })
-        }
+        Err(e) => return Ok(unevaluated(z, iterations, e)),
     };
     loop {
         if let Some(r) = known.take() {
@@ -276,15 +276,7 @@ pub fn solve<Sys: System, const M: usize>(
         }
         let (r, j) = match jacobian::<Sys, M>(sys, &z) {
             Ok(rj) => rj,
-            Err(e) => {
-                return Ok(NewtonReport {
-                    z,
-                    residual: Vec::new(),
-                    norm: f64::INFINITY,
-                    iterations,
-                    outcome: Outcome::Eval(e),
-                })
-            }
+            Err(e) => return Ok(unevaluated(z, iterations, e)),
         };
         if max_norm(&r) < opts.tol {
             return Ok(finish(z, &r, iterations, Outcome::Converged));
