@@ -6,32 +6,19 @@
 //! t_f, T and the cost to 1e-9 relative.
 //!
 //! The splines are solved at a fixed duration (T = 0.15 of the gait period), by the default
-//! search over that one row (one multistart start for six links): the point here is the
-//! geometry, which the two runs share nothing of, not the global search that `swimmer_optima`
-//! checks. Going through the binary also keeps this test from compiling every
-//! geometry a second time.
+//! search over that one row: the point here is the geometry, which the two runs share nothing
+//! of, not the global search that `swimmer_optima` checks. Going through the binary also keeps
+//! this test from compiling every geometry a second time.
 
 use serde_json::Value;
 use std::process::Command;
 
-/// How the splines are searched: the default (the direct landscape of the one fixed-duration
-/// row, then its polish), or for the six-link swimmer one start of the multistart, because the
-/// default's polish does not converge there (see `six_links_emitted_equals_tape`).
-#[derive(Clone, Copy)]
-enum SplineSearch {
-    Default,
-    OneStart,
-}
-
-fn transition(system: &[&str], cost: &str, search: SplineSearch) -> Value {
+fn transition(system: &[&str], cost: &str) -> Value {
     let mut args = vec!["transition"];
     args.extend_from_slice(system);
     args.extend_from_slice(&["--cost", cost, "--start-phase", "0.25", "--samples", "21"]);
     if cost != "path" {
         args.extend_from_slice(&["--duration", "0.15"]);
-        if let SplineSearch::OneStart = search {
-            args.extend_from_slice(&["--search", "multistart", "--tf-starts", "1"]);
-        }
     }
     args.push("--json");
     let out = Command::new(env!("CARGO_BIN_EXE_gaitspline"))
@@ -55,10 +42,10 @@ fn number(v: &Value, key: &str, label: &str) -> f64 {
         .unwrap_or_else(|| panic!("{label}: {key} is not a number: {}", v[key]))
 }
 
-fn check(name: &str, cost: &str, search: SplineSearch) {
+fn check(name: &str, cost: &str) {
     let spec = format!("specs/{name}.toml");
-    let emitted = transition(&["--system", name], cost, search);
-    let tape = transition(&["--spec", &spec], cost, search);
+    let emitted = transition(&["--system", name], cost);
+    let tape = transition(&["--spec", &spec], cost);
     let label = format!("{name} {cost}");
     for (which, tr) in [("emitted", &emitted), ("tape", &tape)] {
         assert_eq!(
@@ -87,39 +74,38 @@ fn check(name: &str, cost: &str, search: SplineSearch) {
     );
 }
 
-fn run_links(links: &str, torque: bool, search: SplineSearch) {
-    check(&format!("{links}_link_viscous"), "path", search);
+fn run_links(links: &str, torque: bool) {
+    check(&format!("{links}_link_viscous"), "path");
     let perfect = format!("{links}_link_perfect");
-    check(&perfect, "acceleration", search);
+    check(&perfect, "acceleration");
     if torque {
-        check(&perfect, "torque", search);
+        check(&perfect, "torque");
     }
 }
 
 #[test]
 fn three_links_emitted_equals_tape() {
-    run_links("three", true, SplineSearch::Default);
+    run_links("three", true);
 }
 
 #[test]
 fn four_links_emitted_equals_tape() {
-    run_links("four", true, SplineSearch::Default);
+    run_links("four", true);
 }
 
 /// Five and six links: path and acceleration. Their torque-optimal transition at this fixed
-/// duration does not converge on either geometry (the shot from the direct solution leaves the
-/// search box, an open problem of the solver); their effort geometry itself is checked against
-/// the tapes bit for bit by `cli_runtime_geometry`.
+/// duration does not converge on either geometry (no partition of the multiple shot from the
+/// direct solution converges: an open problem of the solver); their effort geometry itself is
+/// checked against the tapes bit for bit by `cli_runtime_geometry`.
 #[test]
 fn five_links_emitted_equals_tape() {
-    run_links("five", false, SplineSearch::Default);
+    run_links("five", false);
 }
 
-/// Six links: the default's multiple shot from the direct solution does not converge at this
-/// duration (an open problem of the solver), so one multistart start is used instead.
+/// Six links: path and acceleration, as for five.
 #[test]
 fn six_links_emitted_equals_tape() {
-    run_links("six", false, SplineSearch::OneStart);
+    run_links("six", false);
 }
 
 /// The list above covers every bundled system.

@@ -76,7 +76,8 @@ pub(super) struct Candidate {
     /// The node's unknowns.
     pub(super) z: Vec<f64>,
     /// Interior states `[x, v, p, q]` at `τ = s / S`, s = 1 … S − 1, flat (`4N` each), for a
-    /// multiple shot; `None` for a single shot.
+    /// multiple shot on `S` segments or on any coarser partition whose segment count divides
+    /// `S` ([`super::polish`]); `None` for a single shot.
     pub(super) interior: Option<Vec<f64>>,
 }
 

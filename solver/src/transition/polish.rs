@@ -5,10 +5,21 @@ use super::landscape::Candidate;
 use super::*;
 use crate::shoot::multiple::MultipleShooting;
 
-/// Segments of the multiple shot for a duration `t` of a target gait of period `period`:
-/// one per [`SEGMENT_PERIODS`] of the duration, at least 2, at most [`MAX_SEGMENTS`].
+/// Segments of a candidate's first multiple shot for a duration `t` of a target gait of period
+/// `period`: one per [`SEGMENT_PERIODS`] of the duration, at least 2, at most [`MAX_SEGMENTS`].
 pub(super) fn segments_for(t: f64, period: f64) -> usize {
     ((t / (SEGMENT_PERIODS * period)).ceil() as usize).clamp(2, MAX_SEGMENTS)
+}
+
+/// The finest partition a multiple shot that starts on `first` segments is refined to: `first`
+/// doubled while that stays within [`MAX_SEGMENTS`]. The candidates carry their interior states
+/// on this partition, so every coarser one (a divisor) takes a subset of them.
+pub(super) fn finest_segments(first: usize) -> usize {
+    let mut s = first.max(1);
+    while 2 * s <= MAX_SEGMENTS {
+        s *= 2;
+    }
+    s
 }
 
 /// Newton iterations at most of a multiple shot. From the direct solutions of the demo's
@@ -16,6 +27,10 @@ pub(super) fn segments_for(t: f64, period: f64) -> usize {
 /// not converged by then stagnates (a five-link candidate spent 36 iterations and 0.7 million
 /// right-hand sides failing).
 const MULTIPLE_ITERATIONS: usize = 15;
+
+/// Newton iterations at most of a multiple shot on a partition that can still be refined: a
+/// start that has not converged by then is refined rather than iterated further.
+const COARSE_ITERATIONS: usize = 6;
 
 /// Longest segment of a multiple shot, in target periods.
 const SEGMENT_PERIODS: f64 = 0.15;
@@ -29,6 +44,7 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     setup: &SplineSetup<'_, N>,
     cand: &Candidate,
     interior: &[[[f64; N]; 4]],
+    last: bool,
 ) -> Result<NewtonReport, TransitionError> {
     let mut sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
     sys.tol = loose_tolerances(&setup.opts.ode);
@@ -42,8 +58,19 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     let z0 = MultipleShooting::<G, N>::unknowns(&cand.z, interior);
     let mut o = setup.nopts.clone();
     o.tol = setup.nopts.tol.max(LOOSE_RESIDUAL);
-    o.max_iterations = o.max_iterations.min(MULTIPLE_ITERATIONS);
-    let (rep, _) = newton_then_lm::<_, M>(&ms, &z0, &o)?;
+    o.max_iterations = o.max_iterations.min(if last {
+        MULTIPLE_ITERATIONS
+    } else {
+        COARSE_ITERATIONS
+    });
+    // Levenberg–Marquardt after a failed Newton only on the finest partition: a coarser one
+    // that Newton cannot solve is refined instead
+    let rep = if last {
+        newton_then_lm::<_, M>(&ms, &z0, &o)?.0
+    } else {
+        o.method = Method::Newton;
+        newton::solve::<_, M>(&ms, &z0, &o)?
+    };
     setup.evals.set(setup.evals.get() + sys.rhs_evals());
     Ok(rep)
 }
@@ -60,19 +87,15 @@ pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
         att.tried += 1;
         let start = match cand.interior.as_deref() {
             Some(interior) if !interior.is_empty() => {
-                let rep = multiple_shot::<G, N, M>(sg, setup, cand, &decode::<N>(interior))?;
-                match rep.outcome {
-                    Outcome::Converged => rep.z[..2 * N + 2].to_vec(),
-                    // a multiple shot that could not even be evaluated at its start (a segment
-                    // left the search box): the single shot from the direct costates
-                    Outcome::Eval(_) if rep.iterations == 0 => cand.z.clone(),
-                    // one that iterated and failed: the multiple shot is the better conditioned
-                    // problem, so a single shot from the same data fails too (the demo's one
-                    // such candidate took 24 more iterations to say so)
-                    _ => {
-                        att.iterations += rep.iterations;
-                        continue;
-                    }
+                match refined_multiple_shot::<G, N, M>(
+                    sg,
+                    setup,
+                    cand,
+                    &decode::<N>(interior),
+                    att,
+                )? {
+                    Some(z) => z,
+                    None => continue,
                 }
             }
             _ => cand.z.clone(),
@@ -92,6 +115,48 @@ pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
         );
     }
     Ok(())
+}
+
+/// The candidate's multiple shot on [`segments_for`] segments, and where that fails on twice
+/// as many, up to the finest partition its interior states are on. The leading `2N + 2`
+/// unknowns of the first that converges start the single shot; `None` when every one iterated
+/// and failed (their iterations are counted in `att`).
+///
+/// A longer segment amplifies the error of the direct solution's costates more: on the
+/// six-link perfect-fluid swimmer at a fixed duration of 0.15 P, the two-segment shot from the
+/// direct solution stalls with continuity residuals of 10²–10³, the four-segment one converges
+/// in 4 iterations. Where none could even be evaluated at its start (a segment left the search
+/// box), the single shot from the direct costates is tried instead, as before refinement.
+fn refined_multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    cand: &Candidate,
+    states: &[[[f64; N]; 4]],
+    att: &mut Attempts,
+) -> Result<Option<Vec<f64>>, TransitionError> {
+    let finest = states.len() + 1;
+    let mut segments = segments_for(cand.z[1], setup.to.period).min(finest);
+    let mut evaluated = false;
+    while finest % segments == 0 {
+        let stride = finest / segments;
+        let interior: Vec<[[f64; N]; 4]> = (1..segments).map(|s| states[s * stride - 1]).collect();
+        let last = 2 * segments > finest;
+        let rep = multiple_shot::<G, N, M>(sg, setup, cand, &interior, last)?;
+        match rep.outcome {
+            Outcome::Converged => return Ok(Some(rep.z[..2 * N + 2].to_vec())),
+            Outcome::Eval(_) if rep.iterations == 0 => {}
+            _ => evaluated = true,
+        }
+        att.iterations += rep.iterations;
+        if last {
+            break;
+        }
+        segments *= 2;
+    }
+    // one that iterated and failed: the multiple shot is the better conditioned problem, so a
+    // single shot from the same data fails too (the three-link demo's one such candidate took
+    // 24 more iterations to say so)
+    Ok((!evaluated).then(|| cand.z.clone()))
 }
 
 /// Interior states stored flat (`4N` per state) back as `[x, v, p, q]` blocks.

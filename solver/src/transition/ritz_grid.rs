@@ -312,8 +312,9 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
         let mut z = vec![tfc, tc];
         z.extend_from_slice(&p);
         z.extend_from_slice(&q);
-        // interior states of the direct solution for the multiple shot
-        let segments = super::polish::segments_for(tc, period);
+        // interior states of the direct solution for the multiple shot, on the finest
+        // partition the polish may refine to
+        let segments = super::polish::finest_segments(super::polish::segments_for(tc, period));
         let mut interior = Vec::with_capacity(4 * N * (segments - 1));
         for s in 1..segments {
             let [x, xd, xdd, xddd] = prob.derivatives_at(&c, s as f64 / segments as f64);
