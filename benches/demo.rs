@@ -29,7 +29,7 @@ fn demo_sweep(c: &mut Criterion) {
                 strict: false,
                 replot: false,
             };
-            let summary = run_demo(&args).expect("demo runs");
+            let summary = run_demo::<gaitspline::systems::Generated>(&args).expect("demo runs");
             assert_eq!(summary.transitions.len(), 3 * points);
             summary
         });

@@ -4,7 +4,7 @@
 use crate::cli::LandscapeArgs;
 use crate::demo::landscape_fig::{write_landscape, LandscapePicture, OptimumMark};
 use crate::error::CliError;
-use crate::systems::{visit_selected, SystemMeta, SystemVisitor};
+use crate::systems::{visit_selected, Bundled, SystemMeta, SystemVisitor};
 use crate::transition_cmd::{gait, gaits_for, load_gaits, solver_cost, SCHEMA_VERSION};
 use gaitspline_solver::transition::{
     solve_transition_lanes, Landscape, LocalOptimum, Transition, TransitionOptions,
@@ -158,7 +158,7 @@ impl SystemVisitor for Draw<'_> {
 ///
 /// # Errors
 /// [`CliError`] for bad input or an unwritable output.
-pub fn run(args: &LandscapeArgs) -> Result<(), CliError> {
+pub fn run<B: Bundled>(args: &LandscapeArgs) -> Result<(), CliError> {
     if !(args.start_phase.is_finite() && (0.0..1.0).contains(&args.start_phase)) {
         return Err(CliError::InvalidValue {
             option: "--start-phase",
@@ -178,5 +178,5 @@ pub fn run(args: &LandscapeArgs) -> Result<(), CliError> {
         args,
         gaits: gaits.as_ref(),
     };
-    visit_selected(args.system.as_deref(), args.spec.as_deref(), visitor)
+    visit_selected::<B, _, _>(args.system.as_deref(), args.spec.as_deref(), visitor)
 }

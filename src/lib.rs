@@ -37,14 +37,18 @@ use cli::{Cli, Command};
 #[cfg(feature = "cli")]
 use error::CliError;
 
-/// Run a parsed command line.
+/// Run a parsed command line, with the systems `B` compiled in (the binary's are
+/// [`systems::Generated`]).
+///
+/// Generic so that the geometry × solver instantiations are compiled where `B` is named, once:
+/// in the binary, not in this library or its tests (see [`systems::Bundled`]).
 #[cfg(feature = "cli")]
-pub fn run(cli: Cli) -> Result<(), CliError> {
+pub fn run<B: systems::Bundled>(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Inspect(a) => inspect::run(&a),
-        Command::Transition(a) => transition_cmd::run(&a),
-        Command::Demo(a) => demo::run(&a),
+        Command::Transition(a) => transition_cmd::run::<B>(&a),
+        Command::Demo(a) => demo::run::<B>(&a),
         Command::CodegenStats(a) => codegen_stats::run(&a),
-        Command::Landscape(a) => landscape_cmd::run(&a),
+        Command::Landscape(a) => landscape_cmd::run::<B>(&a),
     }
 }

@@ -5,7 +5,7 @@ use gaitspline::cli::Cli;
 
 fn main() {
     let cli = Cli::parse();
-    match gaitspline::run(cli) {
+    match gaitspline::run::<gaitspline::systems::Generated>(cli) {
         Ok(()) => {}
         Err(e) => {
             eprintln!("error: {e}");

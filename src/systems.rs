@@ -140,18 +140,48 @@ pub fn bundled_spec(name: &str) -> Result<Spec, CliError> {
     frontend::parse(text, path).map_err(spec_error)
 }
 
-/// Visit the system a command names: `--system NAME` (bundled) or `--spec FILE` (derived at run
-/// time); an error when neither is given.
+/// The systems compiled into a command line: a dispatch from a bundled name to its geometry.
+///
+/// The command line is generic over it, and only the binary names the concrete set
+/// ([`Generated`]), so every geometry × solver instantiation is compiled once, in the binary:
+/// neither this library nor its unit tests compile it again. A downstream crate can build its
+/// own command line over its own emitted swimmers the same way.
+pub trait Bundled {
+    /// Call `visitor` with the geometry named `name`; `None` for a name not in the set.
+    fn visit<V: SystemVisitor>(name: &str, visitor: V) -> Option<V::Output>;
+}
+
+/// The bundled swimmers of `gaitspline-generated` (one per spec in `specs/`), each on its
+/// emitted code.
+///
+/// The solver is instantiated with `f64` and one dual type per geometry, which bounds the
+/// compile time whatever the number of shooting unknowns (see [`lanes`]).
+pub enum Generated {}
+
+impl Bundled for Generated {
+    fn visit<V: SystemVisitor>(name: &str, visitor: V) -> Option<V::Output> {
+        let meta = registry::meta(name)?;
+        macro_rules! run {
+            ($ty:path, $n:literal) => {
+                visitor.visit::<$n, { lanes::geodesic($n) }, { lanes::spline($n) }, _>(&meta, &$ty)
+            };
+        }
+        gaitspline_generated::dispatch_system!(name, run)
+    }
+}
+
+/// Visit the system a command names: `--system NAME` (one of `B`) or `--spec FILE` (derived at
+/// run time); an error when neither is given.
 ///
 /// # Errors
 /// [`CliError`] for an unknown system, an unreadable or invalid spec, or no system at all.
-pub fn visit_selected<T, V: SystemVisitor<Output = Result<T, CliError>>>(
+pub fn visit_selected<B: Bundled, T, V: SystemVisitor<Output = Result<T, CliError>>>(
     system: Option<&str>,
     spec: Option<&Path>,
     visitor: V,
 ) -> Result<T, CliError> {
     match (system, spec) {
-        (Some(name), _) => visit_bundled(name, visitor)?,
+        (Some(name), _) => visit_bundled::<B, V>(name, visitor)?,
         (None, Some(path)) => visit_spec(&load_spec(path)?, visitor)?,
         (None, None) => Err(CliError::InvalidValue {
             option: "--system",
@@ -160,19 +190,15 @@ pub fn visit_selected<T, V: SystemVisitor<Output = Result<T, CliError>>>(
     }
 }
 
-/// Visit a bundled system by name, through the generated registry's dispatch: every bundled
-/// system runs on its generated (emitted, allocation-free) code from `gaitspline-generated`.
+/// Visit a bundled system of `B` by name.
 ///
-/// The solver is instantiated with `f64` and one dual type per geometry, which bounds the
-/// compile time whatever the number of shooting unknowns (see [`lanes`]).
-pub fn visit_bundled<V: SystemVisitor>(name: &str, visitor: V) -> Result<V::Output, CliError> {
-    let meta = registry::meta(name).ok_or_else(|| unknown_system(name))?;
-    macro_rules! run {
-        ($ty:path, $n:literal) => {
-            Ok(visitor.visit::<$n, { lanes::geodesic($n) }, { lanes::spline($n) }, _>(&meta, &$ty))
-        };
-    }
-    gaitspline_generated::dispatch_system!(name, run).ok_or_else(|| unknown_system(name))?
+/// # Errors
+/// [`CliError::UnknownSystem`] for a name not in `B`.
+pub fn visit_bundled<B: Bundled, V: SystemVisitor>(
+    name: &str,
+    visitor: V,
+) -> Result<V::Output, CliError> {
+    B::visit(name, visitor).ok_or_else(|| unknown_system(name))
 }
 
 /// The dual-number widths (derivative lanes per Jacobian chunk) the command line compiles each
@@ -243,7 +269,7 @@ mod tests {
             let spec = bundled_spec(name).expect("bundled spec validates");
             let meta = registry::meta(name).expect("registered");
             assert_eq!(meta, meta_of_spec(&spec), "{name}");
-            let (seen, describes, n) = visit_bundled(name, Probe).expect("visit");
+            let (seen, describes, n) = visit_bundled::<Generated, _>(name, Probe).expect("visit");
             assert_eq!(seen, meta, "{name}");
             assert!(
                 describes,
@@ -256,7 +282,7 @@ mod tests {
     #[test]
     fn unknown_systems_name_the_registered_ones() {
         for e in [
-            visit_bundled("no_such_system", Probe).unwrap_err(),
+            visit_bundled::<Generated, _>("no_such_system", Probe).unwrap_err(),
             bundled_spec("no_such_system").unwrap_err(),
         ] {
             let CliError::UnknownSystem { name, known } = &e else {

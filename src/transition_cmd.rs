@@ -2,7 +2,7 @@
 
 use crate::cli::{CostKind, FormulationArg, SearchArg, TransitionArgs};
 use crate::error::CliError;
-use crate::systems::{visit_selected, SystemMeta, SystemVisitor};
+use crate::systems::{visit_selected, Bundled, SystemMeta, SystemVisitor};
 use gaitspline_solver::scenario::transition_poses;
 use gaitspline_solver::transition::{
     solve_transition_lanes, CostKind as SolverCost, FailureReason, Formulation, Landscape,
@@ -301,20 +301,20 @@ fn check_args(a: &TransitionArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Solve the transition described by `args`.
-pub fn solve(args: &TransitionArgs) -> Result<TransitionReport, CliError> {
+/// Solve the transition described by `args`, on a system of `B` or a spec file.
+pub fn solve<B: Bundled>(args: &TransitionArgs) -> Result<TransitionReport, CliError> {
     check_args(args)?;
     let gaits = load_gaits(args.gaits.as_deref())?;
     let visitor = Solve {
         args,
         gaits: gaits.as_ref(),
     };
-    visit_selected(args.system.as_deref(), args.spec.as_deref(), visitor)
+    visit_selected::<B, _, _>(args.system.as_deref(), args.spec.as_deref(), visitor)
 }
 
 /// Run: print the result; a non-converged transition is printed and then reported as exit 1.
-pub fn run(args: &TransitionArgs) -> Result<(), CliError> {
-    let rep = solve(args)?;
+pub fn run<B: Bundled>(args: &TransitionArgs) -> Result<(), CliError> {
+    let rep = solve::<B>(args)?;
     if args.json {
         let text = serde_json::to_string_pretty(&rep).map_err(|e| CliError::Serialize {
             what: "transition".into(),

@@ -17,7 +17,7 @@ pub mod sweep;
 
 use crate::cli::{CostKind, DemoArgs};
 use crate::error::CliError;
-use crate::systems::{visit_bundled, SystemMeta, SystemVisitor};
+use crate::systems::{visit_bundled, Bundled, SystemMeta, SystemVisitor};
 use crate::transition_cmd::gait;
 use figures::{
     BodyPicture, BodySnapshot, GaitTrace, JointSeries, MetricGlyph, ProblemPanel, RunTrace,
@@ -581,8 +581,9 @@ fn check_args(a: &DemoArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Run the demo and return its summary (also written to `args.out_dir()`).
-pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
+/// Run the demo on the swimmers of `B` and return its summary (also written to
+/// `args.out_dir()`).
+pub fn run_demo<B: Bundled>(args: &DemoArgs) -> Result<Summary, CliError> {
     check_args(args)?;
     let clock = Instant::now();
     let out_dir = args.out_dir();
@@ -618,7 +619,7 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
         problems
             .iter()
             .map(|(name, costs)| {
-                visit_bundled(
+                visit_bundled::<B, _>(
                     name,
                     SweepVisitor {
                         costs,
@@ -652,7 +653,7 @@ pub fn run_demo(args: &DemoArgs) -> Result<Summary, CliError> {
         let outcomes: Vec<SystemOutcome> = solved
             .into_iter()
             .map(|(meta, files)| {
-                let view = visit_bundled(
+                let view = visit_bundled::<B, _>(
                     &meta.name,
                     ViewVisitor {
                         gaits: &gaits,
@@ -765,8 +766,8 @@ pub fn pick_body_scenario(outcomes: &[SystemOutcome]) -> Option<(&SystemMeta, &T
 }
 
 /// Run the demo: write the outputs, print the table.
-pub fn run(args: &DemoArgs) -> Result<(), CliError> {
-    let summary = run_demo(args)?;
+pub fn run<B: Bundled>(args: &DemoArgs) -> Result<(), CliError> {
+    let summary = run_demo::<B>(args)?;
     print!(
         "{}",
         output::render_table(&summary.table, summary.wall_seconds)
