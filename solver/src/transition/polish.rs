@@ -12,11 +12,12 @@ pub(super) fn segments_for(t: f64, period: f64) -> usize {
 }
 
 /// The finest partition a multiple shot that starts on `first` segments is refined to: `first`
-/// doubled while that stays within [`MAX_SEGMENTS`]. The candidates carry their interior states
-/// on this partition, so every coarser one (a divisor) takes a subset of them.
+/// doubled at least once and while that stays within [`MAX_REFINED`]. The candidates carry
+/// their interior states on this partition, so every coarser one (a divisor) takes a subset of
+/// them.
 pub(super) fn finest_segments(first: usize) -> usize {
     let mut s = first.max(1);
-    while 2 * s <= MAX_SEGMENTS {
+    while 2 * s <= MAX_REFINED {
         s *= 2;
     }
     s
@@ -34,8 +35,11 @@ const COARSE_ITERATIONS: usize = 6;
 
 /// Longest segment of a multiple shot, in target periods.
 const SEGMENT_PERIODS: f64 = 0.15;
-/// Most segments of a multiple shot.
+/// Most segments of a candidate's first multiple shot.
 pub(super) const MAX_SEGMENTS: usize = 8;
+/// Most segments of a refined multiple shot (a first one on more than half as many is
+/// refined once, to twice its segments).
+const MAX_REFINED: usize = 16;
 
 /// Solve the candidate's multiple shot at the loose tolerances (its report; the leading
 /// `2N + 2` unknowns of a converged `z` are the single shot's).
@@ -125,7 +129,8 @@ pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
 /// A longer segment amplifies the error of the direct solution's costates more: on the
 /// six-link perfect-fluid swimmer at a fixed duration of 0.15 P, the two-segment shot from the
 /// direct solution stalls with continuity residuals of 10²–10³, the four-segment one converges
-/// in 4 iterations. Where none could even be evaluated at its start (a segment left the search
+/// in 4 iterations; on the five-link one's torque transition at t₀ = P / 6 the five-segment
+/// shot stalls at residual 3, the ten-segment one converges in 6. Where none could even be evaluated at its start (a segment left the search
 /// box), the single shot from the direct costates is tried instead, as before refinement.
 fn refined_multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,

@@ -60,9 +60,14 @@ impl Default for RitzOptions {
     }
 }
 
-/// Modes and quadrature nodes (at least) of the family the candidates are re-solved on.
-const FINE_MODES: usize = 16;
-const FINE_NODES: usize = 32;
+/// Modes and quadrature nodes (at least) of the family the candidates are re-solved on. The
+/// polish starts from this solution's third derivatives, so it needs more modes than the cost:
+/// with 16 modes the five-link perfect-fluid torque transition at t₀ = P / 12 starts its
+/// multiple shots with residuals of order 1 and no partition converges; with 32 the
+/// eight-segment shot converges in 3 iterations. On the three-link demo cases 32 modes cost
+/// 1–8 % more geometry evaluations and change no optimum.
+const FINE_MODES: usize = 32;
+const FINE_NODES: usize = 64;
 
 /// The direct problem at `(tf, t)`.
 fn problem<'a, G: Geometry<N>, const N: usize>(
