@@ -1,8 +1,10 @@
 //! The whole demo sweep (`gaitspline demo`: 36 transitions, both three-link swimmers, summary
 //! files; figures off so the figure drawing does not dominate), as one criterion sample.
 //!
-//! `cargo bench --bench demo -- --warm-up-time 1 --measurement-time 2` (each sample takes tens
-//! of seconds; criterion extends the measurement time as needed for its 10 samples).
+//! `cargo bench --bench demo -- --warm-up-time 1 --measurement-time 2` (each sample takes
+//! seconds; criterion extends the measurement time as needed for its 10 samples).
+//! `GAITSPLINE_BENCH_LINKS=N` sweeps the N-link swimmers instead (`demo --links N`),
+//! `GAITSPLINE_BENCH_POINTS=K` takes K start phases instead of 12.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use gaitspline::cli::{DemoArgs, FormulationArg};
@@ -14,12 +16,21 @@ fn demo_sweep(c: &mut Criterion) {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(12);
+    let links: usize = std::env::var("GAITSPLINE_BENCH_LINKS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3);
     let mut group = c.benchmark_group("demo");
     group.sample_size(10);
-    group.bench_function(format!("sweep_{points}_points"), |b| {
+    let id = if links == 3 {
+        format!("sweep_{points}_points")
+    } else {
+        format!("sweep_{links}_links_{points}_points")
+    };
+    group.bench_function(id, |b| {
         b.iter(|| {
             let args = DemoArgs {
-                links: 3,
+                links,
                 out: Some(out.clone()),
                 points,
                 formulation: FormulationArg::WellPosed,
