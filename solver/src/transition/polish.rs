@@ -62,16 +62,13 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     let z0 = MultipleShooting::<G, N>::unknowns(&cand.z, interior);
     let mut o = setup.nopts.clone();
     o.tol = setup.nopts.tol.max(LOOSE_RESIDUAL);
-    o.max_iterations = o.max_iterations.min(if last {
-        MULTIPLE_ITERATIONS
-    } else {
-        COARSE_ITERATIONS
-    });
     // Levenberg–Marquardt after a failed Newton only on the finest partition: a coarser one
     // that Newton cannot solve is refined instead
     let rep = if last {
+        o.max_iterations = o.max_iterations.min(MULTIPLE_ITERATIONS);
         newton_then_lm::<_, M>(&ms, &z0, &o)?.0
     } else {
+        o.max_iterations = o.max_iterations.min(COARSE_ITERATIONS);
         o.method = Method::Newton;
         newton::solve::<_, M>(&ms, &z0, &o)?
     };
@@ -130,8 +127,9 @@ pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
 /// six-link perfect-fluid swimmer at a fixed duration of 0.15 P, the two-segment shot from the
 /// direct solution stalls with continuity residuals of 10²–10³, the four-segment one converges
 /// in 4 iterations; on the five-link one's torque transition at t₀ = P / 6 the five-segment
-/// shot stalls at residual 3, the ten-segment one converges in 6. Where none could even be evaluated at its start (a segment left the search
-/// box), the single shot from the direct costates is tried instead, as before refinement.
+/// shot stalls at residual 3, the ten-segment one converges in 6. Where none could even be
+/// evaluated at its start (a segment left the search box), the single shot from the direct
+/// costates is tried instead, as before refinement.
 fn refined_multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
@@ -140,23 +138,21 @@ fn refined_multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     att: &mut Attempts,
 ) -> Result<Option<Vec<f64>>, TransitionError> {
     let finest = states.len() + 1;
-    let mut segments = segments_for(cand.z[1], setup.to.period).min(finest);
+    let first = segments_for(cand.z[1], setup.to.period).min(finest);
+    // the first partition and its doublings; each divides the finest (see `finest_segments`)
+    let partitions = core::iter::successors(Some(first), |&s| (2 * s <= finest).then_some(2 * s))
+        .take_while(|&s| finest % s == 0);
     let mut evaluated = false;
-    while finest % segments == 0 {
+    for segments in partitions {
         let stride = finest / segments;
         let interior: Vec<[[f64; N]; 4]> = (1..segments).map(|s| states[s * stride - 1]).collect();
-        let last = 2 * segments > finest;
-        let rep = multiple_shot::<G, N, M>(sg, setup, cand, &interior, last)?;
+        let rep = multiple_shot::<G, N, M>(sg, setup, cand, &interior, 2 * segments > finest)?;
         match rep.outcome {
             Outcome::Converged => return Ok(Some(rep.z[..2 * N + 2].to_vec())),
             Outcome::Eval(_) if rep.iterations == 0 => {}
             _ => evaluated = true,
         }
         att.iterations += rep.iterations;
-        if last {
-            break;
-        }
-        segments *= 2;
     }
     // one that iterated and failed: the multiple shot is the better conditioned problem, so a
     // single shot from the same data fails too (the three-link demo's one such candidate took
