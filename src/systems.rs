@@ -201,42 +201,9 @@ pub fn visit_bundled<B: Bundled, V: SystemVisitor>(
     B::visit(name, visitor).ok_or_else(|| unknown_system(name))
 }
 
-/// The dual-number widths (derivative lanes per Jacobian chunk) the command line compiles each
-/// bundled geometry with, by shape dimension `n`: one dual type per geometry.
-///
-/// The solver's Jacobians are exact for any width ([`gaitspline_solver::solve_transition_lanes`]
-/// computes them in chunks, and every width gives the same Jacobian to the last bit); the width
-/// only trades run time against compile time. The geodesic has `n + 1` unknowns, the splines
-/// `2n + 2`.
-/// - `n = 2` (the paper's three-link swimmers, 2 600 emitted lines each): `Dual<2>` and the
-///   full spline width `Dual<6>`. The direct grid's Jacobians seed the shape only, so `Dual<2>`
-///   has no idle lane there (BENCHMARKS.md: 4–8 % less time summed over the demo's phases); the
-///   geodesic's shooting Jacobian takes two evaluations.
-/// - `n = 3` (four links, 7 400 lines): `Dual<4>` for both; a spline Jacobian takes two
-///   evaluations.
-/// - `n ≥ 4` (five and six links, 15 000–34 000 lines): `Dual<2>`; Jacobians take
-///   `⌈unknowns / 2⌉` evaluations. Compiling a geometry for a dual type costs time roughly in
-///   proportion to the type's width and the geometry's length, and these two would otherwise
-///   dominate the build.
-pub mod lanes {
-    /// Lanes of the geodesic's Jacobian.
-    pub const fn geodesic(n: usize) -> usize {
-        match n {
-            0 => 1,
-            1 | 2 => n,
-            3 => 4,
-            _ => 2,
-        }
-    }
-    /// Lanes of the splines' Jacobian.
-    pub const fn spline(n: usize) -> usize {
-        match n {
-            0..=2 => 2 * n + 2,
-            3 => 4,
-            _ => 2,
-        }
-    }
-}
+/// The dual-number widths the command line compiles each bundled geometry with (the same
+/// widths `gaitspline-generated` precompiles): see [`gaitspline_codegen::emit::lanes`].
+pub use gaitspline_codegen::emit::lanes;
 
 #[cfg(test)]
 mod tests {

@@ -137,7 +137,9 @@ fn identical<const N: usize>(
     }
 }
 
-fn check_against<const N: usize, G: Geometry<N>>(name: &str, emitted: &G) -> usize {
+/// The tapes of `name` against its emitted code `emitted` at five shapes: `f64` at every level,
+/// and `Dual<M>` (a width the generated crate precompiles) at the effort level.
+fn check_against<const N: usize, const M: usize, G: Geometry<N>>(name: &str, emitted: &G) -> usize {
     let tg = tape::<N>(name);
     let mut checked = 0;
     for s in 0..5 {
@@ -165,10 +167,10 @@ fn check_against<const N: usize, G: Geometry<N>>(name: &str, emitted: &G) -> usi
             &emitted.connection(&r),
             |v| vec![v],
         );
-        // Dual numbers along two directions.
-        let rd: [Dual<2>; N] = std::array::from_fn(|k| {
-            let mut d = Dual::<2>::variable(r[k], k % 2);
-            d.du[1] += 0.5;
+        // Dual numbers along M directions, the last one mixing every joint.
+        let rd: [Dual<M>; N] = std::array::from_fn(|k| {
+            let mut d = Dual::<M>::variable(r[k], k % M);
+            d.du[M - 1] += 0.5;
             d
         });
         let (mut a, mut b) = (GeometryJet::default(), GeometryJet::default());
@@ -180,7 +182,7 @@ fn check_against<const N: usize, G: Geometry<N>>(name: &str, emitted: &G) -> usi
             &b,
             &tg.connection(&rd),
             &emitted.connection(&rd),
-            |v| vec![v.re, v.du[0], v.du[1]],
+            |v| std::iter::once(v.re).chain(v.du).collect(),
         );
         checked += 1;
     }
@@ -225,39 +227,14 @@ fn allocations<const N: usize>(name: &str) -> usize {
 fn main() {
     use gaitspline_generated::*;
     let mut passed = 0;
-    // 1. Interpreted tapes equal the emitted code, every bundled system.
-    assert_eq!(
-        check_against::<2, _>("three_link_viscous", &ThreeLinkViscous),
-        5
-    );
-    assert_eq!(
-        check_against::<2, _>("three_link_perfect", &ThreeLinkPerfect),
-        5
-    );
-    assert_eq!(
-        check_against::<3, _>("four_link_viscous", &FourLinkViscous),
-        5
-    );
-    assert_eq!(
-        check_against::<3, _>("four_link_perfect", &FourLinkPerfect),
-        5
-    );
-    assert_eq!(
-        check_against::<4, _>("five_link_viscous", &FiveLinkViscous),
-        5
-    );
-    assert_eq!(
-        check_against::<4, _>("five_link_perfect", &FiveLinkPerfect),
-        5
-    );
-    assert_eq!(
-        check_against::<5, _>("six_link_viscous", &SixLinkViscous),
-        5
-    );
-    assert_eq!(
-        check_against::<5, _>("six_link_perfect", &SixLinkPerfect),
-        5
-    );
+    // 1. Interpreted tapes equal the emitted code, every bundled system in every dual width
+    // its evaluation is precompiled for.
+    macro_rules! against {
+        ($ty:ident, $n:literal, $m:literal) => {
+            assert_eq!(check_against::<$n, $m, _>($ty.info().name, &$ty), 5);
+        };
+    }
+    for_each_precompiled!(against);
     passed += 1;
 
     // 2. No allocation once warm (the thread-local register files exist).

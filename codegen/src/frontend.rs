@@ -245,6 +245,9 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
                 other,
             });
         }
+        let opts = opts
+            .clone()
+            .with_precompiled_lanes(emit::lanes::precompiled(spec.shape_dim()));
         let g = generate_labelled(&spec, &opts, spec_path.clone())?;
         lib.push_str(&format!(
             "/// `{}`: {} links, {} fluid, {} joint angles (from `{}`).\n#[rustfmt::skip] // prettyplease output, guarded by the drift test\npub mod {};\n",

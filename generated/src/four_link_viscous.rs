@@ -7180,23 +7180,8 @@ impl FourLinkViscous {
         let t211 = t98 * t210;
         a[2][2] = t211;
     }
-}
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, unused_variables, unused_mut)]
-impl ::gaitspline_solver::Geometry<3> for FourLinkViscous {
-    fn info(&self) -> ::gaitspline_solver::SystemInfo<3> {
-        ::gaitspline_solver::SystemInfo {
-            name: "four_link_viscous",
-            links: 4,
-            fluid: ::gaitspline_solver::Fluid::Viscous,
-            joint_limits: ::core::option::Option::Some([
-                [-2.5, 2.5],
-                [-2.5, 2.5],
-                [-2.5, 2.5],
-            ]),
-        }
-    }
-    fn eval<S: ::gaitspline_solver::Scalar>(
-        &self,
+    /// `Geometry::eval` for any scalar.
+    fn eval_generic<S: ::gaitspline_solver::Scalar>(
         r: &[S; 3],
         level: ::gaitspline_solver::Level,
         jet: &mut ::gaitspline_solver::GeometryJet<S, 3>,
@@ -7270,6 +7255,82 @@ impl ::gaitspline_solver::Geometry<3> for FourLinkViscous {
             }
         }
         ::core::result::Result::Ok(())
+    }
+    /// The dual widths whose evaluation is compiled ahead of time, besides `f64`.
+    pub const PRECOMPILED_LANES: [usize; 1] = [4];
+    /// `Geometry::eval` in `f64`, compiled once in the crate that holds this code.
+    pub fn eval_f64(
+        r: &[f64; 3],
+        level: ::gaitspline_solver::Level,
+        jet: &mut ::gaitspline_solver::GeometryJet<f64, 3>,
+    ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
+        Self::eval_generic(r, level, jet)
+    }
+    /// `Geometry::eval` in `Dual<4>`, compiled once in the crate that holds this code.
+    pub fn eval_dual4(
+        r: &[::gaitspline_solver::Dual<4>; 3],
+        level: ::gaitspline_solver::Level,
+        jet: &mut ::gaitspline_solver::GeometryJet<::gaitspline_solver::Dual<4>, 3>,
+    ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
+        Self::eval_generic(r, level, jet)
+    }
+}
+#[allow(clippy::all, clippy::pedantic, clippy::nursery, unused_variables, unused_mut)]
+impl ::gaitspline_solver::Geometry<3> for FourLinkViscous {
+    fn info(&self) -> ::gaitspline_solver::SystemInfo<3> {
+        ::gaitspline_solver::SystemInfo {
+            name: "four_link_viscous",
+            links: 4,
+            fluid: ::gaitspline_solver::Fluid::Viscous,
+            joint_limits: ::core::option::Option::Some([
+                [-2.5, 2.5],
+                [-2.5, 2.5],
+                [-2.5, 2.5],
+            ]),
+        }
+    }
+    fn eval<S: ::gaitspline_solver::Scalar>(
+        &self,
+        r: &[S; 3],
+        level: ::gaitspline_solver::Level,
+        jet: &mut ::gaitspline_solver::GeometryJet<S, 3>,
+    ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
+        if S::LANES == 0 {
+            match (
+                (r as &dyn ::core::any::Any).downcast_ref::<[f64; 3]>(),
+                (jet as &mut dyn ::core::any::Any)
+                    .downcast_mut::<::gaitspline_solver::GeometryJet<f64, 3>>(),
+            ) {
+                (::core::option::Option::Some(r), ::core::option::Option::Some(jet)) => {
+                    Self::eval_f64(r, level, jet)
+                }
+                _ => {
+                    ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
+                        lanes: S::LANES,
+                    })
+                }
+            }
+        } else if S::LANES == 4 {
+            match (
+                (r as &dyn ::core::any::Any)
+                    .downcast_ref::<[::gaitspline_solver::Dual<4>; 3]>(),
+                (jet as &mut dyn ::core::any::Any)
+                    .downcast_mut::<
+                        ::gaitspline_solver::GeometryJet<::gaitspline_solver::Dual<4>, 3>,
+                    >(),
+            ) {
+                (::core::option::Option::Some(r), ::core::option::Option::Some(jet)) => {
+                    Self::eval_dual4(r, level, jet)
+                }
+                _ => {
+                    ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
+                        lanes: S::LANES,
+                    })
+                }
+            }
+        } else {
+            Self::eval_generic(r, level, jet)
+        }
     }
     fn connection<S: ::gaitspline_solver::Scalar>(&self, r: &[S; 3]) -> [[S; 3]; 3] {
         let mut a = [[S::zero(); 3]; 3];

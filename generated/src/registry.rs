@@ -128,6 +128,26 @@ macro_rules! for_each_system {
     };
 }
 
+/// Invoke `$m!(Type, N, M)` once per bundled system and dual width `M` that its evaluation is
+/// precompiled for (`Type::PRECOMPILED_LANES`: the widths of `gaitspline_codegen::emit::lanes`
+/// for its dimension; `f64` is always precompiled too), in [`NAMES`](crate::registry::NAMES)
+/// order.
+#[macro_export]
+macro_rules! for_each_precompiled {
+    ($m:ident) => {
+        $m!(ThreeLinkPerfect, 2, 2);
+        $m!(ThreeLinkPerfect, 2, 6);
+        $m!(ThreeLinkViscous, 2, 2);
+        $m!(ThreeLinkViscous, 2, 6);
+        $m!(FourLinkPerfect, 3, 4);
+        $m!(FourLinkViscous, 3, 4);
+        $m!(FiveLinkPerfect, 4, 2);
+        $m!(FiveLinkViscous, 4, 2);
+        $m!(SixLinkPerfect, 5, 2);
+        $m!(SixLinkViscous, 5, 2);
+    };
+}
+
 /// Dispatch a name to a bundled system: `dispatch_system!(name, cb)` is the expression
 /// `Some(cb!(path::to::Type, N))` when `name` (a `&str`) names a bundled system and `None`
 /// otherwise, with `N` the shape dimension as a literal, so `cb` can choose by its arms which

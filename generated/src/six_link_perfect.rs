@@ -33472,25 +33472,8 @@ impl SixLinkPerfect {
         let t481 = t221 * t480;
         a[2][4] = t481;
     }
-}
-#[allow(clippy::all, clippy::pedantic, clippy::nursery, unused_variables, unused_mut)]
-impl ::gaitspline_solver::Geometry<5> for SixLinkPerfect {
-    fn info(&self) -> ::gaitspline_solver::SystemInfo<5> {
-        ::gaitspline_solver::SystemInfo {
-            name: "six_link_perfect",
-            links: 6,
-            fluid: ::gaitspline_solver::Fluid::Perfect,
-            joint_limits: ::core::option::Option::Some([
-                [-2.5, 2.5],
-                [-2.5, 2.5],
-                [-2.5, 2.5],
-                [-2.5, 2.5],
-                [-2.5, 2.5],
-            ]),
-        }
-    }
-    fn eval<S: ::gaitspline_solver::Scalar>(
-        &self,
+    /// `Geometry::eval` for any scalar.
+    fn eval_generic<S: ::gaitspline_solver::Scalar>(
         r: &[S; 5],
         level: ::gaitspline_solver::Level,
         jet: &mut ::gaitspline_solver::GeometryJet<S, 5>,
@@ -33564,6 +33547,84 @@ impl ::gaitspline_solver::Geometry<5> for SixLinkPerfect {
             }
         }
         ::core::result::Result::Ok(())
+    }
+    /// The dual widths whose evaluation is compiled ahead of time, besides `f64`.
+    pub const PRECOMPILED_LANES: [usize; 1] = [2];
+    /// `Geometry::eval` in `f64`, compiled once in the crate that holds this code.
+    pub fn eval_f64(
+        r: &[f64; 5],
+        level: ::gaitspline_solver::Level,
+        jet: &mut ::gaitspline_solver::GeometryJet<f64, 5>,
+    ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
+        Self::eval_generic(r, level, jet)
+    }
+    /// `Geometry::eval` in `Dual<2>`, compiled once in the crate that holds this code.
+    pub fn eval_dual2(
+        r: &[::gaitspline_solver::Dual<2>; 5],
+        level: ::gaitspline_solver::Level,
+        jet: &mut ::gaitspline_solver::GeometryJet<::gaitspline_solver::Dual<2>, 5>,
+    ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
+        Self::eval_generic(r, level, jet)
+    }
+}
+#[allow(clippy::all, clippy::pedantic, clippy::nursery, unused_variables, unused_mut)]
+impl ::gaitspline_solver::Geometry<5> for SixLinkPerfect {
+    fn info(&self) -> ::gaitspline_solver::SystemInfo<5> {
+        ::gaitspline_solver::SystemInfo {
+            name: "six_link_perfect",
+            links: 6,
+            fluid: ::gaitspline_solver::Fluid::Perfect,
+            joint_limits: ::core::option::Option::Some([
+                [-2.5, 2.5],
+                [-2.5, 2.5],
+                [-2.5, 2.5],
+                [-2.5, 2.5],
+                [-2.5, 2.5],
+            ]),
+        }
+    }
+    fn eval<S: ::gaitspline_solver::Scalar>(
+        &self,
+        r: &[S; 5],
+        level: ::gaitspline_solver::Level,
+        jet: &mut ::gaitspline_solver::GeometryJet<S, 5>,
+    ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
+        if S::LANES == 0 {
+            match (
+                (r as &dyn ::core::any::Any).downcast_ref::<[f64; 5]>(),
+                (jet as &mut dyn ::core::any::Any)
+                    .downcast_mut::<::gaitspline_solver::GeometryJet<f64, 5>>(),
+            ) {
+                (::core::option::Option::Some(r), ::core::option::Option::Some(jet)) => {
+                    Self::eval_f64(r, level, jet)
+                }
+                _ => {
+                    ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
+                        lanes: S::LANES,
+                    })
+                }
+            }
+        } else if S::LANES == 2 {
+            match (
+                (r as &dyn ::core::any::Any)
+                    .downcast_ref::<[::gaitspline_solver::Dual<2>; 5]>(),
+                (jet as &mut dyn ::core::any::Any)
+                    .downcast_mut::<
+                        ::gaitspline_solver::GeometryJet<::gaitspline_solver::Dual<2>, 5>,
+                    >(),
+            ) {
+                (::core::option::Option::Some(r), ::core::option::Option::Some(jet)) => {
+                    Self::eval_dual2(r, level, jet)
+                }
+                _ => {
+                    ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
+                        lanes: S::LANES,
+                    })
+                }
+            }
+        } else {
+            Self::eval_generic(r, level, jet)
+        }
     }
     fn connection<S: ::gaitspline_solver::Scalar>(&self, r: &[S; 5]) -> [[S; 5]; 3] {
         let mut a = [[S::zero(); 5]; 3];

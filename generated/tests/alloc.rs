@@ -1,5 +1,6 @@
-//! Evaluating every generated quantity allocates nothing: all levels, `f64` and dual numbers,
-//! and the local connection, for every bundled system.
+//! Evaluating every generated quantity allocates nothing: all levels, `f64` and every
+//! precompiled dual width, and the local connection, for every bundled system; and the generic
+//! code that other scalar types instantiate, on one system.
 //!
 //! Runs without the test harness (`harness = false`) on the main thread only, so the
 //! process-wide counter of `stats_alloc` sees nothing but the code under test.
@@ -40,19 +41,18 @@ fn exercise<S: Scalar, G: Geometry<N>, const N: usize>(sys: &G, r: [S; N]) -> us
     })
 }
 
-fn check<G: Geometry<N>, const N: usize>(sys: G) -> Result<(), String> {
+/// Allocations of `sys` in `f64` and in `Dual<M>`, or a message naming them.
+fn check<G: Geometry<N>, const N: usize, const M: usize>(sys: &G) -> Result<(), String> {
     let r: [f64; N] = core::array::from_fn(|k| 0.3 - 0.2 * k as f64);
-    let rd: [Dual<N>; N] = core::array::from_fn(|k| Dual::variable(r[k], k));
-    let a = exercise(&sys, r);
-    let b = exercise(&sys, rd);
+    let rd: [Dual<M>; N] = core::array::from_fn(|k| Dual::variable(r[k], k % M));
+    let a = exercise(sys, r);
+    let b = exercise(sys, rd);
     let name = sys.info().name;
     if a + b == 0 {
-        println!("{name}: no allocations (f64 and Dual<{N}>)");
+        println!("{name}: no allocations (f64 and Dual<{M}>)");
         Ok(())
     } else {
-        Err(format!(
-            "{name}: {a} allocations in f64, {b} with dual numbers"
-        ))
+        Err(format!("{name}: {a} allocations in f64, {b} in Dual<{M}>"))
     }
 }
 
@@ -60,14 +60,19 @@ fn main() {
     // warm up anything lazily initialized by the runtime (stdout) before counting
     println!("counting allocations of generated geometry evaluation");
     let mut failures: Vec<String> = Vec::new();
-    macro_rules! check_system {
-        ($ty:ident, $spec:literal, $n:literal) => {
-            if let Err(e) = check($ty) {
+    // Every precompiled scalar of every system (what the command line runs) ...
+    macro_rules! check_precompiled {
+        ($ty:ident, $n:literal, $m:literal) => {
+            if let Err(e) = check::<_, $n, $m>(&$ty) {
                 failures.push(e);
             }
         };
     }
-    for_each_system!(check_system);
+    for_each_precompiled!(check_precompiled);
+    // ... and the generic code that any other scalar instantiates.
+    if let Err(e) = check::<_, 2, 3>(&ThreeLinkPerfect) {
+        failures.push(format!("{e} (generic code)"));
+    }
     if !failures.is_empty() {
         eprintln!("{}", failures.join("\n"));
         std::process::exit(1);

@@ -483,16 +483,27 @@ fn non_finite_shapes_are_typed_errors_not_panics() {
 
 /// Dual numbers through the emitted code give the derivatives of every quantity (what the
 /// shooting solver's sensitivities rely on): compared with central differences in `f64`.
-fn duals_match_finite_differences<G: Geometry<N>, const N: usize>(sys: G, seed: u64) {
-    use gaitspline_solver::Dual;
+fn duals_match_finite_differences<G: Geometry<N>, const N: usize, const M: usize>(
+    sys: G,
+    seed: u64,
+) {
+    use gaitspline_solver::{Dual, Scalar};
     let mut rng = Lcg(seed);
     for _ in 0..4 {
         let r: [f64; N] = rng.shape(-1.2, 1.2);
-        let rd: [Dual<N>; N] = core::array::from_fn(|k| Dual::variable(r[k], k));
-        let mut jd = GeometryJet::<Dual<N>, N>::default();
-        sys.eval(&rd, Level::Effort, &mut jd).expect("dual eval");
-        let ad = sys.connection(&rd);
         for k in 0..N {
+            // direction k in lane k mod M, the other lanes zero
+            let lane = k % M;
+            let rd: [Dual<M>; N] = core::array::from_fn(|i| {
+                if i == k {
+                    Dual::variable(r[i], lane)
+                } else {
+                    Dual::from_f64(r[i])
+                }
+            });
+            let mut jd = GeometryJet::<Dual<M>, N>::default();
+            sys.eval(&rd, Level::Effort, &mut jd).expect("dual eval");
+            let ad = sys.connection(&rd);
             let h = 1e-4;
             let (p, m) = (
                 jet(&sys, &shifted(&r, k, h)),
@@ -504,27 +515,27 @@ fn duals_match_finite_differences<G: Geometry<N>, const N: usize>(sys: G, seed: 
             );
             let (fp, fm, fp2, fm2) = (flat(&p), flat(&m), flat(&p2), flat(&m2));
             let du: [Vec<f64>; 6] = [
-                jd.g.iter().flatten().map(|x| x.du[k]).collect(),
-                jd.g_inv.iter().flatten().map(|x| x.du[k]).collect(),
+                jd.g.iter().flatten().map(|x| x.du[lane]).collect(),
+                jd.g_inv.iter().flatten().map(|x| x.du[lane]).collect(),
                 jd.christoffel
                     .iter()
                     .flatten()
                     .flatten()
-                    .map(|x| x.du[k])
+                    .map(|x| x.du[lane])
                     .collect(),
                 jd.riemann
                     .iter()
                     .flatten()
                     .flatten()
                     .flatten()
-                    .map(|x| x.du[k])
+                    .map(|x| x.du[lane])
                     .collect(),
-                jd.h_inv.iter().flatten().map(|x| x.du[k]).collect(),
+                jd.h_inv.iter().flatten().map(|x| x.du[lane]).collect(),
                 jd.nabla_h_inv
                     .iter()
                     .flatten()
                     .flatten()
-                    .map(|x| x.du[k])
+                    .map(|x| x.du[lane])
                     .collect(),
             ];
             for f in 0..6 {
@@ -545,7 +556,7 @@ fn duals_match_finite_differences<G: Geometry<N>, const N: usize>(sys: G, seed: 
                     let fd = (8.0 * (ap[row][c] - am[row][c]) - (ap2[row][c] - am2[row][c]))
                         / (12.0 * h);
                     assert!(
-                        (ad[row][c].du[k] - fd).abs() < 1e-7 * fd.abs().max(1.0),
+                        (ad[row][c].du[lane] - fd).abs() < 1e-7 * fd.abs().max(1.0),
                         "dA/dr{k}"
                     );
                 }
@@ -556,19 +567,34 @@ fn duals_match_finite_differences<G: Geometry<N>, const N: usize>(sys: G, seed: 
 
 #[test]
 fn dual_numbers_differentiate_the_emitted_code() {
-    // every bundled system with two or three joints (larger ones cost compile time here and
-    // are covered by the finite-difference checks of Γ, R and ∇h* in f64)
+    // every bundled system in every dual width it is precompiled for (what the solver runs) ...
     let mut seed = 50;
     macro_rules! check_duals {
-        ($ty:ident, $spec:literal, 2) => {
+        ($ty:ident, $n:literal, $m:literal) => {
             seed += 1;
-            duals_match_finite_differences($ty, seed);
+            duals_match_finite_differences::<_, $n, $m>(gaitspline_generated::$ty, seed);
         };
-        ($ty:ident, $spec:literal, 3) => {
-            seed += 1;
-            duals_match_finite_differences($ty, seed);
-        };
-        ($ty:ident, $spec:literal, $n:literal) => {};
     }
-    for_each_system!(check_duals);
+    for_each_precompiled!(check_duals);
+    // ... and the generic code of a width that is not precompiled
+    duals_match_finite_differences::<_, 2, 3>(ThreeLinkViscous, 99);
+}
+
+#[test]
+fn each_type_lists_the_widths_the_registry_precompiles() {
+    let mut listed: Vec<(&str, usize)> = Vec::new();
+    macro_rules! collect {
+        ($ty:ident, $n:literal, $m:literal) => {
+            listed.push((gaitspline_generated::$ty.info().name, $m));
+        };
+    }
+    for_each_precompiled!(collect);
+    let mut declared: Vec<(&str, usize)> = Vec::new();
+    macro_rules! declared {
+        ($ty:ident, $spec:literal, $n:literal) => {
+            declared.extend(<gaitspline_generated::$ty>::PRECOMPILED_LANES.iter().map(|&m| ($spec, m)));
+        };
+    }
+    for_each_system!(declared);
+    assert_eq!(listed, declared);
 }

@@ -133,6 +133,7 @@ impl<const M: usize> Neg for Dual<M> {
 }
 
 impl<const M: usize> Scalar for Dual<M> {
+    const LANES: usize = M;
     #[inline]
     fn from_f64(x: f64) -> Self {
         Self::constant(x)

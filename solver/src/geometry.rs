@@ -130,6 +130,13 @@ pub enum GeometryError {
         /// The pivot's value.
         value: f64,
     },
+    /// A scalar type declared [`Scalar::LANES`] = `lanes`, the number of lanes of a type that
+    /// this geometry was compiled for, but is not that type (a mistaken `Scalar` impl).
+    #[error("the scalar type declares {lanes} derivative lanes but is not the type with that many that this geometry was compiled for")]
+    ScalarType {
+        /// The declared number of lanes.
+        lanes: usize,
+    },
     /// A non-finite number (NaN or infinity) appeared, e.g. from a non-finite shape.
     #[error("non-finite value in {quantity} at the shape")]
     NonFinite {

@@ -22,6 +22,15 @@ pub trait Scalar:
     + MulAssign
     + 'static
 {
+    /// The number of derivative lanes: `0` for `f64`, `M` for [`crate::Dual<M>`], and
+    /// [`usize::MAX`] (the default) for any other scalar type.
+    ///
+    /// Emitted geometries compiled ahead of time for chosen scalars (the bundled swimmers of
+    /// `gaitspline-generated`) branch on it: the comparison is a constant in every
+    /// instantiation, so the compiler keeps only the branch that calls the precompiled
+    /// function, and the generic code is instantiated only for the other types. A type that
+    /// claims a value it does not have gets [`crate::GeometryError::ScalarType`] from them.
+    const LANES: usize = usize::MAX;
     /// A constant.
     fn from_f64(x: f64) -> Self;
     /// The real part (the value itself for `f64`).
@@ -71,6 +80,7 @@ pub trait Scalar:
 }
 
 impl Scalar for f64 {
+    const LANES: usize = 0;
     #[inline]
     fn from_f64(x: f64) -> Self {
         x

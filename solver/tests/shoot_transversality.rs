@@ -53,7 +53,8 @@ fn fixed(kind: SplineKind, t0: f64, t: f64, tf: f64, z0: Option<&[f64]>) -> Fixe
             z
         }
         None => {
-            let (p, q) = hermite_costates(&ClosedForm, kind, &x0, &v0, &to, tf, t).unwrap();
+            let (p, q) =
+                hermite_costates::<_, 2, 1>(&ClosedForm, kind, &x0, &v0, &to, tf, t).unwrap();
             [vec![tf, t], p.to_vec(), q.to_vec()].concat()
         }
     };

@@ -5,6 +5,7 @@
 //! straight-line SSA code, split into parts of at most [`EmitOptions::max_instructions_per_fn`]
 //! instructions. The file contains no inner attributes, so it can be `include!`d.
 
+pub mod lanes;
 pub mod literal;
 mod optimize;
 pub mod registry;
@@ -29,6 +30,12 @@ pub struct EmitOptions {
     pub max_instructions_per_fn: usize,
     /// How the spec is named in the header; `None`: the spec file's name.
     pub spec_label: Option<String>,
+    /// Scalars whose geometry evaluation is compiled ahead of time, in the crate that holds the
+    /// emitted code: `None` (the default) emits generic code only, which every crate that
+    /// evaluates it compiles for its own scalars; `Some(lanes)` also emits `eval_f64` and one
+    /// `eval_dual{m}` per dual width `m` in `lanes`, to which `Geometry::eval` dispatches at
+    /// compile time (`docs/codegen.md`, "Precompiled scalars").
+    pub precompiled_lanes: Option<Vec<usize>>,
 }
 
 impl Default for EmitOptions {
@@ -37,6 +44,7 @@ impl Default for EmitOptions {
             solver_path: "::gaitspline_solver".to_string(),
             max_instructions_per_fn: 1500,
             spec_label: None,
+            precompiled_lanes: None,
         }
     }
 }
@@ -55,6 +63,15 @@ impl EmitOptions {
     /// Name the spec `label` in the header.
     pub fn with_spec_label(mut self, label: impl Into<String>) -> Self {
         self.spec_label = Some(label.into());
+        self
+    }
+    /// Compile the evaluation in `f64` and in `Dual<m>` for each `m` of `lanes` ahead of time
+    /// (see [`EmitOptions::precompiled_lanes`]); the widths are sorted and deduplicated.
+    pub fn with_precompiled_lanes(mut self, lanes: impl IntoIterator<Item = usize>) -> Self {
+        let mut v: Vec<usize> = lanes.into_iter().collect();
+        v.sort_unstable();
+        v.dedup();
+        self.precompiled_lanes = Some(v);
         self
     }
 }
@@ -110,6 +127,12 @@ pub enum EmitError {
         name: String,
         /// What it names.
         what: &'static str,
+    },
+    /// A precompiled dual width is zero (`f64` is always precompiled with the duals).
+    #[error("precompiled dual width {lanes} is not at least 1")]
+    Lanes {
+        /// The width.
+        lanes: usize,
     },
     /// A joint limit is not finite.
     #[error("joint limit {value} of joint {joint} is not finite")]
@@ -246,6 +269,9 @@ pub fn emit_system(
     }
     let docs: Vec<TokenStream> = docs.iter().map(|d| quote!(#[doc = #d])).collect();
 
+    let (dispatch, precompiled) =
+        precompiled_eval(opts.precompiled_lanes.as_deref(), &solver, &nl)?;
+
     let file = quote! {
         #(#docs)*
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -260,21 +286,9 @@ pub fn emit_system(
             }
 
             #(#items)*
-        }
 
-        #[allow(clippy::all, clippy::pedantic, clippy::nursery, unused_variables, unused_mut)]
-        impl #solver::Geometry<#nl> for #ty {
-            fn info(&self) -> #solver::SystemInfo<#nl> {
-                #solver::SystemInfo {
-                    name: #name,
-                    links: #links,
-                    fluid: #fluid,
-                    joint_limits: #limits,
-                }
-            }
-
-            fn eval<S: #solver::Scalar>(
-                &self,
+            /// `Geometry::eval` for any scalar.
+            fn eval_generic<S: #solver::Scalar>(
                 r: &[S; #nl],
                 level: #solver::Level,
                 jet: &mut #solver::GeometryJet<S, #nl>,
@@ -330,6 +344,30 @@ pub fn emit_system(
                 ::core::result::Result::Ok(())
             }
 
+
+            #precompiled
+        }
+
+        #[allow(clippy::all, clippy::pedantic, clippy::nursery, unused_variables, unused_mut)]
+        impl #solver::Geometry<#nl> for #ty {
+            fn info(&self) -> #solver::SystemInfo<#nl> {
+                #solver::SystemInfo {
+                    name: #name,
+                    links: #links,
+                    fluid: #fluid,
+                    joint_limits: #limits,
+                }
+            }
+
+            fn eval<S: #solver::Scalar>(
+                &self,
+                r: &[S; #nl],
+                level: #solver::Level,
+                jet: &mut #solver::GeometryJet<S, #nl>,
+            ) -> ::core::result::Result<(), #solver::GeometryError> {
+                #dispatch
+            }
+
             fn connection<S: #solver::Scalar>(&self, r: &[S; #nl]) -> [[S; #nl]; 3] {
                 let mut a = [[S::zero(); #nl]; 3];
                 #c_conn;
@@ -342,6 +380,81 @@ pub fn emit_system(
     })?;
     let body = prettyplease::unparse(&parsed);
     Ok(format!("{}\n{}", header(&meta.spec_label), body))
+}
+
+/// `Geometry::eval`'s body and the precompiled entry points (see
+/// [`EmitOptions::precompiled_lanes`]). With lanes, each precompiled scalar gets a branch on
+/// `S::LANES`, a constant in every instantiation, so the compiler keeps the one branch that calls
+/// the function compiled here and instantiates `eval_generic` only for other scalars; the branch
+/// reaches the concrete types through `Any` (no `unsafe`).
+fn precompiled_eval(
+    lanes: Option<&[usize]>,
+    solver: &TokenStream,
+    nl: &Literal,
+) -> Result<(TokenStream, TokenStream), EmitError> {
+    let generic = quote!(Self::eval_generic(r, level, jet));
+    let Some(lanes) = lanes else {
+        return Ok((generic, TokenStream::new()));
+    };
+    if let Some(&lanes) = lanes.iter().find(|&&m| m == 0) {
+        return Err(EmitError::Lanes { lanes });
+    }
+    let scalars: Vec<(usize, TokenStream, proc_macro2::Ident, String)> = std::iter::once((
+        0,
+        quote!(f64),
+        quote::format_ident!("eval_f64"),
+        "`f64`".to_string(),
+    ))
+    .chain(lanes.iter().map(|&m| {
+        let ml = Literal::usize_unsuffixed(m);
+        (
+            m,
+            quote!(#solver::Dual<#ml>),
+            quote::format_ident!("eval_dual{}", m),
+            format!("`Dual<{m}>`"),
+        )
+    }))
+    .collect();
+    let mut fns = Vec::new();
+    let mut branches = Vec::new();
+    for (m, ty, name, label) in &scalars {
+        let doc = format!(
+            " `Geometry::eval` in {label}, compiled once in the crate that holds this code."
+        );
+        fns.push(quote! {
+            #[doc = #doc]
+            pub fn #name(
+                r: &[#ty; #nl],
+                level: #solver::Level,
+                jet: &mut #solver::GeometryJet<#ty, #nl>,
+            ) -> ::core::result::Result<(), #solver::GeometryError> {
+                Self::eval_generic(r, level, jet)
+            }
+        });
+        let ml = Literal::usize_unsuffixed(*m);
+        branches.push(quote! {
+            if S::LANES == #ml {
+                match (
+                    (r as &dyn ::core::any::Any).downcast_ref::<[#ty; #nl]>(),
+                    (jet as &mut dyn ::core::any::Any).downcast_mut::<#solver::GeometryJet<#ty, #nl>>(),
+                ) {
+                    (::core::option::Option::Some(r), ::core::option::Option::Some(jet)) => Self::#name(r, level, jet),
+                    _ => ::core::result::Result::Err(#solver::GeometryError::ScalarType { lanes: S::LANES }),
+                }
+            }
+        });
+    }
+    let count = Literal::usize_unsuffixed(lanes.len());
+    let list = lanes.iter().map(|&m| Literal::usize_unsuffixed(m));
+    let fns = quote! {
+        /// The dual widths whose evaluation is compiled ahead of time, besides `f64`.
+        pub const PRECOMPILED_LANES: [usize; #count] = [#(#list),*];
+        #(#fns)*
+    };
+    let dispatch = quote! {
+        #(#branches else)* { #generic }
+    };
+    Ok((dispatch, fns))
 }
 
 /// The `@generated` header line.

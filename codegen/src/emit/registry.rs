@@ -3,8 +3,9 @@
 //! `--system` list, the generated crate's tests and its benches without a hand-written list.
 //!
 //! The file holds the systems' names, their spec files (compiled in with `include_str!`),
-//! their metadata as `gaitspline_solver::SystemMeta`, and two macros: `for_each_system!`
-//! (one callback per system, for tests and benches) and `dispatch_system!` (a name to the
+//! their metadata as `gaitspline_solver::SystemMeta`, and three macros: `for_each_system!`
+//! (one callback per system, for tests and benches), `for_each_precompiled!` (one per system
+//! and precompiled dual width) and `dispatch_system!` (a name to the
 //! concrete type and its shape dimension as a literal, for a caller that picks per dimension
 //! what to instantiate).
 
@@ -152,6 +153,29 @@ macro_rules! for_each_system {
             e.spec.name,
             e.spec.shape_dim()
         );
+    }
+    s.push_str("    };\n}\n\n");
+
+    s.push_str(
+        "/// Invoke `$m!(Type, N, M)` once per bundled system and dual width `M` that its evaluation is
+/// precompiled for (`Type::PRECOMPILED_LANES`: the widths of `gaitspline_codegen::emit::lanes`
+/// for its dimension; `f64` is always precompiled too), in [`NAMES`](crate::registry::NAMES)
+/// order.
+#[macro_export]
+macro_rules! for_each_precompiled {
+    ($m:ident) => {
+",
+    );
+    for e in entries {
+        for m in super::lanes::precompiled(e.spec.shape_dim()) {
+            let _ = writeln!(
+                s,
+                "        $m!({}, {}, {});",
+                e.spec.type_name(),
+                e.spec.shape_dim(),
+                m
+            );
+        }
     }
     s.push_str("    };\n}\n\n");
 

@@ -38,7 +38,7 @@ pub fn hermite<const N: usize>(
 ///
 /// # Errors
 /// The geometry's error at the start shape.
-pub fn hermite_costates<G: Geometry<N>, const N: usize>(
+pub fn hermite_costates<G: Geometry<N>, const N: usize, const M: usize>(
     geom: &G,
     kind: SplineKind,
     x0: &[f64; N],
@@ -50,7 +50,7 @@ pub fn hermite_costates<G: Geometry<N>, const N: usize>(
     let x1 = target.eval(tf, 0);
     let v1 = target.eval(tf, 1);
     let [x, xd, xdd, xddd] = hermite(x0, v0, &x1, &v1, t_end, 0.0);
-    Ok(covariant_data(geom, kind, &x, &xd, &xdd, &xddd)?)
+    Ok(covariant_data::<G, N, M>(geom, kind, &x, &xd, &xdd, &xddd)?)
 }
 
 /// The spline's covariant data `(p, q)` (the costates) of a coordinate curve through `x` with
@@ -58,7 +58,7 @@ pub fn hermite_costates<G: Geometry<N>, const N: usize>(
 ///
 /// # Errors
 /// Whatever the geometry reports at `x`.
-pub fn covariant_data<G: Geometry<N>, const N: usize>(
+pub fn covariant_data<G: Geometry<N>, const N: usize, const M: usize>(
     geom: &G,
     kind: SplineKind,
     x: &[f64; N],
@@ -67,8 +67,8 @@ pub fn covariant_data<G: Geometry<N>, const N: usize>(
     xddd: &[f64; N],
 ) -> Result<([f64; N], [f64; N]), GeometryError> {
     match kind {
-        SplineKind::Cubic => cubic::initial_data(geom, x, xd, xdd, xddd),
-        SplineKind::Effort => effort::initial_data(geom, x, xd, xdd, xddd),
+        SplineKind::Cubic => cubic::initial_data::<G, N, M>(geom, x, xd, xdd, xddd),
+        SplineKind::Effort => effort::initial_data::<G, N, M>(geom, x, xd, xdd, xddd),
     }
 }
 

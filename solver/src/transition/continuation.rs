@@ -145,7 +145,7 @@ fn fixed_then_free<G: Geometry<N>, const N: usize, const M: usize>(
         return Ok(());
     }
     for (i, st) in starts.iter().enumerate().take(4) {
-        let Some(z0) = setup.hermite_z(sg, st.tf, st.t) else {
+        let Some(z0) = setup.hermite_z::<_, M>(sg, st.tf, st.t) else {
             continue;
         };
         att.tried += 1;
@@ -195,7 +195,7 @@ fn penalty<G: Geometry<N>, const N: usize, const M: usize>(
         (0.02 * setup.to.period, 3.0 * setup.to.period),
     );
     for (i, st) in starts.iter().enumerate().take(3) {
-        let Some(z0) = setup.hermite_z(sg, st.tf, st.t) else {
+        let Some(z0) = setup.hermite_z::<_, M>(sg, st.tf, st.t) else {
             continue;
         };
         att.tried += 1;
@@ -275,7 +275,7 @@ fn homotopy<G: Geometry<N>, const N: usize, const M: usize>(
         .skip(range.start)
         .take(range.len())
     {
-        let Some(z0) = setup.hermite_z(&at(0.0), st.tf, st.t) else {
+        let Some(z0) = setup.hermite_z::<_, M>(&at(0.0), st.tf, st.t) else {
             continue;
         };
         att.tried += 1;

@@ -153,7 +153,7 @@ pub(super) fn lifted(d: &[f64], h: &[f64], tf: f64, t: f64) -> Vec<f64> {
 type HermiteCache = Vec<Vec<Option<Option<Vec<f64>>>>>;
 
 /// The flat (Hermite) unknowns at node `(j, i)`, cached.
-fn hermite_at<G: Geometry<N>, const N: usize>(
+fn hermite_at<G: Geometry<N>, const N: usize, const M: usize>(
     cache: &mut HermiteCache,
     sg: &G,
     setup: &SplineSetup<'_, N>,
@@ -163,7 +163,7 @@ fn hermite_at<G: Geometry<N>, const N: usize>(
     i: usize,
 ) -> Option<Vec<f64>> {
     cache[j][i]
-        .get_or_insert_with(|| setup.hermite_z(sg, tf[i], rows[j]))
+        .get_or_insert_with(|| setup.hermite_z::<_, M>(sg, tf[i], rows[j]))
         .clone()
 }
 
@@ -240,10 +240,10 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
                 let prev2_i = (i as isize - 2 * dir).rem_euclid(n as isize) as usize;
                 // Predictors work on the deviation from the flat (Hermite) solution, D = z − H:
                 // the costates grow like powers of 1/T, the deviation varies smoothly.
-                let h_here = hermite_at(&mut hz, sg, setup, &tf, &rows, j, i);
+                let h_here = hermite_at::<_, N, M>(&mut hz, sg, setup, &tf, &rows, j, i);
                 let dev = |hz: &mut HermiteCache, jj: usize, ii: usize| -> Option<Vec<f64>> {
                     let z = zs[jj][ii].as_ref()?;
-                    let h = hermite_at(hz, sg, setup, &tf, &rows, jj, ii)?;
+                    let h = hermite_at::<_, N, M>(hz, sg, setup, &tf, &rows, jj, ii)?;
                     Some(deviation(z, &h))
                 };
                 let prev = dev(&mut hz, j, prev_i);

@@ -33,7 +33,7 @@ pub(super) fn seed<G: Geometry<N>, const N: usize, const M: usize>(
         s,
     };
     let mut evals = 0;
-    let Some(mut z) = setup.hermite_z(&at(0.0), tf, t) else {
+    let Some(mut z) = setup.hermite_z::<_, M>(&at(0.0), tf, t) else {
         return Ok((None, 0));
     };
     let (mut s, mut ds) = (0.0_f64, 0.25_f64);
@@ -110,7 +110,7 @@ fn march<G: Geometry<N>, const N: usize, const M: usize>(
     let mut d = d0.to_vec();
     let mut last = None;
     for &(tf, t) in path {
-        let Some(h) = setup.hermite_z(sg, tf, t) else {
+        let Some(h) = setup.hermite_z::<_, M>(sg, tf, t) else {
             return Ok(None);
         };
         let mut sys = setup.system(sg, setup.c, Some(t));
@@ -165,7 +165,7 @@ pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
     zs[0] = Some(z);
     for dir in [1_isize, -1] {
         let mut hist: Vec<(Vec<f64>, Vec<f64>)> = Vec::new(); // (deviation, z) of the last nodes
-        if let (Some(z), Some(h)) = (zs[0].clone(), setup.hermite_z(sg, tf0, t)) {
+        if let (Some(z), Some(h)) = (zs[0].clone(), setup.hermite_z::<_, M>(sg, tf0, t)) {
             hist.push((deviation(&z, &h), z));
         }
         for step in 1..n {
@@ -174,7 +174,7 @@ pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
                 break;
             }
             let tfk = tf_at(k);
-            let Some(h) = setup.hermite_z(sg, tfk, t) else {
+            let Some(h) = setup.hermite_z::<_, M>(sg, tfk, t) else {
                 break;
             };
             let d = match hist.as_slice() {

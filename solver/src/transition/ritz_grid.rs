@@ -311,7 +311,9 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
         };
         let prob = problem(sg, setup, &fine, tfc, tc);
         let (acc, jerk) = prob.start_derivatives(&c);
-        let Ok((p, q)) = covariant_data(sg, setup.kind, &setup.x0, &setup.v0, &acc, &jerk) else {
+        let Ok((p, q)) =
+            covariant_data::<_, N, M>(sg, setup.kind, &setup.x0, &setup.v0, &acc, &jerk)
+        else {
             continue;
         };
         let mut z = vec![tfc, tc];
@@ -323,7 +325,7 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
         let mut interior = Vec::with_capacity(4 * N * (segments - 1));
         for s in 1..segments {
             let [x, xd, xdd, xddd] = prob.derivatives_at(&c, s as f64 / segments as f64);
-            let Ok((p, q)) = covariant_data(sg, setup.kind, &x, &xd, &xdd, &xddd) else {
+            let Ok((p, q)) = covariant_data::<_, N, M>(sg, setup.kind, &x, &xd, &xdd, &xddd) else {
                 break;
             };
             for blk in [x, xd, p, q] {

@@ -115,7 +115,7 @@ impl<const N: usize> SplineSetup<'_, N> {
         let mut t = t;
         let mut out = None;
         for _ in 0..=START_SHRINKS {
-            let z = self.hermite_z(geom, tf, t)?;
+            let z = self.hermite_z::<_, M>(geom, tf, t)?;
             let ok = sys.residual(&z, &mut r).is_ok();
             out = Some(z);
             if ok || self.opts.fixed_duration.is_some() {
@@ -127,13 +127,15 @@ impl<const N: usize> SplineSetup<'_, N> {
         out
     }
 
-    pub(super) fn hermite_z<Gm: Geometry<N>>(
+    pub(super) fn hermite_z<Gm: Geometry<N>, const M: usize>(
         &self,
         geom: &Gm,
         tf: f64,
         t: f64,
     ) -> Option<Vec<f64>> {
-        let (p, q) = hermite_costates(geom, self.kind, &self.x0, &self.v0, self.to, tf, t).ok()?;
+        let (p, q) =
+            hermite_costates::<_, N, M>(geom, self.kind, &self.x0, &self.v0, self.to, tf, t)
+                .ok()?;
         let mut z = vec![tf, t];
         z.extend_from_slice(&p);
         z.extend_from_slice(&q);
