@@ -592,7 +592,11 @@ fn each_type_lists_the_widths_the_registry_precompiles() {
     let mut declared: Vec<(&str, usize)> = Vec::new();
     macro_rules! declared {
         ($ty:ident, $spec:literal, $n:literal) => {
-            declared.extend(<gaitspline_generated::$ty>::PRECOMPILED_LANES.iter().map(|&m| ($spec, m)));
+            declared.extend(
+                <gaitspline_generated::$ty>::PRECOMPILED_LANES
+                    .iter()
+                    .map(|&m| ($spec, m)),
+            );
         };
     }
     for_each_system!(declared);

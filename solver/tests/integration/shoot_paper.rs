@@ -9,8 +9,7 @@ use gaitspline_solver::transition::{
     solve_transition, CostKind, FailureReason, Formulation, Status, TransitionOptions,
 };
 
-#[path = "support/reference_gaits.rs"]
-mod reference_gaits;
+use crate::reference_gaits;
 use reference_gaits::reference_gaits as gaits;
 
 #[test]

@@ -16,8 +16,7 @@ use gaitspline_solver::transition::{
 use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar, Tolerances};
 use std::f64::consts::{PI, TAU};
 
-#[path = "support/reference_gaits.rs"]
-mod reference_gaits;
+use crate::reference_gaits;
 use reference_gaits::reference_gaits as gaits;
 
 /// Bump k ∈ {0, 1} at s = t/T: value, d/dt, d²/dt² of sin⁴(πs)·(1 or sin 2πs).

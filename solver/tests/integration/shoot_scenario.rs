@@ -12,8 +12,7 @@ use gaitspline_solver::transition::{
 use gaitspline_solver::{Gait, Geometry, GeometryError, GeometryJet, Level, Scalar, SystemInfo};
 use std::f64::consts::TAU;
 
-#[path = "support/reference_gaits.rs"]
-mod reference_gaits;
+use crate::reference_gaits;
 use reference_gaits::reference_gaits as gaits;
 
 #[test]

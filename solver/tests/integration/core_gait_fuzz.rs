@@ -6,7 +6,7 @@
 use gaitspline_solver::gait::{GaitError, GaitLibrary};
 use proptest::prelude::*;
 
-const BUNDLED: &str = include_str!("../../specs/gaits/three_link.toml");
+const BUNDLED: &str = include_str!("../../../specs/gaits/three_link.toml");
 
 /// A valid file with several harmonics, three joints and an inline gait table.
 const RICH: &str = r#"# three joints

@@ -2,8 +2,7 @@
 //! hence the same iterations and the same optimum, as the full width — only more dual
 //! evaluations. This is what lets a large emitted geometry be compiled for one dual type.
 
-#[path = "support/reference_gaits.rs"]
-mod reference_gaits;
+use crate::reference_gaits;
 
 use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{

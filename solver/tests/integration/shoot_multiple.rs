@@ -13,8 +13,7 @@ use gaitspline_solver::shoot::System;
 use gaitspline_solver::testgeom::ClosedForm;
 use std::cell::Cell;
 
-#[path = "support/reference_gaits.rs"]
-mod reference_gaits;
+use crate::reference_gaits;
 
 fn system<'a>(
     kind: SplineKind,

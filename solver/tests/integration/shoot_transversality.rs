@@ -11,8 +11,7 @@ use gaitspline_solver::transition::{solve_transition, CostKind, Status, Transiti
 use gaitspline_solver::Tolerances;
 use std::cell::Cell;
 
-#[path = "support/reference_gaits.rs"]
-mod reference_gaits;
+use crate::reference_gaits;
 use reference_gaits::reference_gaits as gaits;
 
 struct Fixed {
