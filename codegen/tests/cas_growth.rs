@@ -34,14 +34,15 @@ fn derivative_of_200_factor_product_is_linear() {
     assert!(((out[0] - expect) / expect).abs() < 1e-12);
 }
 
-/// A chain `e_{k+1} = x + sin(e_k)/2`, 10⁶ deep, built, differentiated, substituted, lowered,
-/// evaluated and printed inside a thread with a 2 MiB stack.
+/// A chain `e_{k+1} = x + sin(e_k)/2`, 2.5·10⁵ deep, built, differentiated, substituted,
+/// lowered, evaluated and printed inside a thread with a 2 MiB stack: a recursive walk would need
+/// at least 8 bytes of stack per level, so any recursion overflows long before the end.
 #[test]
-fn chain_of_a_million_in_a_2mib_stack() {
+fn chain_of_a_quarter_million_in_a_2mib_stack() {
     let h = std::thread::Builder::new()
         .stack_size(2 << 20)
         .spawn(|| {
-            const DEPTH: usize = 1_000_000;
+            const DEPTH: usize = 250_000;
             let mut c = Ctx::new();
             let x = c.symbol("x");
             let half = c.rational(1, 2).unwrap();

@@ -136,3 +136,34 @@ fn bundled_spec_generates_with_stats_for_every_quantity() {
     let missing = std::path::Path::new("/nonexistent/spec.toml");
     assert!(frontend::generate_from_path(missing, &EmitOptions::default()).is_err());
 }
+
+#[test]
+fn precompiled_lanes_add_concrete_entry_points_and_reject_zero() {
+    let generic = code(&EmitOptions::default()).expect("emits");
+    assert!(!generic.contains("eval_f64") && !generic.contains("PRECOMPILED_LANES"));
+    assert!(!generic.contains("S::LANES"));
+
+    // unsorted, repeated widths are normalized
+    let opts = EmitOptions::default().with_precompiled_lanes([4, 2, 4]);
+    assert_eq!(opts.precompiled_lanes.as_deref(), Some(&[2, 4][..]));
+    let pre = code(&opts).expect("emits");
+    syn::parse_file(&pre).expect("emitted code parses");
+    for needle in [
+        "pub const PRECOMPILED_LANES: [usize; 2] = [2, 4];",
+        "pub fn eval_f64(",
+        "pub fn eval_dual2(",
+        "pub fn eval_dual4(",
+        "if S::LANES == 0 {",
+        "} else if S::LANES == 2 {",
+        "} else if S::LANES == 4 {",
+        "Self::eval_generic(r, level, jet)",
+        "GeometryError::ScalarType",
+    ] {
+        assert!(pre.contains(needle), "missing `{needle}`");
+    }
+    assert!(!pre.contains("eval_dual3"));
+    assert_eq!(code(&opts).expect("emits"), pre, "deterministic");
+
+    let zero = EmitOptions::default().with_precompiled_lanes([0, 2]);
+    assert_eq!(code(&zero), Err(EmitError::Lanes { lanes: 0 }));
+}

@@ -2,10 +2,10 @@
 //! (so it compiles in a minute, unlike `eval`, which instantiates all eight systems).
 //!
 //! One run measures every level (g + g⁻¹, Γ, R, h* and ∇h*) of `three_link_viscous` and
-//! `three_link_perfect` in `f64` and in each dual width the solver instantiates for two joints:
-//! `Dual<1>` (the effort problem's initial data), `Dual<3>` (geodesic shooting, N + 1),
-//! `Dual<6>` (spline shooting, 2N + 2), plus `Dual<4>` (the figure quoted in issue 10). The
-//! budget of a `K`-lane dual is `1.5 (K + 1)` times the `f64` time of the same level.
+//! `three_link_perfect` in `f64` and in the dual widths `Dual<1>`, `Dual<2>` and `Dual<6>`
+//! (precompiled: the direct grid's and the spline shooting's widths), `Dual<3>` (N + 1) and
+//! `Dual<4>` (the figure quoted in issue 10). The budget of a `K`-lane dual is `1.5 (K + 1)`
+//! times the `f64` time of the same level.
 //!
 //! `cargo bench -p gaitspline-generated --bench dual_ratio -- --warm-up-time 1 --measurement-time 3`
 //!
@@ -60,6 +60,7 @@ fn system<G: Geometry<2>>(c: &mut Criterion, sys: G) {
     let mut group = c.benchmark_group(sys.info().name);
     levels::<f64, _>(&mut group, &sys, "f64", |_, x| x);
     levels::<Dual<1>, _>(&mut group, &sys, "dual1", seed::<1>);
+    levels::<Dual<2>, _>(&mut group, &sys, "dual2", seed::<2>);
     levels::<Dual<3>, _>(&mut group, &sys, "dual3", seed::<3>);
     levels::<Dual<4>, _>(&mut group, &sys, "dual4", seed::<4>);
     levels::<Dual<6>, _>(&mut group, &sys, "dual6", seed::<6>);

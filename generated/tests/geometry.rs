@@ -602,3 +602,72 @@ fn each_type_lists_the_widths_the_registry_precompiles() {
     for_each_system!(declared);
     assert_eq!(listed, declared);
 }
+
+/// A scalar that claims to be `f64` (`LANES = 0`) without being it: the precompiled dispatch
+/// reports it as a typed error rather than misreading its memory or panicking.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Impostor(f64);
+
+macro_rules! impostor_ops {
+    ($($tr:ident $f:ident $op:tt $tra:ident $fa:ident),*) => {$(
+        impl core::ops::$tr for Impostor {
+            type Output = Self;
+            fn $f(self, o: Self) -> Self {
+                Impostor(self.0 $op o.0)
+            }
+        }
+        impl core::ops::$tra for Impostor {
+            fn $fa(&mut self, o: Self) {
+                *self = Impostor(self.0 $op o.0);
+            }
+        }
+    )*};
+}
+impostor_ops!(Add add + AddAssign add_assign, Sub sub - SubAssign sub_assign, Mul mul * MulAssign mul_assign);
+impl core::ops::Div for Impostor {
+    type Output = Self;
+    fn div(self, o: Self) -> Self {
+        Impostor(self.0 / o.0)
+    }
+}
+impl core::ops::Neg for Impostor {
+    type Output = Self;
+    fn neg(self) -> Self {
+        Impostor(-self.0)
+    }
+}
+impl gaitspline_solver::Scalar for Impostor {
+    const LANES: usize = 0;
+    fn from_f64(x: f64) -> Self {
+        Impostor(x)
+    }
+    fn re(self) -> f64 {
+        self.0
+    }
+    fn sin(self) -> Self {
+        Impostor(self.0.sin())
+    }
+    fn cos(self) -> Self {
+        Impostor(self.0.cos())
+    }
+    fn sqrt(self) -> Self {
+        Impostor(self.0.sqrt())
+    }
+    fn powi(self, n: i32) -> Self {
+        Impostor(self.0.powi(n))
+    }
+    fn scale(self, c: f64) -> Self {
+        Impostor(self.0 * c)
+    }
+}
+
+#[test]
+fn a_scalar_claiming_a_precompiled_width_it_lacks_is_a_typed_error() {
+    let r = [Impostor(0.3), Impostor(-0.2)];
+    let mut jet = GeometryJet::<Impostor, 2>::default();
+    let e = ThreeLinkPerfect
+        .eval(&r, Level::Effort, &mut jet)
+        .unwrap_err();
+    assert_eq!(e, gaitspline_solver::GeometryError::ScalarType { lanes: 0 });
+    assert!(e.to_string().contains("0 derivative lanes"), "{e}");
+}

@@ -2,8 +2,8 @@
 //!
 //! Printing is iterative (children before parents in id order) with a memo of child strings that
 //! are released as soon as their last parent has used them. A node whose text would exceed
-//! [`MAX_DISPLAY_LEN`] bytes prints as `…`, and so does everything above it, so a graph 10⁶ deep
-//! (or exponentially large as a tree) prints in bounded memory.
+//! [`MAX_DISPLAY_LEN`] bytes prints as `…`, and so does everything above it, so an arbitrarily deep graph
+//! (or one exponentially large as a tree) prints in bounded memory.
 
 use super::expr::{Ctx, Expr, Node};
 use super::hash::FastMap;

@@ -21,7 +21,7 @@
 //! assert_eq!(out[0], 1.5);
 //! ```
 //!
-//! Invariants: no traversal recurses (graphs 10⁶ deep are fine); ids never decide printed or
+//! Invariants: no traversal recurses (graphs 2.5·10⁵ deep pass in a 2 MiB stack); ids never decide printed or
 //! emitted order; simplification is local and happens at construction only.
 
 mod build;

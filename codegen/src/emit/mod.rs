@@ -1,7 +1,8 @@
 //! Emission: derived stages → one formatted Rust file implementing the solver's `Geometry`.
 //!
 //! Architecture invariants: the output is a pure function of its inputs (same spec, same bytes);
-//! emitted code is generic over `S: Scalar`, allocation-free and panic-free; every tape becomes
+//! emitted code is generic over `S: Scalar` (optionally with concrete entry points for chosen
+//! scalars, [`EmitOptions::precompiled_lanes`]), allocation-free and panic-free; every tape becomes
 //! straight-line SSA code, split into parts of at most [`EmitOptions::max_instructions_per_fn`]
 //! instructions. The file contains no inner attributes, so it can be `include!`d.
 
@@ -34,7 +35,9 @@ pub struct EmitOptions {
     /// emitted code: `None` (the default) emits generic code only, which every crate that
     /// evaluates it compiles for its own scalars; `Some(lanes)` also emits `eval_f64` and one
     /// `eval_dual{m}` per dual width `m` in `lanes`, to which `Geometry::eval` dispatches at
-    /// compile time (`docs/codegen.md`, "Precompiled scalars").
+    /// compile time on `Scalar::LANES`. `regen` precompiles the widths of [`lanes`] for the
+    /// bundled swimmers, so the crates that link `gaitspline-generated` do not compile the
+    /// evaluation again.
     pub precompiled_lanes: Option<Vec<usize>>,
 }
 
