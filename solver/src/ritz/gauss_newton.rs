@@ -124,22 +124,28 @@ pub(super) fn minimize_to<P: SumOfSquares, const M: usize>(
     Ok(v)
 }
 
-/// `JᵀJ` into `ws.normal` and `Jᵀr` into `ws.grad`.
+/// `JᵀJ` into `ws.normal` and `Jᵀr` into `ws.grad`: one pass over the rows of the row-major
+/// Jacobian, each adding its outer product to the lower triangle (contiguous, so the inner loop
+/// vectorizes; a zero entry skips its row of the product), then the upper triangle mirrored.
 fn normal_equations(ws: &mut Workspace, p: usize) {
-    let rows = ws.r.len();
-    for a in 0..p {
-        let mut g = 0.0;
-        for row in 0..rows {
-            g += ws.jac[row * p + a] * ws.r[row];
-        }
-        ws.grad[a] = g;
-        for bcol in 0..=a {
-            let mut s = 0.0;
-            for row in 0..rows {
-                s += ws.jac[row * p + a] * ws.jac[row * p + bcol];
+    let normal = &mut ws.normal[..p * p];
+    normal.fill(0.0);
+    let grad = &mut ws.grad[..p];
+    grad.fill(0.0);
+    for (row, &r) in ws.jac.chunks_exact(p).zip(&ws.r) {
+        for (a, &ja) in row.iter().enumerate() {
+            if ja == 0.0 {
+                continue;
             }
-            ws.normal[a * p + bcol] = s;
-            ws.normal[bcol * p + a] = s;
+            grad[a] += ja * r;
+            for (n, &jb) in normal[a * p..=a * p + a].iter_mut().zip(&row[..=a]) {
+                *n += ja * jb;
+            }
+        }
+    }
+    for a in 0..p {
+        for b in 0..a {
+            normal[b * p + a] = normal[a * p + b];
         }
     }
 }
