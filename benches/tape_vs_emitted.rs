@@ -4,9 +4,9 @@
 //!
 //! `cargo bench --bench tape_vs_emitted -- --warm-up-time 1 --measurement-time 3`
 //!
-//! Benchmark ids are `<system>/<level>/<emitted|tape>`. The emitted code is instantiated in
-//! `f64` only (the generated crate's `eval` bench has every dual width), which keeps this
-//! bench's build short.
+//! Benchmark ids are `<system>/<level>/<emitted|tape>`. The emitted code runs in `f64` only,
+//! through the `eval_f64` the generated crate precompiles (the generated crate's `eval` bench
+//! has the dual widths).
 
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use gaitspline::generated::*;
