@@ -263,7 +263,11 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
             path: PathBuf::from("generated/src").join(format!("{}.rs", g.module_name)),
             contents: g.code,
         });
-        entries.push(RegistryEntry { spec, spec_path });
+        entries.push(RegistryEntry {
+            spec,
+            spec_path,
+            precompiled_lanes: opts.precompiled_lanes.unwrap_or_default(),
+        });
     }
     lib.push('\n');
     lib.push_str(&reexports);

@@ -14696,38 +14696,27 @@ impl ::gaitspline_solver::Geometry<4> for FiveLinkViscous {
         jet: &mut ::gaitspline_solver::GeometryJet<S, 4>,
     ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
         if S::LANES == 0 {
-            match (
-                (r as &dyn ::core::any::Any).downcast_ref::<[f64; 4]>(),
-                (jet as &mut dyn ::core::any::Any)
-                    .downcast_mut::<::gaitspline_solver::GeometryJet<f64, 4>>(),
-            ) {
-                (::core::option::Option::Some(r), ::core::option::Option::Some(jet)) => {
-                    Self::eval_f64(r, level, jet)
-                }
-                _ => {
+            ::gaitspline_solver::eval_precompiled::<
+                S,
+                f64,
+                4,
+            >(r, level, jet, Self::eval_f64)
+                .unwrap_or(
                     ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
                         lanes: S::LANES,
-                    })
-                }
-            }
+                    }),
+                )
         } else if S::LANES == 2 {
-            match (
-                (r as &dyn ::core::any::Any)
-                    .downcast_ref::<[::gaitspline_solver::Dual<2>; 4]>(),
-                (jet as &mut dyn ::core::any::Any)
-                    .downcast_mut::<
-                        ::gaitspline_solver::GeometryJet<::gaitspline_solver::Dual<2>, 4>,
-                    >(),
-            ) {
-                (::core::option::Option::Some(r), ::core::option::Option::Some(jet)) => {
-                    Self::eval_dual2(r, level, jet)
-                }
-                _ => {
+            ::gaitspline_solver::eval_precompiled::<
+                S,
+                ::gaitspline_solver::Dual<2>,
+                4,
+            >(r, level, jet, Self::eval_dual2)
+                .unwrap_or(
                     ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
                         lanes: S::LANES,
-                    })
-                }
-            }
+                    }),
+                )
         } else {
             Self::eval_generic(r, level, jet)
         }

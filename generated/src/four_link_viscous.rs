@@ -7296,38 +7296,27 @@ impl ::gaitspline_solver::Geometry<3> for FourLinkViscous {
         jet: &mut ::gaitspline_solver::GeometryJet<S, 3>,
     ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
         if S::LANES == 0 {
-            match (
-                (r as &dyn ::core::any::Any).downcast_ref::<[f64; 3]>(),
-                (jet as &mut dyn ::core::any::Any)
-                    .downcast_mut::<::gaitspline_solver::GeometryJet<f64, 3>>(),
-            ) {
-                (::core::option::Option::Some(r), ::core::option::Option::Some(jet)) => {
-                    Self::eval_f64(r, level, jet)
-                }
-                _ => {
+            ::gaitspline_solver::eval_precompiled::<
+                S,
+                f64,
+                3,
+            >(r, level, jet, Self::eval_f64)
+                .unwrap_or(
                     ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
                         lanes: S::LANES,
-                    })
-                }
-            }
+                    }),
+                )
         } else if S::LANES == 4 {
-            match (
-                (r as &dyn ::core::any::Any)
-                    .downcast_ref::<[::gaitspline_solver::Dual<4>; 3]>(),
-                (jet as &mut dyn ::core::any::Any)
-                    .downcast_mut::<
-                        ::gaitspline_solver::GeometryJet<::gaitspline_solver::Dual<4>, 3>,
-                    >(),
-            ) {
-                (::core::option::Option::Some(r), ::core::option::Option::Some(jet)) => {
-                    Self::eval_dual4(r, level, jet)
-                }
-                _ => {
+            ::gaitspline_solver::eval_precompiled::<
+                S,
+                ::gaitspline_solver::Dual<4>,
+                3,
+            >(r, level, jet, Self::eval_dual4)
+                .unwrap_or(
                     ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
                         lanes: S::LANES,
-                    })
-                }
-            }
+                    }),
+                )
         } else {
             Self::eval_generic(r, level, jet)
         }

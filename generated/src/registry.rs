@@ -129,9 +129,8 @@ macro_rules! for_each_system {
 }
 
 /// Invoke `$m!(Type, N, M)` once per bundled system and dual width `M` that its evaluation is
-/// precompiled for (`Type::PRECOMPILED_LANES`: the widths of `gaitspline_codegen::emit::lanes`
-/// for its dimension; `f64` is always precompiled too), in [`NAMES`](crate::registry::NAMES)
-/// order.
+/// precompiled for (`Type::PRECOMPILED_LANES`; `f64` is always precompiled too), in
+/// [`NAMES`](crate::registry::NAMES) order.
 #[macro_export]
 macro_rules! for_each_precompiled {
     ($m:ident) => {

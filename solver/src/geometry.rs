@@ -163,3 +163,26 @@ pub trait Geometry<const N: usize> {
     /// Synthetic geometries return zeros.
     fn connection<S: Scalar>(&self, r: &[S; N]) -> [[S; N]; 3];
 }
+
+/// A geometry evaluation compiled for one scalar `T`: `Geometry::eval` without the receiver.
+pub type EvalFn<T, const N: usize> =
+    fn(&[T; N], Level, &mut GeometryJet<T, N>) -> Result<(), GeometryError>;
+
+/// Evaluate with `f`, a geometry evaluation compiled for the scalar `T`, arguments given in `S`:
+/// what an emitted geometry's `Geometry::eval` calls in its branch for a precompiled scalar
+/// (`S::LANES == T::LANES`, a constant in every instantiation). `S` and `T` are the same type
+/// there, and `Any` says so without `unsafe`; `None` when they are not (a `Scalar` impl that
+/// claims another type's [`Scalar::LANES`]), which the emitted code reports as
+/// [`GeometryError::ScalarType`].
+#[inline]
+pub fn eval_precompiled<S: Scalar, T: Scalar, const N: usize>(
+    r: &[S; N],
+    level: Level,
+    jet: &mut GeometryJet<S, N>,
+    f: EvalFn<T, N>,
+) -> Option<Result<(), GeometryError>> {
+    use core::any::Any;
+    let r = (r as &dyn Any).downcast_ref::<[T; N]>()?;
+    let jet = (jet as &mut dyn Any).downcast_mut::<GeometryJet<T, N>>()?;
+    Some(f(r, level, jet))
+}

@@ -20,7 +20,9 @@ pub mod transition;
 
 pub use dual::Dual;
 pub use gait::{DynGait, Gait, GaitError, GaitLibrary};
-pub use geometry::{Fluid, Geometry, GeometryError, GeometryJet, Level, SystemInfo};
+pub use geometry::{
+    eval_precompiled, EvalFn, Fluid, Geometry, GeometryError, GeometryJet, Level, SystemInfo,
+};
 pub use jet::{jet_from_metric_derivatives, sym_inverse};
 pub use ode::{integrate, OdeError, OdeStats, OdeVector, Step, Tolerances};
 pub use scalar::Scalar;

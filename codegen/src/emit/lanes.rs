@@ -38,7 +38,12 @@ pub const fn spline(n: usize) -> usize {
 
 /// The widths to precompile for a shape dimension `n`: both problem kinds', deduplicated.
 pub fn precompiled(n: usize) -> Vec<usize> {
-    let mut v = vec![geodesic(n), spline(n)];
+    normalized([geodesic(n), spline(n)])
+}
+
+/// A list of widths sorted and without repeats (how [`super::EmitOptions`] keeps them).
+pub fn normalized(widths: impl IntoIterator<Item = usize>) -> Vec<usize> {
+    let mut v: Vec<usize> = widths.into_iter().collect();
     v.sort_unstable();
     v.dedup();
     v

@@ -71,10 +71,7 @@ impl EmitOptions {
     /// Compile the evaluation in `f64` and in `Dual<m>` for each `m` of `lanes` ahead of time
     /// (see [`EmitOptions::precompiled_lanes`]); the widths are sorted and deduplicated.
     pub fn with_precompiled_lanes(mut self, lanes: impl IntoIterator<Item = usize>) -> Self {
-        let mut v: Vec<usize> = lanes.into_iter().collect();
-        v.sort_unstable();
-        v.dedup();
-        self.precompiled_lanes = Some(v);
+        self.precompiled_lanes = Some(lanes::normalized(lanes));
         self
     }
 }
@@ -388,8 +385,9 @@ pub fn emit_system(
 /// `Geometry::eval`'s body and the precompiled entry points (see
 /// [`EmitOptions::precompiled_lanes`]). With lanes, each precompiled scalar gets a branch on
 /// `S::LANES`, a constant in every instantiation, so the compiler keeps the one branch that calls
-/// the function compiled here and instantiates `eval_generic` only for other scalars; the branch
-/// reaches the concrete types through `Any` (no `unsafe`).
+/// the function compiled here (through the solver's `eval_precompiled`, which reaches the
+/// concrete type) and instantiates `eval_generic` only for other scalars; a scalar that is not
+/// the type it claims gets `GeometryError::ScalarType`.
 fn precompiled_eval(
     lanes: Option<&[usize]>,
     solver: &TokenStream,
@@ -437,13 +435,9 @@ fn precompiled_eval(
         let ml = Literal::usize_unsuffixed(*m);
         branches.push(quote! {
             if S::LANES == #ml {
-                match (
-                    (r as &dyn ::core::any::Any).downcast_ref::<[#ty; #nl]>(),
-                    (jet as &mut dyn ::core::any::Any).downcast_mut::<#solver::GeometryJet<#ty, #nl>>(),
-                ) {
-                    (::core::option::Option::Some(r), ::core::option::Option::Some(jet)) => Self::#name(r, level, jet),
-                    _ => ::core::result::Result::Err(#solver::GeometryError::ScalarType { lanes: S::LANES }),
-                }
+                #solver::eval_precompiled::<S, #ty, #nl>(r, level, jet, Self::#name).unwrap_or(
+                    ::core::result::Result::Err(#solver::GeometryError::ScalarType { lanes: S::LANES }),
+                )
             }
         });
     }

@@ -20,6 +20,9 @@ pub struct RegistryEntry {
     pub spec: Spec,
     /// Path of the spec file relative to the workspace root (`specs/three_link_perfect.toml`).
     pub spec_path: String,
+    /// The dual widths its module was emitted with precompiled
+    /// ([`super::EmitOptions::precompiled_lanes`]; empty for none).
+    pub precompiled_lanes: Vec<usize>,
 }
 
 fn f64_lit(x: f64, what: &'static str) -> Result<String, EmitError> {
@@ -158,16 +161,15 @@ macro_rules! for_each_system {
 
     s.push_str(
         "/// Invoke `$m!(Type, N, M)` once per bundled system and dual width `M` that its evaluation is
-/// precompiled for (`Type::PRECOMPILED_LANES`: the widths of `gaitspline_codegen::emit::lanes`
-/// for its dimension; `f64` is always precompiled too), in [`NAMES`](crate::registry::NAMES)
-/// order.
+/// precompiled for (`Type::PRECOMPILED_LANES`; `f64` is always precompiled too), in
+/// [`NAMES`](crate::registry::NAMES) order.
 #[macro_export]
 macro_rules! for_each_precompiled {
     ($m:ident) => {
 ",
     );
     for e in entries {
-        for m in super::lanes::precompiled(e.spec.shape_dim()) {
+        for m in &e.precompiled_lanes {
             let _ = writeln!(
                 s,
                 "        $m!({}, {}, {});",

@@ -104,22 +104,9 @@ pub fn initial_data<G: Geometry<N>, const N: usize, const M: usize>(
     xdd: &[f64; N],
     xddd: &[f64; N],
 ) -> Result<([f64; N], [f64; N]), GeometryError> {
-    // The derivative rides in lane 0 of `Dual<M>`, the width the caller compiles the geometry
-    // with anyway; the other lanes stay zero. `Dual<0>` has no lane for it (the solver's entry
-    // points reject zero widths before they get here).
-    if M == 0 {
-        return Err(GeometryError::ScalarType { lanes: 0 });
-    }
-    let mk = |p: &[f64; N], d: &[f64; N]| -> [Dual<M>; N] {
-        core::array::from_fn(|i| {
-            let mut du = [0.0; M];
-            du[0] = d[i];
-            Dual { re: p[i], du }
-        })
-    };
-    let xt = mk(x, xd);
-    let vt = mk(xd, xdd);
-    let at_coord = mk(xdd, xddd);
+    let xt = super::along_lane0::<N, M>(x, xd)?;
+    let vt = super::along_lane0::<N, M>(xd, xdd)?;
+    let at_coord = super::along_lane0::<N, M>(xdd, xddd)?;
     let mut jet = GeometryJet::<Dual<M>, N>::default();
     geom.eval(&xt, Level::Effort, &mut jet)?;
     let acov = super::cubic::covariant_acceleration(&jet, &vt, &at_coord);

@@ -22,6 +22,7 @@ pub mod effort;
 pub mod geodesic;
 pub mod wrap;
 
+use crate::dual::Dual;
 use crate::geometry::{GeometryError, Mat, Tensor3};
 use crate::scalar::Scalar;
 
@@ -180,6 +181,26 @@ pub fn lift<S: Scalar, const N: usize>(x: &[f64; N]) -> [S; N] {
 #[inline]
 pub fn real<S: Scalar, const N: usize>(x: &[S; N]) -> [f64; N] {
     x.map(Scalar::re)
+}
+
+/// The values `p` with the time derivatives `d` in lane 0 of `Dual<M>`, the other lanes zero:
+/// one derivative along a curve, in the width the caller compiles the geometry with anyway.
+///
+/// # Errors
+/// [`GeometryError::ScalarType`] for `M = 0`, which has no lane for it (the solver's entry
+/// points reject zero widths before they get here).
+pub fn along_lane0<const N: usize, const M: usize>(
+    p: &[f64; N],
+    d: &[f64; N],
+) -> Result<[Dual<M>; N], GeometryError> {
+    if M == 0 {
+        return Err(GeometryError::ScalarType { lanes: 0 });
+    }
+    Ok(core::array::from_fn(|i| {
+        let mut du = [0.0; M];
+        du[0] = d[i];
+        Dual { re: p[i], du }
+    }))
 }
 
 #[cfg(test)]
