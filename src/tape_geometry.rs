@@ -599,6 +599,12 @@ impl<const N: usize> Geometry<N> for TapeGeometry<N> {
             Level::Effort => 3,
             Level::Induced => 4,
         }];
+        if S::LANES != usize::MAX && S::LANES > N {
+            // a dual wider than the shape: its Jacobian in `Dual<N>`, then the chain rule
+            return gaitspline_solver::eval_by_jacobian::<S, N, N>(r, level, out, |x, l, o| {
+                self.eval(x, l, o)
+            });
+        }
         let p = &self.program;
         if p.has_f64_form() {
             let r_any: &dyn Any = r;

@@ -15051,6 +15051,12 @@ impl ::gaitspline_solver::Geometry<4> for FiveLinkPerfect {
                         lanes: S::LANES,
                     }),
                 )
+        } else if S::LANES != ::core::primitive::usize::MAX {
+            ::gaitspline_solver::eval_by_jacobian::<
+                S,
+                2,
+                4,
+            >(r, level, jet, Self::eval_dual2)
         } else {
             Self::eval_generic(r, level, jet)
         }

@@ -7257,7 +7257,7 @@ impl FourLinkViscous {
         ::core::result::Result::Ok(())
     }
     /// The dual widths whose evaluation is compiled ahead of time, besides `f64`.
-    pub const PRECOMPILED_LANES: [usize; 1] = [4];
+    pub const PRECOMPILED_LANES: [usize; 1] = [3];
     /// `Geometry::eval` in `f64`, compiled once in the crate that holds this code.
     pub fn eval_f64(
         r: &[f64; 3],
@@ -7266,11 +7266,11 @@ impl FourLinkViscous {
     ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
         Self::eval_generic(r, level, jet)
     }
-    /// `Geometry::eval` in `Dual<4>`, compiled once in the crate that holds this code.
-    pub fn eval_dual4(
-        r: &[::gaitspline_solver::Dual<4>; 3],
+    /// `Geometry::eval` in `Dual<3>`, compiled once in the crate that holds this code.
+    pub fn eval_dual3(
+        r: &[::gaitspline_solver::Dual<3>; 3],
         level: ::gaitspline_solver::Level,
-        jet: &mut ::gaitspline_solver::GeometryJet<::gaitspline_solver::Dual<4>, 3>,
+        jet: &mut ::gaitspline_solver::GeometryJet<::gaitspline_solver::Dual<3>, 3>,
     ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
         Self::eval_generic(r, level, jet)
     }
@@ -7306,17 +7306,23 @@ impl ::gaitspline_solver::Geometry<3> for FourLinkViscous {
                         lanes: S::LANES,
                     }),
                 )
-        } else if S::LANES == 4 {
+        } else if S::LANES == 3 {
             ::gaitspline_solver::eval_precompiled::<
                 S,
-                ::gaitspline_solver::Dual<4>,
+                ::gaitspline_solver::Dual<3>,
                 3,
-            >(r, level, jet, Self::eval_dual4)
+            >(r, level, jet, Self::eval_dual3)
                 .unwrap_or(
                     ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
                         lanes: S::LANES,
                     }),
                 )
+        } else if S::LANES != ::core::primitive::usize::MAX {
+            ::gaitspline_solver::eval_by_jacobian::<
+                S,
+                3,
+                3,
+            >(r, level, jet, Self::eval_dual3)
         } else {
             Self::eval_generic(r, level, jet)
         }

@@ -135,11 +135,9 @@ macro_rules! for_each_system {
 macro_rules! for_each_precompiled {
     ($m:ident) => {
         $m!(ThreeLinkPerfect, 2, 2);
-        $m!(ThreeLinkPerfect, 2, 6);
         $m!(ThreeLinkViscous, 2, 2);
-        $m!(ThreeLinkViscous, 2, 6);
-        $m!(FourLinkPerfect, 3, 4);
-        $m!(FourLinkViscous, 3, 4);
+        $m!(FourLinkPerfect, 3, 3);
+        $m!(FourLinkViscous, 3, 3);
         $m!(FiveLinkPerfect, 4, 2);
         $m!(FiveLinkViscous, 4, 2);
         $m!(SixLinkPerfect, 5, 2);

@@ -32993,6 +32993,12 @@ impl ::gaitspline_solver::Geometry<5> for SixLinkViscous {
                         lanes: S::LANES,
                     }),
                 )
+        } else if S::LANES != ::core::primitive::usize::MAX {
+            ::gaitspline_solver::eval_by_jacobian::<
+                S,
+                2,
+                5,
+            >(r, level, jet, Self::eval_dual2)
         } else {
             Self::eval_generic(r, level, jet)
         }

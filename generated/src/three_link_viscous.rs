@@ -2553,7 +2553,7 @@ impl ThreeLinkViscous {
         ::core::result::Result::Ok(())
     }
     /// The dual widths whose evaluation is compiled ahead of time, besides `f64`.
-    pub const PRECOMPILED_LANES: [usize; 2] = [2, 6];
+    pub const PRECOMPILED_LANES: [usize; 1] = [2];
     /// `Geometry::eval` in `f64`, compiled once in the crate that holds this code.
     pub fn eval_f64(
         r: &[f64; 2],
@@ -2567,14 +2567,6 @@ impl ThreeLinkViscous {
         r: &[::gaitspline_solver::Dual<2>; 2],
         level: ::gaitspline_solver::Level,
         jet: &mut ::gaitspline_solver::GeometryJet<::gaitspline_solver::Dual<2>, 2>,
-    ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
-        Self::eval_generic(r, level, jet)
-    }
-    /// `Geometry::eval` in `Dual<6>`, compiled once in the crate that holds this code.
-    pub fn eval_dual6(
-        r: &[::gaitspline_solver::Dual<6>; 2],
-        level: ::gaitspline_solver::Level,
-        jet: &mut ::gaitspline_solver::GeometryJet<::gaitspline_solver::Dual<6>, 2>,
     ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
         Self::eval_generic(r, level, jet)
     }
@@ -2617,17 +2609,12 @@ impl ::gaitspline_solver::Geometry<2> for ThreeLinkViscous {
                         lanes: S::LANES,
                     }),
                 )
-        } else if S::LANES == 6 {
-            ::gaitspline_solver::eval_precompiled::<
+        } else if S::LANES != ::core::primitive::usize::MAX {
+            ::gaitspline_solver::eval_by_jacobian::<
                 S,
-                ::gaitspline_solver::Dual<6>,
                 2,
-            >(r, level, jet, Self::eval_dual6)
-                .unwrap_or(
-                    ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
-                        lanes: S::LANES,
-                    }),
-                )
+                2,
+            >(r, level, jet, Self::eval_dual2)
         } else {
             Self::eval_generic(r, level, jet)
         }

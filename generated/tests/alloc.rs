@@ -1,6 +1,6 @@
-//! Evaluating every generated quantity allocates nothing: all levels, `f64` and every
-//! precompiled dual width, and the local connection, for every bundled system; and the generic
-//! code that other scalar types instantiate, on one system.
+//! Evaluating every generated quantity allocates nothing: all levels, `f64`, the precompiled
+//! dual width and the full shooting widths served from it by the chain rule, and the local
+//! connection, for every bundled system.
 //!
 //! Runs without the test harness (`harness = false`) on the main thread only, so the
 //! process-wide counter of `stats_alloc` sees nothing but the code under test.
@@ -69,10 +69,22 @@ fn main() {
         };
     }
     for_each_precompiled!(check_precompiled);
-    // ... and the generic code that any other scalar instantiates.
-    if let Err(e) = check::<_, 2, 3>(&ThreeLinkPerfect) {
-        failures.push(format!("{e} (generic code)"));
+    // ... and the full shooting widths of the geodesic and the splines, which reach the
+    // precompiled code through the shape Jacobian and the chain rule.
+    macro_rules! check_chained {
+        ($ty:ident, $spec:literal, $n:literal) => {
+            for e in [
+                check::<_, $n, { $n + 1 }>(&$ty),
+                check::<_, $n, { 2 * $n + 2 }>(&$ty),
+            ]
+            .into_iter()
+            .filter_map(Result::err)
+            {
+                failures.push(format!("{e} (chain rule)"));
+            }
+        };
     }
+    for_each_system!(check_chained);
     if !failures.is_empty() {
         eprintln!("{}", failures.join("\n"));
         std::process::exit(1);

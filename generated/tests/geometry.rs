@@ -576,8 +576,18 @@ fn dual_numbers_differentiate_the_emitted_code() {
         };
     }
     for_each_precompiled!(check_duals);
-    // ... and the generic code of a width that is not precompiled
-    duals_match_finite_differences::<_, 2, 3>(ThreeLinkViscous, 99);
+    // ... and the splines' full shooting width, which reaches the code through the shape
+    // Jacobian and the chain rule (in ⌈N / width⌉ chunks from five links on)
+    macro_rules! check_chained {
+        ($ty:ident, $spec:literal, $n:literal) => {
+            seed += 1;
+            duals_match_finite_differences::<_, $n, { 2 * $n + 2 }>(
+                gaitspline_generated::$ty,
+                seed,
+            );
+        };
+    }
+    for_each_system!(check_chained);
 }
 
 #[test]

@@ -192,6 +192,16 @@ impl<const M: usize> Scalar for Dual<M> {
         self.chain(c - self.re, -1.0)
     }
     #[inline]
+    fn compose(value: f64, grad: &[f64], xs: &[Self]) -> Self {
+        let mut du = [0.0; M];
+        for (&g, x) in grad.iter().zip(xs) {
+            for (d, &e) in du.iter_mut().zip(&x.du) {
+                *d += g * e;
+            }
+        }
+        Self { re: value, du }
+    }
+    #[inline]
     fn f64_div(self, c: f64) -> Self {
         // (c / x)' = −(c / x) x' / x, rounded exactly as the full division `from_f64(c) / x`
         let inv = 1.0 / self.re;

@@ -3,6 +3,7 @@
 //!
 //! The solver depends only on the [`geometry::Geometry`] trait, never on the code generator.
 
+pub mod chain_rule;
 pub mod dual;
 pub mod gait;
 pub mod geometry;
@@ -18,6 +19,7 @@ pub mod system;
 pub mod testgeom;
 pub mod transition;
 
+pub use chain_rule::eval_by_jacobian;
 pub use dual::Dual;
 pub use gait::{DynGait, Gait, GaitError, GaitLibrary};
 pub use geometry::{

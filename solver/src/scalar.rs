@@ -67,6 +67,22 @@ pub trait Scalar:
     fn f64_div(self, c: f64) -> Self {
         Self::from_f64(c) / self
     }
+    /// The chain rule through a map with value `value` and gradient `grad` in the coordinates
+    /// `xs` (`grad.len() == xs.len()`): `value + Σᵢ grad[i] (xs[i] − xs[i].re())`, that is the
+    /// value with the derivative lanes `Σᵢ grad[i] ∂xs[i]`.
+    ///
+    /// How an emitted geometry evaluates a dual width it was not compiled for
+    /// ([`crate::eval_by_jacobian`]): from its Jacobian in the shape. The default is right for
+    /// any first-order scalar (a dual number's lanes are linear); [`crate::Dual`] spells it out
+    /// lane by lane.
+    #[inline]
+    fn compose(value: f64, grad: &[f64], xs: &[Self]) -> Self {
+        let mut s = Self::from_f64(value);
+        for (&g, &x) in grad.iter().zip(xs) {
+            s += (x - Self::from_f64(x.re())).scale(g);
+        }
+        s
+    }
     /// Zero.
     #[inline]
     fn zero() -> Self {
@@ -120,5 +136,9 @@ impl Scalar for f64 {
     #[inline]
     fn f64_div(self, c: f64) -> Self {
         c / self
+    }
+    #[inline]
+    fn compose(value: f64, _grad: &[f64], _xs: &[Self]) -> Self {
+        value
     }
 }

@@ -35,9 +35,11 @@ pub struct EmitOptions {
     /// emitted code: `None` (the default) emits generic code only, which every crate that
     /// evaluates it compiles for its own scalars; `Some(lanes)` also emits `eval_f64` and one
     /// `eval_dual{m}` per dual width `m` in `lanes`, to which `Geometry::eval` dispatches at
-    /// compile time on `Scalar::LANES`. `regen` precompiles the widths of [`lanes`] for the
-    /// bundled swimmers, so the crates that link `gaitspline-generated` do not compile the
-    /// evaluation again.
+    /// compile time on `Scalar::LANES`; every other dual width is evaluated from the shape
+    /// Jacobian in one of them and the chain rule (`gaitspline_solver::eval_by_jacobian`).
+    /// `regen` precompiles the width of [`lanes`] for the bundled swimmers, so the crates that
+    /// link `gaitspline-generated` do not compile the evaluation again, whatever dual widths
+    /// they solve with.
     pub precompiled_lanes: Option<Vec<usize>>,
 }
 
@@ -270,7 +272,7 @@ pub fn emit_system(
     let docs: Vec<TokenStream> = docs.iter().map(|d| quote!(#[doc = #d])).collect();
 
     let (dispatch, precompiled) =
-        precompiled_eval(opts.precompiled_lanes.as_deref(), &solver, &nl)?;
+        precompiled_eval(opts.precompiled_lanes.as_deref(), &solver, n, &nl)?;
 
     let file = quote! {
         #(#docs)*
@@ -386,11 +388,14 @@ pub fn emit_system(
 /// [`EmitOptions::precompiled_lanes`]). With lanes, each precompiled scalar gets a branch on
 /// `S::LANES`, a constant in every instantiation, so the compiler keeps the one branch that calls
 /// the function compiled here (through the solver's `eval_precompiled`, which reaches the
-/// concrete type) and instantiates `eval_generic` only for other scalars; a scalar that is not
-/// the type it claims gets `GeometryError::ScalarType`.
+/// concrete type); every other dual width (a scalar with a finite `S::LANES`) is evaluated
+/// from the shape Jacobian in one precompiled width and the chain rule (the solver's
+/// `eval_by_jacobian`), so `eval_generic` is instantiated only for scalars that are not duals.
+/// A scalar that is not the type it claims gets `GeometryError::ScalarType`.
 fn precompiled_eval(
     lanes: Option<&[usize]>,
     solver: &TokenStream,
+    n: usize,
     nl: &Literal,
 ) -> Result<(TokenStream, TokenStream), EmitError> {
     let generic = quote!(Self::eval_generic(r, level, jet));
@@ -438,6 +443,19 @@ fn precompiled_eval(
                 #solver::eval_precompiled::<S, #ty, #nl>(r, level, jet, Self::#name).unwrap_or(
                     ::core::result::Result::Err(#solver::GeometryError::ScalarType { lanes: S::LANES }),
                 )
+            }
+        });
+    }
+    // Any other dual width: the shape Jacobian in the precompiled width that covers the
+    // shape's `n` directions in the fewest evaluations (the widest up to `n`; the narrowest
+    // above it, if all are wider), then the chain rule.
+    let within = lanes.iter().copied().filter(|&m| m <= n).max();
+    if let Some(m) = within.or_else(|| lanes.iter().copied().min()) {
+        let ml = Literal::usize_unsuffixed(m);
+        let name = quote::format_ident!("eval_dual{}", m);
+        branches.push(quote! {
+            if S::LANES != ::core::primitive::usize::MAX {
+                #solver::eval_by_jacobian::<S, #ml, #nl>(r, level, jet, Self::#name)
             }
         });
     }

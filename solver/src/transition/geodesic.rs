@@ -82,7 +82,8 @@ pub(super) fn solve_geodesic<G: Geometry<N>, const N: usize, const M: usize>(
     let landscape = match &scan_opts {
         Some((lo, direct)) => {
             let (land, candidates) = if *direct {
-                direct_scan::<_, N, M>(&setup, lo, lambda, &geometry_evals)?
+                // the direct Jacobians seed the N shape lanes only
+                direct_scan::<_, N, N>(&setup, lo, lambda, &geometry_evals)?
             } else {
                 scan::<_, N, M>(&setup, lo, lambda, &extra_evals)?
             };

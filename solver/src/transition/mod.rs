@@ -145,10 +145,13 @@ pub fn solve_transition<G: Geometry<N>, const N: usize>(
 /// geodesic's `N + 1` unknowns `(t_f, v₀)` and `MS` for the splines' `2N + 2` unknowns
 /// `(t_f, T, p₀, q₀)`. Each call instantiates the solver once per problem kind.
 ///
-/// The full widths (`MG = N + 1`, `MS = 2N + 2`) give each Jacobian in one dual evaluation.
-/// Smaller widths give the same Jacobian, exactly, by chunked forward mode
-/// (`⌈unknowns / width⌉` evaluations): `MG = MS = K` compiles a geometry for the single dual
-/// type `Dual<K>`, which bounds the compile time of large emitted geometries.
+/// The full widths (`MG = N + 1`, `MS = 2N + 2`) give each Jacobian in one pass. Smaller
+/// widths give the same Jacobian by chunked forward mode (`⌈unknowns / width⌉` passes):
+/// `MG = MS = K` evaluates a generic geometry in the single dual type `Dual<K>` (and the
+/// direct searches in `Dual<N>`, which seed the shape only). Emitted geometries with
+/// precompiled scalars (the bundled swimmers) are compiled for one dual type whatever the
+/// widths: they serve the others through their shape Jacobian
+/// ([`crate::eval_by_jacobian`]), so the full widths cost them no compile time.
 ///
 /// # Errors
 /// As [`solve_transition`]; a width of 0 or above the full width is
@@ -166,7 +169,7 @@ pub fn solve_transition_lanes<G: Geometry<N>, const N: usize, const MG: usize, c
     }
     match (opts.cost, opts.formulation) {
         (CostKind::Path, _) => solve_geodesic::<G, N, MG>(geom, from, t0, to, opts),
-        (_, Formulation::WellPosed) => solve_spline::<G, N, MG, MS>(geom, from, t0, to, opts),
+        (_, Formulation::WellPosed) => solve_spline::<G, N, MS>(geom, from, t0, to, opts),
         (_, Formulation::Paper) => solve_paper::<G, N, MS>(geom, from, t0, to, opts),
     }
 }

@@ -202,7 +202,7 @@ pub(super) fn spline_kind(opts: &TransitionOptions) -> Result<SplineKind, Transi
     })
 }
 
-pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const MG: usize, const M: usize>(
+pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     geom: &G,
     from: &Gait<N>,
     t0: f64,
@@ -221,14 +221,9 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const MG: usize, cons
     let mut att = Attempts::new(to.period);
     let mut landscape = match &opts.search {
         Search::Ritz(ro) => {
+            // the direct Jacobians seed the N shape lanes only
             let (mut land, candidates, geometry_evals) =
-                // the direct Jacobians seed the N shape lanes only (in ⌈N / M⌉ chunks): the
-                // narrower type when it has that many
-                if MG >= N {
-                    ritz_grid::spline_ritz::<_, N, MG>(&sg, &setup, ro)?
-                } else {
-                    ritz_grid::spline_ritz::<_, N, M>(&sg, &setup, ro)?
-                };
+                ritz_grid::spline_ritz::<_, N, N>(&sg, &setup, ro)?;
             att.geometry_evals += geometry_evals;
             polish_candidates::<_, N, M>(&sg, &setup, &candidates, ro.polish, &mut att)?;
             if att.optima.is_empty() {

@@ -1,0 +1,223 @@
+//! A geometry evaluation in any dual width from one compiled width: the shape Jacobian, then
+//! the chain rule.
+//!
+//! Every entry of a [`GeometryJet`] is a function of the shape `r` alone, so its derivative
+//! lanes in any seeding are `Σᵢ ∂entry/∂rᵢ · ∂rᵢ`. The `N` columns `∂entry/∂rᵢ` come from
+//! `⌈N / M⌉` evaluations in `Dual<M>` seeded with the shape's coordinate directions; the lanes
+//! of the caller's scalar are then one small contraction per entry ([`Scalar::compose`]). An
+//! emitted geometry is thus compiled for `f64` and one dual type, and serves a shooting
+//! Jacobian of any width in a single pass: the lanes beyond the shape's `N` cost a contraction,
+//! not a wider evaluation of the whole straight-line code.
+
+use crate::dual::Dual;
+use crate::geometry::{GeometryError, GeometryJet, Level};
+use crate::scalar::Scalar;
+
+/// `Geometry::eval` in the scalar `S` through `f`, the evaluation in `Dual<M>`:
+/// `⌈N / M⌉` shape-seeded evaluations, then [`Scalar::compose`] per filled entry. Entries above
+/// `level` are left untouched, as by `Geometry::eval`. What an emitted geometry's
+/// `Geometry::eval` calls for a dual width it was not compiled for.
+///
+/// The values are those of `f` (bit for bit the `f64` values); the lanes equal a direct
+/// `Dual<K>` evaluation's up to rounding.
+///
+/// # Errors
+/// The first error of `f`.
+pub fn eval_by_jacobian<S: Scalar, const M: usize, const N: usize>(
+    r: &[S; N],
+    level: Level,
+    jet: &mut GeometryJet<S, N>,
+    mut f: impl FnMut(&[Dual<M>; N], Level, &mut GeometryJet<Dual<M>, N>) -> Result<(), GeometryError>,
+) -> Result<(), GeometryError> {
+    let mut part = GeometryJet::<Dual<M>, N>::default();
+    let width = M.max(1);
+    let mut first = 0;
+    while first < N {
+        // shape coordinate j is lane j − first of this chunk (a constant outside 0..M)
+        let seeded: [Dual<M>; N] = core::array::from_fn(|j| {
+            Dual::variable(r[j].re(), j.checked_sub(first).unwrap_or(usize::MAX))
+        });
+        f(&seeded, level, &mut part)?;
+        let end = (first + width).min(N);
+        let xs = &r[first..end];
+        zip_filled(level, &part, jet, |p, q| {
+            let grad = &p.du[..end - first];
+            if first == 0 {
+                *q = S::compose(p.re, grad, xs);
+            } else {
+                *q += S::compose(0.0, grad, xs);
+            }
+        });
+        first = end;
+    }
+    Ok(())
+}
+
+/// Apply `f` to the pairs of entries that `level` fills, in `a` and `b`.
+fn zip_filled<A, B, const N: usize>(
+    level: Level,
+    a: &GeometryJet<A, N>,
+    b: &mut GeometryJet<B, N>,
+    mut f: impl FnMut(&A, &mut B),
+) {
+    let mut pair = |x: &[A], y: &mut [B]| {
+        for (p, q) in x.iter().zip(y) {
+            f(p, q);
+        }
+    };
+    pair(a.g.as_flattened(), b.g.as_flattened_mut());
+    pair(a.g_inv.as_flattened(), b.g_inv.as_flattened_mut());
+    if level.has_christoffel() {
+        pair(
+            a.christoffel.as_flattened().as_flattened(),
+            b.christoffel.as_flattened_mut().as_flattened_mut(),
+        );
+    }
+    if level.has_curvature() {
+        pair(
+            a.riemann.as_flattened().as_flattened().as_flattened(),
+            b.riemann
+                .as_flattened_mut()
+                .as_flattened_mut()
+                .as_flattened_mut(),
+        );
+    }
+    if level.has_induced() {
+        pair(a.h_inv.as_flattened(), b.h_inv.as_flattened_mut());
+        pair(
+            a.nabla_h_inv.as_flattened().as_flattened(),
+            b.nabla_h_inv.as_flattened_mut().as_flattened_mut(),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{EvalFn, Geometry};
+    use crate::testgeom::{ClosedForm, Sphere};
+
+    fn eval_closed_form<S: Scalar>(
+        r: &[S; 2],
+        level: Level,
+        jet: &mut GeometryJet<S, 2>,
+    ) -> Result<(), GeometryError> {
+        ClosedForm.eval(r, level, jet)
+    }
+
+    fn eval_sphere<S: Scalar>(
+        r: &[S; 2],
+        level: Level,
+        jet: &mut GeometryJet<S, 2>,
+    ) -> Result<(), GeometryError> {
+        Sphere.eval(r, level, jet)
+    }
+
+    fn close(a: &GeometryJet<Dual<5>, 2>, b: &GeometryJet<Dual<5>, 2>, level: Level) -> f64 {
+        let mut worst = 0.0_f64;
+        zip_filled(level, a, &mut b.clone(), |p, q| {
+            assert_eq!(p.re, q.re, "values differ");
+            for (x, y) in p.du.iter().zip(q.du) {
+                worst = worst.max((x - y).abs() / (1.0 + y.abs()));
+            }
+        });
+        worst
+    }
+
+    /// Every width's chunks give the lanes of a direct evaluation, at every level, with
+    /// seeds that mix the shape directions.
+    #[test]
+    fn matches_a_direct_evaluation_at_every_level() {
+        matches_direct(
+            &Sphere,
+            eval_sphere::<Dual<1>>,
+            eval_sphere::<Dual<2>>,
+            eval_sphere::<Dual<3>>,
+        );
+        matches_direct(
+            &ClosedForm,
+            eval_closed_form::<Dual<1>>,
+            eval_closed_form::<Dual<2>>,
+            eval_closed_form::<Dual<3>>,
+        );
+    }
+
+    fn matches_direct<G: Geometry<2>>(
+        geom: &G,
+        f1: EvalFn<Dual<1>, 2>,
+        f2: EvalFn<Dual<2>, 2>,
+        f3: EvalFn<Dual<3>, 2>,
+    ) {
+        let r: [Dual<5>; 2] = [
+            Dual {
+                re: 0.4,
+                du: [1.0, -0.5, 0.0, 2.0, 0.3],
+            },
+            Dual {
+                re: -0.9,
+                du: [0.25, 1.0, -3.0, 0.0, 0.7],
+            },
+        ];
+        for level in [
+            Level::Metric,
+            Level::Christoffel,
+            Level::Curvature,
+            Level::Induced,
+            Level::Effort,
+        ] {
+            let mut direct = GeometryJet::default();
+            geom.eval(&r, level, &mut direct).unwrap();
+            for (label, got) in [
+                ("Dual<1>", {
+                    let mut j = GeometryJet::default();
+                    eval_by_jacobian::<_, 1, 2>(&r, level, &mut j, f1).unwrap();
+                    j
+                }),
+                ("Dual<2>", {
+                    let mut j = GeometryJet::default();
+                    eval_by_jacobian::<_, 2, 2>(&r, level, &mut j, f2).unwrap();
+                    j
+                }),
+                ("Dual<3>", {
+                    let mut j = GeometryJet::default();
+                    eval_by_jacobian::<_, 3, 2>(&r, level, &mut j, f3).unwrap();
+                    j
+                }),
+            ] {
+                let err = close(&got, &direct, level);
+                assert!(
+                    err < 1e-14,
+                    "{} {label} at {level:?}: {err:e}",
+                    geom.info().name
+                );
+            }
+        }
+    }
+
+    /// Entries above the level are left as they were.
+    #[test]
+    fn leaves_entries_above_the_level() {
+        let r = [Dual::<3>::variable(0.4, 0), Dual::variable(0.2, 2)];
+        let mut jet = GeometryJet::default();
+        jet.riemann[0][1][0][1] = Dual::constant(7.0);
+        eval_by_jacobian::<_, 2, 2>(&r, Level::Christoffel, &mut jet, eval_sphere).unwrap();
+        assert_eq!(jet.riemann[0][1][0][1], Dual::constant(7.0));
+        assert!(jet
+            .christoffel
+            .as_flattened()
+            .as_flattened()
+            .iter()
+            .any(|c| c.re != 0.0));
+    }
+
+    /// The evaluation's error is passed on.
+    #[test]
+    fn passes_errors_on() {
+        let r = [Dual::<4>::variable(f64::NAN, 0), Dual::variable(0.2, 1)];
+        let mut jet = GeometryJet::default();
+        let direct = Sphere.eval(&r, Level::Metric, &mut jet);
+        let chunked = eval_by_jacobian::<_, 2, 2>(&r, Level::Metric, &mut jet, eval_sphere);
+        assert!(direct.is_err());
+        assert_eq!(chunked, direct);
+    }
+}
