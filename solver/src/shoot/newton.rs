@@ -72,6 +72,11 @@ pub enum Outcome {
     LineSearchFailed,
     /// The residual could not be evaluated at the current point.
     Eval(EvalError),
+    /// Not started: the caller's budget of right-hand-side evaluations was spent.
+    BudgetExhausted {
+        /// The budget.
+        budget: usize,
+    },
 }
 
 /// The result of one solve.

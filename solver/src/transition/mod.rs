@@ -78,7 +78,7 @@ pub use report::{
     FailureReason, LocalOptimum, SolveMethod, Status, Strategy, Trajectory, Transition,
     TransitionError,
 };
-pub use ritz_grid::RitzOptions;
+pub use ritz_grid::{RitzOptions, FALLBACK_RHS_BUDGET};
 use spline::solve_spline;
 use spline::SplineSetup;
 

@@ -50,6 +50,9 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     interior: &[[[f64; N]; 4]],
     last: bool,
 ) -> Result<NewtonReport, TransitionError> {
+    if let Some(rep) = setup.over_budget(&cand.z) {
+        return Ok(rep);
+    }
     let mut sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
     sys.tol = loose_tolerances(&setup.opts.ode);
     let w = sys.w_v;
@@ -149,6 +152,7 @@ fn refined_multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
         let rep = multiple_shot::<G, N, M>(sg, setup, cand, &interior, 2 * segments > finest)?;
         match rep.outcome {
             Outcome::Converged => return Ok(Some(rep.z[..2 * N + 2].to_vec())),
+            Outcome::BudgetExhausted { .. } => return Ok(None),
             Outcome::Eval(_) if rep.iterations == 0 => {}
             _ => evaluated = true,
         }

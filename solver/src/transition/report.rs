@@ -85,6 +85,14 @@ pub enum FailureReason {
     /// No descent step could be found.
     #[error("no descent step could be found")]
     LineSearchFailed,
+    /// No direct candidate polished, and the fallback searches spent their budget of
+    /// right-hand-side evaluations ([`crate::transition::RitzOptions::fallback_rhs_budget`])
+    /// without converging.
+    #[error("no candidate converged, and the fallback searches spent their budget of {budget} right-hand-side evaluations")]
+    BudgetExhausted {
+        /// The budget.
+        budget: usize,
+    },
     /// The integrator failed.
     #[error("the integration failed: {0}")]
     Integrator(IntegratorFailure),
@@ -260,6 +268,7 @@ pub(super) fn failure_of(rep: &NewtonReport, tol: f64) -> FailureReason {
         Outcome::SingularJacobian => FailureReason::SingularJacobian,
         Outcome::LineSearchFailed => FailureReason::LineSearchFailed,
         Outcome::Eval(e) => failure_of_eval(e),
+        &Outcome::BudgetExhausted { budget } => FailureReason::BudgetExhausted { budget },
     }
 }
 
@@ -350,6 +359,8 @@ pub(super) struct Attempts {
     pub(super) found: usize,
     /// Geometry evaluations of the direct global phase.
     pub(super) geometry_evals: usize,
+    /// The budget, once a shot was not started because it was spent.
+    pub(super) budget_spent: Option<usize>,
     period: f64,
 }
 
@@ -363,6 +374,7 @@ impl Attempts {
             tried: 0,
             found: 0,
             geometry_evals: 0,
+            budget_spent: None,
             period,
         }
     }
@@ -388,6 +400,9 @@ impl Attempts {
         objective: Option<f64>,
         method: SolveMethod,
     ) {
+        if let Outcome::BudgetExhausted { budget } = rep.outcome {
+            self.budget_spent = Some(budget);
+        }
         self.iterations += rep.iterations;
         if rep.outcome == Outcome::Converged {
             if let Some(obj) = objective.filter(|o| o.is_finite()) {

@@ -41,11 +41,25 @@ pub struct RitzOptions {
     pub node_tolerance: f64,
     /// How many of the best local minima are polished.
     pub polish: usize,
+    /// Right-hand-side evaluations that the fallback searches (the shot landscape, then the
+    /// multistart and its continuations) may spend when no direct candidate polishes. Past it
+    /// no further shot is started, and a transition that found nothing reports
+    /// [`crate::transition::FailureReason::BudgetExhausted`].
+    pub fallback_rhs_budget: usize,
 }
+
+/// The default [`RitzOptions::fallback_rhs_budget`]: about eight times the most that a direct
+/// search and its polish spent on any of the demo's transitions at three to five links
+/// (260 000, a five-link acceleration transition), and enough for the fallbacks to find the
+/// acceleration transition of `solver/tests/integration/shoot_budget.rs` (half of it is
+/// not). At six links, where a right-hand side in the splines' dual width costs about 0.1 ms,
+/// the fallbacks then give up after a few minutes instead of running on for tens of minutes.
+pub const FALLBACK_RHS_BUDGET: usize = 2_000_000;
 
 impl Default for RitzOptions {
     /// 48 columns, rows from 0.02 P (geometric, ratio 1.5) up to steps of 0.1 P and 2 P,
-    /// 4 + 8 T / P modes, node tolerance 1e-5, 6 minima polished. See `docs/solver.md` for how they were chosen.
+    /// 4 + 8 T / P modes, node tolerance 1e-5, 6 minima polished, a fallback budget of
+    /// [`FALLBACK_RHS_BUDGET`] right-hand sides. See `docs/solver.md` for how they were chosen.
     fn default() -> Self {
         Self {
             tf_points: 48,
@@ -56,6 +70,7 @@ impl Default for RitzOptions {
             modes_per_period: 8.0,
             node_tolerance: 1e-5,
             polish: 6,
+            fallback_rhs_budget: FALLBACK_RHS_BUDGET,
         }
     }
 }

@@ -20,9 +20,25 @@ pub(super) struct SplineSetup<'a, const N: usize> {
     pub(super) w_h: f64,
     pub(super) x_box: [[f64; 2]; N],
     pub(super) evals: Cell<usize>,
+    /// `(evals, budget)`: no shot is started once [`Self::evals`] reaches `evals` (set when
+    /// the fallback searches begin, with the budget they were given).
+    pub(super) limit: Cell<Option<(usize, usize)>>,
 }
 
 impl<const N: usize> SplineSetup<'_, N> {
+    /// The report of a shot from `z0` that is not started because the budget in
+    /// [`Self::limit`] is spent; `None` while it is not.
+    pub(super) fn over_budget(&self, z0: &[f64]) -> Option<NewtonReport> {
+        let (_, budget) = self.limit.get().filter(|&(at, _)| self.evals.get() >= at)?;
+        Some(NewtonReport {
+            z: z0.to_vec(),
+            residual: Vec::new(),
+            norm: f64::INFINITY,
+            iterations: 0,
+            outcome: Outcome::BudgetExhausted { budget },
+        })
+    }
+
     pub(super) fn system<'g, Gm: Geometry<N>>(
         &'g self,
         geom: &'g Gm,
@@ -71,6 +87,9 @@ impl<const N: usize> SplineSetup<'_, N> {
         z0: &[f64],
         polish: bool,
     ) -> Result<(NewtonReport, Method), DimensionMismatch> {
+        if let Some(rep) = self.over_budget(z0) {
+            return Ok((rep, Method::Newton));
+        }
         // Phase 1: loose integration tolerance to a loose residual; phase 2: polish.
         let mut sys = self.system(geom, c, fixed);
         sys.tol = loose_tolerances(&self.opts.ode);
@@ -190,6 +209,7 @@ pub(super) fn spline_setup<'a, G: Geometry<N>, const N: usize>(
         w_h: if c > 0.0 { 1.0 / c } else { 1.0 },
         x_box: search_box(from, to),
         evals: Cell::new(0),
+        limit: Cell::new(None),
     };
     Ok((setup, sg, c_phys, lambda))
 }
@@ -227,10 +247,18 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
             att.geometry_evals += geometry_evals;
             polish_candidates::<_, N, M>(&sg, &setup, &candidates, ro.polish, &mut att)?;
             if att.optima.is_empty() {
-                // nothing polished: the shot landscape (then the multistart)
+                // nothing polished: the shot landscape (then the multistart), within budget
+                let budget = ro.fallback_rhs_budget;
+                setup
+                    .limit
+                    .set(Some((setup.evals.get().saturating_add(budget), budget)));
                 let lo = LandscapeOptions::default();
                 let shot = shot_landscape::<_, N, M>(&sg, &setup, &lo, &mut att)?;
                 land.rhs_evals += shot.rhs_evals;
+                if setup.over_budget(&[]).is_some() {
+                    // (the continuations drop the reports of the shots they did not start)
+                    att.budget_spent = Some(budget);
+                }
             }
             Some(land)
         }
@@ -359,7 +387,8 @@ pub(super) fn leaves_limits<G: Geometry<N>, const N: usize>(
 /// The optimum to report, marked `chosen` in `optima` (sorted like `found`): the best converged
 /// one, or with `within_limits` the best inside the joint limits; when `within_limits` finds
 /// none, the best with [`FailureReason::NoOptimumWithinLimits`]; when nothing converged, the
-/// best failure (`n` unknowns) with its reason.
+/// best failure (`n` unknowns) with its reason, or [`FailureReason::BudgetExhausted`] when the
+/// search stopped on its budget.
 pub(super) fn pick(
     found: &[Found],
     optima: &mut [LocalOptimum],
@@ -380,8 +409,12 @@ pub(super) fn pick(
             (found[k].rep.clone(), Some(found[k].method), failure)
         }
         (None, None) => {
+            let spent = att.budget_spent;
             let rep = att.failure_report(n);
-            let reason = failure_of(&rep, opts.residual_tol);
+            let reason = spent.map_or_else(
+                || failure_of(&rep, opts.residual_tol),
+                |budget| FailureReason::BudgetExhausted { budget },
+            );
             (rep, None, Some(reason))
         }
     }

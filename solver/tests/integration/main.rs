@@ -16,6 +16,7 @@ mod core_ode;
 mod core_se2;
 mod landscape_two_basins;
 mod ritz_fixed_ends;
+mod shoot_budget;
 mod shoot_chunked;
 mod shoot_errors;
 mod shoot_flat;
