@@ -97,6 +97,9 @@ pub(super) fn multistart<G: Geometry<N>, const N: usize, const M: usize>(
         (0.05 * to.period, 3.0 * to.period),
     );
     for (i, st) in starts.iter().enumerate() {
+        if setup.spent().is_some() {
+            break;
+        }
         let Some(z0) = setup.shootable_start::<_, M>(sg, st.tf, st.t) else {
             continue;
         };

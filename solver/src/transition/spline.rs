@@ -26,10 +26,17 @@ pub(super) struct SplineSetup<'a, const N: usize> {
 }
 
 impl<const N: usize> SplineSetup<'_, N> {
+    /// The budget of [`Self::limit`] once it is spent; `None` while it is not (or there is
+    /// none).
+    pub(super) fn spent(&self) -> Option<usize> {
+        let (_, budget) = self.limit.get().filter(|&(at, _)| self.evals.get() >= at)?;
+        Some(budget)
+    }
+
     /// The report of a shot from `z0` that is not started because the budget in
     /// [`Self::limit`] is spent; `None` while it is not.
     pub(super) fn over_budget(&self, z0: &[f64]) -> Option<NewtonReport> {
-        let (_, budget) = self.limit.get().filter(|&(at, _)| self.evals.get() >= at)?;
+        let budget = self.spent()?;
         Some(NewtonReport {
             z: z0.to_vec(),
             residual: Vec::new(),
@@ -128,6 +135,9 @@ impl<const N: usize> SplineSetup<'_, N> {
         tf: f64,
         t: f64,
     ) -> Option<Vec<f64>> {
+        if self.spent().is_some() {
+            return None;
+        }
         let mut sys = self.system(geom, self.c, self.opts.fixed_duration);
         sys.tol = loose_tolerances(&self.opts.ode);
         let mut r = vec![0.0; 2 * N + 2];
@@ -255,7 +265,7 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
                 let lo = LandscapeOptions::default();
                 let shot = shot_landscape::<_, N, M>(&sg, &setup, &lo, &mut att)?;
                 land.rhs_evals += shot.rhs_evals;
-                if setup.over_budget(&[]).is_some() {
+                if setup.spent().is_some() {
                     // (the continuations drop the reports of the shots they did not start)
                     att.budget_spent = Some(budget);
                 }
