@@ -201,8 +201,9 @@ pub fn visit_bundled<B: Bundled, V: SystemVisitor>(
     B::visit(name, visitor).ok_or_else(|| unknown_system(name))
 }
 
-/// The dual-number widths the command line compiles each bundled geometry with (the same
-/// widths `gaitspline-generated` precompiles): see [`gaitspline_codegen::emit::lanes`].
+/// The dual-number widths: the one each bundled geometry is compiled with in
+/// `gaitspline-generated`, and the full shooting widths the command line solves with (served
+/// from it by the chain rule): see [`gaitspline_codegen::emit::lanes`].
 pub use gaitspline_codegen::emit::lanes;
 
 #[cfg(test)]
