@@ -94,24 +94,8 @@ fn zip_filled<A, B, const N: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{EvalFn, Geometry};
+    use crate::geometry::Geometry;
     use crate::testgeom::{ClosedForm, Sphere};
-
-    fn eval_closed_form<S: Scalar>(
-        r: &[S; 2],
-        level: Level,
-        jet: &mut GeometryJet<S, 2>,
-    ) -> Result<(), GeometryError> {
-        ClosedForm.eval(r, level, jet)
-    }
-
-    fn eval_sphere<S: Scalar>(
-        r: &[S; 2],
-        level: Level,
-        jet: &mut GeometryJet<S, 2>,
-    ) -> Result<(), GeometryError> {
-        Sphere.eval(r, level, jet)
-    }
 
     fn close(a: &GeometryJet<Dual<5>, 2>, b: &GeometryJet<Dual<5>, 2>, level: Level) -> f64 {
         let mut worst = 0.0_f64;
@@ -128,26 +112,11 @@ mod tests {
     /// seeds that mix the shape directions.
     #[test]
     fn matches_a_direct_evaluation_at_every_level() {
-        matches_direct(
-            &Sphere,
-            eval_sphere::<Dual<1>>,
-            eval_sphere::<Dual<2>>,
-            eval_sphere::<Dual<3>>,
-        );
-        matches_direct(
-            &ClosedForm,
-            eval_closed_form::<Dual<1>>,
-            eval_closed_form::<Dual<2>>,
-            eval_closed_form::<Dual<3>>,
-        );
+        matches_direct(&Sphere);
+        matches_direct(&ClosedForm);
     }
 
-    fn matches_direct<G: Geometry<2>>(
-        geom: &G,
-        f1: EvalFn<Dual<1>, 2>,
-        f2: EvalFn<Dual<2>, 2>,
-        f3: EvalFn<Dual<3>, 2>,
-    ) {
+    fn matches_direct<G: Geometry<2>>(geom: &G) {
         let r: [Dual<5>; 2] = [
             Dual {
                 re: 0.4,
@@ -170,17 +139,20 @@ mod tests {
             for (label, got) in [
                 ("Dual<1>", {
                     let mut j = GeometryJet::default();
-                    eval_by_jacobian::<_, 1, 2>(&r, level, &mut j, f1).unwrap();
+                    eval_by_jacobian::<_, 1, 2>(&r, level, &mut j, |x, l, o| geom.eval(x, l, o))
+                        .unwrap();
                     j
                 }),
                 ("Dual<2>", {
                     let mut j = GeometryJet::default();
-                    eval_by_jacobian::<_, 2, 2>(&r, level, &mut j, f2).unwrap();
+                    eval_by_jacobian::<_, 2, 2>(&r, level, &mut j, |x, l, o| geom.eval(x, l, o))
+                        .unwrap();
                     j
                 }),
                 ("Dual<3>", {
                     let mut j = GeometryJet::default();
-                    eval_by_jacobian::<_, 3, 2>(&r, level, &mut j, f3).unwrap();
+                    eval_by_jacobian::<_, 3, 2>(&r, level, &mut j, |x, l, o| geom.eval(x, l, o))
+                        .unwrap();
                     j
                 }),
             ] {
@@ -200,7 +172,10 @@ mod tests {
         let r = [Dual::<3>::variable(0.4, 0), Dual::variable(0.2, 2)];
         let mut jet = GeometryJet::default();
         jet.riemann[0][1][0][1] = Dual::constant(7.0);
-        eval_by_jacobian::<_, 2, 2>(&r, Level::Christoffel, &mut jet, eval_sphere).unwrap();
+        eval_by_jacobian::<_, 2, 2>(&r, Level::Christoffel, &mut jet, |x, l, o| {
+            Sphere.eval(x, l, o)
+        })
+        .unwrap();
         assert_eq!(jet.riemann[0][1][0][1], Dual::constant(7.0));
         assert!(jet
             .christoffel
@@ -216,7 +191,9 @@ mod tests {
         let r = [Dual::<4>::variable(f64::NAN, 0), Dual::variable(0.2, 1)];
         let mut jet = GeometryJet::default();
         let direct = Sphere.eval(&r, Level::Metric, &mut jet);
-        let chunked = eval_by_jacobian::<_, 2, 2>(&r, Level::Metric, &mut jet, eval_sphere);
+        let chunked = eval_by_jacobian::<_, 2, 2>(&r, Level::Metric, &mut jet, |x, l, o| {
+            Sphere.eval(x, l, o)
+        });
         assert!(direct.is_err());
         assert_eq!(chunked, direct);
     }

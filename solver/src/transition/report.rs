@@ -359,7 +359,7 @@ pub(super) struct Attempts {
     pub(super) found: usize,
     /// Geometry evaluations of the direct global phase.
     pub(super) geometry_evals: usize,
-    /// The budget, once a shot was not started because it was spent.
+    /// The fallbacks' budget, when they stopped on it (set where they end).
     pub(super) budget_spent: Option<usize>,
     period: f64,
 }
@@ -400,9 +400,6 @@ impl Attempts {
         objective: Option<f64>,
         method: SolveMethod,
     ) {
-        if let Outcome::BudgetExhausted { budget } = rep.outcome {
-            self.budget_spent = Some(budget);
-        }
         self.iterations += rep.iterations;
         if rep.outcome == Outcome::Converged {
             if let Some(obj) = objective.filter(|o| o.is_finite()) {

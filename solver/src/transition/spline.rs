@@ -265,10 +265,7 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
                 let lo = LandscapeOptions::default();
                 let shot = shot_landscape::<_, N, M>(&sg, &setup, &lo, &mut att)?;
                 land.rhs_evals += shot.rhs_evals;
-                if setup.spent().is_some() {
-                    // (the continuations drop the reports of the shots they did not start)
-                    att.budget_spent = Some(budget);
-                }
+                att.budget_spent = setup.spent();
             }
             Some(land)
         }
