@@ -11,7 +11,7 @@ use gaitspline_codegen::frontend::{self, CodegenError};
 use gaitspline_codegen::geometry::DerivedGeometry;
 use gaitspline_codegen::spec::{self as cspec, FluidSpec, Spec, SpecError};
 use gaitspline_generated::registry;
-use gaitspline_solver::{Fluid, Geometry};
+use gaitspline_solver::{CompiledGeometry, Erased, Fluid, Geometry};
 use std::path::Path;
 
 pub use gaitspline_solver::{BaseFrame, SystemMeta};
@@ -47,8 +47,9 @@ pub fn meta_of_spec(spec: &Spec) -> SystemMeta {
 ///
 /// `MG` and `MS` are the dual-number widths of the shooting solver for the geodesic and the
 /// splines ([`gaitspline_solver::solve_transition_lanes`], [`lanes`]); they are spelled out at
-/// each concrete call site so that every geometry is compiled once per problem kind, not once
-/// per possible width.
+/// each concrete call site so that the solver is compiled once per problem kind, not once per
+/// possible width. Every system arrives as [`Erased`], so a visitor is
+/// compiled once per shape dimension.
 pub trait SystemVisitor {
     /// What the visit returns.
     type Output;
@@ -87,6 +88,40 @@ pub fn derive_spec(spec: &Spec) -> Result<DerivedGeometry, CliError> {
         .map_err(spec_error)
 }
 
+/// Visit `geom` behind a trait object ([`Erased`]), with the shooting widths of its dimension.
+///
+/// Every system of shape dimension `N`, bundled or derived at run time, reaches the visitor as
+/// the same type `Erased<N, J>`: the visitors (and the whole solver under them) are compiled
+/// once per dimension, not once per system, while each evaluation still runs the system's own
+/// compiled `f64` or `Dual<J>` code (one indirect call) and the chain rule for the other widths,
+/// exactly as the emitted `Geometry::eval` does.
+fn visit_erased<
+    V: SystemVisitor,
+    const N: usize,
+    const J: usize,
+    const MG: usize,
+    const MS: usize,
+>(
+    visitor: V,
+    meta: &SystemMeta,
+    geom: &dyn CompiledGeometry<N, J>,
+) -> V::Output {
+    visitor.visit::<N, MG, MS, _>(meta, &Erased(geom))
+}
+
+/// [`visit_erased`] with the widths of [`lanes`] for the literal dimension `$n`.
+macro_rules! visit_erased {
+    ($visitor:expr, $meta:expr, $geom:expr, $n:literal) => {
+        visit_erased::<
+            _,
+            $n,
+            { lanes::jacobian($n) },
+            { lanes::geodesic($n) },
+            { lanes::spline($n) },
+        >($visitor, $meta, $geom)
+    };
+}
+
 /// Visit the run-time geometry of a spec file, dispatching its dimension to a constant.
 pub fn visit_spec<V: SystemVisitor>(spec: &Spec, visitor: V) -> Result<V::Output, CliError> {
     let meta = meta_of_spec(spec);
@@ -104,7 +139,7 @@ pub fn visit_spec<V: SystemVisitor>(spec: &Spec, visitor: V) -> Result<V::Output
                         &spec.actuation.cometric,
                     )
                     .map_err(|e| CliError::Spec { message: e.to_string() })?;
-                    Ok(visitor.visit::<$n, { lanes::geodesic($n) }, { lanes::spline($n) }, _>(&meta, &g))
+                    Ok(visit_erased!(visitor, &meta, &g, $n))
                 })*
                 n => Err(CliError::Unsupported {
                     message: format!(
@@ -154,8 +189,9 @@ pub trait Bundled {
 /// The bundled swimmers of `gaitspline-generated` (one per spec in `specs/`), each on its
 /// emitted code.
 ///
-/// The solver is instantiated with `f64` and one dual type per geometry, which bounds the
-/// compile time whatever the number of shooting unknowns (see [`lanes`]).
+/// Each geometry runs its emitted `f64` and `Dual<J>` code (see [`lanes`]) behind a trait
+/// object, so the solver is instantiated once per shape dimension, not once per system, and
+/// its compile time is bounded whatever the number of systems or shooting unknowns.
 pub enum Generated {}
 
 impl Bundled for Generated {
@@ -163,7 +199,7 @@ impl Bundled for Generated {
         let meta = registry::meta(name)?;
         macro_rules! run {
             ($ty:path, $n:literal) => {
-                visitor.visit::<$n, { lanes::geodesic($n) }, { lanes::spline($n) }, _>(&meta, &$ty)
+                visit_erased!(visitor, &meta, &$ty, $n)
             };
         }
         gaitspline_generated::dispatch_system!(name, run)

@@ -5,11 +5,12 @@
 //! `J + c T` is within 1e-6 relative, or lower.
 //!
 //! Every case does: the splines through the direct global phase and the multiple-shooting
-//! polish, the geodesics through the direct scan of `L(t_f)`.
+//! polish, the geodesics through the direct scan of `L(t_f)`. The geometries reach the solver as
+//! the command line passes them, behind a trait object ([`Erased`]).
 
 use gaitspline_generated::{ThreeLinkPerfect, ThreeLinkViscous};
 use gaitspline_solver::transition::{solve_transition_lanes, CostKind, Status, TransitionOptions};
-use gaitspline_solver::{Gait, GaitLibrary, Geometry};
+use gaitspline_solver::{Erased, Gait, GaitLibrary, Geometry};
 use serde_json::Value;
 
 fn reference() -> Value {
@@ -70,13 +71,18 @@ fn check<G: Geometry<2>>(geom: &G, cost: CostKind, key: &str, value_key: &str) {
 
 #[test]
 fn path_optima_match_reference() {
-    check(&ThreeLinkViscous, CostKind::Path, "path", "length");
+    check(
+        &Erased::<2, 2>(&ThreeLinkViscous),
+        CostKind::Path,
+        "path",
+        "length",
+    );
 }
 
 #[test]
 fn acceleration_optima_match_reference() {
     check(
-        &ThreeLinkPerfect,
+        &Erased::<2, 2>(&ThreeLinkPerfect),
         CostKind::Acceleration,
         "acceleration",
         "J_plus_cT",
@@ -85,5 +91,10 @@ fn acceleration_optima_match_reference() {
 
 #[test]
 fn torque_optima_match_reference() {
-    check(&ThreeLinkPerfect, CostKind::Torque, "torque", "J_plus_cT");
+    check(
+        &Erased::<2, 2>(&ThreeLinkPerfect),
+        CostKind::Torque,
+        "torque",
+        "J_plus_cT",
+    );
 }

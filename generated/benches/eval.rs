@@ -6,7 +6,9 @@
 //!
 //! `cargo bench -p gaitspline-generated --bench eval -- --warm-up-time 1 --measurement-time 2`
 //!
-//! Benchmark ids are `<system>/<level>/<scalar>` with `<scalar>` one of `f64`, `dual<K>`.
+//! Benchmark ids are `<system>/<level>/<scalar>` with `<scalar>` one of `f64`, `dual<K>`; the
+//! `erased/<system>/…` group compares the effort level directly and behind the command line's
+//! trait object.
 //!
 //! Hand-written (not generated): it checks the `@generated` code in `../src`, which only
 //! `cargo run -p gaitspline-codegen --bin regen` writes.
@@ -82,6 +84,39 @@ fn bench(c: &mut Criterion) {
     group.bench_function("connection/f64", |b| {
         b.iter(|| ThreeLinkPerfect.connection(black_box(&r)))
     });
+    group.finish();
+    erased::<_, 2, 2, 6>(c, ThreeLinkPerfect);
+    erased::<_, 5, 2, 12>(c, SixLinkPerfect);
+}
+
+/// The effort level directly and behind the command line's trait object
+/// (`gaitspline_solver::Erased`: one indirect call, then the same compiled code), in `f64` and
+/// at the splines' shooting width `K`: ids `erased/<system>/<scalar>/<direct|erased>`.
+fn erased<G: Geometry<N> + Sync, const N: usize, const J: usize, const K: usize>(
+    c: &mut Criterion,
+    sys: G,
+) {
+    use gaitspline_solver::Erased;
+    let mut group = c.benchmark_group(format!("erased/{}", sys.info().name));
+    let view = Erased::<N, J>(&sys);
+    fn one<S: Scalar, E: Geometry<N>, const N: usize>(
+        group: &mut BenchmarkGroup<'_, criterion::measurement::WallTime>,
+        id: String,
+        geom: &E,
+        r: [S; N],
+    ) {
+        let mut jet = GeometryJet::<S, N>::default();
+        geom.eval(&r, Level::Effort, &mut jet).expect("inside");
+        group.bench_function(id, |b| {
+            b.iter(|| geom.eval(black_box(&r), Level::Effort, &mut jet))
+        });
+    }
+    let r = shape::<N>();
+    let rd: [Dual<K>; N] = core::array::from_fn(|k| Dual::variable(r[k], k));
+    one(&mut group, "f64/direct".into(), &sys, r);
+    one(&mut group, "f64/erased".into(), &view, r);
+    one(&mut group, format!("dual{K}/direct"), &sys, rd);
+    one(&mut group, format!("dual{K}/erased"), &view, rd);
     group.finish();
 }
 

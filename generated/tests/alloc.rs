@@ -1,6 +1,7 @@
 //! Evaluating every generated quantity allocates nothing: all levels, `f64`, the precompiled
 //! dual width and the full shooting widths served from it by the chain rule, and the local
-//! connection, for every bundled system.
+//! connection, for every bundled system, directly and behind the command line's trait object
+//! (`Erased`).
 //!
 //! Runs without the test harness (`harness = false`) on the main thread only, so the
 //! process-wide counter of `stats_alloc` sees nothing but the code under test.
@@ -9,7 +10,7 @@
 //! `cargo run -p gaitspline-codegen --bin regen` writes.
 
 use gaitspline_generated::*;
-use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};
+use gaitspline_solver::{Dual, Erased, Geometry, GeometryJet, Level, Scalar};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 use std::alloc::System;
 use std::hint::black_box;
@@ -65,6 +66,16 @@ fn main() {
         ($ty:ident, $n:literal, $m:literal) => {
             if let Err(e) = check::<_, $n, $m>(&$ty) {
                 failures.push(e);
+            }
+            // ... and the same behind the command line's trait object, at the shooting widths
+            for e in [
+                check::<_, $n, { $n + 1 }>(&Erased::<$n, $m>(&$ty)),
+                check::<_, $n, { 2 * $n + 2 }>(&Erased::<$n, $m>(&$ty)),
+            ]
+            .into_iter()
+            .filter_map(Result::err)
+            {
+                failures.push(format!("{e} (erased)"));
             }
         };
     }

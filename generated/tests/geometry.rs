@@ -681,3 +681,86 @@ fn a_scalar_claiming_a_precompiled_width_it_lacks_is_a_typed_error() {
     assert_eq!(e, gaitspline_solver::GeometryError::ScalarType { lanes: 0 });
     assert!(e.to_string().contains("0 derivative lanes"), "{e}");
 }
+
+/// The command line reaches every system behind a trait object (`gaitspline_solver::Erased`,
+/// one solver instantiation per shape dimension): it must evaluate bit for bit what the type
+/// itself does, in `f64`, in the precompiled width and at the full shooting widths (the chain
+/// rule), at every level; and the same connection (bit for bit in `f64` and the precompiled
+/// width; the emitted connection is generic code in every scalar, which the erased view reaches
+/// by the chain rule in the other widths, so there up to rounding).
+#[test]
+fn the_erased_view_evaluates_bit_for_bit_what_the_system_does() {
+    use gaitspline_solver::{Dual, Erased, Scalar};
+    fn same_jets<S: Scalar, G: Geometry<N>, E: Geometry<N>, const N: usize>(
+        sys: &G,
+        erased: &E,
+        r: [S; N],
+    ) {
+        for level in [
+            Level::Metric,
+            Level::Christoffel,
+            Level::Curvature,
+            Level::Induced,
+            Level::Effort,
+        ] {
+            let (mut a, mut b) = (GeometryJet::default(), GeometryJet::default());
+            let (x, y) = (sys.eval(&r, level, &mut a), erased.eval(&r, level, &mut b));
+            assert_eq!(x, y, "{} at {level:?}", sys.info().name);
+            assert_eq!(
+                format!("{a:?}"),
+                format!("{b:?}"),
+                "{} at {level:?}",
+                sys.info().name
+            );
+        }
+    }
+    fn connections<const N: usize, const K: usize>(
+        name: &str,
+        a: [[Dual<K>; N]; 3],
+        b: [[Dual<K>; N]; 3],
+        exact: bool,
+    ) {
+        for (x, y) in a.as_flattened().iter().zip(b.as_flattened()) {
+            assert_eq!(x.re, y.re, "{name}: connection");
+            for (p, q) in x.du.iter().zip(y.du) {
+                let tol = if exact { 0.0 } else { 1e-14 * (1.0 + q.abs()) };
+                assert!((p - q).abs() <= tol, "{name}: connection lanes {p} vs {q}");
+            }
+        }
+    }
+    fn seeded<const N: usize, const K: usize>(r: [f64; N]) -> [Dual<K>; N] {
+        core::array::from_fn(|i| Dual {
+            re: r[i],
+            du: core::array::from_fn(|k| {
+                if (i + k) % 3 == 0 {
+                    1.0
+                } else {
+                    0.25 * k as f64 - 0.5
+                }
+            }),
+        })
+    }
+    macro_rules! check {
+        ($ty:ident, $n:literal, $m:literal) => {
+            let sys = gaitspline_generated::$ty;
+            let erased = Erased::<$n, $m>(&sys);
+            let name = sys.info().name;
+            assert_eq!(erased.info(), sys.info());
+            let r: [f64; $n] = core::array::from_fn(|k| 0.45 - 0.3 * k as f64);
+            same_jets(&sys, &erased, r);
+            assert_eq!(sys.connection(&r), erased.connection(&r), "{name}");
+            let (r1, r2, r3) = (
+                seeded::<$n, $m>(r),
+                seeded::<$n, { $n + 1 }>(r),
+                seeded::<$n, { 2 * $n + 2 }>(r),
+            );
+            same_jets(&sys, &erased, r1);
+            same_jets(&sys, &erased, r2);
+            same_jets(&sys, &erased, r3);
+            connections(name, sys.connection(&r1), erased.connection(&r1), true);
+            connections(name, sys.connection(&r2), erased.connection(&r2), false);
+            connections(name, sys.connection(&r3), erased.connection(&r3), false);
+        };
+    }
+    for_each_precompiled!(check);
+}

@@ -30,6 +30,57 @@ pub fn eval_by_jacobian<S: Scalar, const M: usize, const N: usize>(
     mut f: impl FnMut(&[Dual<M>; N], Level, &mut GeometryJet<Dual<M>, N>) -> Result<(), GeometryError>,
 ) -> Result<(), GeometryError> {
     let mut part = GeometryJet::<Dual<M>, N>::default();
+    by_chunks(r, |seeded, chunk| {
+        f(seeded, level, &mut part)?;
+        zip_filled(level, &part, jet, |p, q| chunk.contract(p, q));
+        Ok(())
+    })
+}
+
+/// [`crate::Geometry::connection`] in the scalar `S` through `f`, the connection in `Dual<M>`,
+/// the same way as [`eval_by_jacobian`] does the jet.
+pub fn connection_by_jacobian<S: Scalar, const M: usize, const N: usize>(
+    r: &[S; N],
+    mut f: impl FnMut(&[Dual<M>; N]) -> [[Dual<M>; N]; 3],
+) -> [[S; N]; 3] {
+    let mut out = [[S::zero(); N]; 3];
+    let done: Result<(), GeometryError> = by_chunks(r, |seeded, chunk| {
+        let part = f(seeded);
+        for (p, q) in part.as_flattened().iter().zip(out.as_flattened_mut()) {
+            chunk.contract(p, q);
+        }
+        Ok(())
+    });
+    debug_assert!(done.is_ok());
+    out
+}
+
+/// The shape coordinates `first..end` of `xs`, seeded as lanes `0..end - first` of `Dual<M>`.
+struct Chunk<'a, S> {
+    first: usize,
+    xs: &'a [S],
+}
+
+impl<S: Scalar> Chunk<'_, S> {
+    /// Add this chunk's part of the chain rule for one entry `p` to `q` (the value too, in the
+    /// first chunk).
+    #[inline]
+    fn contract<const M: usize>(&self, p: &Dual<M>, q: &mut S) {
+        let grad = &p.du[..self.xs.len()];
+        if self.first == 0 {
+            *q = S::compose(p.re, grad, self.xs);
+        } else {
+            *q += S::compose(0.0, grad, self.xs);
+        }
+    }
+}
+
+/// Call `body` once per chunk of `M` shape coordinates, with the shape seeded in that chunk's
+/// coordinate directions.
+fn by_chunks<S: Scalar, const M: usize, const N: usize>(
+    r: &[S; N],
+    mut body: impl FnMut(&[Dual<M>; N], Chunk<'_, S>) -> Result<(), GeometryError>,
+) -> Result<(), GeometryError> {
     let width = M.max(1);
     let mut first = 0;
     while first < N {
@@ -37,17 +88,14 @@ pub fn eval_by_jacobian<S: Scalar, const M: usize, const N: usize>(
         let seeded: [Dual<M>; N] = core::array::from_fn(|j| {
             Dual::variable(r[j].re(), j.checked_sub(first).unwrap_or(usize::MAX))
         });
-        f(&seeded, level, &mut part)?;
         let end = (first + width).min(N);
-        let xs = &r[first..end];
-        zip_filled(level, &part, jet, |p, q| {
-            let grad = &p.du[..end - first];
-            if first == 0 {
-                *q = S::compose(p.re, grad, xs);
-            } else {
-                *q += S::compose(0.0, grad, xs);
-            }
-        });
+        body(
+            &seeded,
+            Chunk {
+                first,
+                xs: &r[first..end],
+            },
+        )?;
         first = end;
     }
     Ok(())

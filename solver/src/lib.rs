@@ -5,6 +5,7 @@
 
 pub mod chain_rule;
 pub mod dual;
+pub mod erased;
 pub mod gait;
 pub mod geometry;
 pub mod jet;
@@ -21,6 +22,7 @@ pub mod transition;
 
 pub use chain_rule::eval_by_jacobian;
 pub use dual::Dual;
+pub use erased::{CompiledGeometry, Erased};
 pub use gait::{DynGait, Gait, GaitError, GaitLibrary};
 pub use geometry::{
     eval_precompiled, EvalFn, Fluid, Geometry, GeometryError, GeometryJet, Level, SystemInfo,
