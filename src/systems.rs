@@ -6,7 +6,7 @@
 //! shape dimension `N` as a constant.
 
 use crate::error::CliError;
-use crate::tape_geometry::TapeGeometry;
+use crate::tape_geometry::{Interpreted, TapeGeometry};
 use gaitspline_codegen::frontend::{self, CodegenError};
 use gaitspline_codegen::geometry::DerivedGeometry;
 use gaitspline_codegen::spec::{self as cspec, FluidSpec, Spec, SpecError};
@@ -139,7 +139,7 @@ pub fn visit_spec<V: SystemVisitor>(spec: &Spec, visitor: V) -> Result<V::Output
                         &spec.actuation.cometric,
                     )
                     .map_err(|e| CliError::Spec { message: e.to_string() })?;
-                    Ok(visit_erased!(visitor, &meta, &g, $n))
+                    Ok(visit_erased!(visitor, &meta, &Interpreted(&g), $n))
                 })*
                 n => Err(CliError::Unsupported {
                     message: format!(

@@ -26,6 +26,9 @@ use std::cell::RefCell;
 use std::collections::HashMap;
 use std::marker::PhantomData;
 
+mod compiled;
+pub use compiled::Interpreted;
+
 /// The `f64` register file of the branch-free interpreter, with the id of the program whose
 /// constants it holds.
 type F64File = (u64, Box<[f64; F64_REGISTERS]>);

@@ -40,6 +40,22 @@ pub trait CompiledGeometry<const N: usize, const J: usize>: Sync {
     fn connection_f64(&self, r: &[f64; N]) -> [[f64; N]; 3];
     /// [`Geometry::connection`] in `Dual<J>`.
     fn connection_dual(&self, r: &[Dual<J>; N]) -> [[Dual<J>; N]; 3];
+    /// Whether [`Self::eval_full`] is cheaper than `⌈N / J⌉` evaluations in `Dual<J>`: then
+    /// [`Erased`] takes the shape Jacobian from it in one pass. `false` by default (an emitted
+    /// geometry, whose `Dual<N>` is itself that chain rule).
+    fn full_width(&self) -> bool {
+        false
+    }
+    /// [`Geometry::eval`] in `Dual<N>`, one lane per shape coordinate; by default from `Dual<J>`
+    /// and the chain rule.
+    fn eval_full(
+        &self,
+        r: &[Dual<N>; N],
+        level: Level,
+        jet: &mut GeometryJet<Dual<N>, N>,
+    ) -> Result<(), GeometryError> {
+        eval_by_jacobian::<_, J, N>(r, level, jet, |x, l, o| self.eval_dual(x, l, o))
+    }
 }
 
 impl<G: Geometry<N> + Sync, const N: usize, const J: usize> CompiledGeometry<N, J> for G {
@@ -71,7 +87,8 @@ impl<G: Geometry<N> + Sync, const N: usize, const J: usize> CompiledGeometry<N, 
 }
 
 /// A [`CompiledGeometry`] seen as a [`Geometry`]: `f64` and `Dual<J>` call the compiled entry
-/// points, every other dual width goes through the chain rule from `Dual<J>`.
+/// points, every other dual width goes through the chain rule from `Dual<J>` (or from
+/// `Dual<N>`, when [`CompiledGeometry::full_width`] says that is cheaper).
 ///
 /// A scalar that is neither `f64` nor a dual number (its [`Scalar::LANES`] is
 /// [`usize::MAX`]) has no compiled code behind the trait object and gets
@@ -123,10 +140,19 @@ impl<const N: usize, const J: usize> Geometry<N> for Erased<'_, N, J> {
                 (Some(r), Some(jet)) => self.0.eval_dual(r, level, jet),
                 _ => Err(wrong),
             }
-        } else if S::LANES != usize::MAX {
-            eval_by_jacobian::<S, J, N>(r, level, jet, |x, l, o| self.0.eval_dual(x, l, o))
-        } else {
+        } else if S::LANES == usize::MAX {
             Err(wrong)
+        } else if self.0.full_width() {
+            if S::LANES == N {
+                match (concrete(r), concrete_mut(jet)) {
+                    (Some(r), Some(jet)) => self.0.eval_full(r, level, jet),
+                    _ => Err(wrong),
+                }
+            } else {
+                eval_by_jacobian::<S, N, N>(r, level, jet, |x, l, o| self.0.eval_full(x, l, o))
+            }
+        } else {
+            eval_by_jacobian::<S, J, N>(r, level, jet, |x, l, o| self.0.eval_dual(x, l, o))
         }
     }
 
@@ -229,6 +255,90 @@ mod tests {
     fn the_erased_view_evaluates_what_the_geometry_does() {
         same_as_direct(&Sphere);
         same_as_direct(&ClosedForm);
+    }
+
+    /// A geometry whose full-width evaluation is its own (as the run-time tapes'): [`Erased`]
+    /// takes the shape Jacobian from it in one pass (counted), where its compiled width `J = 1`
+    /// would take two, and gives what the geometry itself does up to rounding.
+    struct Full<'a, G> {
+        geom: &'a G,
+        full_passes: core::sync::atomic::AtomicUsize,
+    }
+
+    impl<G: Geometry<2> + Sync> CompiledGeometry<2, 1> for Full<'_, G> {
+        fn info(&self) -> SystemInfo<2> {
+            self.geom.info()
+        }
+        fn eval_f64(
+            &self,
+            r: &[f64; 2],
+            level: Level,
+            jet: &mut GeometryJet<f64, 2>,
+        ) -> Result<(), GeometryError> {
+            self.geom.eval(r, level, jet)
+        }
+        fn eval_dual(
+            &self,
+            _: &[Dual<1>; 2],
+            _: Level,
+            _: &mut GeometryJet<Dual<1>, 2>,
+        ) -> Result<(), GeometryError> {
+            Err(GeometryError::ScalarType { lanes: 1 })
+        }
+        fn connection_f64(&self, r: &[f64; 2]) -> [[f64; 2]; 3] {
+            self.geom.connection(r)
+        }
+        fn connection_dual(&self, r: &[Dual<1>; 2]) -> [[Dual<1>; 2]; 3] {
+            self.geom.connection(r)
+        }
+        fn full_width(&self) -> bool {
+            true
+        }
+        fn eval_full(
+            &self,
+            r: &[Dual<2>; 2],
+            level: Level,
+            jet: &mut GeometryJet<Dual<2>, 2>,
+        ) -> Result<(), GeometryError> {
+            self.full_passes
+                .fetch_add(1, core::sync::atomic::Ordering::Relaxed);
+            self.geom.eval(r, level, jet)
+        }
+    }
+
+    #[test]
+    fn a_full_width_evaluation_serves_the_other_widths_in_one_pass() {
+        use core::sync::atomic::Ordering::Relaxed;
+        let full = Full {
+            geom: &ClosedForm,
+            full_passes: 0.into(),
+        };
+        let erased = Erased::<2, 1>(&full);
+        let r = seeded::<6>([0.35, -0.8]);
+        let (mut a, mut b) = (GeometryJet::default(), GeometryJet::default());
+        ClosedForm.eval(&r, Level::Curvature, &mut a).unwrap();
+        erased.eval(&r, Level::Curvature, &mut b).unwrap();
+        assert_eq!(full.full_passes.load(Relaxed), 1, "one pass in Dual<N>");
+        for (p, q) in a
+            .riemann
+            .as_flattened()
+            .as_flattened()
+            .as_flattened()
+            .iter()
+            .zip(b.riemann.as_flattened().as_flattened().as_flattened())
+        {
+            assert_eq!(p.re, q.re);
+            for (u, w) in p.du.iter().zip(q.du) {
+                assert!((u - w).abs() <= 1e-12 * (1.0 + w.abs()), "{u} vs {w}");
+            }
+        }
+        // Dual<N> itself is the full evaluation, not a chain rule from it
+        let rn = seeded::<2>([0.35, -0.8]);
+        let (mut c, mut d) = (GeometryJet::default(), GeometryJet::default());
+        ClosedForm.eval(&rn, Level::Curvature, &mut c).unwrap();
+        erased.eval(&rn, Level::Curvature, &mut d).unwrap();
+        assert_eq!(full.full_passes.load(Relaxed), 2);
+        assert_eq!(format!("{c:?}"), format!("{d:?}"));
     }
 
     /// A scalar that is neither `f64` nor a dual has no compiled code behind the trait object.

@@ -181,3 +181,33 @@ fn dual_numbers_flow_through_the_interpreter() {
     let bad = tg.eval(&[f64::NAN, 0.0], Level::Metric, &mut GeometryJet::default());
     assert!(matches!(bad, Err(GeometryError::NonFinite { .. })));
 }
+
+/// Behind the command line's trait object the tapes evaluate bit for bit what they do directly,
+/// in `f64`, the compiled width, `Dual<N>` and the wide shooting duals (both through one
+/// `Dual<N>` interpretation and the chain rule), with a compiled width `J = 1 < N` as the
+/// five- and six-link swimmers have.
+#[test]
+fn behind_the_trait_object_the_tapes_evaluate_what_they_do_directly() {
+    use gaitspline_solver::Erased;
+    let tg = closed_form_by_cas();
+    let view = Interpreted(&tg);
+    let erased = Erased::<2, 1>(&view);
+    fn same<S: Scalar, A: Geometry<2>, B: Geometry<2>>(a: &A, b: &B, r: [S; 2]) {
+        for level in [Level::Metric, Level::Curvature, Level::Effort] {
+            let (mut x, mut y) = (GeometryJet::default(), GeometryJet::default());
+            a.eval(&r, level, &mut x).unwrap();
+            b.eval(&r, level, &mut y).unwrap();
+            assert_eq!(format!("{x:?}"), format!("{y:?}"), "{level:?}");
+        }
+    }
+    fn seeded<const K: usize>() -> [Dual<K>; 2] {
+        core::array::from_fn(|i| Dual {
+            re: 0.3 - 0.5 * i as f64,
+            du: core::array::from_fn(|k| (i + 2 * k) as f64 * 0.25 - 0.4),
+        })
+    }
+    same(&tg, &erased, [0.3, -0.2]);
+    same(&tg, &erased, seeded::<1>());
+    same(&tg, &erased, seeded::<2>());
+    same(&tg, &erased, seeded::<6>());
+}
