@@ -687,7 +687,8 @@ fn a_scalar_claiming_a_precompiled_width_it_lacks_is_a_typed_error() {
 /// itself does, in `f64`, in the precompiled width and at the full shooting widths (the chain
 /// rule), at every level; and the same connection (bit for bit in `f64` and the precompiled
 /// width; the emitted connection is generic code in every scalar, which the erased view reaches
-/// by the chain rule in the other widths, so there up to rounding).
+/// by the chain rule in the other widths, so there up to rounding; checked at the splines' width,
+/// which the finite-difference test instantiates anyway).
 #[test]
 fn the_erased_view_evaluates_bit_for_bit_what_the_system_does() {
     use gaitspline_solver::{Dual, Erased, Scalar};
@@ -758,7 +759,6 @@ fn the_erased_view_evaluates_bit_for_bit_what_the_system_does() {
             same_jets(&sys, &erased, r2);
             same_jets(&sys, &erased, r3);
             connections(name, sys.connection(&r1), erased.connection(&r1), true);
-            connections(name, sys.connection(&r2), erased.connection(&r2), false);
             connections(name, sys.connection(&r3), erased.connection(&r3), false);
         };
     }

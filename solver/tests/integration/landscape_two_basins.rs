@@ -13,6 +13,7 @@ use gaitspline_solver::testgeom::FlatCartesian;
 use gaitspline_solver::transition::{
     solve_transition, CostKind, LandscapeOptions, RitzOptions, Search, Status, TransitionOptions,
 };
+use gaitspline_solver::Erased;
 use gaitspline_solver::Gait;
 use std::f64::consts::TAU;
 
@@ -134,7 +135,8 @@ fn run_splines(cost: CostKind, search: Search) {
     let mut two_basins = 0;
     for k in 0..12 {
         let t0 = k as f64 / 12.0;
-        let tr = solve_transition(&FlatCartesian::<2>, &from, t0, &to, &opts).unwrap();
+        let tr =
+            solve_transition(&Erased::<2, 2>(&FlatCartesian::<2>), &from, t0, &to, &opts).unwrap();
         let (v_bf, tf_bf, t_bf) = brute_force_spline(t0);
         assert_eq!(tr.status, Status::Converged, "{cost:?} t0 = {t0}");
         assert!(tr.boundary_error < 1e-9, "{cost:?} t0 = {t0}");
@@ -203,7 +205,8 @@ fn coarse_grid_misses(search: Search) {
     let mut missed = 0;
     for k in 0..12 {
         let t0 = k as f64 / 12.0;
-        let tr = solve_transition(&FlatCartesian::<2>, &from, t0, &to, &opts).unwrap();
+        let tr =
+            solve_transition(&Erased::<2, 2>(&FlatCartesian::<2>), &from, t0, &to, &opts).unwrap();
         let (v_bf, _, _) = brute_force_spline(t0);
         if tr.status != Status::Converged || tr.objective > v_bf * (1.0 + 1e-3) {
             missed += 1;
@@ -222,7 +225,8 @@ fn geodesic_finds_the_nearer_basin_from_every_start_phase() {
     let opts = TransitionOptions::new(CostKind::Path).with_samples(11);
     for k in 0..12 {
         let t0 = k as f64 / 12.0;
-        let tr = solve_transition(&FlatCartesian::<2>, &from, t0, &to, &opts).unwrap();
+        let tr =
+            solve_transition(&Erased::<2, 2>(&FlatCartesian::<2>), &from, t0, &to, &opts).unwrap();
         let (l_bf, tf_bf) = brute_force_length(t0);
         assert_eq!(tr.status, Status::Converged, "t0 = {t0}");
         assert!(

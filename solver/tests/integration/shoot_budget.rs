@@ -12,6 +12,7 @@ use gaitspline_solver::transition::{
     solve_transition, CostKind, FailureReason, RitzOptions, Search, Status, Transition,
     TransitionOptions, FALLBACK_RHS_BUDGET,
 };
+use gaitspline_solver::Erased;
 
 fn solve(cost: CostKind, budget: usize) -> Transition {
     let (from, to) = reference_gaits::reference_gaits();
@@ -23,7 +24,7 @@ fn solve(cost: CostKind, budget: usize) -> Transition {
             fallback_rhs_budget: budget,
             ..RitzOptions::default()
         }));
-    solve_transition(&ClosedForm, &from, 0.3, &to, &opts).expect("valid")
+    solve_transition(&Erased::<2, 2>(&ClosedForm), &from, 0.3, &to, &opts).expect("valid")
 }
 
 #[test]

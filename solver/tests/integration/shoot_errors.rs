@@ -7,6 +7,7 @@ use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{
     solve_transition, CostKind, FailureReason, Status, TransitionError, TransitionOptions,
 };
+use gaitspline_solver::Erased;
 use gaitspline_solver::{Gait, Geometry, Scalar, Tolerances};
 use std::cell::Cell;
 use std::f64::consts::TAU;
@@ -57,7 +58,7 @@ fn iteration_limit_is_reported() {
         .with_max_iterations(1)
         .with_tf_starts(2)
         .with_continuation(false);
-    let tr = solve_transition(&ClosedForm, &from, 0.5, &to, &opts).unwrap();
+    let tr = solve_transition(&Erased::<2, 2>(&ClosedForm), &from, 0.5, &to, &opts).unwrap();
     match tr.status {
         Status::NotConverged { reason } => assert!(
             matches!(
@@ -80,7 +81,7 @@ fn geometry_failure_is_reported_not_panicked() {
         let opts = TransitionOptions::new(cost)
             .with_time_penalty(1.0)
             .with_tf_starts(3);
-        let tr = solve_transition(&Walled, &from, 0.0, &to, &opts).unwrap();
+        let tr = solve_transition(&Erased::<2, 2>(&Walled), &from, 0.0, &to, &opts).unwrap();
         assert!(
             matches!(tr.status, Status::NotConverged { .. }),
             "{cost:?}: {:?}",
@@ -113,14 +114,14 @@ fn invalid_options_are_typed_errors() {
         ),
     ];
     for (opts, name) in cases {
-        match solve_transition(&ClosedForm, &from, 0.0, &to, &opts) {
+        match solve_transition(&Erased::<2, 2>(&ClosedForm), &from, 0.0, &to, &opts) {
             Err(TransitionError::InvalidOption { name: n, .. }) => assert_eq!(n, name),
             other => panic!("{name}: {other:?}"),
         }
     }
     let opts = TransitionOptions::new(CostKind::Path);
     assert!(matches!(
-        solve_transition(&ClosedForm, &from, f64::NAN, &to, &opts),
+        solve_transition(&Erased::<2, 2>(&ClosedForm), &from, f64::NAN, &to, &opts),
         Err(TransitionError::InvalidOption { name: "t0", .. })
     ));
 }

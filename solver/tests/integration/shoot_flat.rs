@@ -7,6 +7,7 @@ use gaitspline_solver::testgeom::{FlatCartesian, FlatPolar, Sphere};
 use gaitspline_solver::transition::{
     solve_transition, CostKind, Status, Transition, TransitionOptions,
 };
+use gaitspline_solver::Erased;
 use gaitspline_solver::Gait;
 use std::f64::consts::TAU;
 
@@ -67,7 +68,8 @@ fn flat_cartesian_cubic_and_effort_are_the_cubic_polynomial() {
             if let Some(t) = t_fixed {
                 opts = opts.with_fixed_duration(t);
             }
-            let tr = solve_transition(&FlatCartesian::<2>, &from, 0.7, &to, &opts).unwrap();
+            let tr = solve_transition(&Erased::<2, 2>(&FlatCartesian::<2>), &from, 0.7, &to, &opts)
+                .unwrap();
             assert_eq!(tr.status, Status::Converged, "{cost:?}");
             let id = |r: &[f64]| [r[0], r[1]];
             let d = distance_to_polynomial(&tr, id, |_| [[1.0, 0.0], [0.0, 1.0]]);
@@ -104,7 +106,7 @@ fn flat_polar_cubic_is_the_cartesian_cubic_polynomial() {
         if let Some(t) = t_fixed {
             opts = opts.with_fixed_duration(t);
         }
-        let tr = solve_transition(&FlatPolar, &from, 0.3, &to, &opts).unwrap();
+        let tr = solve_transition(&Erased::<2, 2>(&FlatPolar), &from, 0.3, &to, &opts).unwrap();
         assert_eq!(tr.status, Status::Converged);
         let d = distance_to_polynomial(&tr, to_xy, jac);
         assert!(d < 1e-9, "{t_fixed:?}: distance {d:e}");
@@ -137,7 +139,7 @@ fn sphere_geodesics_stay_on_great_circles() {
     let to_xyz = |r: &[f64]| [r[0].sin() * r[1].cos(), r[0].sin() * r[1].sin(), r[0].cos()];
     let opts = TransitionOptions::new(CostKind::Path);
     for t0 in [0.0, 1.3, 2.9, 4.4] {
-        let tr = solve_transition(&Sphere, &from, t0, &to, &opts).unwrap();
+        let tr = solve_transition(&Erased::<2, 2>(&Sphere), &from, t0, &to, &opts).unwrap();
         assert_eq!(tr.status, Status::Converged);
         let traj = &tr.trajectory;
         let p = to_xyz(&traj.r[0]);

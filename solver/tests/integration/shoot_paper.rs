@@ -8,6 +8,7 @@ use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{
     solve_transition, CostKind, FailureReason, Formulation, Status, TransitionOptions,
 };
+use gaitspline_solver::Erased;
 
 use crate::reference_gaits;
 use reference_gaits::reference_gaits as gaits;
@@ -17,10 +18,10 @@ fn paper_formulation_reports_what_it_reaches() {
     let (from, to) = gaits();
     for cost in [CostKind::Acceleration, CostKind::Torque] {
         let wp_opts = TransitionOptions::new(cost).with_time_penalty(1.0);
-        let wp = solve_transition(&ClosedForm, &from, 0.0, &to, &wp_opts).unwrap();
+        let wp = solve_transition(&Erased::<2, 2>(&ClosedForm), &from, 0.0, &to, &wp_opts).unwrap();
         assert_eq!(wp.status, Status::Converged);
         let opts = wp_opts.clone().with_formulation(Formulation::Paper);
-        let tr = solve_transition(&ClosedForm, &from, 0.0, &to, &opts).unwrap();
+        let tr = solve_transition(&Erased::<2, 2>(&ClosedForm), &from, 0.0, &to, &opts).unwrap();
         assert_eq!(tr.formulation, Formulation::Paper);
         let be: f64 = tr.boundary_residual.iter().fold(0.0, |m, x| m.max(x.abs()));
         assert_eq!(be, tr.boundary_error);

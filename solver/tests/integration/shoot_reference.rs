@@ -6,6 +6,7 @@ use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{
     solve_transition, CostKind, Status, Transition, TransitionOptions,
 };
+use gaitspline_solver::Erased;
 use gaitspline_solver::Gait;
 use serde_json::Value;
 
@@ -63,7 +64,8 @@ fn run(cost: CostKind, key: &str, cost_key: &str) {
     let mut report = String::new();
     for row in rows {
         let t0 = row["t0"].as_f64().unwrap();
-        let tr = solve_transition(&ClosedForm, &from, t0, &to, &opts).expect("valid input");
+        let tr = solve_transition(&Erased::<2, 2>(&ClosedForm), &from, t0, &to, &opts)
+            .expect("valid input");
         let label = format!("{key} t0 = {t0:.4}");
         check_common(&tr, &label);
         let tf_ref = row["t_f"].as_f64().unwrap();

@@ -9,6 +9,7 @@ use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{
     solve_transition, CostKind, Status, Transition, TransitionOptions,
 };
+use gaitspline_solver::Erased;
 use gaitspline_solver::{Gait, Geometry, GeometryError, GeometryJet, Level, Scalar, SystemInfo};
 use std::f64::consts::TAU;
 
@@ -123,7 +124,8 @@ fn solved() -> Vec<(Gait<2>, Gait<2>, Transition)> {
             let opts = TransitionOptions::new(cost)
                 .with_time_penalty(1.0)
                 .with_samples(401);
-            let tr = solve_transition(&ClosedForm, &from, 2.1, &to, &opts).unwrap();
+            let tr =
+                solve_transition(&Erased::<2, 2>(&ClosedForm), &from, 2.1, &to, &opts).unwrap();
             assert_eq!(tr.status, Status::Converged, "{cost:?}");
             (from.clone(), to.clone(), tr)
         })

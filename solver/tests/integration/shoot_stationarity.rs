@@ -13,6 +13,7 @@ use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{
     solve_transition, CostKind, Status, Transition, TransitionOptions,
 };
+use gaitspline_solver::Erased;
 use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar, Tolerances};
 use std::f64::consts::{PI, TAU};
 
@@ -112,7 +113,7 @@ fn solve(cost: CostKind, flags: RhsFlags, t0: f64) -> Transition {
     if cost != CostKind::Path {
         opts = opts.with_fixed_duration(3.0).with_time_penalty(1.0);
     }
-    let tr = solve_transition(&ClosedForm, &from, t0, &to, &opts).unwrap();
+    let tr = solve_transition(&Erased::<2, 2>(&ClosedForm), &from, t0, &to, &opts).unwrap();
     assert_eq!(tr.status, Status::Converged, "{cost:?} {flags:?}");
     tr
 }

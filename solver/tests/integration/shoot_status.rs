@@ -7,6 +7,7 @@ use gaitspline_solver::testgeom::FlatCartesian;
 use gaitspline_solver::transition::{
     solve_transition, CostKind, FailureReason, Status, TransitionOptions,
 };
+use gaitspline_solver::Erased;
 use gaitspline_solver::{Gait, Geometry, Scalar};
 
 /// The flat plane with joint limits `[-lim, lim]` on the first coordinate (the second is free).
@@ -59,7 +60,7 @@ fn path_transitions_honour_enforced_joint_limits() {
     let opts = TransitionOptions::new(CostKind::Path)
         .with_samples(21)
         .with_enforce_limits(true);
-    let tr = solve_transition(&Limited(0.1), &from, 0.0, &to, &opts).unwrap();
+    let tr = solve_transition(&Erased::<2, 2>(&Limited(0.1)), &from, 0.0, &to, &opts).unwrap();
     assert!(tr.leaves_joint_limits);
     assert_eq!(
         tr.status,
@@ -71,7 +72,7 @@ fn path_transitions_honour_enforced_joint_limits() {
     );
     // without enforcement the same transition is converged and flagged
     let free = TransitionOptions::new(CostKind::Path).with_samples(21);
-    let tr = solve_transition(&Limited(0.1), &from, 0.0, &to, &free).unwrap();
+    let tr = solve_transition(&Erased::<2, 2>(&Limited(0.1)), &from, 0.0, &to, &free).unwrap();
     assert_eq!(tr.status, Status::Converged);
     assert!(tr.leaves_joint_limits);
 }
@@ -83,7 +84,7 @@ fn within_limits_says_when_no_optimum_is_admissible() {
         .with_time_penalty(49.962)
         .with_samples(11)
         .with_within_limits(true);
-    let tr = solve_transition(&Limited(0.1), &from, 0.0, &to, &opts).unwrap();
+    let tr = solve_transition(&Erased::<2, 2>(&Limited(0.1)), &from, 0.0, &to, &opts).unwrap();
     assert!(tr.local_optima.iter().all(|o| o.leaves_joint_limits));
     assert_eq!(
         tr.status,
@@ -102,7 +103,8 @@ fn within_limits_prefers_the_admissible_optimum() {
         .with_samples(11);
     // wide limits on α₁ so that the landscape's two basins differ in admissibility: find the
     // best optimum first, then put the limit just inside its excursion
-    let best = solve_transition(&FlatCartesian::<2>, &from, 0.0, &to, &base).unwrap();
+    let best =
+        solve_transition(&Erased::<2, 2>(&FlatCartesian::<2>), &from, 0.0, &to, &base).unwrap();
     assert_eq!(best.status, Status::Converged);
     assert!(best.local_optima.len() >= 2, "{:?}", best.local_optima);
     let reach = |tr: &gaitspline_solver::Transition| {
@@ -113,7 +115,7 @@ fn within_limits_prefers_the_admissible_optimum() {
     };
     let lim = 0.98 * reach(&best);
     let tr = solve_transition(
-        &Limited(lim),
+        &Erased::<2, 2>(&Limited(lim)),
         &from,
         0.0,
         &to,
@@ -145,7 +147,14 @@ fn every_local_optimum_carries_its_recomputed_residual() {
     let opts = TransitionOptions::new(CostKind::Acceleration)
         .with_time_penalty(49.962)
         .with_samples(11);
-    let tr = solve_transition(&FlatCartesian::<2>, &from, 0.25, &to, &opts).unwrap();
+    let tr = solve_transition(
+        &Erased::<2, 2>(&FlatCartesian::<2>),
+        &from,
+        0.25,
+        &to,
+        &opts,
+    )
+    .unwrap();
     assert_eq!(tr.status, Status::Converged);
     for (k, o) in tr.local_optima.iter().enumerate() {
         assert!(o.converged == (o.residual_norm < 1e-10), "{o:?}");

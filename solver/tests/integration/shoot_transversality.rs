@@ -8,6 +8,7 @@ use gaitspline_solver::shoot::newton::{solve, Method, NewtonOptions, Outcome};
 use gaitspline_solver::shoot::systems::{unbounded, SplineKind, SplineSystem};
 use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{solve_transition, CostKind, Status, TransitionOptions};
+use gaitspline_solver::Erased;
 use gaitspline_solver::Tolerances;
 use std::cell::Cell;
 
@@ -110,7 +111,7 @@ fn well_posed_optimum_is_a_critical_point_of_the_value_function() {
     ] {
         let (from, to) = gaits();
         let opts = TransitionOptions::new(cost).with_time_penalty(1.0);
-        let tr = solve_transition(&ClosedForm, &from, 0.0, &to, &opts).unwrap();
+        let tr = solve_transition(&Erased::<2, 2>(&ClosedForm), &from, 0.0, &to, &opts).unwrap();
         assert_eq!(tr.status, Status::Converged);
         assert!(
             tr.transversality.iter().all(|x| x.abs() < 1e-8),
