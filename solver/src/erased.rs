@@ -12,7 +12,7 @@
 
 use crate::chain_rule::{connection_by_jacobian, eval_by_jacobian};
 use crate::dual::Dual;
-use crate::geometry::{Geometry, GeometryError, GeometryJet, Level, SystemInfo};
+use crate::geometry::{eval_precompiled, Geometry, GeometryError, GeometryJet, Level, SystemInfo};
 use crate::scalar::Scalar;
 use core::any::Any;
 
@@ -114,10 +114,6 @@ fn concrete<S: 'static, T: 'static>(x: &S) -> Option<&T> {
     (x as &dyn Any).downcast_ref::<T>()
 }
 
-fn concrete_mut<S: 'static, T: 'static>(x: &mut S) -> Option<&mut T> {
-    (x as &mut dyn Any).downcast_mut::<T>()
-}
-
 impl<const N: usize, const J: usize> Geometry<N> for Erased<'_, N, J> {
     fn info(&self) -> SystemInfo<N> {
         self.0.info()
@@ -130,30 +126,24 @@ impl<const N: usize, const J: usize> Geometry<N> for Erased<'_, N, J> {
         jet: &mut GeometryJet<S, N>,
     ) -> Result<(), GeometryError> {
         let wrong = GeometryError::ScalarType { lanes: S::LANES };
-        if S::LANES == f64::LANES {
-            match (concrete(r), concrete_mut(jet)) {
-                (Some(r), Some(jet)) => self.0.eval_f64(r, level, jet),
-                _ => Err(wrong),
-            }
+        let compiled = if S::LANES == f64::LANES {
+            eval_precompiled(r, level, jet, |x, l, o| self.0.eval_f64(x, l, o))
         } else if S::LANES == J {
-            match (concrete(r), concrete_mut(jet)) {
-                (Some(r), Some(jet)) => self.0.eval_dual(r, level, jet),
-                _ => Err(wrong),
-            }
+            eval_precompiled(r, level, jet, |x, l, o| self.0.eval_dual(x, l, o))
         } else if S::LANES == usize::MAX {
-            Err(wrong)
+            None
         } else if self.0.full_width() {
             if S::LANES == N {
-                match (concrete(r), concrete_mut(jet)) {
-                    (Some(r), Some(jet)) => self.0.eval_full(r, level, jet),
-                    _ => Err(wrong),
-                }
+                eval_precompiled(r, level, jet, |x, l, o| self.0.eval_full(x, l, o))
             } else {
-                eval_by_jacobian::<S, N, N>(r, level, jet, |x, l, o| self.0.eval_full(x, l, o))
+                return eval_by_jacobian::<S, N, N>(r, level, jet, |x, l, o| {
+                    self.0.eval_full(x, l, o)
+                });
             }
         } else {
-            eval_by_jacobian::<S, J, N>(r, level, jet, |x, l, o| self.0.eval_dual(x, l, o))
-        }
+            return eval_by_jacobian::<S, J, N>(r, level, jet, |x, l, o| self.0.eval_dual(x, l, o));
+        };
+        compiled.unwrap_or(Err(wrong))
     }
 
     /// The connection in `f64` or `Dual<J>` from the compiled code, in another dual width by

@@ -168,7 +168,8 @@ pub trait Geometry<const N: usize> {
 pub type EvalFn<T, const N: usize> =
     fn(&[T; N], Level, &mut GeometryJet<T, N>) -> Result<(), GeometryError>;
 
-/// Evaluate with `f`, a geometry evaluation compiled for the scalar `T`, arguments given in `S`:
+/// Evaluate with `f` (an [`EvalFn`], or any closure), a geometry evaluation compiled for the
+/// scalar `T`, arguments given in `S`:
 /// what an emitted geometry's `Geometry::eval` calls in its branch for a precompiled scalar
 /// (`S::LANES == T::LANES`, a constant in every instantiation). `S` and `T` are the same type
 /// there, and `Any` says so without `unsafe`; `None` when they are not (a `Scalar` impl that
@@ -179,7 +180,7 @@ pub fn eval_precompiled<S: Scalar, T: Scalar, const N: usize>(
     r: &[S; N],
     level: Level,
     jet: &mut GeometryJet<S, N>,
-    f: EvalFn<T, N>,
+    f: impl FnOnce(&[T; N], Level, &mut GeometryJet<T, N>) -> Result<(), GeometryError>,
 ) -> Option<Result<(), GeometryError>> {
     use core::any::Any;
     let r = (r as &dyn Any).downcast_ref::<[T; N]>()?;
