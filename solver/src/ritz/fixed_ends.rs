@@ -249,8 +249,8 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         SumOfSquares::value(self, c, ws)
     }
 
-    /// Minimize `J` over the coefficients from `c` (updated in place) by Levenberg-damped
-    /// Gauss–Newton with exact Jacobians in `Dual<M>`; returns the minimal cost.
+    /// Minimize `J` over the coefficients from `c` (updated in place) by Gauss–Newton with
+    /// backtracking with exact Jacobians in `Dual<M>`; returns the minimal cost.
     ///
     /// # Errors
     /// [`RitzError`] when the geometry fails at the start coefficients.

@@ -1,4 +1,4 @@
-//! Levenberg-damped Gauss–Newton for the direct problems: a cost that is a sum of squares of
+//! Gauss–Newton with backtracking for the direct problems: a cost that is a sum of squares of
 //! residuals with an exact Jacobian.
 
 use super::fixed_ends::RitzError;
@@ -72,6 +72,11 @@ const MAX_ITERATIONS: usize = 30;
 /// Minimize the cost over the coefficients from `c` (updated in place), stopping once an
 /// accepted step lowers it by less than `rel` relatively; returns the minimal cost.
 ///
+/// Each iteration takes the Gauss–Newton step (damped only where the normal matrix is not
+/// numerically positive definite) and, where the full step does not lower the cost,
+/// backtracks along it to the minimum of the parabola through the cost, its slope and the
+/// trial value: one trial evaluation per backtrack, no refactorization.
+///
 /// # Errors
 /// [`RitzError`] when the problem cannot be evaluated at the start coefficients.
 pub(super) fn minimize_to<P: SumOfSquares, const M: usize>(
@@ -86,20 +91,19 @@ pub(super) fn minimize_to<P: SumOfSquares, const M: usize>(
     let mut v: f64 = ws.r.iter().map(|r| r * r).sum();
     // sized here only: the trial point is moved out of `ws` while it is evaluated
     ws.trial.resize(p, 0.0);
-    let mut mu = 1e-10;
+    let mut mu = MIN_DAMPING;
     for it in 0..MAX_ITERATIONS {
         if it > 0 {
             prob.jacobian::<M>(c, ws)?;
         }
-        normal_equations(ws, p);
+        let Some(gd) = gauss_newton_step(ws, p, &mut mu) else {
+            break;
+        };
+        let mut alpha = 1.0;
         let mut accepted = None;
-        for _ in 0..12 {
-            if !damped_solve(&ws.normal, &ws.grad, mu, &mut ws.factor, &mut ws.step) {
-                mu = (mu * 10.0).max(1e-8);
-                continue;
-            }
+        for _ in 0..MAX_BACKTRACKS {
             for ((t, ci), st) in ws.trial.iter_mut().zip(c.iter()).zip(&ws.step) {
-                *t = ci - st;
+                *t = ci - alpha * st;
             }
             let trial = core::mem::take(&mut ws.trial);
             let got = prob.value(&trial, ws);
@@ -107,10 +111,18 @@ pub(super) fn minimize_to<P: SumOfSquares, const M: usize>(
             match got {
                 Ok(vt) if vt <= v => {
                     accepted = Some(vt);
-                    mu = (mu / 4.0).max(1e-12);
                     break;
                 }
-                _ => mu = (mu * 10.0).max(1e-8),
+                // φ(s) = cost at c − s δ: φ(0) = v, φ'(0) = −2 gᵀδ, φ(α) = vt
+                Ok(vt) => {
+                    let next = gd * alpha * alpha / (vt - v + 2.0 * gd * alpha);
+                    alpha = if next.is_finite() {
+                        next.clamp(0.1 * alpha, 0.5 * alpha)
+                    } else {
+                        0.25 * alpha
+                    };
+                }
+                Err(_) => alpha *= 0.25,
             }
         }
         let Some(vt) = accepted else { break };
@@ -122,6 +134,28 @@ pub(super) fn minimize_to<P: SumOfSquares, const M: usize>(
         }
     }
     Ok(v)
+}
+
+/// Relative damping of every step (only to keep the factorization well defined).
+const MIN_DAMPING: f64 = 1e-10;
+
+/// Backtracks at most along one step.
+const MAX_BACKTRACKS: usize = 8;
+
+/// The Gauss–Newton step at the Jacobian in `ws` into `ws.step`, and `gᵀδ` (`g = Jᵀr`; the
+/// cost's slope along `−δ` is `−2 gᵀδ`); the damping `mu` grows where the normal matrix is not
+/// numerically positive definite. `None` when no damping makes it so, or the step does not
+/// descend.
+fn gauss_newton_step(ws: &mut Workspace, p: usize, mu: &mut f64) -> Option<f64> {
+    normal_equations(ws, p);
+    for _ in 0..12 {
+        if damped_solve(&ws.normal, &ws.grad, *mu, &mut ws.factor, &mut ws.step) {
+            let gd: f64 = ws.grad.iter().zip(&ws.step).map(|(g, d)| g * d).sum();
+            return (gd > 0.0).then_some(gd);
+        }
+        *mu = (*mu * 10.0).max(1e-8);
+    }
+    None
 }
 
 /// `JᵀJ` into `ws.normal` and `Jᵀr` into `ws.grad`: one pass over the rows of the row-major
