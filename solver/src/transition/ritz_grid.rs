@@ -139,9 +139,12 @@ fn solve_node<G: Geometry<N>, const N: usize, const M: usize>(
 
 /// The relative decrease at which the guesses of a node are compared (see [`solve_node`]):
 /// on the 24 demo spline cases, comparing them at their start values instead loses two deep
-/// basins, comparing at 1e-2 loses none and costs a third fewer evaluations than solving
-/// every guess to the node tolerance.
-const SCREEN_DECREASE: f64 = 1e-2;
+/// basins, and comparing after one accepted step loses two of the four-link demo's torque
+/// optima. At 1e-1 every optimum of the three-, four- and five-link demos (108 transitions)
+/// and of 72 other start phases (t₀ = k/24, k odd: three links, four links with the bundled
+/// and with the serpenoid gaits) is the one reached at 1e-2, or lower (one four-link case,
+/// 1.2 %), for 5 % (three and four links) to 12 % (five links) fewer instructions.
+const SCREEN_DECREASE: f64 = 1e-1;
 
 /// Only minima whose direct value is at most this multiple of the best one are polished
 /// (unless the best optimum inside the joint limits is asked for).
