@@ -88,15 +88,23 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         bubbles: &[B],
     ) -> [[f64; N]; D] {
         let t = self.duration;
+        // d/dt = (1/T) d/dτ
+        let scale = [1.0, 1.0 / t, 1.0 / (t * t), 1.0 / (t * t * t)];
+        let data: [[f64; 4]; N] = core::array::from_fn(|i| self.data(i));
         let mut out = [[0.0; N]; D];
-        for i in 0..N {
-            let d = self.data(i);
-            for (deriv, o) in out.iter_mut().enumerate() {
-                let mut s: f64 = (0..4).map(|m| h[deriv][m] * d[m]).sum();
-                for (k, bk) in bubbles.iter().enumerate() {
-                    s += c[k * N + i] * bk.as_ref()[deriv];
+        for (deriv, o) in out.iter_mut().enumerate() {
+            for (oi, d) in o.iter_mut().zip(&data) {
+                *oi = (0..4).map(|m| h[deriv][m] * d[m]).sum();
+            }
+            // mode by mode over the contiguous coefficients `c[k N .. (k + 1) N]`
+            for (bk, ck) in bubbles.iter().zip(c.chunks_exact(N)) {
+                let w = bk.as_ref()[deriv];
+                for (oi, cki) in o.iter_mut().zip(ck) {
+                    *oi += cki * w;
                 }
-                o[i] = s / t.powi(deriv as i32);
+            }
+            for oi in o.iter_mut() {
+                *oi *= scale[deriv];
             }
         }
         out
@@ -309,6 +317,7 @@ impl<G: Geometry<N>, const N: usize> SumOfSquares for FixedEnds<'_, G, N> {
         let q_n = b.nodes.len();
         ws.size(q_n * N, p);
         let t = self.duration;
+        let (inv_t, inv_t2) = (1.0 / t, 1.0 / (t * t));
         let mut jet = GeometryJet::<Dual<M>, N>::default();
         for q in 0..q_n {
             let base = self.curve(c, q);
@@ -323,7 +332,7 @@ impl<G: Geometry<N>, const N: usize> SumOfSquares for FixedEnds<'_, G, N> {
                 ws.r[row] = sq * r0[i];
                 let jr = &mut ws.jac[row * p..(row + 1) * p];
                 for (k, bk) in bub.iter().enumerate() {
-                    let w = [bk[0], bk[1] / t, bk[2] / (t * t)];
+                    let w = [bk[0], bk[1] * inv_t, bk[2] * inv_t2];
                     for j in 0..N {
                         jr[k * N + j] =
                             sq * (d[i][0][j] * w[0] + d[i][1][j] * w[1] + d[i][2][j] * w[2]);
