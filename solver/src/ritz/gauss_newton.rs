@@ -158,20 +158,43 @@ fn gauss_newton_step(ws: &mut Workspace, p: usize, mu: &mut f64) -> Option<f64> 
     None
 }
 
-/// `JᵀJ` into `ws.normal` and `Jᵀr` into `ws.grad`: one pass over the rows of the row-major
-/// Jacobian, each adding its outer product to the lower triangle (contiguous, so the inner loop
-/// vectorizes; a zero entry skips its row of the product), then the upper triangle mirrored.
+/// `JᵀJ` into `ws.normal` and `Jᵀr` into `ws.grad` from the row-major Jacobian. The lower
+/// triangle of `JᵀJ` takes four rows' outer products per pass (a quarter of the loads and
+/// stores of the product; the inner loop is contiguous, so it vectorizes), a block of four zero
+/// entries skipping its row of the product; the upper triangle is then mirrored.
 fn normal_equations(ws: &mut Workspace, p: usize) {
     let normal = &mut ws.normal[..p * p];
     normal.fill(0.0);
     let grad = &mut ws.grad[..p];
     grad.fill(0.0);
-    for (row, &r) in ws.jac.chunks_exact(p).zip(&ws.r) {
+    let jac = &ws.jac[..ws.r.len() * p];
+    for (row, &r) in jac.chunks_exact(p).zip(&ws.r) {
+        for (g, &ja) in grad.iter_mut().zip(row) {
+            *g += ja * r;
+        }
+    }
+    let mut blocks = jac.chunks_exact(4 * p);
+    for block in &mut blocks {
+        let (j0, rest) = block.split_at(p);
+        let (j1, rest) = rest.split_at(p);
+        let (j2, j3) = rest.split_at(p);
+        for a in 0..p {
+            let (x0, x1, x2, x3) = (j0[a], j1[a], j2[a], j3[a]);
+            if x0 == 0.0 && x1 == 0.0 && x2 == 0.0 && x3 == 0.0 {
+                continue;
+            }
+            let out = &mut normal[a * p..=a * p + a];
+            let cols = j0[..=a].iter().zip(&j1[..=a]).zip(&j2[..=a]).zip(&j3[..=a]);
+            for (n, (((y0, y1), y2), y3)) in out.iter_mut().zip(cols) {
+                *n += x0 * y0 + x1 * y1 + x2 * y2 + x3 * y3;
+            }
+        }
+    }
+    for row in blocks.remainder().chunks_exact(p) {
         for (a, &ja) in row.iter().enumerate() {
             if ja == 0.0 {
                 continue;
             }
-            grad[a] += ja * r;
             for (n, &jb) in normal[a * p..=a * p + a].iter_mut().zip(&row[..=a]) {
                 *n += ja * jb;
             }
