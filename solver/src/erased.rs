@@ -125,25 +125,25 @@ impl<const N: usize, const J: usize> Geometry<N> for Erased<'_, N, J> {
         level: Level,
         jet: &mut GeometryJet<S, N>,
     ) -> Result<(), GeometryError> {
-        let wrong = GeometryError::ScalarType { lanes: S::LANES };
-        let compiled = if S::LANES == f64::LANES {
+        // `None`: a scalar of the compiled width that is not the compiled type
+        let done = if S::LANES == f64::LANES {
             eval_precompiled(r, level, jet, |x, l, o| self.0.eval_f64(x, l, o))
         } else if S::LANES == J {
             eval_precompiled(r, level, jet, |x, l, o| self.0.eval_dual(x, l, o))
         } else if S::LANES == usize::MAX {
             None
-        } else if self.0.full_width() {
-            if S::LANES == N {
-                eval_precompiled(r, level, jet, |x, l, o| self.0.eval_full(x, l, o))
-            } else {
-                return eval_by_jacobian::<S, N, N>(r, level, jet, |x, l, o| {
-                    self.0.eval_full(x, l, o)
-                });
-            }
+        } else if !self.0.full_width() {
+            Some(eval_by_jacobian::<S, J, N>(r, level, jet, |x, l, o| {
+                self.0.eval_dual(x, l, o)
+            }))
+        } else if S::LANES == N {
+            eval_precompiled(r, level, jet, |x, l, o| self.0.eval_full(x, l, o))
         } else {
-            return eval_by_jacobian::<S, J, N>(r, level, jet, |x, l, o| self.0.eval_dual(x, l, o));
+            Some(eval_by_jacobian::<S, N, N>(r, level, jet, |x, l, o| {
+                self.0.eval_full(x, l, o)
+            }))
         };
-        compiled.unwrap_or(Err(wrong))
+        done.unwrap_or(Err(GeometryError::ScalarType { lanes: S::LANES }))
     }
 
     /// The connection in `f64` or `Dual<J>` from the compiled code, in another dual width by

@@ -79,6 +79,13 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         [self.x0[i], t * self.v0[i], self.x1[i], t * self.v1[i]]
     }
 
+    /// `T⁻ᵈ` for `d = 0 … 3`: the `d`-th derivative in physical time is `T⁻ᵈ` times the one in
+    /// τ (`t = T τ`).
+    fn time_scale(&self) -> [f64; 4] {
+        let t = self.duration;
+        [1.0, 1.0 / t, 1.0 / (t * t), 1.0 / (t * t * t)]
+    }
+
     /// The first `D` derivatives in physical time of the curve with coefficients `c`, from
     /// the Hermite weights `h[d]` and the bubble modes' derivatives `bubble(k)[d]` at one τ.
     fn assemble<const D: usize, B: AsRef<[f64]>>(
@@ -87,9 +94,7 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         h: &[[f64; 4]],
         bubbles: &[B],
     ) -> [[f64; N]; D] {
-        let t = self.duration;
-        // d/dt = (1/T) d/dτ
-        let scale = [1.0, 1.0 / t, 1.0 / (t * t), 1.0 / (t * t * t)];
+        let scale = self.time_scale();
         let data: [[f64; 4]; N] = core::array::from_fn(|i| self.data(i));
         let mut out = [[0.0; N]; D];
         for (deriv, o) in out.iter_mut().enumerate() {
@@ -317,7 +322,7 @@ impl<G: Geometry<N>, const N: usize> SumOfSquares for FixedEnds<'_, G, N> {
         let q_n = b.nodes.len();
         ws.size(q_n * N, p);
         let t = self.duration;
-        let (inv_t, inv_t2) = (1.0 / t, 1.0 / (t * t));
+        let scale = self.time_scale();
         let mut jet = GeometryJet::<Dual<M>, N>::default();
         for q in 0..q_n {
             let base = self.curve(c, q);
@@ -332,7 +337,7 @@ impl<G: Geometry<N>, const N: usize> SumOfSquares for FixedEnds<'_, G, N> {
                 ws.r[row] = sq * r0[i];
                 let jr = &mut ws.jac[row * p..(row + 1) * p];
                 for (k, bk) in bub.iter().enumerate() {
-                    let w = [bk[0], bk[1] * inv_t, bk[2] * inv_t2];
+                    let w = [bk[0], bk[1] * scale[1], bk[2] * scale[2]];
                     for j in 0..N {
                         jr[k * N + j] =
                             sq * (d[i][0][j] * w[0] + d[i][1][j] * w[1] + d[i][2][j] * w[2]);

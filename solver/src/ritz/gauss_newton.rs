@@ -178,31 +178,34 @@ fn normal_equations(ws: &mut Workspace, p: usize) {
         let (j0, rest) = block.split_at(p);
         let (j1, rest) = rest.split_at(p);
         let (j2, j3) = rest.split_at(p);
-        for a in 0..p {
-            let (x0, x1, x2, x3) = (j0[a], j1[a], j2[a], j3[a]);
-            if x0 == 0.0 && x1 == 0.0 && x2 == 0.0 && x3 == 0.0 {
-                continue;
-            }
-            let out = &mut normal[a * p..=a * p + a];
-            let cols = j0[..=a].iter().zip(&j1[..=a]).zip(&j2[..=a]).zip(&j3[..=a]);
-            for (n, (((y0, y1), y2), y3)) in out.iter_mut().zip(cols) {
-                *n += x0 * y0 + x1 * y1 + x2 * y2 + x3 * y3;
-            }
-        }
+        add_outer_products(normal, [j0, j1, j2, j3]);
     }
     for row in blocks.remainder().chunks_exact(p) {
-        for (a, &ja) in row.iter().enumerate() {
-            if ja == 0.0 {
-                continue;
-            }
-            for (n, &jb) in normal[a * p..=a * p + a].iter_mut().zip(&row[..=a]) {
-                *n += ja * jb;
-            }
-        }
+        add_outer_products(normal, [row]);
     }
     for a in 0..p {
         for b in 0..a {
             normal[b * p + a] = normal[a * p + b];
+        }
+    }
+}
+
+/// Add `Σ_r jᵣ jᵣᵀ` over the `R` rows to the lower triangle of the `p × p` matrix `normal`
+/// (`p` the rows' length); a column that is zero in every row skips its row of the product.
+fn add_outer_products<const R: usize>(normal: &mut [f64], rows: [&[f64]; R]) {
+    let p = rows.first().map_or(0, |r| r.len());
+    for a in 0..p {
+        let x: [f64; R] = core::array::from_fn(|k| rows[k][a]);
+        if x.iter().all(|&v| v == 0.0) {
+            continue;
+        }
+        for (b, n) in normal[a * p..=a * p + a].iter_mut().enumerate() {
+            // left to right, as the products are written out
+            let mut s = x[0] * rows[0][b];
+            for k in 1..R {
+                s += x[k] * rows[k][b];
+            }
+            *n += s;
         }
     }
 }
