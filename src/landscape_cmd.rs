@@ -85,7 +85,7 @@ struct Draw<'a> {
 
 impl SystemVisitor for Draw<'_> {
     type Output = Result<(), CliError>;
-    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
+    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>(
         self,
         meta: &SystemMeta,
         geom: &G,

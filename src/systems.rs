@@ -54,7 +54,7 @@ pub trait SystemVisitor {
     /// What the visit returns.
     type Output;
     /// Called with the concrete geometry.
-    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
+    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>(
         self,
         meta: &SystemMeta,
         geom: &G,
@@ -251,7 +251,7 @@ mod tests {
     struct Probe;
     impl SystemVisitor for Probe {
         type Output = (SystemMeta, bool, usize);
-        fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
+        fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>(
             self,
             meta: &SystemMeta,
             geom: &G,

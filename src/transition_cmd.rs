@@ -201,7 +201,7 @@ struct Solve<'a> {
 
 impl SystemVisitor for Solve<'_> {
     type Output = Result<TransitionReport, CliError>;
-    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
+    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>(
         self,
         meta: &SystemMeta,
         geom: &G,

@@ -92,7 +92,7 @@ fn bench(c: &mut Criterion) {
 /// The effort level directly and behind the command line's trait object
 /// (`gaitspline_solver::Erased`: one indirect call, then the same compiled code), in `f64` and
 /// at the splines' shooting width `K`: ids `erased/<system>/<scalar>/<direct|erased>`.
-fn erased<G: Geometry<N> + Sync, const N: usize, const J: usize, const K: usize>(
+fn erased<G: Geometry<N>, const N: usize, const J: usize, const K: usize>(
     c: &mut Criterion,
     sys: G,
 ) {

@@ -18,7 +18,7 @@ use core::any::Any;
 
 /// A geometry's evaluations in `f64` and in `Dual<J>`: the object-safe part of [`Geometry`].
 ///
-/// Every [`Geometry`] that is `Sync` implements it, for every `J`.
+/// Every [`Geometry`] implements it, for every `J`.
 pub trait CompiledGeometry<const N: usize, const J: usize>: Sync {
     /// [`Geometry::info`].
     fn info(&self) -> SystemInfo<N>;
@@ -58,7 +58,7 @@ pub trait CompiledGeometry<const N: usize, const J: usize>: Sync {
     }
 }
 
-impl<G: Geometry<N> + Sync, const N: usize, const J: usize> CompiledGeometry<N, J> for G {
+impl<G: Geometry<N>, const N: usize, const J: usize> CompiledGeometry<N, J> for G {
     fn info(&self) -> SystemInfo<N> {
         Geometry::info(self)
     }
@@ -184,7 +184,7 @@ mod tests {
 
     /// The erased view evaluates exactly what the geometry itself does, in `f64`, in its
     /// compiled width and in wider and narrower ones, at every level.
-    fn same_as_direct<G: Geometry<2> + Sync>(geom: &G) {
+    fn same_as_direct<G: Geometry<2>>(geom: &G) {
         let erased = Erased::<2, 2>(geom);
         let r = [0.35, -0.8];
         for level in [
@@ -255,7 +255,7 @@ mod tests {
         full_passes: core::sync::atomic::AtomicUsize,
     }
 
-    impl<G: Geometry<2> + Sync> CompiledGeometry<2, 1> for Full<'_, G> {
+    impl<G: Geometry<2>> CompiledGeometry<2, 1> for Full<'_, G> {
         fn info(&self) -> SystemInfo<2> {
             self.geom.info()
         }

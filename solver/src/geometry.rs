@@ -147,7 +147,10 @@ pub enum GeometryError {
 
 /// A shape space with a Riemannian metric, its derived geometry and (for swimmers) a local
 /// connection. `N` is the shape dimension (number of joints).
-pub trait Geometry<const N: usize> {
+///
+/// A geometry is an immutable description of a system, so it is `Sync`: the direct landscape
+/// evaluates it from two threads at once (`transition::ritz_grid`).
+pub trait Geometry<const N: usize>: Sync {
     /// Static facts about the system.
     fn info(&self) -> SystemInfo<N>;
 

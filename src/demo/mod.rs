@@ -177,7 +177,7 @@ struct SweepVisitor<'a> {
 
 impl SystemVisitor for SweepVisitor<'_> {
     type Output = Result<(SystemMeta, Vec<TransitionFile>), CliError>;
-    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
+    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>(
         self,
         meta: &SystemMeta,
         geom: &G,
@@ -224,7 +224,7 @@ struct ViewVisitor<'a> {
 
 impl SystemVisitor for ViewVisitor<'_> {
     type Output = Result<ShapeView, CliError>;
-    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
+    fn visit<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>(
         self,
         meta: &SystemMeta,
         geom: &G,
@@ -607,6 +607,7 @@ pub fn run_demo<B: Bundled>(args: &DemoArgs) -> Result<Summary, CliError> {
         samples: 201,
         gait_samples: 100,
         tf_starts: args.tf_starts,
+        parallel_grid: jobs == 1,
     };
     let preloaded = if args.replot {
         Some(load_transitions(&out_dir)?)

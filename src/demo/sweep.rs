@@ -9,7 +9,9 @@ use crate::demo::landscape_fig::{LandscapePicture, OptimumMark};
 use crate::systems::SystemMeta;
 use crate::transition_cmd::{solver_cost, solver_formulation, status_of};
 use gaitspline_solver::scenario::{play, play_lead, Playback};
-use gaitspline_solver::transition::{solve_transition_lanes, TransitionOptions};
+use gaitspline_solver::transition::{
+    solve_transition_lanes, RitzOptions, Search, TransitionOptions,
+};
 use gaitspline_solver::{Gait, Geometry};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -219,6 +221,10 @@ pub struct SweepSettings {
     pub tf_starts: Option<usize>,
     /// Samples per gait period in the scenario series.
     pub gait_samples: usize,
+    /// Solve the two halves of each landscape row on two threads
+    /// ([`RitzOptions::parallel`]; the same answers either way). Off when
+    /// the demo already solves several transitions at once.
+    pub parallel_grid: bool,
 }
 
 /// The demo's file image of a playback (the shape velocity is in the transition's own
@@ -253,6 +259,12 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
     }
     if let Some(c) = time_penalty {
         opts = opts.with_time_penalty(c);
+    }
+    if !settings.parallel_grid {
+        opts = opts.with_search(Search::Ritz(RitzOptions {
+            parallel: false,
+            ..RitzOptions::default()
+        }));
     }
     let t0 = job.start_phase * from.period;
     let solved = solve_transition_lanes::<G, N, MG, MS>(geom, from, t0, to, &opts);
@@ -389,7 +401,7 @@ pub fn method_label(m: gaitspline_solver::transition::SolveMethod) -> String {
 
 /// Solve `jobs` on one system in parallel; `done` is called (from worker threads) after each.
 #[allow(clippy::too_many_arguments)]
-pub fn run_jobs<const N: usize, const MG: usize, const MS: usize, G: Geometry<N> + Sync>(
+pub fn run_jobs<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>(
     geom: &G,
     meta: &SystemMeta,
     from: &Gait<N>,

@@ -56,6 +56,7 @@ use core::cell::Cell;
 use serde::Serialize;
 mod continuation;
 mod geodesic;
+mod grid_sweep;
 mod landscape;
 mod node;
 mod options;

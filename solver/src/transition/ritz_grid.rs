@@ -13,6 +13,7 @@
 //! initial data of the direct solution; [`super::spline`] polishes them exactly on the square
 //! free-boundary system.
 
+use super::grid_sweep::{sweep, Ends, Sweep};
 use super::landscape::{local_minima, rows, Candidate, Landscape};
 use super::*;
 use crate::ritz::{Basis, FixedEnds, Workspace};
@@ -46,6 +47,9 @@ pub struct RitzOptions {
     /// no further shot is started, and a transition that found nothing reports
     /// [`crate::transition::FailureReason::BudgetExhausted`].
     pub fallback_rhs_budget: usize,
+    /// Solve the two halves of each grid row on two threads. The halves are the same with or
+    /// without it (`grid_sweep`), so it changes the wall time and nothing else.
+    pub parallel: bool,
 }
 
 /// The default [`RitzOptions::fallback_rhs_budget`]: about eight times the most that a direct
@@ -59,7 +63,7 @@ pub const FALLBACK_RHS_BUDGET: usize = 2_000_000;
 impl Default for RitzOptions {
     /// 48 columns, rows from 0.02 P (geometric, ratio 1.5) up to steps of 0.1 P and 2 P,
     /// 4 + 8 T / P modes, node tolerance 1e-5, 6 minima polished, a fallback budget of
-    /// [`FALLBACK_RHS_BUDGET`] right-hand sides. See `docs/solver.md` for how they were chosen.
+    /// [`FALLBACK_RHS_BUDGET`] right-hand sides, the rows' halves on two threads. See `docs/solver.md` for how they were chosen.
     fn default() -> Self {
         Self {
             tf_points: 48,
@@ -71,6 +75,7 @@ impl Default for RitzOptions {
             node_tolerance: 1e-5,
             polish: 6,
             fallback_rhs_budget: FALLBACK_RHS_BUDGET,
+            parallel: true,
         }
     }
 }
@@ -109,7 +114,7 @@ fn problem<'a, G: Geometry<N>, const N: usize>(
 /// (curves winding differently), and the neighbours' solutions may lie on different ones.
 /// With several guesses each is first minimized to [`SCREEN_DECREASE`] only, and the lowest
 /// of those continues to `rel`.
-fn solve_node<G: Geometry<N>, const N: usize, const M: usize>(
+pub(super) fn solve_node<G: Geometry<N>, const N: usize, const M: usize>(
     prob: &FixedEnds<'_, G, N>,
     guesses: &[&[f64]],
     ws: &mut Workspace,
@@ -186,9 +191,6 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
     let period = setup.to.period;
     let n = ro.tf_points.max(1);
     let fixed = setup.opts.fixed_duration;
-    let modes_at =
-        |t: f64| ro.modes.max(1) + (ro.modes_per_period.max(0.0) * t / period).ceil() as usize;
-    let mut bases: Vec<Option<Basis>> = Vec::new();
     let t_end = fixed.unwrap_or(ro.t_max * period);
     // with a fixed duration only its own row is needed
     let rows = match fixed {
@@ -196,90 +198,36 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
         None => rows(ro.t_min * period, ro.t_step * period, t_end, false),
     };
     let tf: Vec<f64> = (0..n).map(|i| period * i as f64 / n as f64).collect();
-    let mut value = vec![vec![f64::NAN; n]; rows.len()];
-    let mut cs: Vec<Vec<Option<Vec<f64>>>> = vec![vec![None; n]; rows.len()];
+    let ends = Ends {
+        sg,
+        kind: setup.kind,
+        x0: setup.x0,
+        v0: setup.v0,
+        targets: tf
+            .iter()
+            .map(|&t| (setup.to.eval(t, 0), setup.to.eval(t, 1)))
+            .collect(),
+        c: setup.c,
+        tol: ro.node_tolerance,
+        modes: (ro.modes, ro.modes_per_period),
+        period,
+    };
+    let Sweep {
+        value,
+        cs,
+        evals,
+        swept,
+        max_modes,
+    } = sweep::<G, N, M>(&ends, &rows, fixed.is_some(), ro.parallel);
     let mut ws = Workspace::default();
-    let mut v_best = f64::INFINITY;
-    let (mut solved, mut failed) = (0, 0);
-    for (j, &tj) in rows.iter().enumerate() {
-        if fixed.is_none() && setup.c * tj > v_best {
-            break;
-        }
-        let modes = modes_at(tj);
-        if bases.len() <= modes {
-            bases.resize_with(modes + 1, || None);
-        }
-        let basis: &Basis = bases[modes].get_or_insert_with(|| Basis::new(modes, 2 * (modes + 1)));
-        let p = modes * N;
-        let zero = vec![0.0; p];
-        // the row below on this row's family (modes are hierarchical: pad or truncate)
-        let below: Vec<Option<Vec<f64>>> = match j.checked_sub(1) {
-            Some(jj) => cs[jj]
-                .iter()
-                .map(|c| {
-                    c.as_ref().map(|c| {
-                        let mut c = c.clone();
-                        c.resize(p, 0.0);
-                        c
-                    })
-                })
-                .collect(),
-            None => vec![None; n],
-        };
-        // forward sweep: each node from its left neighbour or the node below, whichever costs
-        // less there (the Hermite curve in the first row); backward sweep: from its right
-        // neighbour where that costs less than the node's own solution (another branch)
-        for dir in [1_isize, -1] {
-            for k in 0..n {
-                let i = (k as isize * dir).rem_euclid(n as isize) as usize;
-                let prev = (i as isize - dir).rem_euclid(n as isize) as usize;
-                let prob = problem(sg, setup, basis, tf[i], tj);
-                let mut guesses: Vec<&[f64]> = Vec::with_capacity(3);
-                if dir > 0 {
-                    if let Some(c) = cs[j][prev].as_deref() {
-                        guesses.push(c);
-                    }
-                    match below[i].as_deref() {
-                        Some(c) => guesses.push(c),
-                        None => guesses.push(&zero),
-                    }
-                    if k == 0 || cs[j][prev].is_none() {
-                        guesses.push(&zero);
-                    }
-                } else {
-                    let Some(c) = cs[j][prev].as_deref() else {
-                        continue;
-                    };
-                    let here = value[j][i] - setup.c * tj;
-                    // worth a solve unless the node's own solution is known to cost no more
-                    let worth = prob
-                        .value(c, &mut ws)
-                        .is_ok_and(|v| here.is_nan() || v < here);
-                    if !worth {
-                        continue;
-                    }
-                    guesses.push(c);
-                }
-                let got = solve_node::<G, N, M>(&prob, &guesses, &mut ws, ro.node_tolerance);
-                if let Some((jv, c)) = got {
-                    let v = jv + setup.c * tj;
-                    if !value[j][i].is_finite() || v < value[j][i] - 1e-12 * v.abs() {
-                        value[j][i] = v;
-                        cs[j][i] = Some(c);
-                        v_best = v_best.min(v);
-                    }
-                }
-            }
-        }
-        let ok = cs[j].iter().filter(|c| c.is_some()).count();
-        solved += ok;
-        failed += n - ok;
-    }
+    ws.evals = evals;
+    let solved = cs.iter().flatten().filter(|c| c.is_some()).count();
+    let failed = swept * n - solved;
     let minima = local_minima(&value);
     let mut refined = Vec::new();
     // candidates are re-solved on a richer family: the shooting polish starts from the
     // derivatives of the direct solution at t = 0, which converge more slowly than the cost
-    let fine_modes = bases.len().saturating_sub(1).max(1) * 2;
+    let fine_modes = max_modes.max(1) * 2;
     let fine = Basis::new(fine_modes.max(FINE_MODES), (2 * fine_modes).max(FINE_NODES));
     let v_min = minima.first().map_or(f64::NAN, |&(j, i)| value[j][i]);
     for (j, i) in minima.into_iter().take(ro.polish.max(1) * 2) {

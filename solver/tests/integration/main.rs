@@ -14,6 +14,7 @@ mod core_gait_fuzz;
 mod core_jet;
 mod core_ode;
 mod core_se2;
+mod landscape_parallel;
 mod landscape_two_basins;
 mod ritz_fixed_ends;
 mod shoot_budget;

@@ -1,0 +1,346 @@
+//! The sweep over the direct landscape's grid ([`super::ritz_grid`]): row by row outward from
+//! the shortest duration, each node warm-started from its solved neighbours.
+//!
+//! The ring of target-phase columns is cut into two halves, `0 .. ⌈n/2⌉` and `⌈n/2⌉ .. n`,
+//! and each half is swept on its own. In each row:
+//!
+//! 1. **forward**: each node from its left neighbour or the node below, whichever costs less
+//!    there (the Hermite curve at a half's first node, and in the first row);
+//! 2. the halves exchange their first nodes as the forward sweep left them;
+//! 3. **backward**: each node from its right neighbour where that costs less than the node's
+//!    own solution (another branch); a half's last node from the other half's first node;
+//! 4. the halves exchange their lowest values, and the sweep stops before the first row whose
+//!    time penalty `c T` alone exceeds the best value so far.
+//!
+//! A half reads nothing that the other writes in the same step, so the landscape is the same
+//! whether the halves run on two threads ([`super::RitzOptions::parallel`]) or one after the
+//! other.
+
+use super::ritz_grid::solve_node;
+use crate::geometry::Geometry;
+use crate::ritz::{Basis, FixedEnds, Workspace};
+use crate::shoot::systems::SplineKind;
+use std::sync::mpsc;
+
+/// The data shared by every direct problem of a grid: the start, each column's target state,
+/// the time penalty and the curve families.
+pub(super) struct Ends<'a, G, const N: usize> {
+    pub(super) sg: &'a G,
+    pub(super) kind: SplineKind,
+    pub(super) x0: [f64; N],
+    pub(super) v0: [f64; N],
+    /// `(x₁, v₁)`, the target gait's state at each column's target phase.
+    pub(super) targets: Vec<([f64; N], [f64; N])>,
+    /// The time penalty `c`.
+    pub(super) c: f64,
+    /// A node's Gauss–Newton tolerance ([`super::RitzOptions::node_tolerance`]).
+    pub(super) tol: f64,
+    /// Bubble modes at the shortest durations and per target period of duration.
+    pub(super) modes: (usize, f64),
+    /// The target gait's period.
+    pub(super) period: f64,
+}
+
+impl<G, const N: usize> Ends<'_, G, N> {
+    /// The bubble modes of the family of a row of duration `t`.
+    pub(super) fn modes_at(&self, t: f64) -> usize {
+        let (m0, per) = self.modes;
+        m0.max(1) + (per.max(0.0) * t / self.period).ceil() as usize
+    }
+}
+
+/// The grid's values and solutions, row by row (`NaN` and `None` where no node was solved,
+/// and in the rows past the stop).
+pub(super) struct Sweep {
+    pub(super) value: Vec<Vec<f64>>,
+    pub(super) cs: Vec<Vec<Option<Vec<f64>>>>,
+    /// Geometry evaluations spent.
+    pub(super) evals: usize,
+    /// How many rows were swept (the first ones).
+    pub(super) swept: usize,
+    /// The most bubble modes of a row swept.
+    pub(super) max_modes: usize,
+}
+
+/// Sweep the rows of durations `rows` (all of them if `fixed`, else until `c T` exceeds the
+/// best value), the halves on two threads if `parallel`.
+pub(super) fn sweep<G: Geometry<N>, const N: usize, const M: usize>(
+    ends: &Ends<'_, G, N>,
+    rows: &[f64],
+    fixed: bool,
+    parallel: bool,
+) -> Sweep {
+    let n = ends.targets.len();
+    let h = n.div_ceil(2);
+    let mut a = Half::new(ends, 0, h);
+    let mut b = Half::new(ends, h, n - h);
+    let stop = |t: f64, v_best: f64| !fixed && ends.c * t > v_best;
+    if parallel && n > 1 {
+        let (to_b, from_a) = mpsc::channel();
+        let (to_a, from_b) = mpsc::channel();
+        std::thread::scope(|s| {
+            let other = s.spawn(|| {
+                b.run::<M>(
+                    rows,
+                    &stop,
+                    Peer {
+                        tx: to_a,
+                        rx: from_a,
+                    },
+                )
+            });
+            a.run::<M>(
+                rows,
+                &stop,
+                Peer {
+                    tx: to_b,
+                    rx: from_b,
+                },
+            );
+            if let Err(e) = other.join() {
+                std::panic::resume_unwind(e);
+            }
+        });
+    } else {
+        let mut v_best = f64::INFINITY;
+        for &t in rows {
+            if stop(t, v_best) {
+                break;
+            }
+            a.forward::<M>(t);
+            b.forward::<M>(t);
+            let (seam_a, seam_b) = (b.first(), a.first());
+            a.backward::<M>(t, seam_a.as_deref());
+            b.backward::<M>(t, seam_b.as_deref());
+            v_best = v_best.min(a.row_min()).min(b.row_min());
+        }
+    }
+    let swept = a.value.len();
+    let mut value = vec![vec![f64::NAN; n]; rows.len()];
+    let mut cs = vec![vec![None; n]; rows.len()];
+    for (j, (vj, cj)) in value.iter_mut().zip(&mut cs).enumerate().take(swept) {
+        *vj = [a.value[j].as_slice(), &b.value[j]].concat();
+        *cj = a.cs[j].drain(..).chain(b.cs[j].drain(..)).collect();
+    }
+    let max_modes = rows[..swept]
+        .iter()
+        .map(|&t| ends.modes_at(t))
+        .max()
+        .unwrap_or(0);
+    Sweep {
+        value,
+        cs,
+        evals: a.ws.evals + b.ws.evals,
+        swept,
+        max_modes,
+    }
+}
+
+/// What the two halves tell each other in a row.
+enum Message {
+    /// A half's first node as its forward sweep left it.
+    First(Option<Vec<f64>>),
+    /// A half's lowest value in the row.
+    Lowest(f64),
+}
+
+/// One half's end of the two channels between the halves.
+struct Peer {
+    tx: mpsc::Sender<Message>,
+    rx: mpsc::Receiver<Message>,
+}
+
+impl Peer {
+    /// Send `m` and receive the other half's message of the same step; `None` once the other
+    /// half has stopped (it panicked: the scope re-raises that).
+    fn swap(&self, m: Message) -> Option<Message> {
+        self.tx.send(m).ok()?;
+        self.rx.recv().ok()
+    }
+}
+
+/// The columns `lo .. lo + len` of the grid, and everything swept there so far.
+struct Half<'a, G, const N: usize> {
+    ends: &'a Ends<'a, G, N>,
+    lo: usize,
+    len: usize,
+    /// Values and solutions of this half's columns, one entry per row swept.
+    value: Vec<Vec<f64>>,
+    cs: Vec<Vec<Option<Vec<f64>>>>,
+    /// The curve families by number of modes.
+    bases: Vec<Option<Basis>>,
+    ws: Workspace,
+}
+
+impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
+    fn new(ends: &'a Ends<'a, G, N>, lo: usize, len: usize) -> Self {
+        Self {
+            ends,
+            lo,
+            len,
+            value: Vec::new(),
+            cs: Vec::new(),
+            bases: Vec::new(),
+            ws: Workspace::default(),
+        }
+    }
+
+    /// The sweep of this half on its own thread, in step with the other half through `peer`.
+    fn run<const M: usize>(&mut self, rows: &[f64], stop: &dyn Fn(f64, f64) -> bool, peer: Peer) {
+        let mut v_best = f64::INFINITY;
+        for &t in rows {
+            if stop(t, v_best) {
+                break;
+            }
+            self.forward::<M>(t);
+            let Some(Message::First(seam)) = peer.swap(Message::First(self.first())) else {
+                return;
+            };
+            self.backward::<M>(t, seam.as_deref());
+            let mine = self.row_min();
+            let Some(Message::Lowest(theirs)) = peer.swap(Message::Lowest(mine)) else {
+                return;
+            };
+            // in the same order as the sequential sweep: the first half's value first
+            v_best = if self.lo == 0 {
+                v_best.min(mine).min(theirs)
+            } else {
+                v_best.min(theirs).min(mine)
+            };
+        }
+    }
+
+    /// The forward sweep of a new row of duration `t`.
+    fn forward<const M: usize>(&mut self, t: f64) {
+        let Self {
+            ends,
+            lo,
+            len,
+            cs: rows,
+            bases,
+            ws,
+            ..
+        } = self;
+        let modes = ends.modes_at(t);
+        let basis = family(bases, modes);
+        let p = modes * N;
+        let zero = vec![0.0; p];
+        // the row below on this row's family (modes are hierarchical: pad or truncate)
+        let below: Vec<Option<Vec<f64>>> = match rows.last() {
+            Some(row) => row
+                .iter()
+                .map(|c| {
+                    c.as_ref().map(|c| {
+                        let mut c = c.clone();
+                        c.resize(p, 0.0);
+                        c
+                    })
+                })
+                .collect(),
+            None => vec![None; *len],
+        };
+        let mut value = vec![f64::NAN; *len];
+        let mut cs: Vec<Option<Vec<f64>>> = vec![None; *len];
+        for k in 0..*len {
+            let prob = problem(ends, basis, *lo + k, t);
+            let prev = k.checked_sub(1).and_then(|p| cs[p].as_deref());
+            let mut guesses: Vec<&[f64]> = Vec::with_capacity(3);
+            guesses.extend(prev);
+            guesses.push(below[k].as_deref().unwrap_or(&zero));
+            if prev.is_none() {
+                guesses.push(&zero);
+            }
+            let got = solve_node::<G, N, M>(&prob, &guesses, ws, ends.tol);
+            keep(got, ends.c * t, &mut value[k], &mut cs[k]);
+        }
+        self.value.push(value);
+        self.cs.push(cs);
+    }
+
+    /// This half's first node in the current row.
+    fn first(&self) -> Option<Vec<f64>> {
+        self.cs.last()?.first()?.clone()
+    }
+
+    /// The lowest value of this half in the current row (`∞` if none).
+    fn row_min(&self) -> f64 {
+        self.value.last().map_or(f64::INFINITY, |r| {
+            r.iter().copied().fold(f64::INFINITY, f64::min)
+        })
+    }
+
+    /// The backward sweep of the current row (duration `t`, after [`Self::forward`]); `seam`
+    /// is the right neighbour of this half's last node.
+    fn backward<const M: usize>(&mut self, t: f64, seam: Option<&[f64]>) {
+        let Self {
+            ends,
+            lo,
+            len,
+            value: values,
+            cs: rows,
+            bases,
+            ws,
+        } = self;
+        let (Some(value), Some(cs)) = (values.last_mut(), rows.last_mut()) else {
+            return;
+        };
+        let basis = family(bases, ends.modes_at(t));
+        for k in (0..*len).rev() {
+            let next = if k + 1 < *len {
+                cs[k + 1].as_deref()
+            } else {
+                seam
+            };
+            let Some(c) = next else { continue };
+            let prob = problem(ends, basis, *lo + k, t);
+            let here = value[k] - ends.c * t;
+            // worth a solve unless the node's own solution is known to cost no more
+            let worth = prob.value(c, ws).is_ok_and(|v| here.is_nan() || v < here);
+            if !worth {
+                continue;
+            }
+            let got = solve_node::<G, N, M>(&prob, &[c], ws, ends.tol);
+            keep(got, ends.c * t, &mut value[k], &mut cs[k]);
+        }
+    }
+}
+
+/// The family with `modes` bubble modes on `2 (modes + 1)` nodes, built on first use.
+fn family(bases: &mut Vec<Option<Basis>>, modes: usize) -> &Basis {
+    if bases.len() <= modes {
+        bases.resize_with(modes + 1, || None);
+    }
+    bases[modes].get_or_insert_with(|| Basis::new(modes, 2 * (modes + 1)))
+}
+
+/// The direct problem at column `i` and duration `t` on `basis`.
+fn problem<'b, G, const N: usize>(
+    ends: &'b Ends<'_, G, N>,
+    basis: &'b Basis,
+    i: usize,
+    t: f64,
+) -> FixedEnds<'b, G, N> {
+    let (x1, v1) = ends.targets[i];
+    FixedEnds {
+        geom: ends.sg,
+        kind: ends.kind,
+        basis,
+        x0: ends.x0,
+        v0: ends.v0,
+        x1,
+        v1,
+        duration: t,
+    }
+}
+
+/// Keep a node's new solution `got = (J, c)` if its value `J + penalty` is lower than
+/// `value`'s (or `value` is unset).
+fn keep(got: Option<(f64, Vec<f64>)>, penalty: f64, value: &mut f64, cs: &mut Option<Vec<f64>>) {
+    if let Some((j, c)) = got {
+        let v = j + penalty;
+        if !value.is_finite() || v < *value - 1e-12 * v.abs() {
+            *value = v;
+            *cs = Some(c);
+        }
+    }
+}
