@@ -1,6 +1,7 @@
 //! One transition of each cost on the bundled three-link swimmers (forward → turning, start
-//! phase ¼, the demo's defaults), with the default search, the shot landscape (the previous
-//! default) and the legacy multistart in the same run; the three-link spline transitions at
+//! phase ¼, the demo's defaults), with the default search, the same with its grid on one thread
+//! (`one_thread`), the shot landscape (the previous default) and the legacy multistart in the
+//! same run; the three-link spline transitions at
 //! all 12 demo start phases with the default search; and the four-link perfect-fluid
 //! transitions with serpenoid gaits (`tests/data/gaits/four_link_serpenoid.toml`, start phase
 //! ¼) with the default search.
@@ -11,7 +12,8 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use gaitspline_generated::{FourLinkPerfect, ThreeLinkPerfect, ThreeLinkViscous};
 use gaitspline_solver::transition::{
-    solve_transition_lanes, CostKind, LandscapeOptions, Search, Status, TransitionOptions,
+    solve_transition_lanes, CostKind, LandscapeOptions, RitzOptions, Search, Status,
+    TransitionOptions,
 };
 use gaitspline_solver::{Gait, GaitLibrary, Geometry};
 use std::hint::black_box;
@@ -26,6 +28,13 @@ fn transitions(c: &mut Criterion) {
     g.sample_size(10);
     let searches = [
         ("default", Search::default()),
+        (
+            "one_thread",
+            Search::Ritz(RitzOptions {
+                parallel: false,
+                ..RitzOptions::default()
+            }),
+        ),
         (
             "shot_landscape",
             Search::Landscape(LandscapeOptions::default()),

@@ -191,7 +191,7 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
     let mut zs: Vec<Vec<Option<Vec<f64>>>> = vec![vec![None; n_tf]; rows.len()];
     let mut hz: HermiteCache = vec![vec![None; n_tf]; rows.len()];
     let mut solver = NodeSolver::new(NODE_RESIDUAL.max(setup.nopts.tol), NODE_ITERATIONS);
-    let evals_before = setup.evals.get();
+    let evals_before = setup.rhs_evals();
     let mut v_best = f64::INFINITY;
     let (mut solved, mut failed) = (0, 0);
     let mut extra_evals = 0;
@@ -343,9 +343,7 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
             .zip(&zs[j])
             .filter(|(t, z)| **t && z.is_none())
             .count();
-        setup
-            .evals
-            .set(setup.evals.get() + sys.rhs_evals() + extra_evals);
+        setup.add_evals(sys.rhs_evals() + extra_evals);
         extra_evals = 0;
     }
     // With a fixed duration only the last row is the landscape of the problem.
@@ -369,7 +367,7 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
             value,
             nodes_solved: solved,
             nodes_failed: failed,
-            rhs_evals: setup.evals.get() - evals_before,
+            rhs_evals: setup.rhs_evals() - evals_before,
         },
         candidates,
     ))

@@ -60,6 +60,7 @@ mod grid_sweep;
 mod landscape;
 mod node;
 mod options;
+mod pair;
 mod paper;
 mod polish;
 mod reach;

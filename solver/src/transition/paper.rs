@@ -92,7 +92,7 @@ pub(super) fn solve_paper<G: Geometry<N>, const N: usize, const M: usize>(
         }
     }
     let paper_objective = att.optima.first().map_or(f64::NAN, |f| f.objective);
-    setup.evals.set(setup.evals.get() + sys.rhs_evals());
+    setup.add_evals(sys.rhs_evals());
     // The square system's status is meaningless here (the paper has no transversality rows):
     // the paper's own test is the boundary error, decided by the same rule.
     let mut opts_any = opts.clone();

@@ -75,40 +75,91 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
         o.method = Method::Newton;
         newton::solve::<_, M>(&ms, &z0, &o)?
     };
-    setup.evals.set(setup.evals.get() + sys.rhs_evals());
+    setup.add_evals(sys.rhs_evals());
     Ok(rep)
 }
 
-/// Polish the best `count` landscape minima on the free-boundary system.
+/// Polish the best `count` landscape minima on the free-boundary system, two at a time on two
+/// threads if `parallel` (and no budget applies yet). Each candidate's polish reads only the
+/// set-up and is recorded in `att` in candidate order, so the result is the same either way.
 pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
     candidates: &[Candidate],
     count: usize,
     att: &mut Attempts,
+    parallel: bool,
 ) -> Result<(), TransitionError> {
-    for (k, cand) in candidates.iter().take(count).enumerate() {
+    let todo = &candidates[..count.min(candidates.len())];
+    let one = |k: usize| polish_one::<G, N, M>(sg, setup, &todo[k], k);
+    // a budget check would read the other thread's count: with a budget, one at a time
+    if !(parallel && setup.limit.get().is_none()) {
+        for k in 0..todo.len() {
+            one(k)?.record(att);
+        }
+        return Ok(());
+    }
+    for polished in super::pair::map_in_order(true, todo.len(), one) {
+        polished?.record(att);
+    }
+    Ok(())
+}
+
+/// What polishing one candidate found, to be recorded in [`Attempts`].
+struct Polished {
+    /// Newton iterations of the multiple shots that failed.
+    multiple_iterations: usize,
+    /// The single shot's report, its objective if it converged, and how it was found; `None`
+    /// when the multiple shots failed and no single shot was started.
+    shot: Option<(NewtonReport, Option<f64>, SolveMethod)>,
+}
+
+impl Polished {
+    fn record(self, att: &mut Attempts) {
         att.tried += 1;
-        let start = match cand.interior.as_deref() {
-            Some(interior) if !interior.is_empty() => {
-                match refined_multiple_shot::<G, N, M>(
-                    sg,
-                    setup,
-                    cand,
-                    &decode::<N>(interior),
-                    att,
-                )? {
-                    Some(z) => z,
-                    None => continue,
+        att.iterations += self.multiple_iterations;
+        if let Some((rep, obj, method)) = self.shot {
+            att.record(rep, obj, method);
+        }
+    }
+}
+
+/// Polish candidate `k`: its multiple shot where it carries interior states, then the single
+/// shot at full tolerance.
+fn polish_one<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    cand: &Candidate,
+    k: usize,
+) -> Result<Polished, TransitionError> {
+    let mut multiple_iterations = 0;
+    let start = match cand.interior.as_deref() {
+        Some(interior) if !interior.is_empty() => {
+            match refined_multiple_shot::<G, N, M>(
+                sg,
+                setup,
+                cand,
+                &decode::<N>(interior),
+                &mut multiple_iterations,
+            )? {
+                Some(z) => z,
+                None => {
+                    return Ok(Polished {
+                        multiple_iterations,
+                        shot: None,
+                    })
                 }
             }
-            _ => cand.z.clone(),
-        };
-        let (rep, method) = setup.run::<_, M>(sg, setup.c, setup.opts.fixed_duration, &start)?;
-        let obj = (rep.outcome == Outcome::Converged)
-            .then(|| setup.objective(sg, &rep.z))
-            .flatten();
-        att.record(
+        }
+        _ => cand.z.clone(),
+    };
+    let (rep, method) = setup.run::<_, M>(sg, setup.c, setup.opts.fixed_duration, &start)?;
+    let obj = (rep.outcome == Outcome::Converged)
+        .then(|| setup.objective(sg, &rep.z))
+        .flatten();
+    Ok(Polished {
+        multiple_iterations,
+        shot: Some((
             rep,
             obj,
             SolveMethod {
@@ -116,15 +167,14 @@ pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
                 iteration: method,
                 start: k,
             },
-        );
-    }
-    Ok(())
+        )),
+    })
 }
 
 /// The candidate's multiple shot on [`segments_for`] segments, and where that fails on twice
 /// as many, up to the finest partition its interior states are on. The leading `2N + 2`
 /// unknowns of the first that converges start the single shot; `None` when every one iterated
-/// and failed (their iterations are counted in `att`).
+/// and failed (their iterations are added to `iterations`).
 ///
 /// A longer segment amplifies the error of the direct solution's costates more: on the
 /// six-link perfect-fluid swimmer at a fixed duration of 0.15 P, the two-segment shot from the
@@ -138,7 +188,7 @@ fn refined_multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     setup: &SplineSetup<'_, N>,
     cand: &Candidate,
     states: &[[[f64; N]; 4]],
-    att: &mut Attempts,
+    iterations: &mut usize,
 ) -> Result<Option<Vec<f64>>, TransitionError> {
     let finest = states.len() + 1;
     let first = segments_for(cand.z[1], setup.to.period).min(finest);
@@ -156,7 +206,7 @@ fn refined_multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
             Outcome::Eval(_) if rep.iterations == 0 => {}
             _ => evaluated = true,
         }
-        att.iterations += rep.iterations;
+        *iterations += rep.iterations;
     }
     // one that iterated and failed: the multiple shot is the better conditioned problem, so a
     // single shot from the same data fails too (the three-link demo's one such candidate took

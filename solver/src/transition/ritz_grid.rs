@@ -47,8 +47,10 @@ pub struct RitzOptions {
     /// no further shot is started, and a transition that found nothing reports
     /// [`crate::transition::FailureReason::BudgetExhausted`].
     pub fallback_rhs_budget: usize,
-    /// Solve the two halves of each grid row on two threads. The halves are the same with or
-    /// without it (`grid_sweep`), so it changes the wall time and nothing else.
+    /// Use two threads: for the two halves of each grid row (`grid_sweep`), and for two of the
+    /// grid's minima at a time as they are refined and polished (`pair`). Every piece is the
+    /// same with or without it and is combined in the same order, so it changes the wall time
+    /// and nothing else.
     pub parallel: bool,
 }
 
@@ -63,7 +65,7 @@ pub const FALLBACK_RHS_BUDGET: usize = 2_000_000;
 impl Default for RitzOptions {
     /// 48 columns, rows from 0.02 P (geometric, ratio 1.5) up to steps of 0.1 P and 2 P,
     /// 4 + 8 T / P modes, node tolerance 1e-5, 6 minima polished, a fallback budget of
-    /// [`FALLBACK_RHS_BUDGET`] right-hand sides, the rows' halves on two threads. See `docs/solver.md` for how they were chosen.
+    /// [`FALLBACK_RHS_BUDGET`] right-hand sides, two threads. See `docs/solver.md` for how they were chosen.
     fn default() -> Self {
         Self {
             tf_points: 48,
@@ -181,6 +183,96 @@ fn vertex(l: f64, m: f64, r: f64, a: f64, b: f64) -> f64 {
     x.clamp(-a, b)
 }
 
+/// The solved grid, as [`refine_minimum`] reads it.
+struct Grid<'a> {
+    tf: &'a [f64],
+    rows: &'a [f64],
+    value: &'a [Vec<f64>],
+    cs: &'a [Vec<Option<Vec<f64>>>],
+    /// The duration is fixed (one row).
+    fixed: bool,
+}
+
+/// The grid minimum at row `j`, column `i` as a polishing candidate, with its fine direct value:
+/// `(t_f, T)` refined by the parabola through it and its neighbours on each axis, the refined
+/// point and the node re-solved on the family `fine` (the lower one kept), and its shooting
+/// unknowns and interior states from that solution. `None` when it cannot be.
+fn refine_minimum<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    grid: &Grid<'_>,
+    fine: &Basis,
+    (j, i): (usize, usize),
+    ws: &mut Workspace,
+) -> Option<(f64, Candidate)> {
+    let (tf, rows, value) = (grid.tf, grid.rows, grid.value);
+    let (n, period) = (tf.len(), setup.to.period);
+    let c0 = grid.cs[j][i].clone()?;
+    // refine (t_f, T) by the parabola through the minimum and its neighbours on each axis
+    let dtf = period / n as f64;
+    let (il, ir) = ((i + n - 1) % n, (i + 1) % n);
+    let mut tf_ref = tf[i] + dtf * vertex(value[j][il], value[j][i], value[j][ir], 1.0, 1.0);
+    if i == 0 && tf_ref < 0.0 {
+        tf_ref += period;
+    }
+    let t_ref = if !grid.fixed && j > 0 && j + 1 < rows.len() {
+        let (a, b) = (rows[j] - rows[j - 1], rows[j + 1] - rows[j]);
+        let x = vertex(value[j - 1][i], value[j][i], value[j + 1][i], a, b);
+        rows[j] + x
+    } else {
+        rows[j]
+    };
+    // the modes are hierarchical: the grid's coefficients, padded with zeros, are the same
+    // curve on the finer family
+    let mut c0 = c0;
+    c0.resize(fine.modes * N, 0.0);
+    // the refined point and the grid node, on the fine family: the lower one (a parabola
+    // through a coarse row can overshoot)
+    let mut best: Option<(f64, f64, f64, Vec<f64>)> = None;
+    for (tfc, tc) in [(tf_ref, t_ref), (tf[i], rows[j])] {
+        if best.as_ref().is_some_and(|b| b.1 == tfc && b.2 == tc) {
+            continue;
+        }
+        let prob = problem(sg, setup, fine, tfc, tc);
+        let Some((jf, c)) = solve_node::<G, N, M>(&prob, &[&c0], ws, 1e-12) else {
+            continue;
+        };
+        let v = jf + setup.c * tc;
+        if best.as_ref().is_none_or(|b| v < b.0) {
+            best = Some((v, tfc, tc, c));
+        }
+    }
+    let (v, tfc, tc, c) = best?;
+    let prob = problem(sg, setup, fine, tfc, tc);
+    let (acc, jerk) = prob.start_derivatives(&c);
+    let (p, q) =
+        covariant_data::<_, N, M>(sg, setup.kind, &setup.x0, &setup.v0, &acc, &jerk).ok()?;
+    let mut z = vec![tfc, tc];
+    z.extend_from_slice(&p);
+    z.extend_from_slice(&q);
+    // interior states of the direct solution for the multiple shot, on the finest partition
+    // the polish may refine to
+    let segments = super::polish::finest_segments(super::polish::segments_for(tc, period));
+    let mut interior = Vec::with_capacity(4 * N * (segments - 1));
+    for s in 1..segments {
+        let [x, xd, xdd, xddd] = prob.derivatives_at(&c, s as f64 / segments as f64);
+        let Ok((p, q)) = covariant_data::<_, N, M>(sg, setup.kind, &x, &xd, &xdd, &xddd) else {
+            break;
+        };
+        for blk in [x, xd, p, q] {
+            interior.extend_from_slice(&blk);
+        }
+    }
+    let complete = interior.len() == 4 * N * (segments - 1);
+    Some((
+        v,
+        Candidate {
+            z,
+            interior: complete.then_some(interior),
+        },
+    ))
+}
+
 /// The direct landscape over `(t_f, T)` on the (scaled) geometry `sg`, and its refined local
 /// minima as polishing candidates (best first). Also returns the geometry evaluations spent.
 pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
@@ -224,88 +316,34 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
     let solved = cs.iter().flatten().filter(|c| c.is_some()).count();
     let failed = swept * n - solved;
     let minima = local_minima(&value);
-    let mut refined = Vec::new();
     // candidates are re-solved on a richer family: the shooting polish starts from the
     // derivatives of the direct solution at t = 0, which converge more slowly than the cost
     let fine_modes = max_modes.max(1) * 2;
     let fine = Basis::new(fine_modes.max(FINE_MODES), (2 * fine_modes).max(FINE_NODES));
     let v_min = minima.first().map_or(f64::NAN, |&(j, i)| value[j][i]);
-    for (j, i) in minima.into_iter().take(ro.polish.max(1) * 2) {
-        // a minimum far above the best one will not polish below it: on the bundled swimmers
-        // the direct values exceed the polished optima by about 1 % or less (with
-        // `within_limits` every minimum is polished: the best admissible one may be far above)
-        if !setup.opts.within_limits && value[j][i] > POLISH_WINDOW * v_min {
-            break;
-        }
-        let Some(c0) = cs[j][i].clone() else { continue };
-        // refine (t_f, T) by the parabola through the minimum and its neighbours on each axis
-        let dtf = period / n as f64;
-        let (il, ir) = ((i + n - 1) % n, (i + 1) % n);
-        let mut tf_ref = tf[i] + dtf * vertex(value[j][il], value[j][i], value[j][ir], 1.0, 1.0);
-        if i == 0 && tf_ref < 0.0 {
-            tf_ref += period;
-        }
-        let t_ref = if fixed.is_none() && j > 0 && j + 1 < rows.len() {
-            let (a, b) = (rows[j] - rows[j - 1], rows[j + 1] - rows[j]);
-            let x = vertex(value[j - 1][i], value[j][i], value[j + 1][i], a, b);
-            rows[j] + x
-        } else {
-            rows[j]
-        };
-        // the modes are hierarchical: the grid's coefficients, padded with zeros, are the same
-        // curve on the finer family
-        let mut c0 = c0;
-        c0.resize(fine.modes * N, 0.0);
-        // the refined point and the grid node, on the fine family: the lower one (a parabola
-        // through a coarse row can overshoot)
-        let mut best: Option<(f64, f64, f64, Vec<f64>)> = None;
-        for (tfc, tc) in [(tf_ref, t_ref), (tf[i], rows[j])] {
-            if best.as_ref().is_some_and(|b| b.1 == tfc && b.2 == tc) {
-                continue;
-            }
-            let prob = problem(sg, setup, &fine, tfc, tc);
-            let Some((jf, c)) = solve_node::<G, N, M>(&prob, &[&c0], &mut ws, 1e-12) else {
-                continue;
-            };
-            let v = jf + setup.c * tc;
-            if best.as_ref().is_none_or(|b| v < b.0) {
-                best = Some((v, tfc, tc, c));
-            }
-        }
-        let Some((v, tfc, tc, c)) = best else {
-            continue;
-        };
-        let prob = problem(sg, setup, &fine, tfc, tc);
-        let (acc, jerk) = prob.start_derivatives(&c);
-        let Ok((p, q)) =
-            covariant_data::<_, N, M>(sg, setup.kind, &setup.x0, &setup.v0, &acc, &jerk)
-        else {
-            continue;
-        };
-        let mut z = vec![tfc, tc];
-        z.extend_from_slice(&p);
-        z.extend_from_slice(&q);
-        // interior states of the direct solution for the multiple shot, on the finest
-        // partition the polish may refine to
-        let segments = super::polish::finest_segments(super::polish::segments_for(tc, period));
-        let mut interior = Vec::with_capacity(4 * N * (segments - 1));
-        for s in 1..segments {
-            let [x, xd, xdd, xddd] = prob.derivatives_at(&c, s as f64 / segments as f64);
-            let Ok((p, q)) = covariant_data::<_, N, M>(sg, setup.kind, &x, &xd, &xdd, &xddd) else {
-                break;
-            };
-            for blk in [x, xd, p, q] {
-                interior.extend_from_slice(&blk);
-            }
-        }
-        let complete = interior.len() == 4 * N * (segments - 1);
-        refined.push((
-            v,
-            Candidate {
-                z,
-                interior: complete.then_some(interior),
-            },
-        ));
+    // a minimum far above the best one will not polish below it: on the bundled swimmers the
+    // direct values exceed the polished optima by about 1 % or less (with `within_limits`
+    // every minimum is polished: the best admissible one may be far above)
+    let chosen: Vec<(usize, usize)> = minima
+        .into_iter()
+        .take(ro.polish.max(1) * 2)
+        .take_while(|&(j, i)| setup.opts.within_limits || value[j][i] <= POLISH_WINDOW * v_min)
+        .collect();
+    let grid = Grid {
+        tf: &tf,
+        rows: &rows,
+        value: &value,
+        cs: &cs,
+        fixed: fixed.is_some(),
+    };
+    let mut refined = Vec::new();
+    for (got, evals) in super::pair::map_in_order(ro.parallel, chosen.len(), |k| {
+        let mut ws = Workspace::default();
+        let got = refine_minimum::<G, N, M>(sg, setup, &grid, &fine, chosen[k], &mut ws);
+        (got, ws.evals)
+    }) {
+        ws.evals += evals;
+        refined.extend(got);
     }
     // best first by the fine values; those far above the best are not polished
     refined.sort_by(|a, b| a.0.total_cmp(&b.0));

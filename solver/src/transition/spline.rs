@@ -3,6 +3,8 @@
 
 use super::polish::polish_candidates;
 use super::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
 
 // ---------------------------------------------------------------------------------------------
 // Splines
@@ -19,18 +21,29 @@ pub(super) struct SplineSetup<'a, const N: usize> {
     pub(super) w_v: f64,
     pub(super) w_h: f64,
     pub(super) x_box: [[f64; 2]; N],
-    pub(super) evals: Cell<usize>,
+    /// Right-hand-side evaluations so far (atomic: the polish may run two candidates at once).
+    pub(super) evals: AtomicUsize,
     /// `(evals, budget)`: no shot is started once [`Self::evals`] reaches `evals` (set when
     /// the fallback searches begin, with the budget they were given).
-    pub(super) limit: Cell<Option<(usize, usize)>>,
+    pub(super) limit: OnceLock<(usize, usize)>,
 }
 
 impl<const N: usize> SplineSetup<'_, N> {
+    /// Right-hand-side evaluations so far.
+    pub(super) fn rhs_evals(&self) -> usize {
+        self.evals.load(Ordering::Relaxed)
+    }
+
+    /// Count `n` more right-hand-side evaluations.
+    pub(super) fn add_evals(&self, n: usize) {
+        self.evals.fetch_add(n, Ordering::Relaxed);
+    }
+
     /// The budget of [`Self::limit`] once it is spent; `None` while it is not (or there is
     /// none).
     pub(super) fn spent(&self) -> Option<usize> {
-        let (_, budget) = self.limit.get().filter(|&(at, _)| self.evals.get() >= at)?;
-        Some(budget)
+        let &(at, budget) = self.limit.get()?;
+        (self.rhs_evals() >= at).then_some(budget)
     }
 
     /// The report of a shot from `z0` that is not started because the budget in
@@ -104,7 +117,7 @@ impl<const N: usize> SplineSetup<'_, N> {
         loose.tol = self.nopts.tol.max(LOOSE_RESIDUAL);
         loose.max_iterations = loose.max_iterations.min(LOOSE_ITERATIONS);
         let (first, method) = newton_then_lm::<_, M>(&sys, z0, &loose)?;
-        self.evals.set(self.evals.get() + sys.rhs_evals());
+        self.add_evals(sys.rhs_evals());
         if !polish || first.outcome != Outcome::Converged || loose.tol <= self.nopts.tol {
             return Ok((first, method));
         }
@@ -115,7 +128,7 @@ impl<const N: usize> SplineSetup<'_, N> {
             rep.iterations += first.iterations;
             (rep, if m2 == Method::Newton { method } else { m2 })
         });
-        self.evals.set(self.evals.get() + sys.rhs_evals());
+        self.add_evals(sys.rhs_evals());
         out
     }
 
@@ -123,7 +136,7 @@ impl<const N: usize> SplineSetup<'_, N> {
     pub(super) fn objective<Gm: Geometry<N>>(&self, geom: &Gm, z: &[f64]) -> Option<f64> {
         let sys = self.system(geom, self.c, self.opts.fixed_duration);
         let out = sys.end_report(z).ok().map(|e| e.cost + self.c * z[1]);
-        self.evals.set(self.evals.get() + sys.rhs_evals());
+        self.add_evals(sys.rhs_evals());
         out
     }
 
@@ -152,7 +165,7 @@ impl<const N: usize> SplineSetup<'_, N> {
             }
             t *= 0.7;
         }
-        self.evals.set(self.evals.get() + sys.rhs_evals());
+        self.add_evals(sys.rhs_evals());
         out
     }
 
@@ -218,8 +231,8 @@ pub(super) fn spline_setup<'a, G: Geometry<N>, const N: usize>(
         w_v: 1.0 / to.omega(),
         w_h: if c > 0.0 { 1.0 / c } else { 1.0 },
         x_box: search_box(from, to),
-        evals: Cell::new(0),
-        limit: Cell::new(None),
+        evals: AtomicUsize::new(0),
+        limit: OnceLock::new(),
     };
     Ok((setup, sg, c_phys, lambda))
 }
@@ -255,13 +268,21 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
             let (mut land, candidates, geometry_evals) =
                 ritz_grid::spline_ritz::<_, N, N>(&sg, &setup, ro)?;
             att.geometry_evals += geometry_evals;
-            polish_candidates::<_, N, M>(&sg, &setup, &candidates, ro.polish, &mut att)?;
+            polish_candidates::<_, N, M>(
+                &sg,
+                &setup,
+                &candidates,
+                ro.polish,
+                &mut att,
+                ro.parallel,
+            )?;
             if att.optima.is_empty() {
                 // nothing polished: the shot landscape (then the multistart), within budget
                 let budget = ro.fallback_rhs_budget;
-                setup
+                // set once: this is the only place, reached once per transition
+                let _ = setup
                     .limit
-                    .set(Some((setup.evals.get().saturating_add(budget), budget)));
+                    .set((setup.rhs_evals().saturating_add(budget), budget));
                 let lo = LandscapeOptions::default();
                 let shot = shot_landscape::<_, N, M>(&sg, &setup, &lo, &mut att)?;
                 land.rhs_evals += shot.rhs_evals;
@@ -297,7 +318,7 @@ fn shot_landscape<G: Geometry<N>, const N: usize, const M: usize>(
     att: &mut Attempts,
 ) -> Result<Landscape, TransitionError> {
     let (land, candidates) = spline_landscape::<_, N, M>(sg, setup, lo)?;
-    polish_candidates::<_, N, M>(sg, setup, &candidates, lo.polish, att)?;
+    polish_candidates::<_, N, M>(sg, setup, &candidates, lo.polish, att, false)?;
     if att.optima.is_empty() {
         continuation::multistart::<_, N, M>(sg, setup, att)?;
     }
@@ -336,12 +357,12 @@ fn hop<G: Geometry<N>, const N: usize, const M: usize>(
         }
         swept.push((tf, t));
         let (cands, evals) = reach::row_minima::<_, N, M>(sg, setup, lo.tf_points, t, tf, &z)?;
-        setup.evals.set(setup.evals.get() + evals);
+        setup.add_evals(evals);
         land.rhs_evals += evals;
         if cands.is_empty() {
             return Ok(());
         }
-        polish_candidates::<_, N, M>(sg, setup, &cands, lo.polish, att)?;
+        polish_candidates::<_, N, M>(sg, setup, &cands, lo.polish, att, false)?;
     }
     Ok(())
 }
@@ -543,7 +564,7 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
         hamiltonian: h0 * scale,
         h_drift: drift,
         iterations: att.iterations,
-        rhs_evals: setup.evals.get() + sys.rhs_evals(),
+        rhs_evals: setup.rhs_evals() + sys.rhs_evals(),
         geometry_evals: att.geometry_evals,
         starts_tried: att.tried,
         solutions_found: att.found,
