@@ -38,8 +38,11 @@ const SEGMENT_PERIODS: f64 = 0.15;
 /// Most segments of a candidate's first multiple shot.
 pub(super) const MAX_SEGMENTS: usize = 8;
 /// Most segments of a refined multiple shot (a first one on more than half as many is
-/// refined once, to twice its segments).
-const MAX_REFINED: usize = 16;
+/// refined once, to twice its segments). At 16, the six-link perfect-fluid torque transitions
+/// from t₀ = P/6 and P/4 (durations 0.65–0.67 P) found nothing: the multiple shots from their
+/// direct solutions stalled on 5 and 10 segments with residuals of order 1. On 20 segments they
+/// converge in 4–9 iterations.
+const MAX_REFINED: usize = 32;
 
 /// Solve the candidate's multiple shot at the loose tolerances (its report; the leading
 /// `2N + 2` unknowns of a converged `z` are the single shot's).
