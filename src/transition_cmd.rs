@@ -99,6 +99,8 @@ pub struct TransitionReport {
     pub residuals: Vec<f64>,
     /// Max-norm of the boundary residuals.
     pub boundary_error: f64,
+    /// Relative tolerance of the integration the residuals and samples were computed with.
+    pub integration_rtol: f64,
     /// Transversality residuals.
     pub transversality: [f64; 2],
     /// Leaves the joint limits.
@@ -253,6 +255,7 @@ impl SystemVisitor for Solve<'_> {
             time_penalty: tr.time_penalty,
             residuals: tr.boundary_residual.clone(),
             boundary_error: tr.boundary_error,
+            integration_rtol: tr.integration_rtol,
             transversality: tr.transversality,
             leaves_joint_limits: tr.leaves_joint_limits,
             iterations: tr.iterations,

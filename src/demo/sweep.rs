@@ -196,6 +196,11 @@ pub struct TransitionFile {
     /// Start time on the current gait (t₀ · period).
     #[serde(deserialize_with = "de_f64")]
     pub t0: f64,
+    /// Relative tolerance of the integration the record's residuals and the samples were
+    /// computed with (`Transition::integration_rtol`); `None` when no solve ran, or when read
+    /// from a file written before it was recorded.
+    #[serde(default)]
+    pub integration_rtol: Option<f64>,
     /// Scenario time at which the transition starts and ends.
     pub transition_window: Option<[f64; 2]>,
     /// The transition's own samples.
@@ -370,6 +375,7 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
         record,
         gaits: [from.name.clone(), to.name.clone()],
         t0,
+        integration_rtol: tr.as_ref().map(|t| t.integration_rtol),
         transition_window: window,
         transition,
         scenario: series,

@@ -503,6 +503,7 @@ fn finish<G: Geometry<N>, const N: usize>(
         solutions_found: att.found,
         method,
         metric_scale: lambda,
+        integration_rtol: sys.tol.rtol,
         leaves_joint_limits: joints,
         exceeds_torque_limit: torque_x,
         exceeds_acceleration_limit: acc_x,

@@ -55,6 +55,7 @@ use crate::shoot::{EvalError, IntegratorFailure, System};
 use core::cell::Cell;
 use serde::Serialize;
 mod continuation;
+mod fine;
 mod geodesic;
 mod grid_sweep;
 mod landscape;

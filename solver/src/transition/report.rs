@@ -191,6 +191,10 @@ pub struct Transition {
     pub method: Option<SolveMethod>,
     /// The metric scale λ used internally.
     pub metric_scale: f64,
+    /// Relative tolerance of the integration the trajectory, its residuals and its status were
+    /// computed with: the options' own, or 100× tighter for a spline solution that only meets
+    /// the residual tolerance there (a long costate arc amplifies the integration error).
+    pub integration_rtol: f64,
     /// The trajectory leaves the system's joint limits.
     pub leaves_joint_limits: bool,
     /// The torque limit is exceeded.

@@ -1,6 +1,7 @@
 //! Acceleration- and torque-optimal transitions: the set-up shared by every spline strategy,
 //! and the post-processing of a solution into a [`Transition`].
 
+use super::fine::{fine_tolerances, verifying};
 use super::polish::polish_candidates;
 use super::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -124,12 +125,39 @@ impl<const N: usize> SplineSetup<'_, N> {
         let sys = self.system(geom, c, fixed);
         let mut polish = self.nopts.clone();
         polish.max_iterations = POLISH_ITERATIONS;
-        let out = newton_then_lm::<_, M>(&sys, &first.z, &polish).map(|(mut rep, m2)| {
-            rep.iterations += first.iterations;
-            (rep, if m2 == Method::Newton { method } else { m2 })
-        });
+        let (mut rep, mut m2) = newton_then_lm::<_, M>(&sys, &first.z, &polish)?;
         self.add_evals(sys.rhs_evals());
-        out
+        if rep.outcome != Outcome::Converged {
+            // Stalled near a solution the loose phase found: the integration error at the
+            // arc's end may exceed the residual tolerance (`fine_tolerances`). Once more at
+            // tighter tolerances, from the better of the two.
+            let mut fine = self.system(geom, c, fixed);
+            fine.tol = fine_tolerances(&self.opts.ode);
+            let start = if rep.norm < first.norm {
+                &rep.z
+            } else {
+                &first.z
+            };
+            let (again, m3) = newton_then_lm::<_, M>(&fine, start, &polish)?;
+            self.add_evals(fine.rhs_evals());
+            let spent = rep.iterations;
+            (rep, m2) = (again, m3);
+            rep.iterations += spent;
+        }
+        rep.iterations += first.iterations;
+        Ok((rep, if m2 == Method::Newton { method } else { m2 }))
+    }
+
+    /// The spline system at the options' integration tolerances, and the same at the tighter
+    /// ones of a polish that stalled at them ([`fine_tolerances`]).
+    pub(super) fn systems<'g, Gm: Geometry<N>>(
+        &'g self,
+        geom: &'g Gm,
+    ) -> [SplineSystem<'g, Gm, N>; 2] {
+        let default = self.system(geom, self.c, self.opts.fixed_duration);
+        let mut fine = self.system(geom, self.c, self.opts.fixed_duration);
+        fine.tol = fine_tolerances(&self.opts.ode);
+        [default, fine]
     }
 
     /// `J + cT` at a converged `z` on the true (scaled) geometry.
@@ -462,15 +490,16 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
     let opts = setup.opts;
     let to = setup.to;
     let n_unknowns = 2 * N + 2;
-    let sys = setup.system(sg, setup.c, opts.fixed_duration);
+    let systems = setup.systems(sg);
     let scale = lambda.powf(opts.cost.scale_power());
     // Every distinct optimum, described on its own recomputed trajectory.
     let found = att.sorted();
     let mut optima: Vec<LocalOptimum> = found
         .iter()
         .map(|f| {
-            let states = sampled(&sys, &f.rep.z, LIMIT_SAMPLES);
-            let norm = recomputed_norm(&sys, &f.rep.z).unwrap_or(f64::NAN);
+            let (sys, norm) = verifying(&systems, &f.rep.z, opts.residual_tol);
+            let norm = norm.unwrap_or(f64::NAN);
+            let states = sampled(sys, &f.rep.z, LIMIT_SAMPLES);
             let end = sys.end_report(&f.rep.z).ok();
             LocalOptimum {
                 value: f.objective * scale,
@@ -487,8 +516,9 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
     let (rep, method, solver_failure) = pick(&found, &mut optima, &mut att, n_unknowns, opts);
     let z = rep.z.clone();
     let (tf, t_dur, _, _) = SplineSystem::<Scaled<'_, G>, N>::split(&z);
+    let (sys, residual) = verifying(&systems, &z, opts.residual_tol);
     let end = sys.end_report(&z);
-    let states = sampled(&sys, &z, opts.samples);
+    let states = sampled(sys, &z, opts.samples);
     let mut traj = Trajectory::default();
     let mut drift = 0.0_f64;
     let mut jet = GeometryJet::<f64, N>::default();
@@ -535,7 +565,7 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
     let (joints, torque_x, acc_x) = limit_flags(geom, &traj, opts);
     let maxabs = |rows: &Vec<Vec<f64>>| rows.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
     let check = Recomputed {
-        residual: recomputed_norm(&sys, &z),
+        residual,
         tol: opts.residual_tol,
         duration: t_dur,
         duration_limit: sys.t_max,
@@ -564,7 +594,8 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
         hamiltonian: h0 * scale,
         h_drift: drift,
         iterations: att.iterations,
-        rhs_evals: setup.rhs_evals() + sys.rhs_evals(),
+        rhs_evals: setup.rhs_evals() + systems.iter().map(|s| s.rhs_evals()).sum::<usize>(),
+        integration_rtol: sys.tol.rtol,
         geometry_evals: att.geometry_evals,
         starts_tried: att.tried,
         solutions_found: att.found,
