@@ -68,6 +68,7 @@ mod reach;
 mod report;
 mod ritz_grid;
 mod spline;
+mod spline_finish;
 
 use geodesic::solve_geodesic;
 use landscape::spline_landscape;

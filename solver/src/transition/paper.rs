@@ -101,7 +101,8 @@ pub(super) fn solve_paper<G: Geometry<N>, const N: usize, const M: usize>(
         opts: &opts_any,
         ..setup
     };
-    let mut tr = spline::finish_spline(geom, &sg, &setup_any, t0, att, c_phys, lambda, None)?;
+    let mut tr =
+        super::spline_finish::finish_spline(geom, &sg, &setup_any, t0, att, c_phys, lambda, None)?;
     tr.objective = paper_objective;
     let check = Recomputed {
         residual: Ok(tr.boundary_error),
