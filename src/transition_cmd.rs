@@ -342,7 +342,10 @@ pub fn run<B: Bundled>(args: &TransitionArgs) -> Result<(), CliError> {
         println!("  T        = {:.10}", rep.duration);
         println!("  cost     = {:.10e}", rep.cost_value);
         println!("  penalty  = {:.6e}", rep.time_penalty);
-        println!("  boundary residual (max) = {:.3e}", rep.boundary_error);
+        println!(
+            "  boundary residual (max) = {:.3e} (integration rtol {:.0e})",
+            rep.boundary_error, rep.integration_rtol
+        );
         println!(
             "  transversality = [{:.3e}, {:.3e}]",
             rep.transversality[0], rep.transversality[1]
