@@ -477,7 +477,7 @@ fn finish<G: Geometry<N>, const N: usize>(
     let mut status = decide_status(solver_failure, &check);
     if status == Status::Converged && opts.enforce_limits && (joints || torque_x || acc_x) {
         status = Status::NotConverged {
-            reason: super::spline_finish::violation(joints, torque_x),
+            reason: violation(joints, torque_x),
         };
     }
     Ok(Transition {

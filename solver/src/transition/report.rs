@@ -343,6 +343,18 @@ pub(super) fn decide_status(solver_failure: Option<FailureReason>, check: &Recom
     }
 }
 
+/// The constraint a violating solution breaks (joint limits before torque before acceleration).
+pub(super) fn violation(joints: bool, torque: bool) -> FailureReason {
+    let what = if joints {
+        "joint limits"
+    } else if torque {
+        "torque limit"
+    } else {
+        "acceleration limit"
+    };
+    FailureReason::ConstraintViolation { what: what.into() }
+}
+
 /// One converged solution of the square system.
 #[derive(Clone, Debug)]
 pub(super) struct Found {

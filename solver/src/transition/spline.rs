@@ -1,5 +1,5 @@
-//! Acceleration- and torque-optimal transitions: the set-up shared by every spline strategy,
-//! and the post-processing of a solution into a [`Transition`].
+//! Acceleration- and torque-optimal transitions: the set-up shared by every spline strategy and
+//! the default search over it (the post-processing into a [`Transition`] is `spline_finish.rs`).
 
 use super::fine::fine_tolerances;
 use super::polish::polish_candidates;
@@ -132,33 +132,46 @@ impl<const N: usize> SplineSetup<'_, N> {
             // Stalled near a solution the loose phase found: the integration error at the
             // arc's end may exceed the residual tolerance (`fine_tolerances`). Once more at
             // tighter tolerances, from the better of the two.
-            let mut fine = self.system(geom, c, fixed);
-            fine.tol = fine_tolerances(&self.opts.ode);
+            let fine = self.fine_system(geom, c, fixed);
             let start = if rep.norm < first.norm {
                 &rep.z
             } else {
                 &first.z
             };
-            let (again, m3) = newton_then_lm::<_, M>(&fine, start, &polish)?;
+            let (mut again, m3) = newton_then_lm::<_, M>(&fine, start, &polish)?;
             self.add_evals(fine.rhs_evals());
-            let spent = rep.iterations;
+            again.iterations += rep.iterations;
             (rep, m2) = (again, m3);
-            rep.iterations += spent;
         }
         rep.iterations += first.iterations;
         Ok((rep, if m2 == Method::Newton { method } else { m2 }))
     }
 
-    /// The spline system at the options' integration tolerances, and the same at the tighter
-    /// ones of a polish that stalled at them ([`fine_tolerances`]).
+    /// [`Self::system`] at the tighter integration tolerances of a polish that stalled at the
+    /// options' own ([`fine_tolerances`]).
+    fn fine_system<'g, Gm: Geometry<N>>(
+        &'g self,
+        geom: &'g Gm,
+        c: f64,
+        fixed: Option<f64>,
+    ) -> SplineSystem<'g, Gm, N> {
+        SplineSystem {
+            tol: fine_tolerances(&self.opts.ode),
+            ..self.system(geom, c, fixed)
+        }
+    }
+
+    /// The spline system of the set-up's own penalty and duration at the options' integration
+    /// tolerances, and the same at the tighter ones ([`Self::fine_system`]).
     pub(super) fn systems<'g, Gm: Geometry<N>>(
         &'g self,
         geom: &'g Gm,
     ) -> [SplineSystem<'g, Gm, N>; 2] {
-        let default = self.system(geom, self.c, self.opts.fixed_duration);
-        let mut fine = self.system(geom, self.c, self.opts.fixed_duration);
-        fine.tol = fine_tolerances(&self.opts.ode);
-        [default, fine]
+        let (c, fixed) = (self.c, self.opts.fixed_duration);
+        [
+            self.system(geom, c, fixed),
+            self.fine_system(geom, c, fixed),
+        ]
     }
 
     /// `J + cT` at a converged `z` on the true (scaled) geometry.

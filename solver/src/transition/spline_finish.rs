@@ -143,18 +143,6 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
     })
 }
 
-/// The constraint a violating solution breaks (joint limits before torque before acceleration).
-pub(super) fn violation(joints: bool, torque: bool) -> FailureReason {
-    let what = if joints {
-        "joint limits"
-    } else if torque {
-        "torque limit"
-    } else {
-        "acceleration limit"
-    };
-    FailureReason::ConstraintViolation { what: what.into() }
-}
-
 impl<const N: usize> SplineSetup<'_, N> {
     pub(super) fn kind_level(&self) -> Level {
         match self.kind {
