@@ -413,7 +413,7 @@ impl Linker {
         let n_registers = scratch0 + scratch;
         let fits = enc.fits && n_registers <= F64_REGISTERS;
         let fast = fits.then_some(FastCode {
-            code: enc.fast,
+            code: enc.fast.iter().map(|c| c.packed()).collect(),
             runs: enc.runs,
             run_marks,
         });
@@ -516,6 +516,18 @@ struct Fast {
     d: u16,
 }
 
+impl Fast {
+    /// The run-time form: two 32-bit words, `x | m << 16` and `y | d << 16`. The interpreter
+    /// loads each word once and takes the register numbers apart with shifts; reading the four
+    /// 16-bit fields one by one costs four loads, and the loads are what limits the loop.
+    fn packed(self) -> [u32; 2] {
+        [
+            u32::from(self.x) | u32::from(self.m) << 16,
+            u32::from(self.y) | u32::from(self.d) << 16,
+        ]
+    }
+}
+
 /// An operation outside the `x · m + y` form, run between two stretches of [`Fast`] code.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct Special {
@@ -535,7 +547,8 @@ struct Run {
 /// The `f64` form of a program: segment `k` is `runs[run_marks[k − 1]..run_marks[k]]`.
 #[derive(Clone, Debug, PartialEq)]
 struct FastCode {
-    code: Vec<Fast>,
+    /// [`Fast::packed`] instructions.
+    code: Vec<[u32; 2]>,
     runs: Vec<Run>,
     run_marks: Vec<usize>,
 }
@@ -747,12 +760,14 @@ fn segment<'c, T>(code: &'c [T], marks: &[usize], k: usize) -> &'c [T] {
 /// The `f64` loop (module docs): stretches of `d = x · m + y`, each followed by at most one
 /// other operation. Register numbers are `u16` and the file has 2¹⁶ entries, so no register
 /// index is checked at run time.
-fn exec_f64(code: &[Fast], start: usize, runs: &[Run], r: &mut [f64; F64_REGISTERS]) {
+fn exec_f64(code: &[[u32; 2]], start: usize, runs: &[Run], r: &mut [f64; F64_REGISTERS]) {
     let mut at = start;
     for run in runs {
         let end = run.end as usize;
-        for c in code.get(at..end).unwrap_or(&[]) {
-            r[usize::from(c.d)] = r[usize::from(c.x)] * r[usize::from(c.m)] + r[usize::from(c.y)];
+        for &[xm, yd] in code.get(at..end).unwrap_or(&[]) {
+            let (x, m) = (xm as u16, (xm >> 16) as u16);
+            let (y, d) = (yd as u16, (yd >> 16) as u16);
+            r[usize::from(d)] = r[usize::from(x)] * r[usize::from(m)] + r[usize::from(y)];
         }
         at = end;
         if let Some(s) = run.special {

@@ -144,12 +144,13 @@ fn unrolled_powers_equal_powi_bit_for_bit() {
             .into_boxed_slice()
             .try_into()
             .unwrap();
+        let code: Vec<[u32; 2]> = enc.fast.iter().map(|c| c.packed()).collect();
         for xv in [0.9999_f64, -1.0001, 1.5] {
             r[0] = xv;
             r[2] = 1.0;
             r[3] = -1.0;
             r[4] = -0.0;
-            exec_f64(&enc.fast, 0, &enc.runs, &mut r);
+            exec_f64(&code, 0, &enc.runs, &mut r);
             let want = xv.powi(n);
             assert!(
                 r[1].to_bits() == want.to_bits() || (r[1].is_nan() && want.is_nan()),
