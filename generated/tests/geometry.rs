@@ -588,6 +588,15 @@ fn dual_numbers_differentiate_the_emitted_code() {
         };
     }
     for_each_system!(check_chained);
+    // ... and `Dual<1>`, which from five links on is one evaluation along its own direction
+    // rather than the Jacobian's ⌈N / width⌉ chunks
+    macro_rules! check_narrow {
+        ($ty:ident, $spec:literal, $n:literal) => {
+            seed += 1;
+            duals_match_finite_differences::<_, $n, 1>(gaitspline_generated::$ty, seed);
+        };
+    }
+    for_each_system!(check_narrow);
 }
 
 #[test]

@@ -1,5 +1,6 @@
 //! A geometry evaluation in any dual width from one compiled width: the shape Jacobian, then
-//! the chain rule.
+//! the chain rule; or, for a scalar with fewer lanes than the shape has coordinates, its own
+//! directions seeded directly.
 //!
 //! Every entry of a [`GeometryJet`] is a function of the shape `r` alone, so its derivative
 //! lanes in any seeding are `Σᵢ ∂entry/∂rᵢ · ∂rᵢ`. The `N` columns `∂entry/∂rᵢ` come from
@@ -8,6 +9,12 @@
 //! emitted geometry is thus compiled for `f64` and one dual type, and serves a shooting
 //! Jacobian of any width in a single pass: the lanes beyond the shape's `N` cost a contraction,
 //! not a wider evaluation of the whole straight-line code.
+//!
+//! A scalar with `K < N` lanes needs only `K` directional derivatives, not the whole Jacobian:
+//! when its lanes are plain numbers ([`Scalar::lanes`]) and `⌈K / M⌉ < ⌈N / M⌉`, each chunk of
+//! `M` of its lanes is seeded as the `Dual<M>` lanes themselves (forward mode along the
+//! caller's directions), and the results are its lanes. A `Dual<1>` on a five-link swimmer
+//! (`N = 4`, `M = 2`) is then one evaluation instead of two.
 
 use crate::dual::Dual;
 use crate::geometry::{GeometryError, GeometryJet, Level};
@@ -30,6 +37,13 @@ pub fn eval_by_jacobian<S: Scalar, const M: usize, const N: usize>(
     mut f: impl FnMut(&[Dual<M>; N], Level, &mut GeometryJet<Dual<M>, N>) -> Result<(), GeometryError>,
 ) -> Result<(), GeometryError> {
     let mut part = GeometryJet::<Dual<M>, N>::default();
+    if by_directions::<S, M, N>(r) {
+        return by_lane_chunks(r, |seeded, lanes| {
+            f(seeded, level, &mut part)?;
+            zip_filled(level, &part, jet, |p, q| lanes.scatter(p, q));
+            Ok(())
+        });
+    }
     by_chunks(r, |seeded, chunk| {
         f(seeded, level, &mut part)?;
         zip_filled(level, &part, jet, |p, q| chunk.contract(p, q));
@@ -44,6 +58,17 @@ pub fn connection_by_jacobian<S: Scalar, const M: usize, const N: usize>(
     mut f: impl FnMut(&[Dual<M>; N]) -> [[Dual<M>; N]; 3],
 ) -> [[S; N]; 3] {
     let mut out = [[S::zero(); N]; 3];
+    if by_directions::<S, M, N>(r) {
+        let done: Result<(), GeometryError> = by_lane_chunks(r, |seeded, lanes| {
+            let part = f(seeded);
+            for (p, q) in part.as_flattened().iter().zip(out.as_flattened_mut()) {
+                lanes.scatter(p, q);
+            }
+            Ok(())
+        });
+        debug_assert!(done.is_ok());
+        return out;
+    }
     let done: Result<(), GeometryError> = by_chunks(r, |seeded, chunk| {
         let part = f(seeded);
         for (p, q) in part.as_flattened().iter().zip(out.as_flattened_mut()) {
@@ -99,6 +124,74 @@ fn by_chunks<S: Scalar, const M: usize, const N: usize>(
         first = end;
     }
     Ok(())
+}
+
+/// Whether `S`'s own `K` lanes take fewer `Dual<M>` evaluations than the shape's `N`
+/// coordinate directions, and can be read as plain numbers.
+fn by_directions<S: Scalar, const M: usize, const N: usize>(r: &[S; N]) -> bool {
+    let width = M.max(1);
+    let k = S::LANES;
+    k < N
+        && k.div_ceil(width) < N.div_ceil(width)
+        && r.iter().all(|x| x.lanes().is_some_and(|l| l.len() == k))
+}
+
+/// The caller's lanes `first..end`, seeded as lanes `0..end - first` of `Dual<M>`.
+struct LaneChunk {
+    first: usize,
+    end: usize,
+}
+
+impl LaneChunk {
+    /// Write this chunk's lanes of `p` into `q` (and the value, in the first chunk).
+    #[inline]
+    fn scatter<S: Scalar, const M: usize>(&self, p: &Dual<M>, q: &mut S) {
+        if self.first == 0 {
+            *q = S::from_f64(p.re);
+        }
+        if let Some(lanes) = q.lanes_mut() {
+            for (dst, &src) in lanes
+                .iter_mut()
+                .skip(self.first)
+                .take(self.end - self.first)
+                .zip(&p.du)
+            {
+                *dst = src;
+            }
+        }
+    }
+}
+
+/// Call `body` once per chunk of `M` of `S`'s lanes, with the shape seeded along them (only
+/// when [`by_directions`] holds, so every coordinate has its lanes).
+fn by_lane_chunks<S: Scalar, const M: usize, const N: usize>(
+    r: &[S; N],
+    mut body: impl FnMut(&[Dual<M>; N], LaneChunk) -> Result<(), GeometryError>,
+) -> Result<(), GeometryError> {
+    let width = M.max(1);
+    let k = S::LANES;
+    let mut first = 0;
+    loop {
+        let end = (first + width).min(k);
+        let seeded: [Dual<M>; N] = core::array::from_fn(|j| {
+            let lanes = r[j].lanes().unwrap_or(&[]);
+            Dual {
+                re: r[j].re(),
+                du: core::array::from_fn(|l| {
+                    lanes
+                        .get(first + l)
+                        .filter(|_| first + l < end)
+                        .copied()
+                        .unwrap_or(0.0)
+                }),
+            }
+        });
+        body(&seeded, LaneChunk { first, end })?;
+        first = end;
+        if first >= k {
+            return Ok(());
+        }
+    }
 }
 
 /// Apply `f` to the pairs of entries that `level` fills, in `a` and `b`.
@@ -210,6 +303,118 @@ mod tests {
                     "{} {label} at {level:?}: {err:e}",
                     geom.info().name
                 );
+            }
+        }
+    }
+
+    /// A scalar with fewer lanes than the shape has coordinates is seeded along its own
+    /// directions: one `Dual<1>` evaluation for a `Dual<1>` on a 2-D shape, not two, with the
+    /// lanes of a direct evaluation; a width that covers the shape still takes the Jacobian.
+    #[test]
+    fn narrow_scalars_are_seeded_along_their_own_directions() {
+        narrow_matches_direct(&Sphere);
+        narrow_matches_direct(&ClosedForm);
+        // Dual<2> on a 2-D shape in Dual<1> chunks: the Jacobian's two columns, as before.
+        let r = [
+            Dual {
+                re: 0.4,
+                du: [1.0, 0.5],
+            },
+            Dual {
+                re: -0.9,
+                du: [0.0, 2.0],
+            },
+        ];
+        let mut calls = 0;
+        let mut jet = GeometryJet::default();
+        eval_by_jacobian::<_, 1, 2>(&r, Level::Curvature, &mut jet, |x, l, o| {
+            calls += 1;
+            Sphere.eval(x, l, o)
+        })
+        .unwrap();
+        assert_eq!(calls, 2);
+    }
+
+    fn narrow_matches_direct<G: Geometry<2>>(geom: &G) {
+        let r = [
+            Dual { re: 0.4, du: [0.7] },
+            Dual {
+                re: -0.9,
+                du: [-1.3],
+            },
+        ];
+        for level in [
+            Level::Metric,
+            Level::Christoffel,
+            Level::Curvature,
+            Level::Induced,
+            Level::Effort,
+        ] {
+            let mut direct = GeometryJet::default();
+            geom.eval(&r, level, &mut direct).unwrap();
+            let mut calls = 0;
+            let mut got = GeometryJet::default();
+            eval_by_jacobian::<_, 1, 2>(&r, level, &mut got, |x, l, o| {
+                calls += 1;
+                geom.eval(x, l, o)
+            })
+            .unwrap();
+            assert_eq!(calls, 1, "{level:?}");
+            // seeded along the caller's own direction, the evaluation is the direct one
+            zip_filled(level, &got, &mut direct.clone(), |p, q| {
+                assert_eq!(p, q, "{} at {level:?}", geom.info().name);
+            });
+        }
+    }
+
+    /// A connection with every entry a function of both coordinates.
+    fn connection<S: Scalar>(x: &[S; 2]) -> [[S; 2]; 3] {
+        let [a, b] = *x;
+        [
+            [a * b, a.sin()],
+            [b * b, a.scale(3.0)],
+            [b.cos(), a * a * b],
+        ]
+    }
+
+    /// The connection takes the same route: one evaluation along the caller's direction.
+    #[test]
+    fn narrow_connection_is_seeded_along_its_own_direction() {
+        let r = [
+            Dual { re: 0.4, du: [0.7] },
+            Dual {
+                re: -0.9,
+                du: [-1.3],
+            },
+        ];
+        let mut calls = 0;
+        let got = connection_by_jacobian::<_, 1, 2>(&r, |x| {
+            calls += 1;
+            connection(x)
+        });
+        assert_eq!(calls, 1);
+        assert_eq!(got, connection(&r));
+        // a wider scalar still composes from the Jacobian's two columns, to rounding
+        let w = [
+            Dual {
+                re: 0.4,
+                du: [1.0, 0.5, -2.0],
+            },
+            Dual {
+                re: -0.9,
+                du: [0.0, 2.0, 0.25],
+            },
+        ];
+        let mut calls = 0;
+        let got = connection_by_jacobian::<_, 1, 2>(&w, |x| {
+            calls += 1;
+            connection(x)
+        });
+        assert_eq!(calls, 2);
+        for (p, q) in got.as_flattened().iter().zip(connection(&w).as_flattened()) {
+            assert_eq!(p.re, q.re);
+            for (x, y) in p.du.iter().zip(q.du) {
+                assert!((x - y).abs() < 1e-14 * (1.0 + y.abs()), "{x} vs {y}");
             }
         }
     }

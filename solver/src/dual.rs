@@ -192,6 +192,14 @@ impl<const M: usize> Scalar for Dual<M> {
         self.chain(c - self.re, -1.0)
     }
     #[inline]
+    fn lanes(&self) -> Option<&[f64]> {
+        Some(&self.du)
+    }
+    #[inline]
+    fn lanes_mut(&mut self) -> Option<&mut [f64]> {
+        Some(&mut self.du)
+    }
+    #[inline]
     fn compose(value: f64, grad: &[f64], xs: &[Self]) -> Self {
         let mut du = [0.0; M];
         for (&g, x) in grad.iter().zip(xs) {

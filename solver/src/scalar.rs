@@ -83,6 +83,18 @@ pub trait Scalar:
         }
         s
     }
+    /// The derivative lanes as plain numbers, for a scalar that has them so ([`crate::Dual`]);
+    /// `None`, the default, for any other. [`crate::eval_by_jacobian`] seeds a narrow scalar's
+    /// own directions through them, and composes from the shape Jacobian otherwise.
+    #[inline]
+    fn lanes(&self) -> Option<&[f64]> {
+        None
+    }
+    /// The derivative lanes to write, as [`Scalar::lanes`] reads them.
+    #[inline]
+    fn lanes_mut(&mut self) -> Option<&mut [f64]> {
+        None
+    }
     /// Zero.
     #[inline]
     fn zero() -> Self {
