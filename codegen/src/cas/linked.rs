@@ -660,6 +660,14 @@ impl Linked {
         segment(&self.code, &self.code_marks, k).len()
     }
 
+    /// Number of instructions of the `f64` form ([`Linked::run_segment_f64`]), all segments,
+    /// the operations between its stretches included; `None` without that form.
+    pub fn f64_len(&self) -> Option<usize> {
+        self.fast
+            .as_ref()
+            .map(|f| f.code.len() + f.runs.iter().filter(|r| r.special.is_some()).count())
+    }
+
     /// Number of distinct constants.
     pub fn n_constants(&self) -> usize {
         self.n_const
