@@ -4,15 +4,16 @@
 //!
 //! `cargo bench --bench tape_vs_emitted -- --warm-up-time 1 --measurement-time 3`
 //!
-//! Benchmark ids are `<system>/<level>/<emitted|tape>`. The emitted code runs in `f64` only,
-//! through the `eval_f64` the generated crate precompiles (the generated crate's `eval` bench
-//! has the dual widths).
+//! Benchmark ids are `<system>/<level>/<emitted|tape>` in `f64` (the emitted side is the
+//! `eval_f64` the generated crate precompiles), and `<emitted|tape>_dual` in `Dual<N>` seeded
+//! along the shape's coordinates: the shape Jacobian, which a `--spec` solve takes in one
+//! interpretation and the emitted code through its chain rule from `Dual<J>`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use gaitspline::generated::*;
 use gaitspline::systems::{bundled_spec, derive_spec, meta_of_spec};
 use gaitspline::tape_geometry::TapeGeometry;
-use gaitspline_solver::{Geometry, GeometryJet, Level};
+use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};
 use std::hint::black_box;
 
 type Group<'a> = BenchmarkGroup<'a, criterion::measurement::WallTime>;
@@ -49,14 +50,14 @@ fn shape<const N: usize>() -> [f64; N] {
     core::array::from_fn(|k| 0.4 - 0.27 * k as f64)
 }
 
-fn one<G: Geometry<N>, const N: usize>(
+fn one<G: Geometry<N>, S: Scalar, const N: usize>(
     group: &mut Group<'_>,
     id: &str,
     geometry: &G,
-    r: &[f64; N],
+    r: &[S; N],
     level: Level,
 ) {
-    let mut jet = GeometryJet::<f64, N>::default();
+    let mut jet = GeometryJet::<S, N>::default();
     geometry
         .eval(r, level, &mut jet)
         .expect("shape inside the domain");
@@ -70,6 +71,9 @@ fn system<G: Geometry<N>, const N: usize>(c: &mut Criterion, emitted: G) {
     let tg = tape::<N>(name);
     let mut group = c.benchmark_group(name);
     let r = shape::<N>();
+    // the shape seeded along its coordinates: the shape Jacobian a `--spec` solve takes in one
+    // `Dual<N>` pass (and the emitted code through its chain rule from `Dual<J>`)
+    let rd: [Dual<N>; N] = core::array::from_fn(|k| Dual::variable(r[k], k));
     for (level_name, level) in LEVELS {
         one(
             &mut group,
@@ -79,6 +83,20 @@ fn system<G: Geometry<N>, const N: usize>(c: &mut Criterion, emitted: G) {
             level,
         );
         one(&mut group, &format!("{level_name}/tape"), &tg, &r, level);
+        one(
+            &mut group,
+            &format!("{level_name}/emitted_dual"),
+            &emitted,
+            &rd,
+            level,
+        );
+        one(
+            &mut group,
+            &format!("{level_name}/tape_dual"),
+            &tg,
+            &rd,
+            level,
+        );
     }
     group.finish();
 }

@@ -646,7 +646,7 @@ impl<const N: usize> Geometry<N> for TapeGeometry<N> {
                         *reg = x;
                     }
                 }
-                p.run_segment::<ScalarArithmetic<S>>(self.connection_segment, buf)
+                p.run_segment_unrolled::<ScalarArithmetic<S>>(self.connection_segment, buf)
                     .is_ok()
             };
             if ok {
@@ -679,7 +679,7 @@ impl<const N: usize> TapeGeometry<N> {
                 plan,
                 r,
                 buf,
-                |k, regs| p.run_segment::<ScalarArithmetic<S>>(k, regs),
+                |k, regs| p.run_segment_unrolled::<ScalarArithmetic<S>>(k, regs),
                 out,
             )
         })

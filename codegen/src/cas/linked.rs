@@ -730,17 +730,29 @@ impl Linked {
             });
         };
         let runs = segment(&fast.runs, &fast.run_marks, k);
-        // The stretch of segment `k` starts where the previous segment's last run ended.
-        let start = if k == 0 {
-            0
-        } else {
-            fast.run_marks
-                .get(k - 1)
-                .and_then(|&m| m.checked_sub(1))
-                .and_then(|i| fast.runs.get(i))
-                .map_or(0, |r| r.end as usize)
+        exec_f64(&fast.code, run_start(fast, k), runs, registers);
+        Ok(())
+    }
+
+    /// Run segment `k` of the `f64` form in any arithmetic: the same stretches of
+    /// `d = x · m + y`, each a product and a sum in `A`, with no branch per instruction. For
+    /// dual numbers this costs a product's lanes on every sum, and saves the generic loop's
+    /// dispatch, which mispredicts on most instructions. The values are those of
+    /// [`Linked::run_segment`] (bit for bit for `f64`); derivative lanes agree to rounding:
+    /// integer powers are unrolled into products, and a derivative of `−0` may come out `+0`.
+    /// The constants must be loaded and the inputs written; without the `f64` form it runs the
+    /// generic interpreter.
+    pub fn run_segment_unrolled<A: TapeArithmetic>(
+        &self,
+        k: usize,
+        registers: &mut [A::Value],
+    ) -> Result<(), TapeError> {
+        let Some(fast) = &self.fast else {
+            return self.run_segment::<A>(k, registers);
         };
-        exec_f64(&fast.code, start, runs, registers);
+        let r = self.registers_mut(registers)?;
+        let runs = segment(&fast.runs, &fast.run_marks, k);
+        exec_unrolled::<A>(&fast.code, run_start(fast, k), runs, r);
         Ok(())
     }
 
@@ -763,6 +775,48 @@ fn segment<'c, T>(code: &'c [T], marks: &[usize], k: usize) -> &'c [T] {
     };
     let end = marks.get(k).copied().unwrap_or(start);
     code.get(start..end).unwrap_or(&[])
+}
+
+/// Where the stretch of segment `k` starts: where the previous segment's last run ended.
+fn run_start(fast: &FastCode, k: usize) -> usize {
+    if k == 0 {
+        0
+    } else {
+        fast.run_marks
+            .get(k - 1)
+            .and_then(|&m| m.checked_sub(1))
+            .and_then(|i| fast.runs.get(i))
+            .map_or(0, |r| r.end as usize)
+    }
+}
+
+/// [`exec_f64`] in any arithmetic, over a register file checked to hold the program: every
+/// register number is below [`Linked::n_registers`], so the indexing below never fails.
+fn exec_unrolled<A: TapeArithmetic>(
+    code: &[[u32; 2]],
+    start: usize,
+    runs: &[Run],
+    r: &mut [A::Value],
+) {
+    let mut at = start;
+    for run in runs {
+        let end = run.end as usize;
+        for &[xm, yd] in code.get(at..end).unwrap_or(&[]) {
+            let (x, m) = (usize::from(xm as u16), usize::from((xm >> 16) as u16));
+            let (y, d) = (usize::from(yd as u16), usize::from((yd >> 16) as u16));
+            r[d] = A::add(A::mul(r[x], r[m]), r[y]);
+        }
+        at = end;
+        if let Some(s) = run.special {
+            let (a, b) = (r[usize::from(s.a)], r[usize::from(s.b)]);
+            r[usize::from(s.d)] = match s.op {
+                DIV => A::div(a, b),
+                SQRT => A::sqrt(a),
+                SIN => A::sin(a),
+                _ => A::cos(a),
+            };
+        }
+    }
 }
 
 /// The `f64` loop (module docs): stretches of `d = x · m + y`, each followed by at most one

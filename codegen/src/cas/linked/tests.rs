@@ -95,6 +95,115 @@ fn linked_tapes_equal_the_tapes_run_one_by_one_bit_for_bit() {
     }
 }
 
+/// A value with one derivative: enough to tell the unrolled loop's lanes from the generic ones.
+#[derive(Clone, Copy, Debug)]
+struct Tangent;
+
+impl TapeArithmetic for Tangent {
+    type Value = (f64, f64);
+    fn constant(c: f64) -> (f64, f64) {
+        (c, 0.0)
+    }
+    fn add(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+        (a.0 + b.0, a.1 + b.1)
+    }
+    fn sub(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+        (a.0 - b.0, a.1 - b.1)
+    }
+    fn mul(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+        (a.0 * b.0, a.1 * b.0 + a.0 * b.1)
+    }
+    fn div(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+        let q = a.0 / b.0;
+        (q, (a.1 - q * b.1) / b.0)
+    }
+    fn scale(a: (f64, f64), c: f64) -> (f64, f64) {
+        (a.0 * c, a.1 * c)
+    }
+    fn neg(a: (f64, f64)) -> (f64, f64) {
+        (-a.0, -a.1)
+    }
+    fn sqrt(a: (f64, f64)) -> (f64, f64) {
+        let s = a.0.sqrt();
+        (s, a.1 * 0.5 / s)
+    }
+    fn sin(a: (f64, f64)) -> (f64, f64) {
+        (a.0.sin(), a.1 * a.0.cos())
+    }
+    fn cos(a: (f64, f64)) -> (f64, f64) {
+        (a.0.cos(), -a.1 * a.0.sin())
+    }
+    fn powi(a: (f64, f64), n: i32) -> (f64, f64) {
+        (a.0.powi(n), a.1 * f64::from(n) * a.0.powi(n - 1))
+    }
+}
+
+/// The unrolled loop in a generic arithmetic: in `f64` bit for bit the generic interpreter, in
+/// a derivative arithmetic the same values and derivatives to rounding (integer powers become
+/// products there).
+#[test]
+fn unrolled_loop_equals_the_generic_interpreter() {
+    let (first, second) = tapes();
+    let mut lk = Linker::new();
+    let x = lk.input();
+    let y = lk.input();
+    let uv = lk.append(&first, &[x, y]).unwrap();
+    lk.mark();
+    let out = lk.append(&second, &uv).unwrap();
+    lk.mark();
+    let p = lk.finish();
+    let regs_of: Vec<Reg> = uv.iter().chain(&out).copied().collect();
+    fn run<A: TapeArithmetic>(
+        p: &Linked,
+        inputs: [(Reg, A::Value); 2],
+        unrolled: bool,
+        zero: A::Value,
+    ) -> Vec<A::Value> {
+        let mut regs = vec![zero; p.n_registers()];
+        p.load_constants::<A>(&mut regs).unwrap();
+        for (r, v) in inputs {
+            regs[p.index(r)] = v;
+        }
+        for k in 0..p.segments() {
+            if unrolled {
+                p.run_segment_unrolled::<A>(k, &mut regs).unwrap();
+            } else {
+                p.run_segment::<A>(k, &mut regs).unwrap();
+            }
+        }
+        regs
+    }
+    for (xv, yv) in [(0.7, -1.3), (-2.0, 0.4), (1e-3, 5.0)] {
+        let a = run::<F64Arithmetic>(&p, [(x, xv), (y, yv)], false, 0.0);
+        let b = run::<F64Arithmetic>(&p, [(x, xv), (y, yv)], true, f64::NAN);
+        for &r in &regs_of {
+            let (u, v) = (a[p.index(r)], b[p.index(r)]);
+            assert_eq!(u.to_bits(), v.to_bits(), "f64 at ({xv}, {yv}): {u} vs {v}");
+        }
+        // d/dx along (1, 0.5)
+        let seeds = [(x, (xv, 1.0)), (y, (yv, 0.5))];
+        let a = run::<Tangent>(&p, seeds, false, (0.0, 0.0));
+        let b = run::<Tangent>(&p, seeds, true, (f64::NAN, f64::NAN));
+        // every output but the constant `c = 7` (the last) depends on the seed
+        for (i, &r) in regs_of.iter().enumerate() {
+            let (u, v) = (a[p.index(r)], b[p.index(r)]);
+            assert_eq!(u.0.to_bits(), v.0.to_bits(), "value at ({xv}, {yv})");
+            assert_eq!(
+                u.1 == 0.0,
+                i + 1 == regs_of.len(),
+                "derivative {i}: {}",
+                u.1
+            );
+            assert!(
+                (u.1 - v.1).abs() <= 1e-13 * (1.0 + u.1.abs()),
+                "derivative at ({xv}, {yv}): {} vs {}",
+                u.1,
+                v.1
+            );
+        }
+    }
+}
+
 #[test]
 fn unrolled_powers_equal_powi_bit_for_bit() {
     for n in [-9, -2, -1, 0, 1, 2, 3, 4, 5, 7, 8, 13, 31, 64, 1000] {
