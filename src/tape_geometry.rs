@@ -13,7 +13,9 @@
 //! wrote (no copies between stages), and each level becomes a list of program segments with the
 //! emitted code's checks between them and a list of the registers each [`GeometryJet`] entry is
 //! read from. In `f64` the program runs on codegen's branch-free interpreter, whose values are
-//! bit for bit those of the generic one.
+//! bit for bit those of the generic one; dual numbers run the same branch-free form in their
+//! own arithmetic (`Linked::run_segment_unrolled`: the same values, lanes equal to rounding),
+//! which is 1.5–3.3× faster for them than the generic loop's dispatch.
 //!
 //! Evaluation does not allocate once warmed up: each thread keeps its register files (one per
 //! scalar type, and the fixed-size `f64` one) and reuses them.
