@@ -259,14 +259,16 @@ impl Linker {
                     && out[i] == Fusion::Keep
                     && segment_of[i] == segment_of[j]
                     && operand_defs[j][1 - side] != Some(i);
-                // No write to the product's operands between it and its consumer (nor by the
-                // product itself).
+                // No write to the product's operands between it and its consumer. A product
+                // written over its own operand (`t = k · t`, the temporary reused in place) is
+                // fine: dropped from the `f64` form, it leaves the operand's value there, and
+                // the only reader of its own value is the consumer.
                 let unchanged = || {
                     next_write[i]
                         .iter()
                         .zip(std::iter::once(prod.a).chain(prod.b))
                         .all(|(&w, s)| match s {
-                            Src::At(l) => l != prod.d && w.is_none_or(|w| w >= j),
+                            Src::At(_) => w.is_none_or(|w| w >= j),
                             Src::K(_) => true,
                         })
                 };

@@ -95,6 +95,41 @@ fn linked_tapes_equal_the_tapes_run_one_by_one_bit_for_bit() {
     }
 }
 
+/// A product written over its own operand (`t = ⅔ · t`, the temporary of `sin x` reused in
+/// place) and read once by a sum is fused like any other: one instruction fewer, the same bits.
+#[test]
+fn a_product_over_its_own_operand_is_fused() {
+    let mut ctx = Ctx::new();
+    let x = ctx.symbol("x");
+    let y = ctx.symbol("y");
+    let s = ctx.sin(x);
+    let k = ctx.rational(2, 3).unwrap();
+    let ks = ctx.mul(k, s);
+    let c = ctx.cos(y);
+    let u = ctx.add(ks, c);
+    let tape = Tape::lower(&ctx, &[x, y], &[u]).unwrap();
+    let mut lk = Linker::new();
+    let (xr, yr) = (lk.input(), lk.input());
+    let out = lk.append(&tape, &[xr, yr]).unwrap();
+    lk.mark();
+    let p = lk.finish();
+    // sin, cos and the fused ⅔ · t + cos y: the product is gone
+    assert_eq!(p.f64_len(), Some(3), "{tape:?}");
+    let mut fr: Box<[f64; F64_REGISTERS]> = vec![f64::NAN; F64_REGISTERS]
+        .into_boxed_slice()
+        .try_into()
+        .unwrap();
+    p.load_constants_f64(&mut fr);
+    for (xv, yv) in [(0.3, -1.1), (2.0, 0.5)] {
+        fr[p.index(xr)] = xv;
+        fr[p.index(yr)] = yv;
+        p.run_segment_f64(0, &mut fr).unwrap();
+        let mut want = [0.0];
+        tape.eval(&[xv, yv], &mut want, &mut Vec::new());
+        assert_eq!(fr[p.index(out[0])].to_bits(), want[0].to_bits());
+    }
+}
+
 /// A value with one derivative: enough to tell the unrolled loop's lanes from the generic ones.
 #[derive(Clone, Copy, Debug)]
 struct Tangent;
