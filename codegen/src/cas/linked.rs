@@ -23,13 +23,18 @@
 //! [`F64_REGISTERS`], so indexing needs no bounds check; a larger program has no `f64` form and
 //! runs generically.
 
-use super::program::{exec, fold, lower, Arg, Code, Program, TapeArithmetic, TapeError};
+use super::program::{
+    exec, fold, lower, Arg, Code, F64Arithmetic, Program, TapeArithmetic, TapeError,
+};
 use super::tape::{Op, Operand, Tape};
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+mod fast;
+mod fuse;
 mod schedule;
-use schedule::schedule;
+use fast::{unroll_powi, Encoder, FastCode, ADD, COS, DIV, MUL, NEG, SIN, SQRT, SUB};
+use fuse::Fusion;
 
 /// The size of the `f64` interpreter's register file ([`Linked::run_segment_f64`]).
 pub const F64_REGISTERS: usize = 1 << 16;
@@ -197,124 +202,6 @@ impl Linker {
         self.marks.len() - 1
     }
 
-    /// Products consumed once by a sum, `c ± a·b`, become one `x · m + y` instruction of the
-    /// `f64` form (the same two roundings, in the same order): for each instruction, whether it
-    /// stays, is dropped (a product folded into its consumer) or becomes such a fused
-    /// instruction. Interns the negated constants it needs.
-    fn fuse(&mut self) -> Vec<Fusion> {
-        let n = self.code.len();
-        let mut out = vec![Fusion::Keep; n];
-        // The instruction that last wrote each location, the definition each operand read, and
-        // how often each definition is read.
-        let mut def: HashMap<Loc, usize> = HashMap::new();
-        let mut reads = vec![0usize; n];
-        let mut operand_defs: Vec<[Option<usize>; 2]> = Vec::with_capacity(n);
-        let mut segment_of = Vec::with_capacity(n);
-        let mut seg = 0;
-        for (k, ins) in self.code.iter().enumerate() {
-            while self.marks.get(seg).is_some_and(|&m| m <= k) {
-                seg += 1;
-            }
-            segment_of.push(seg);
-            let mut defs = [None, None];
-            for (slot, s) in defs.iter_mut().zip(std::iter::once(ins.a).chain(ins.b)) {
-                if let Src::At(l) = s {
-                    *slot = def.get(&l).copied();
-                    if let Some(i) = *slot {
-                        reads[i] += 1;
-                    }
-                }
-            }
-            operand_defs.push(defs);
-            def.insert(ins.d, k);
-        }
-        // For each operand, the next instruction after this one that overwrites it.
-        let mut next_write: Vec<[Option<usize>; 2]> = vec![[None, None]; n];
-        let mut seen: HashMap<Loc, usize> = HashMap::new();
-        for (k, ins) in self.code.iter().enumerate().rev() {
-            for (slot, s) in next_write[k]
-                .iter_mut()
-                .zip(std::iter::once(ins.a).chain(ins.b))
-            {
-                if let Src::At(l) = s {
-                    *slot = seen.get(&l).copied();
-                }
-            }
-            seen.insert(ins.d, k);
-        }
-        for j in 0..n {
-            let cons = self.code[j];
-            if !matches!(cons.op, Op::Add | Op::Sub) {
-                continue;
-            }
-            let Some(b) = cons.b else { continue };
-            // Which operand is a fusable product: defined by a `Mul` into a temporary, read
-            // only here, in the same segment, its operands unchanged since.
-            let candidate = |side: usize| -> Option<usize> {
-                let i = operand_defs[j][side]?;
-                let prod = self.code[i];
-                let ok = prod.op == Op::Mul
-                    && matches!(prod.d, Loc::Temp(_))
-                    && reads[i] == 1
-                    && out[i] == Fusion::Keep
-                    && segment_of[i] == segment_of[j]
-                    && operand_defs[j][1 - side] != Some(i);
-                // No write to the product's operands between it and its consumer. A product
-                // written over its own operand (`t = k · t`, the temporary reused in place) is
-                // fine: dropped from the `f64` form, it leaves the operand's value there, and
-                // the only reader of its own value is the consumer.
-                let unchanged = || {
-                    next_write[i]
-                        .iter()
-                        .zip(std::iter::once(prod.a).chain(prod.b))
-                        .all(|(&w, s)| match s {
-                            Src::At(_) => w.is_none_or(|w| w >= j),
-                            Src::K(_) => true,
-                        })
-                };
-                (ok && unchanged()).then_some(i)
-            };
-            let (x, m, y, i) = match cons.op {
-                Op::Add => {
-                    if let Some(i) = candidate(1) {
-                        let p = self.code[i];
-                        (p.a, p.b.unwrap_or(p.a), cons.a, i)
-                    } else if let Some(i) = candidate(0) {
-                        let p = self.code[i];
-                        (p.a, p.b.unwrap_or(p.a), b, i)
-                    } else {
-                        continue;
-                    }
-                }
-                // c − a·k = a·(−k) + c.
-                _ => match candidate(1) {
-                    Some(i) => {
-                        let p = self.code[i];
-                        match (p.a, p.b) {
-                            (Src::K(k), Some(other)) | (other, Some(Src::K(k))) => {
-                                self.intern(-k);
-                                (other, Src::K(-k), cons.a, i)
-                            }
-                            _ => continue,
-                        }
-                    }
-                    // a·b − k = a·b + (−k).
-                    None => match (candidate(0), b) {
-                        (Some(i), Src::K(k)) => {
-                            self.intern(-k);
-                            let p = self.code[i];
-                            (p.a, p.b.unwrap_or(p.a), Src::K(-k), i)
-                        }
-                        _ => continue,
-                    },
-                },
-            };
-            out[i] = Fusion::Dropped;
-            out[j] = Fusion::Fma(x, m, y);
-        }
-        out
-    }
-
     /// Lay the registers out and encode the program (instructions after the last mark belong
     /// to no segment and are dropped).
     pub fn finish(mut self) -> Linked {
@@ -366,15 +253,7 @@ impl Linker {
 
         // f64 form: constants in registers, powers unrolled into scratch registers.
         let minus_one = self.intern(-1.0);
-        let mut enc = Encoder {
-            one: one as usize,
-            minus_one: minus_one as usize,
-            minus_zero: minus_zero as usize,
-            fast: Vec::with_capacity(self.code.len()),
-            runs: Vec::new(),
-            fits: true,
-        };
-        let mut run_marks = Vec::with_capacity(self.marks.len());
+        let mut enc = Encoder::new(one as usize, minus_one as usize, minus_zero as usize);
         let mut scratch = 0usize;
         let mut at = 0;
         for &end in &self.marks {
@@ -408,17 +287,11 @@ impl Linker {
                     }
                 }
             }
-            enc.end_run(None);
-            run_marks.push(enc.runs.len());
+            enc.mark();
             at = end;
         }
         let n_registers = scratch0 + scratch;
-        let fits = enc.fits && n_registers <= F64_REGISTERS;
-        let fast = fits.then_some(FastCode {
-            code: enc.fast.iter().map(|c| c.packed()).collect(),
-            runs: enc.runs,
-            run_marks,
-        });
+        let fast = enc.finish(n_registers);
         static NEXT_ID: AtomicU64 = AtomicU64::new(0);
         Linked {
             id: NEXT_ID.fetch_add(1, Ordering::Relaxed),
@@ -430,199 +303,6 @@ impl Linker {
             n_const: nc,
             n_fixed: nf,
         }
-    }
-}
-
-/// Emit `d = aⁿ` as products in the order of binary powering (`__powidf2`: the result starts at
-/// the lowest set bit's power, multiplied by each higher one; the power squares each step), the
-/// last one written to `d`, intermediate values to scratch registers from `scratch0` on. A
-/// negative `n` is `1 / a⁻ⁿ`, `n = 0` is 1. Returns the number of scratch registers used.
-fn unroll_powi(n: i32, a: usize, d: usize, scratch0: usize, enc: &mut Encoder) -> usize {
-    let mut m = n.unsigned_abs();
-    if m == 0 {
-        enc.put(enc.one, enc.one, d, COPY);
-        return 0;
-    }
-    // Products as (lhs, rhs) over value numbers: 0 is `a`, k ≥ 1 the k-th product.
-    let mut prods: Vec<(usize, usize)> = Vec::new();
-    let mut cur = 0usize;
-    let mut res: Option<usize> = None;
-    loop {
-        if m & 1 == 1 {
-            res = Some(match res {
-                None => cur,
-                Some(r) => {
-                    prods.push((r, cur));
-                    prods.len()
-                }
-            });
-        }
-        m >>= 1;
-        if m == 0 {
-            break;
-        }
-        prods.push((cur, cur));
-        cur = prods.len();
-    }
-    let res = res.unwrap_or(0);
-    let last = prods.len();
-    let reg = |v: usize| if v == 0 { a } else { scratch0 + v - 1 };
-    let positive = n > 0;
-    for (k, &(x, y)) in prods.iter().enumerate() {
-        let v = k + 1;
-        let to = if v == last && res == last && positive {
-            d
-        } else {
-            reg(v)
-        };
-        enc.put(reg(x), reg(y), to, MUL);
-    }
-    if positive {
-        if res != last || res == 0 {
-            // The result is `a` itself (n = 1), or not the last product: copy it.
-            enc.put(reg(res), reg(res), d, COPY);
-        }
-    } else {
-        enc.put(enc.one, reg(res), d, DIV);
-    }
-    prods.len()
-}
-
-/// What [`Linker::fuse`] decided for one instruction.
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Fusion {
-    Keep,
-    Dropped,
-    Fma(Src, Src, Src),
-}
-
-/// Operations handed to [`Encoder::put`].
-const ADD: u8 = 0;
-const SUB: u8 = 1;
-const MUL: u8 = 2;
-const NEG: u8 = 3;
-const COPY: u8 = 4;
-const DIV: u8 = 5;
-const SQRT: u8 = 6;
-const SIN: u8 = 7;
-const COS: u8 = 8;
-
-/// One instruction of the `f64` form: `d = x · m + y`, exactly the tape's operation:
-/// `a + b` is `a · 1 + b`, `a − b` is `b · (−1) + a`, `a · b` is `a · b + (−0)`, `−a` is
-/// `a · (−1) + (−0)` (each an identity in IEEE arithmetic, signed zeros included).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Fast {
-    x: u16,
-    m: u16,
-    y: u16,
-    d: u16,
-}
-
-impl Fast {
-    /// The run-time form: two 32-bit words, `x | m << 16` and `y | d << 16`. The interpreter
-    /// loads each word once and takes the register numbers apart with shifts; reading the four
-    /// 16-bit fields one by one costs four loads, and the loads are what limits the loop.
-    fn packed(self) -> [u32; 2] {
-        [
-            u32::from(self.x) | u32::from(self.m) << 16,
-            u32::from(self.y) | u32::from(self.d) << 16,
-        ]
-    }
-}
-
-/// An operation outside the `x · m + y` form, run between two stretches of [`Fast`] code.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Special {
-    op: u8,
-    a: u16,
-    b: u16,
-    d: u16,
-}
-
-/// A stretch of [`Fast`] instructions ending at `end`, then at most one [`Special`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Run {
-    end: u32,
-    special: Option<Special>,
-}
-
-/// The `f64` form of a program: segment `k` is `runs[run_marks[k − 1]..run_marks[k]]`.
-#[derive(Clone, Debug, PartialEq)]
-struct FastCode {
-    /// [`Fast::packed`] instructions.
-    code: Vec<[u32; 2]>,
-    runs: Vec<Run>,
-    run_marks: Vec<usize>,
-}
-
-/// Encodes instructions into the `f64` form.
-struct Encoder {
-    one: usize,
-    minus_one: usize,
-    minus_zero: usize,
-    fast: Vec<Fast>,
-    runs: Vec<Run>,
-    fits: bool,
-}
-
-impl Encoder {
-    fn put(&mut self, a: usize, b: usize, d: usize, op: u8) {
-        let (x, m, y) = match op {
-            ADD => (a, self.one, b),
-            SUB => (b, self.minus_one, a),
-            MUL => (a, b, self.minus_zero),
-            NEG => (a, self.minus_one, self.minus_zero),
-            COPY => (a, self.one, self.minus_zero),
-            _ => {
-                let special = match (u16::try_from(a), u16::try_from(b), u16::try_from(d)) {
-                    (Ok(a), Ok(b), Ok(d)) => Some(Special { op, a, b, d }),
-                    _ => {
-                        self.fits = false;
-                        None
-                    }
-                };
-                self.end_run(special);
-                return;
-            }
-        };
-        match (
-            u16::try_from(x),
-            u16::try_from(m),
-            u16::try_from(y),
-            u16::try_from(d),
-        ) {
-            (Ok(x), Ok(m), Ok(y), Ok(d)) => self.fast.push(Fast { x, m, y, d }),
-            _ => self.fits = false,
-        }
-    }
-
-    /// `d = x · m + y`.
-    fn fma(&mut self, x: usize, m: usize, y: usize, d: usize) {
-        match (
-            u16::try_from(x),
-            u16::try_from(m),
-            u16::try_from(y),
-            u16::try_from(d),
-        ) {
-            (Ok(x), Ok(m), Ok(y), Ok(d)) => self.fast.push(Fast { x, m, y, d }),
-            _ => self.fits = false,
-        }
-    }
-
-    /// Close the current stretch (possibly empty) with `special`.
-    fn end_run(&mut self, special: Option<Special>) {
-        let start = self.runs.last().map_or(0, |r| r.end as usize);
-        schedule(&mut self.fast[start..]);
-        let end = self.fast.len() as u32;
-        if special.is_none()
-            && self
-                .runs
-                .last()
-                .is_some_and(|r| r.end == end && r.special.is_none())
-        {
-            return;
-        }
-        self.runs.push(Run { end, special });
     }
 }
 
@@ -665,9 +345,7 @@ impl Linked {
     /// Number of instructions of the `f64` form ([`Linked::run_segment_f64`]), all segments,
     /// the operations between its stretches included; `None` without that form.
     pub fn f64_len(&self) -> Option<usize> {
-        self.fast
-            .as_ref()
-            .map(|f| f.code.len() + f.runs.iter().filter(|r| r.special.is_some()).count())
+        self.fast.as_ref().map(FastCode::len)
     }
 
     /// Number of distinct constants.
@@ -731,8 +409,7 @@ impl Linked {
                 registers: self.n_registers,
             });
         };
-        let runs = segment(&fast.runs, &fast.run_marks, k);
-        exec_f64(&fast.code, run_start(fast, k), runs, registers);
+        fast.run::<F64Arithmetic, _>(k, registers);
         Ok(())
     }
 
@@ -752,9 +429,7 @@ impl Linked {
         let Some(fast) = &self.fast else {
             return self.run_segment::<A>(k, registers);
         };
-        let r = self.registers_mut(registers)?;
-        let runs = segment(&fast.runs, &fast.run_marks, k);
-        exec_unrolled::<A>(&fast.code, run_start(fast, k), runs, r);
+        fast.run::<A, _>(k, self.registers_mut(registers)?);
         Ok(())
     }
 
@@ -777,73 +452,6 @@ fn segment<'c, T>(code: &'c [T], marks: &[usize], k: usize) -> &'c [T] {
     };
     let end = marks.get(k).copied().unwrap_or(start);
     code.get(start..end).unwrap_or(&[])
-}
-
-/// Where the stretch of segment `k` starts: where the previous segment's last run ended.
-fn run_start(fast: &FastCode, k: usize) -> usize {
-    if k == 0 {
-        0
-    } else {
-        fast.run_marks
-            .get(k - 1)
-            .and_then(|&m| m.checked_sub(1))
-            .and_then(|i| fast.runs.get(i))
-            .map_or(0, |r| r.end as usize)
-    }
-}
-
-/// [`exec_f64`] in any arithmetic, over a register file checked to hold the program: every
-/// register number is below [`Linked::n_registers`], so the indexing below never fails.
-fn exec_unrolled<A: TapeArithmetic>(
-    code: &[[u32; 2]],
-    start: usize,
-    runs: &[Run],
-    r: &mut [A::Value],
-) {
-    let mut at = start;
-    for run in runs {
-        let end = run.end as usize;
-        for &[xm, yd] in code.get(at..end).unwrap_or(&[]) {
-            let (x, m) = (usize::from(xm as u16), usize::from((xm >> 16) as u16));
-            let (y, d) = (usize::from(yd as u16), usize::from((yd >> 16) as u16));
-            r[d] = A::add(A::mul(r[x], r[m]), r[y]);
-        }
-        at = end;
-        if let Some(s) = run.special {
-            let (a, b) = (r[usize::from(s.a)], r[usize::from(s.b)]);
-            r[usize::from(s.d)] = match s.op {
-                DIV => A::div(a, b),
-                SQRT => A::sqrt(a),
-                SIN => A::sin(a),
-                _ => A::cos(a),
-            };
-        }
-    }
-}
-
-/// The `f64` loop (module docs): stretches of `d = x · m + y`, each followed by at most one
-/// other operation. Register numbers are `u16` and the file has 2¹⁶ entries, so no register
-/// index is checked at run time.
-fn exec_f64(code: &[[u32; 2]], start: usize, runs: &[Run], r: &mut [f64; F64_REGISTERS]) {
-    let mut at = start;
-    for run in runs {
-        let end = run.end as usize;
-        for &[xm, yd] in code.get(at..end).unwrap_or(&[]) {
-            let (x, m) = (xm as u16, (xm >> 16) as u16);
-            let (y, d) = (yd as u16, (yd >> 16) as u16);
-            r[usize::from(d)] = r[usize::from(x)] * r[usize::from(m)] + r[usize::from(y)];
-        }
-        at = end;
-        if let Some(s) = run.special {
-            let (a, b) = (r[usize::from(s.a)], r[usize::from(s.b)]);
-            r[usize::from(s.d)] = match s.op {
-                DIV => a / b,
-                SQRT => a.sqrt(),
-                SIN => a.sin(),
-                _ => a.cos(),
-            };
-        }
-    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! List scheduling of the `f64` stretches of a linked program.
 
-use super::Fast;
+use super::fast::Fast;
 use std::collections::HashMap;
 
 /// How many instructions apart a value's producer and its first reader should be for the

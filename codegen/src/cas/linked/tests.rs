@@ -47,20 +47,26 @@ fn reference(first: &Tape, second: &Tape, x: f64, y: f64) -> Vec<f64> {
     all
 }
 
-#[test]
-fn linked_tapes_equal_the_tapes_run_one_by_one_bit_for_bit() {
-    let (first, second) = tapes();
+/// The two tapes of [`tapes`] linked, one segment each: the program, its inputs `x`, `y`, and
+/// the registers of `u, v, w, z, c`.
+fn linked_pair(first: &Tape, second: &Tape) -> (Linked, [Reg; 2], Vec<Reg>) {
     let mut lk = Linker::new();
     let x = lk.input();
     let y = lk.input();
-    let uv = lk.append(&first, &[x, y]).unwrap();
+    let uv = lk.append(first, &[x, y]).unwrap();
     assert_eq!(lk.mark(), 0);
-    let out = lk.append(&second, &uv).unwrap();
+    let out = lk.append(second, &uv).unwrap();
     assert_eq!(lk.mark(), 1);
     let p = lk.finish();
     assert_eq!(p.segments(), 2);
     assert!(p.has_f64_form());
-    let regs_of: Vec<Reg> = uv.iter().chain(&out).copied().collect();
+    (p, [x, y], uv.iter().chain(&out).copied().collect())
+}
+
+#[test]
+fn linked_tapes_equal_the_tapes_run_one_by_one_bit_for_bit() {
+    let (first, second) = tapes();
+    let (p, [x, y], regs_of) = linked_pair(&first, &second);
     for (xv, yv) in [(0.7, -1.3), (-2.0, 0.4), (1e-3, 5.0)] {
         let want = reference(&first, &second, xv, yv);
         // Generic interpreter.
@@ -179,15 +185,7 @@ impl TapeArithmetic for Tangent {
 #[test]
 fn unrolled_loop_equals_the_generic_interpreter() {
     let (first, second) = tapes();
-    let mut lk = Linker::new();
-    let x = lk.input();
-    let y = lk.input();
-    let uv = lk.append(&first, &[x, y]).unwrap();
-    lk.mark();
-    let out = lk.append(&second, &uv).unwrap();
-    lk.mark();
-    let p = lk.finish();
-    let regs_of: Vec<Reg> = uv.iter().chain(&out).copied().collect();
+    let (p, [x, y], regs_of) = linked_pair(&first, &second);
     fn run<A: TapeArithmetic>(
         p: &Linked,
         inputs: [(Reg, A::Value); 2],
@@ -273,28 +271,21 @@ fn unrolled_powers_equal_powi_bit_for_bit() {
     }
     // Direct unrolling, also for exponents the CAS never produces.
     for n in [-7, -1, 0, 1, 2, 3, 6, 11, 100, i32::MAX, i32::MIN] {
-        let mut enc = Encoder {
-            one: 2,
-            minus_one: 3,
-            minus_zero: 4,
-            fast: Vec::new(),
-            runs: Vec::new(),
-            fits: true,
-        };
+        let mut enc = Encoder::new(2, 3, 4);
         let used = unroll_powi(n, 0, 1, 8, &mut enc);
-        enc.end_run(None);
-        assert!(used <= 64 && enc.fits);
+        enc.mark();
+        assert!(used <= 64);
+        let fast = enc.finish(8 + used).expect("fits");
         let mut r: Box<[f64; F64_REGISTERS]> = vec![0.0; F64_REGISTERS]
             .into_boxed_slice()
             .try_into()
             .unwrap();
-        let code: Vec<[u32; 2]> = enc.fast.iter().map(|c| c.packed()).collect();
         for xv in [0.9999_f64, -1.0001, 1.5] {
             r[0] = xv;
             r[2] = 1.0;
             r[3] = -1.0;
             r[4] = -0.0;
-            exec_f64(&code, 0, &enc.runs, &mut r);
+            fast.run::<F64Arithmetic, _>(0, &mut *r);
             let want = xv.powi(n);
             assert!(
                 r[1].to_bits() == want.to_bits() || (r[1].is_nan() && want.is_nan()),
