@@ -238,6 +238,15 @@ mod tests {
     use crate::geometry::Geometry;
     use crate::testgeom::{ClosedForm, Sphere};
 
+    /// Every level.
+    const LEVELS: [Level; 5] = [
+        Level::Metric,
+        Level::Christoffel,
+        Level::Curvature,
+        Level::Induced,
+        Level::Effort,
+    ];
+
     fn close(a: &GeometryJet<Dual<5>, 2>, b: &GeometryJet<Dual<5>, 2>, level: Level) -> f64 {
         let mut worst = 0.0_f64;
         zip_filled(level, a, &mut b.clone(), |p, q| {
@@ -268,13 +277,7 @@ mod tests {
                 du: [0.25, 1.0, -3.0, 0.0, 0.7],
             },
         ];
-        for level in [
-            Level::Metric,
-            Level::Christoffel,
-            Level::Curvature,
-            Level::Induced,
-            Level::Effort,
-        ] {
+        for level in LEVELS {
             let mut direct = GeometryJet::default();
             geom.eval(&r, level, &mut direct).unwrap();
             for (label, got) in [
@@ -343,13 +346,7 @@ mod tests {
                 du: [-1.3],
             },
         ];
-        for level in [
-            Level::Metric,
-            Level::Christoffel,
-            Level::Curvature,
-            Level::Induced,
-            Level::Effort,
-        ] {
+        for level in LEVELS {
             let mut direct = GeometryJet::default();
             geom.eval(&r, level, &mut direct).unwrap();
             let mut calls = 0;

@@ -473,13 +473,9 @@ fn finish<G: Geometry<N>, const N: usize>(
         duration,
         duration_limit: f64::INFINITY,
         t_f: tf,
+        violated: enforced_violation(opts.enforce_limits, joints, torque_x, acc_x),
     };
-    let mut status = decide_status(solver_failure, &check);
-    if status == Status::Converged && opts.enforce_limits && (joints || torque_x || acc_x) {
-        status = Status::NotConverged {
-            reason: violation(joints, torque_x),
-        };
-    }
+    let status = decide_status(solver_failure, &check);
     Ok(Transition {
         status,
         cost_kind: CostKind::Path,

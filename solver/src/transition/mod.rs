@@ -76,8 +76,8 @@ pub use landscape::{Landscape, LandscapeOptions};
 pub use options::{CostKind, Formulation, Search, TransitionOptions};
 use paper::solve_paper;
 use report::{
-    decide_status, failure_of, failure_of_eval, newton_then_lm, violation, Attempts, Found,
-    Recomputed,
+    decide_status, enforced_violation, failure_of, failure_of_eval, newton_then_lm, Attempts,
+    Found, Recomputed,
 };
 pub use report::{
     FailureReason, LocalOptimum, SolveMethod, Status, Strategy, Trajectory, Transition,

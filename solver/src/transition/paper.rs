@@ -110,6 +110,7 @@ pub(super) fn solve_paper<G: Geometry<N>, const N: usize, const M: usize>(
         duration: tr.duration,
         duration_limit: hi,
         t_f: tr.t_f_unwrapped,
+        violated: None,
     };
     tr.status = decide_status(
         stop_reason.or_else(|| {

@@ -308,11 +308,15 @@ pub(super) struct Recomputed {
     pub(super) duration_limit: f64,
     /// The reported target phase.
     pub(super) t_f: f64,
+    /// The limit the trajectory breaks, when the options enforce limits
+    /// ([`enforced_violation`]).
+    pub(super) violated: Option<FailureReason>,
 }
 
 /// The one rule deciding a transition's status, for every cost, formulation and search: a
 /// solver failure stays a failure; otherwise **converged** only when the recomputed residual is
-/// finite and below tolerance and the duration and target phase are finite and in range.
+/// finite and below tolerance, the duration and target phase are finite and in range, and no
+/// enforced limit is broken.
 pub(super) fn decide_status(solver_failure: Option<FailureReason>, check: &Recomputed) -> Status {
     let fail = |reason| Status::NotConverged { reason };
     if let Some(reason) = solver_failure {
@@ -339,20 +343,31 @@ pub(super) fn decide_status(solver_failure: Option<FailureReason>, check: &Recom
             norm: *norm,
             tol: check.tol,
         }),
-        Ok(_) => Status::Converged,
+        Ok(_) => match &check.violated {
+            Some(reason) => fail(reason.clone()),
+            None => Status::Converged,
+        },
     }
 }
 
-/// The constraint a violating solution breaks (joint limits before torque before acceleration).
-pub(super) fn violation(joints: bool, torque: bool) -> FailureReason {
+/// The constraint a solution breaks when limits are enforced (joint limits before torque
+/// before acceleration); `None` when they are not, or when it breaks none.
+pub(super) fn enforced_violation(
+    enforce: bool,
+    joints: bool,
+    torque: bool,
+    acceleration: bool,
+) -> Option<FailureReason> {
     let what = if joints {
         "joint limits"
     } else if torque {
         "torque limit"
-    } else {
+    } else if acceleration {
         "acceleration limit"
+    } else {
+        return None;
     };
-    FailureReason::ConstraintViolation { what: what.into() }
+    enforce.then(|| FailureReason::ConstraintViolation { what: what.into() })
 }
 
 /// One converged solution of the square system.

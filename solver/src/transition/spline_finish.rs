@@ -24,11 +24,15 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
     let scale = lambda.powf(opts.cost.scale_power());
     // Every distinct optimum, described on its own recomputed trajectory.
     let found = att.sorted();
+    let verified: Vec<_> = found
+        .iter()
+        .map(|f| verifying(&systems, &f.rep.z, opts.residual_tol))
+        .collect();
     let mut optima: Vec<LocalOptimum> = found
         .iter()
-        .map(|f| {
-            let (sys, norm) = verifying(&systems, &f.rep.z, opts.residual_tol);
-            let norm = norm.unwrap_or(f64::NAN);
+        .zip(&verified)
+        .map(|(f, (sys, norm))| {
+            let norm = norm.clone().unwrap_or(f64::NAN);
             let states = sampled(sys, &f.rep.z, LIMIT_SAMPLES);
             let end = sys.end_report(&f.rep.z).ok();
             LocalOptimum {
@@ -46,7 +50,11 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
     let (rep, method, solver_failure) = pick(&found, &mut optima, &mut att, n_unknowns, opts);
     let z = rep.z.clone();
     let (tf, t_dur, _, _) = SplineSystem::<Scaled<'_, G>, N>::split(&z);
-    let (sys, residual) = verifying(&systems, &z, opts.residual_tol);
+    // The reported solution is usually one of the optima, already verified above.
+    let (sys, residual) = found.iter().position(|f| f.rep.z == z).map_or_else(
+        || verifying(&systems, &z, opts.residual_tol),
+        |i| verified[i].clone(),
+    );
     let end = sys.end_report(&z);
     let states = sampled(sys, &z, opts.samples);
     let mut traj = Trajectory::default();
@@ -100,13 +108,9 @@ pub(super) fn finish_spline<G: Geometry<N>, const N: usize>(
         duration: t_dur,
         duration_limit: sys.t_max,
         t_f: tf,
+        violated: enforced_violation(opts.enforce_limits, joints, torque_x, acc_x),
     };
-    let mut status = decide_status(solver_failure, &check);
-    if status == Status::Converged && opts.enforce_limits && (joints || torque_x || acc_x) {
-        status = Status::NotConverged {
-            reason: violation(joints, torque_x),
-        };
-    }
+    let status = decide_status(solver_failure, &check);
     Ok(Transition {
         status,
         cost_kind: opts.cost,
