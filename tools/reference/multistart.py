@@ -1,0 +1,75 @@
+"""Multistart over (t_f, T), deduplication of local optima, mesh refinement."""
+import math
+
+import numpy as np
+
+import ocp
+
+CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+
+
+def start_set(cost, period, c_factor):
+    """The coarse scan of starts: 6 target phases x 2 durations (splines), 12 phases (path)."""
+    if cost == "path":
+        return [(k / 12 * period, 1.0) for k in range(12)]
+    f = (c_factor or 1.0) ** (-1.0 / 3.0)
+    Ts = [0.12 * f, 0.45 * f]
+    return [(k / 6 * period, T * period) for k in range(6) for T in Ts]
+
+
+def same(a, b, period):
+    dtf = abs((a["t_f"] - b["t_f"] + period / 2) % period - period / 2)
+    if dtf > 1e-4:
+        return False
+    if a["T"] is not None and abs(a["T"] - b["T"]) > 1e-4:
+        return False
+    return abs(a["value"] - b["value"]) <= 1e-6 * max(abs(a["value"]), abs(b["value"]), 1e-300)
+
+
+def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10):
+    """coarse/fine: ocp.Transcription at K and 2K.  t0 in time units of the current gait."""
+    P = coarse.target.period
+    x0 = np.asarray(current.eval(t0)).ravel()
+    v0 = np.asarray(current.eval(t0, 1)).ravel()
+    starts = start_set(cost, P, c_factor)
+    found = []
+    for tf, T in starts:
+        z0 = coarse.hermite_guess(x0, v0, tf, T)
+        if cost != "path":
+            # phase 1: (t_f, T) fixed at the start values; phase 2: both free
+            r0 = coarse.solve(z0, x0, v0, c, scale, fix=True)
+            if r0["status"] in CONVERGED:
+                z0 = r0["z"]
+        r = coarse.solve(z0, x0, v0, c, scale)
+        ok = r["status"] in CONVERGED and r["gmax"] < 1e-7 and math.isfinite(r["value"])
+        if ok:
+            found.append(r)
+    nconv = len(found)
+    found.sort(key=lambda r: r["value"])
+    distinct = []
+    for r in found:
+        if not any(same(r, q, P) for q in distinct):
+            distinct.append(r)
+    if not distinct:
+        return {"starts": len(starts), "converged_starts": 0, "best": None, "optima": []}
+    vbest = distinct[0]["value"]
+    kept = [r for r in distinct if r["value"] <= vbest + window * abs(vbest)]
+    refined = []
+    for r in kept:
+        z1 = fine.interpolate_from(coarse, r["z"])
+        q = fine.solve(z1, x0, v0, c, scale)
+        q["coarse_value"] = r["value"]
+        q["refined_ok"] = q["status"] in CONVERGED and q["gmax"] < 1e-7
+        refined.append(q)
+    refined.sort(key=lambda q: q["value"])
+    b = refined[0]
+    out = {
+        "starts": len(starts), "converged_starts": nconv,
+        "best": {"t_f": b["t_f"], "T": b["T"], "value": b["value"], "J": b["J"],
+                 "max_abs_joint_angle": b["max_abs_joint_angle"]},
+        "refinement_error": abs(b["value"] - b["coarse_value"]) / abs(b["value"]),
+        "refined_converged": all(q["refined_ok"] for q in refined),
+        "optima": [{"t_f": q["t_f"], "T": q["T"], "value": q["value"]} for q in refined],
+        "distinct_optima_all": len(distinct),
+    }
+    return out
