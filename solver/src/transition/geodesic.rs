@@ -234,6 +234,7 @@ fn scan<G: Geometry<N>, const N: usize, const M: usize>(
             nodes_solved: solved,
             nodes_failed: failed,
             rhs_evals: grid_evals,
+            resolution: None,
         },
         candidates,
     ))
@@ -322,6 +323,7 @@ fn direct_scan<G: Geometry<N>, const N: usize, const M: usize>(
             nodes_solved: solved,
             nodes_failed: n - solved,
             rhs_evals: 0,
+            resolution: None,
         },
         candidates,
     ))

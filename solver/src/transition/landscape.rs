@@ -68,6 +68,8 @@ pub struct Landscape {
     pub nodes_failed: usize,
     /// Right-hand-side evaluations spent on the grid.
     pub rhs_evals: usize,
+    /// How finely the direct landscape was resolved (the direct search of the splines only).
+    pub resolution: Option<Resolution>,
 }
 
 /// One grid node kept as a polishing candidate.
@@ -368,6 +370,7 @@ pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
             nodes_solved: solved,
             nodes_failed: failed,
             rhs_evals: setup.rhs_evals() - evals_before,
+            resolution: None,
         },
         candidates,
     ))

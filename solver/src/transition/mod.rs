@@ -67,6 +67,7 @@ mod polish;
 mod reach;
 mod report;
 mod ritz_grid;
+mod short_band;
 mod spline;
 mod spline_finish;
 
@@ -84,6 +85,7 @@ pub use report::{
     TransitionError,
 };
 pub use ritz_grid::{RitzOptions, FALLBACK_RHS_BUDGET};
+pub use short_band::{BandRow, Resolution};
 use spline::solve_spline;
 use spline::SplineSetup;
 

@@ -15,6 +15,7 @@
 
 use super::grid_sweep::{sweep, Ends, Sweep};
 use super::landscape::{local_minima, rows, Candidate, Landscape};
+use super::short_band::{short_band, shortest_scale, Band, Resolution};
 use super::*;
 use crate::ritz::{Basis, FixedEnds, Workspace};
 use crate::shoot::guess::covariant_data;
@@ -52,6 +53,9 @@ pub struct RitzOptions {
     /// same with or without it and is combined in the same order, so it changes the wall time
     /// and nothing else.
     pub parallel: bool,
+    /// Resolve the rows whose basins are narrower than the columns ([`super::short_band`]):
+    /// on by default; off leaves the uniform grid alone (for comparison).
+    pub short_rows: bool,
 }
 
 /// The default [`RitzOptions::fallback_rhs_budget`]: about eight times the most that a direct
@@ -65,7 +69,7 @@ pub const FALLBACK_RHS_BUDGET: usize = 2_000_000;
 impl Default for RitzOptions {
     /// 48 columns, rows from 0.02 P (geometric, ratio 1.5) up to steps of 0.1 P and 2 P,
     /// 4 + 8 T / P modes, node tolerance 1e-5, 6 minima polished, a fallback budget of
-    /// [`FALLBACK_RHS_BUDGET`] right-hand sides, two threads. See `docs/solver.md` for how they were chosen.
+    /// [`FALLBACK_RHS_BUDGET`] right-hand sides, two threads, the short rows resolved. See `docs/solver.md` for how they were chosen.
     fn default() -> Self {
         Self {
             tf_points: 48,
@@ -78,6 +82,7 @@ impl Default for RitzOptions {
             polish: 6,
             fallback_rhs_budget: FALLBACK_RHS_BUDGET,
             parallel: true,
+            short_rows: true,
         }
     }
 }
@@ -92,7 +97,7 @@ const FINE_MODES: usize = 32;
 const FINE_NODES: usize = 64;
 
 /// The direct problem at `(tf, t)`.
-fn problem<'a, G: Geometry<N>, const N: usize>(
+pub(super) fn problem<'a, G: Geometry<N>, const N: usize>(
     sg: &'a G,
     setup: &SplineSetup<'_, N>,
     basis: &'a Basis,
@@ -167,7 +172,7 @@ const FINE_WINDOW: f64 = 1.25;
 
 /// The vertex offset (in units of the spacing, within ±1) of the parabola through `(−a, l)`,
 /// `(0, m)`, `(b, r)`; 0 when the three points do not bracket a minimum.
-fn vertex(l: f64, m: f64, r: f64, a: f64, b: f64) -> f64 {
+pub(super) fn vertex(l: f64, m: f64, r: f64, a: f64, b: f64) -> f64 {
     if !(l.is_finite() && r.is_finite()) {
         return 0.0;
     }
@@ -222,14 +227,36 @@ fn refine_minimum<G: Geometry<N>, const N: usize, const M: usize>(
     } else {
         rows[j]
     };
-    // the modes are hierarchical: the grid's coefficients, padded with zeros, are the same
-    // curve on the finer family
-    let mut c0 = c0;
-    c0.resize(fine.modes * N, 0.0);
     // the refined point and the grid node, on the fine family: the lower one (a parabola
     // through a coarse row can overshoot)
+    candidate_at::<G, N, M>(
+        sg,
+        setup,
+        fine,
+        &[(tf_ref, t_ref), (tf[i], rows[j])],
+        c0,
+        ws,
+    )
+}
+
+/// The lowest of the points `at` re-solved on the family `fine` from the coefficients `c0` as a
+/// polishing candidate, with its fine direct value: its shooting unknowns from the covariant
+/// initial data of that solution, and the interior states of a multiple shot. `None` when no
+/// point solves.
+pub(super) fn candidate_at<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    fine: &Basis,
+    at: &[(f64, f64)],
+    mut c0: Vec<f64>,
+    ws: &mut Workspace,
+) -> Option<(f64, Candidate)> {
+    let period = setup.to.period;
+    // the modes are hierarchical: coarser coefficients, padded with zeros, are the same
+    // curve on the finer family
+    c0.resize(fine.modes * N, 0.0);
     let mut best: Option<(f64, f64, f64, Vec<f64>)> = None;
-    for (tfc, tc) in [(tf_ref, t_ref), (tf[i], rows[j])] {
+    for &(tfc, tc) in at {
         if best.as_ref().is_some_and(|b| b.1 == tfc && b.2 == tc) {
             continue;
         }
@@ -287,7 +314,12 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
     // with a fixed duration only its own row is needed
     let rows = match fixed {
         Some(t) => vec![t],
-        None => rows(ro.t_min * period, ro.t_step * period, t_end, false),
+        None => rows(
+            ro.t_min * period * shortest_scale(sg, setup),
+            ro.t_step * period,
+            t_end,
+            false,
+        ),
     };
     let tf: Vec<f64> = (0..n).map(|i| period * i as f64 / n as f64).collect();
     let ends = Ends {
@@ -336,10 +368,26 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
         cs: &cs,
         fixed: fixed.is_some(),
     };
+    // the short rows on rings fine enough for their narrow basins (none with a fixed duration:
+    // its one row is the grid's)
+    let band = match fixed {
+        None if ro.short_rows => short_band::<G, N, M>(sg, setup, &ends, &rows[..swept], n, v_min),
+        _ => Band::default(),
+    };
+    ws.evals += band.evals;
     let mut refined = Vec::new();
-    for (got, evals) in super::pair::map_in_order(ro.parallel, chosen.len(), |k| {
+    let jobs = chosen.len() + band.seeds.len();
+    for (got, evals) in super::pair::map_in_order(ro.parallel, jobs, |k| {
         let mut ws = Workspace::default();
-        let got = refine_minimum::<G, N, M>(sg, setup, &grid, &fine, chosen[k], &mut ws);
+        let got = match chosen.get(k) {
+            Some(&node) => refine_minimum::<G, N, M>(sg, setup, &grid, &fine, node, &mut ws)
+                .map(|(v, c)| (v, c, period / n as f64)),
+            None => {
+                let s = &band.seeds[k - chosen.len()];
+                candidate_at::<G, N, M>(sg, setup, &fine, &[(s.tf, s.t)], s.coeffs.clone(), &mut ws)
+                    .map(|(v, c)| (v, c, s.spacing))
+            }
+        };
         (got, ws.evals)
     }) {
         ws.evals += evals;
@@ -348,10 +396,17 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
     // best first by the fine values; those far above the best are not polished
     refined.sort_by(|a, b| a.0.total_cmp(&b.0));
     let v_fine = refined.first().map_or(f64::NAN, |r| r.0);
+    let resolution = Resolution {
+        grid_spacing: period / n as f64,
+        short_rows: band.rows,
+        basins_seen: refined.len(),
+        spacing_at_best: refined.first().map(|r| r.2),
+        chosen_spacing: None,
+    };
     let candidates: Vec<Candidate> = refined
         .into_iter()
-        .filter(|(v, _)| setup.opts.within_limits || *v <= FINE_WINDOW * v_fine)
-        .map(|(_, c)| c)
+        .filter(|(v, _, _)| setup.opts.within_limits || *v <= FINE_WINDOW * v_fine)
+        .map(|(_, c, _)| c)
         .collect();
     Ok((
         Landscape {
@@ -361,6 +416,7 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
             nodes_solved: solved,
             nodes_failed: failed,
             rhs_evals: 0,
+            resolution: Some(resolution),
         },
         candidates,
         ws.evals,

@@ -349,7 +349,13 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     {
         *v *= scale;
     }
-    finish_spline(geom, &sg, &setup, t0, att, c_phys, lambda, landscape)
+    let mut tr = finish_spline(geom, &sg, &setup, t0, att, c_phys, lambda, landscape)?;
+    if let Some(res) = tr.landscape.as_mut().and_then(|l| l.resolution.as_mut()) {
+        if tr.duration.is_finite() && tr.duration > 0.0 {
+            res.chosen_spacing = Some(res.spacing_near(tr.duration));
+        }
+    }
+    Ok(tr)
 }
 
 /// The shot landscape with its polish, and the multistart when nothing polishes.

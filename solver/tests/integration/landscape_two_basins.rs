@@ -7,7 +7,7 @@
 //! geodesic length `|φ_d(t_f) − x₀|` are closed forms: the brute-force scan below shares no code
 //! with the solver. It checks, from every start phase, that the solver's optimum is the global
 //! one, that the landscape shows both basins, and that a deliberately coarse grid misses the
-//! deep basin (so the test can fail).
+//! deep basin (so the test can fail) unless its short rows are resolved.
 
 use gaitspline_solver::testgeom::FlatCartesian;
 use gaitspline_solver::transition::{
@@ -189,10 +189,38 @@ fn a_coarse_grid_misses_the_deep_basin() {
     });
     let coarse_ritz = Search::Ritz(RitzOptions {
         tf_points: 1,
+        short_rows: false,
         ..RitzOptions::default()
     });
     for search in [coarse_shot, coarse_ritz] {
         coarse_grid_misses(search);
+    }
+}
+
+#[test]
+fn the_short_rows_find_the_deep_basin_from_one_column() {
+    // the short rows narrow every minimum of the Hermite cost along their ring by golden
+    // section, so even one column (the whole period as its bracket) reaches the deep basin
+    // that the one-column grid alone misses (above)
+    let (from, to) = gaits();
+    let opts = TransitionOptions::new(CostKind::Acceleration)
+        .with_time_penalty(C)
+        .with_samples(11)
+        .with_search(Search::Ritz(RitzOptions {
+            tf_points: 1,
+            ..RitzOptions::default()
+        }));
+    for k in 0..12 {
+        let t0 = k as f64 / 12.0;
+        let tr =
+            solve_transition(&Erased::<2, 2>(&FlatCartesian::<2>), &from, t0, &to, &opts).unwrap();
+        let (v_bf, _, _) = brute_force_spline(t0);
+        assert_eq!(tr.status, Status::Converged, "t0 = {t0}");
+        assert!(
+            (tr.objective - v_bf).abs() <= 1e-6 * v_bf,
+            "t0 = {t0}: {} against the brute force {v_bf}",
+            tr.objective
+        );
     }
 }
 

@@ -15,6 +15,7 @@ mod core_jet;
 mod core_ode;
 mod core_se2;
 mod landscape_parallel;
+mod landscape_time_penalty;
 mod landscape_two_basins;
 mod ritz_fixed_ends;
 mod shoot_budget;
