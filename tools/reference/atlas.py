@@ -47,35 +47,42 @@ def case_list():
                               cost=cost, c_factor=None if cost == "path" else cf, t0=t0))
     T6 = t0_set(6)
     T4 = t0_set(4)
+    T2 = t0_set(2)
     xpairs = [("forward", "turning_right"), ("forward_small", "forward"), ("turning", "turning_right")]
+    g4, g5, g6 = "specs/gaits/four_link.toml", "specs/gaits/five_link.toml", "specs/gaits/six_link.toml"
     for pair in dirs:
         add("three_link", "three_link", main, pair, "path", None, T6)
     for pair in xpairs:
         add("three_link", "three_link", extra, pair, "path", None, T6)
-    for cf in CFS:
+    for pair in dirs:
+        for cost in ("acceleration", "torque"):
+            add("three_link", "three_link", main, pair, cost, 1, T4)
+    for pair in xpairs:
+        for cost in ("acceleration", "torque"):
+            add("three_link", "three_link", extra, pair, cost, 1, T2)
+    # cheap path cases of every family
+    for pair in dirs:
+        add("four_link", "four_link", g4, pair, "path", None, T4)
+        add("five_link", "five_link", g5, pair, "path", None, T4)
+        add("six_link", "six_link", g6, pair, "path", None, t0_set(3))
+        add("three_link", "three_link", main, pair, "path", None, t0_set(12, 0.61))
+    for cf in (4, 0.25, 10, 0.1, 2, 0.5):
         for pair in dirs:
             for cost in ("acceleration", "torque"):
-                add("three_link", "three_link", main, pair, cost, cf, T4)
-        if cf == 1:
-            for pair in xpairs:
-                for cost in ("acceleration", "torque"):
-                    add("three_link", "three_link", extra, pair, cost, 1, T4)
-    for pair in dirs:
-        for cost in ("path", "acceleration", "torque"):
-            add("four_link", "four_link", "specs/gaits/four_link.toml", pair, cost, 1, T4)
-    add("five_link", "five_link", "specs/gaits/five_link.toml", dirs[0], "acceleration", 1, T4)
-    add("six_link", "six_link", "specs/gaits/six_link.toml", dirs[0], "acceleration", 1, t0_set(3))
-    for pair in dirs:
-        for cf in (0.5, 2):
+                add("three_link", "three_link", main, pair, cost, cf, T2)
+    add("four_link", "four_link", g4, dirs[0], "acceleration", 1, t0_set(1))
+    add("four_link", "four_link", g4, dirs[0], "torque", 1, t0_set(1))
+    add("five_link", "five_link", g5, dirs[0], "acceleration", 1, t0_set(1))
+    add("four_link", "four_link", g4, dirs[1], "acceleration", 1, t0_set(1))
+    add("four_link", "four_link", g4, dirs[1], "torque", 1, t0_set(1))
+    add("six_link", "six_link", g6, dirs[0], "acceleration", 1, t0_set(1))
+    for cf in (4, 0.25, 10, 0.1, 2, 0.5):
+        for pair in dirs:
             for cost in ("acceleration", "torque"):
-                add("four_link", "four_link", "specs/gaits/four_link.toml", pair, cost, cf, t0_set(3))
-    add("five_link", "five_link", "specs/gaits/five_link.toml", dirs[0], "torque", 1, t0_set(3))
-    add("five_link", "five_link", "specs/gaits/five_link.toml", dirs[0], "path", None, T4)
-    add("six_link", "six_link", "specs/gaits/six_link.toml", dirs[0], "path", None, t0_set(3))
-    add("five_link", "five_link", "specs/gaits/five_link.toml", dirs[1], "path", None, T4)
-    add("six_link", "six_link", "specs/gaits/six_link.toml", dirs[1], "path", None, t0_set(3))
+                add("three_link", "three_link", main, pair, cost, cf, t0_set(2, 0.87))
     for pair in dirs:
-        add("three_link", "three_link", main, pair, "path", None, t0_set(12, 0.61))
+        for cost in ("acceleration", "torque"):
+            add("four_link", "four_link", g4, pair, cost, 1, t0_set(4, 0.61))
     for c in cases:
         cf = "" if c["c_factor"] is None else f":c{c['c_factor']:g}"
         c["id"] = f"{c['system']}:{c['from']}->{c['to']}:{c['cost']}{cf}:t0={c['t0']:.4f}"
@@ -125,8 +132,24 @@ def run_case(case):
         scale = c
     co = transcription(case["system"], cost, case["gaits"], case["to"], K_COARSE)
     fi = transcription(case["system"], cost, case["gaits"], case["to"], 2 * K_COARSE)
+    # seeds: the optima of the nearest already-solved case of the same group (other t0)
+    seeds = []
+    best_d = None
+    for other in case_list():
+        if other["id"] == case["id"] or any(other[k] != case[k] for k in
+                                            ("system", "cost", "gaits", "from", "to", "c_factor")):
+            continue
+        p = cache_path(other)
+        if not os.path.exists(p):
+            continue
+        d = abs(other["t0"] - case["t0"])
+        d = min(d, 1 - d)
+        if best_d is None or d < best_d:
+            best_d = d
+            seeds = [(o["t_f"], o["T"]) for o in json.load(open(p))["optima"]][:3]
     t = time.time()
-    res = multistart.solve_case(co, fi, cur, case["t0"] * cur.period, c, scale, cost, case["c_factor"])
+    res = multistart.solve_case(co, fi, cur, case["t0"] * cur.period, c, scale, cost, case["c_factor"],
+                                seeds=seeds)
     out = dict(case)
     out["time_penalty"] = c
     out.update(res)
@@ -157,17 +180,15 @@ def cmd_run(args):
 
 
 def versions():
+    import subprocess
     import casadi
+    code = ("import casadi as ca; x = ca.SX.sym('x'); "
+            "s = ca.nlpsol('s', 'ipopt', {'x': x, 'f': x**2}, {'ipopt.print_level': 5, 'print_time': 0}); s(x0=1)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout
     ipopt = "unknown"
-    try:
-        ipopt = casadi.nlpsol_plugins and "3.14.x"
-        out = os.popen(f"{sys.executable} -c \"import casadi as ca; x=ca.SX.sym('x'); "
-                       f"s=ca.nlpsol('s','ipopt',{{'x':x,'f':x**2}},{{'ipopt.print_level':5,'print_time':0}}); s(x0=1)\" 2>&1").read()
-        for line in out.splitlines():
-            if "Ipopt version" in line:
-                ipopt = line.split("Ipopt version")[1].split(",")[0].strip()
-    except Exception:
-        pass
+    for line in out.splitlines():
+        if "Ipopt version" in line:
+            ipopt = line.split("Ipopt version")[1].split(",")[0].strip()
     return {"casadi": casadi.__version__, "ipopt": ipopt, "numpy": np.__version__,
             "python": platform.python_version()}
 
@@ -186,12 +207,14 @@ ABOUT = ("Reference optima of gait transitions of gaitspline's bundled planar N-
          "t_f, T free in [0.003, 20] periods; time_penalty c = c_factor times the target gait's period-mean "
          "cost rate. Path (viscous): T = 1, minimise the energy int v^T D v dt (constant-speed shortest path); "
          "value = pathlength; T and J null. IPOPT with exact Hessian, tol 1e-11, mu adaptive. Starts: "
-         "splines 6 target phases x 2 durations (0.12, 0.45 periods scaled by c_factor^(-1/3)), each solved first with (t_f, T) fixed at the start values and then with both free; path 12 "
+         "splines 6 target phases x 3 durations (0.1, 0.35, 0.8 periods scaled by c_factor^(-1/3)), plus up to 3 "
+         "seeds (the optima of the nearest solved case of the same group, other t0), each solved first with "
+         "(t_f, T) fixed at the start values and then with both free; path 12 "
          "target phases. A start counts as converged if IPOPT reports success and the constraint violation is "
          "< 1e-7. Distinct optima: deduplicated by t_f mod period and T within 1e-4 and value within 1e-6 "
          "relative; optima lists those within 10 % of the best (each re-solved at K = 20), best first. "
          "t0 in periods of the current gait; t_f and T in time units (all bundled gaits have period 1). "
-         "max_abs_joint_angle: max over joints of |alpha| along the best optimum, sampled 12 times per "
+         "max_abs_joint_angle: max over joints of |alpha| along the best optimum, sampled 40 times per "
          "interval. Joint limits are not imposed.")
 
 
@@ -205,6 +228,11 @@ def cmd_assemble(args):
         r = json.load(open(p))
         if r["best"] is None:
             continue
+        uniq = []
+        for o in r["optima"]:
+            if not any(multistart.same(o, u, 1.0) for u in uniq):
+                uniq.append(o)
+        r["optima"] = uniq
         fams.setdefault(case["family"], []).append({
             "id": r["id"], "system": r["system"], "gaits": r["gaits"], "from": r["from"], "to": r["to"],
             "cost": r["cost"], "t0": r["t0"], "time_penalty": r["time_penalty"], "c_factor": r["c_factor"],
@@ -222,6 +250,29 @@ def cmd_assemble(args):
         print(fam, len(cases))
 
 
+def cmd_summary(args):
+    from collections import Counter
+    outdir = os.path.join(ROOT, "tests", "data", "atlas")
+    tot, nopt, worst, multi = 0, 0, (0.0, None), 0
+    for fam in ("three_link", "four_link", "five_link", "six_link"):
+        p = os.path.join(outdir, fam + ".json")
+        if not os.path.exists(p):
+            continue
+        cases = json.load(open(p))["cases"]
+        tot += len(cases)
+        print(f"{fam}.json: {len(cases)} cases")
+        cnt = Counter((c["system"], c["cost"], c["c_factor"], c["from"] + "->" + c["to"]) for c in cases)
+        for k, v in sorted(cnt.items(), key=lambda kv: str(kv[0])):
+            print(f"  {k[0]} {k[1]} c_factor={k[2]} {k[3]}: {v}")
+        for c in cases:
+            nopt += len(c["optima"])
+            multi += len(c["optima"]) > 1
+            if c["refinement_error"] > worst[0]:
+                worst = (c["refinement_error"], c["id"])
+    print(f"total {tot} cases, {nopt} distinct optima within 10 % ({multi} cases with more than one); "
+          f"max refinement error {worst[0]:.1e} ({worst[1]})")
+
+
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -230,11 +281,14 @@ if __name__ == "__main__":
     r.add_argument("--max-cases", type=int, default=0)
     sub.add_parser("assemble")
     sub.add_parser("list")
+    sub.add_parser("summary")
     a = ap.parse_args()
     if a.cmd == "run":
         cmd_run(a)
     elif a.cmd == "assemble":
         cmd_assemble(a)
+    elif a.cmd == "summary":
+        cmd_summary(a)
     else:
         cl = case_list()
         print(len(cl))

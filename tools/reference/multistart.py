@@ -9,11 +9,11 @@ CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
 def start_set(cost, period, c_factor):
-    """The coarse scan of starts: 6 target phases x 2 durations (splines), 12 phases (path)."""
+    """The coarse scan of starts: 6 target phases x 3 durations (splines), 12 phases (path)."""
     if cost == "path":
         return [(k / 12 * period, 1.0) for k in range(12)]
     f = (c_factor or 1.0) ** (-1.0 / 3.0)
-    Ts = [0.12 * f, 0.45 * f]
+    Ts = [0.1 * f, 0.35 * f, 0.8 * f]
     return [(k / 6 * period, T * period) for k in range(6) for T in Ts]
 
 
@@ -26,12 +26,13 @@ def same(a, b, period):
     return abs(a["value"] - b["value"]) <= 1e-6 * max(abs(a["value"]), abs(b["value"]), 1e-300)
 
 
-def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10):
-    """coarse/fine: ocp.Transcription at K and 2K.  t0 in time units of the current gait."""
+def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10, seeds=()):
+    """coarse/fine: ocp.Transcription at K and 2K.  t0 in time units of the current gait.
+    seeds: extra (t_f, T) starts, e.g. the optima of a neighbouring case."""
     P = coarse.target.period
     x0 = np.asarray(current.eval(t0)).ravel()
     v0 = np.asarray(current.eval(t0, 1)).ravel()
-    starts = start_set(cost, P, c_factor)
+    starts = start_set(cost, P, c_factor) + [(tf, T if T is not None else 1.0) for tf, T in seeds]
     found = []
     for tf, T in starts:
         z0 = coarse.hermite_guess(x0, v0, tf, T)
@@ -60,16 +61,33 @@ def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10)
         q = fine.solve(z1, x0, v0, c, scale)
         q["coarse_value"] = r["value"]
         q["refined_ok"] = q["status"] in CONVERGED and q["gmax"] < 1e-7
-        refined.append(q)
+        # the re-solve must stay at the same optimum (else the coarse optimum was a mesh artefact
+        # or the warm start fell into another basin): then it is dropped
+        dtf = abs((q["t_f"] - r["t_f"] + P / 2) % P - P / 2)
+        dT = 0.0 if r["T"] is None else abs(q["T"] - r["T"])
+        q["moved"] = dtf > 1e-3 or dT > 1e-3
+        q["refinement_error"] = abs(q["value"] - r["value"]) / abs(q["value"])
+        if q["refined_ok"] and not q["moved"]:
+            refined.append(q)
+    dropped = len(kept) - len(refined)
     refined.sort(key=lambda q: q["value"])
-    b = refined[0]
+    uniq = []
+    for q in refined:
+        if not any(same(q, u, P) for u in uniq):
+            uniq.append(q)
+    if not uniq:
+        return {"starts": len(starts), "converged_starts": nconv, "best": None, "optima": []}
+    vb = uniq[0]["value"]
+    uniq = [q for q in uniq if q["value"] <= vb + window * abs(vb)]
+    b = uniq[0]
     out = {
         "starts": len(starts), "converged_starts": nconv,
         "best": {"t_f": b["t_f"], "T": b["T"], "value": b["value"], "J": b["J"],
                  "max_abs_joint_angle": b["max_abs_joint_angle"]},
-        "refinement_error": abs(b["value"] - b["coarse_value"]) / abs(b["value"]),
-        "refined_converged": all(q["refined_ok"] for q in refined),
-        "optima": [{"t_f": q["t_f"], "T": q["T"], "value": q["value"]} for q in refined],
+        "refinement_error": b["refinement_error"],
+        "refinement_errors": [q["refinement_error"] for q in uniq],
+        "dropped_on_refinement": dropped,
+        "optima": [{"t_f": q["t_f"], "T": q["T"], "value": q["value"]} for q in uniq],
         "distinct_optima_all": len(distinct),
     }
     return out

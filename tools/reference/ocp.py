@@ -311,7 +311,7 @@ class Transcription:
         res["max_abs_joint_angle"] = self.max_abs_angle(z)
         return res
 
-    def max_abs_angle(self, z, per=12):
+    def max_abs_angle(self, z, per=40):
         tf, T, X, U = self.unpack(z)
         d, tau = self.d, self.tau
         loc = np.linspace(0, 1, per + 1)

@@ -47,7 +47,8 @@ def swimmer(args):
                 continue
             c = None if cost == "path" else ref["time_penalty"][cost]
             scale = 1e-2 if cost == "path" else c
-            res = multistart.solve_case(co, fi, gs["forward"], float(key), c, scale, cost, 1.0)
+            t0 = round(float(key) * 12) / 12  # keys are k/12 printed with %.4f
+            res = multistart.solve_case(co, fi, gs["forward"], t0, c, scale, cost, 1.0)
             b = res["best"]
             rv = r["length"] if cost == "path" else r["J_plus_cT"]
             e = abs(b["value"] - rv) / abs(rv)
