@@ -173,6 +173,9 @@ pub struct LandscapeArgs {
     /// Output directory for `landscape_<system>_<cost>_<t0>.{svg,png,json}`.
     #[arg(long, default_value = "out/landscape")]
     pub out: PathBuf,
+    /// Mark every solved node of the grid on the figure.
+    #[arg(long)]
+    pub show_nodes: bool,
 }
 
 /// `gaitspline demo [--links 3] [--out DIR] [--points 12] [--formulation …] [--jobs N]`.

@@ -75,6 +75,7 @@ pub fn picture_of(
                 leaves_joint_limits: o.leaves_joint_limits,
             })
             .collect(),
+        show_nodes: false,
     })
 }
 
@@ -108,10 +109,12 @@ impl SystemVisitor for Draw<'_> {
             })?;
         let cost = a.cost.name();
         let stem = format!("landscape_{}_{cost}_{:.4}", meta.name, a.start_phase);
-        let pic = picture_of(&tr, &meta.name, cost, to.period).ok_or_else(|| CliError::Figure {
-            path: a.out.join(format!("{stem}.svg")),
-            message: "the solver returned no landscape".into(),
-        })?;
+        let mut pic =
+            picture_of(&tr, &meta.name, cost, to.period).ok_or_else(|| CliError::Figure {
+                path: a.out.join(format!("{stem}.svg")),
+                message: "the solver returned no landscape".into(),
+            })?;
+        pic.show_nodes = a.show_nodes;
         let files = write_landscape(&a.out, &stem, &pic)?;
         let report = LandscapeReport {
             schema_version: SCHEMA_VERSION,

@@ -1,7 +1,15 @@
 //! The landscape figure: the value `V(t_f, T) = J* + c T` of one transition problem (or, from
-//! the default direct search, its upper bound `J_K + c T`) over its free boundary data, as a heat map with contours, with every local optimum marked — the reported
-//! one as a large filled star, the others as circles, those that leave the joint limits crossed.
-//! Geodesics have one free datum: their figure is the curve `L(t_f)` with the same markers.
+//! the default direct search, its upper bound `J_K + c T`) over its free boundary data.
+//!
+//! The solved nodes are shaded by bilinear interpolation inside every cell whose four corners
+//! were solved (a node without four solved neighbours fills its own half-cell), on a colour
+//! scale logarithmic in the value above the best node, `ln(1 + (V − V_min) / δ)` with `δ` one
+//! percent of `|V_min|`: basins within a percent of the best stay distinct and nothing above a
+//! cut is saturated. Regions with no solved node are hatched grey. Contours are drawn at levels
+//! evenly spaced on the same scale, the grid's nodes on request ([`LandscapePicture::show_nodes`]),
+//! and a legend names the markers: the reported optimum (a filled triangle), the other local
+//! optima (circles) and those that leave the joint limits (crossed). Geodesics have one free
+//! datum: their figure is the curve `L(t_f)` with the same markers.
 //!
 //! Works on plain data ([`LandscapePicture`]), so it can be drawn and tested without a solve.
 
@@ -47,6 +55,9 @@ pub struct LandscapePicture {
     pub period: f64,
     /// The local optima.
     pub optima: Vec<OptimumMark>,
+    /// Mark every solved node of the grid with a dot.
+    #[serde(default)]
+    pub show_nodes: bool,
 }
 
 /// JSON writes NaN as `null`: read a grid's nulls back as NaN (for `demo --replot`).
@@ -93,19 +104,44 @@ pub fn write_landscape(
     Ok(FigureFiles { svg, png })
 }
 
-/// Finite value range `(lo, hi)` shown by the colour scale: from the minimum up to the 60th
-/// percentile, but within [1.5, 4] × the minimum, so the basins are resolved rather than washed
-/// out by the huge values at very short T.
-fn colour_range(values: &[f64]) -> (f64, f64) {
-    let mut v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    v.sort_by(f64::total_cmp);
-    let lo = v[0];
-    let p60 = v[(v.len() * 3 / 5).min(v.len() - 1)];
-    let hi = p60
-        .min(lo + 3.0 * lo.abs())
-        .max(lo + 0.5 * lo.abs())
-        .max(lo + 1e-12);
-    (lo, hi)
+/// The colour scale: logarithmic in the value above the lowest finite value `lo`, from `lo` to
+/// the highest finite value (nothing saturates).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Scale {
+    lo: f64,
+    hi: f64,
+    /// The excess over `lo` at which the scale turns from linear to logarithmic.
+    delta: f64,
+}
+
+impl Scale {
+    /// The scale of the finite `values`; `None` when there is none.
+    fn of(values: &[f64]) -> Option<Self> {
+        let finite = values.iter().copied().filter(|x| x.is_finite());
+        let lo = finite.clone().fold(f64::INFINITY, f64::min);
+        let hi = finite.fold(f64::NEG_INFINITY, f64::max);
+        if !(lo.is_finite() && hi.is_finite()) {
+            return None;
+        }
+        let delta = (0.01 * lo.abs()).max(1e-300);
+        Some(Self {
+            lo,
+            hi: hi.max(lo + delta),
+            delta,
+        })
+    }
+
+    /// The position of `v` on the scale, in `[0, 1]`.
+    fn position(&self, v: f64) -> f64 {
+        let top = ((self.hi - self.lo) / self.delta).ln_1p();
+        (((v - self.lo).max(0.0) / self.delta).ln_1p() / top).clamp(0.0, 1.0)
+    }
+
+    /// The value at position `s` (the inverse of [`Self::position`]).
+    fn value(&self, s: f64) -> f64 {
+        let top = ((self.hi - self.lo) / self.delta).ln_1p();
+        self.lo + self.delta * (s * top).exp_m1()
+    }
 }
 
 /// The viridis-like colour of `s ∈ [0, 1]` (dark blue → green → yellow).
@@ -175,6 +211,9 @@ fn draw<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The optima's markers, each kind with its legend entry (drawn by the caller's
+/// `configure_series_labels`): the reported optimum, the other local optima, and a cross over
+/// those that leave the joint limits.
 fn draw_markers<DB: DrawingBackend>(
     chart: &mut ChartContext<
         '_,
@@ -184,31 +223,57 @@ fn draw_markers<DB: DrawingBackend>(
     pic: &LandscapePicture,
     y_of: &dyn Fn(&OptimumMark) -> f64,
 ) -> Result<(), String> {
-    for o in &pic.optima {
-        let p = (o.t_f, y_of(o));
-        if o.chosen {
-            chart
-                .draw_series(std::iter::once(TriangleMarker::new(p, 14, RED.filled())))
-                .map_err(e2s)?;
-        } else {
-            chart
-                .draw_series(std::iter::once(Circle::new(p, 8, WHITE.stroke_width(3))))
-                .map_err(e2s)?;
-        }
-        if o.leaves_joint_limits {
-            chart
-                .draw_series(std::iter::once(Cross::new(p, 12, BLACK.stroke_width(3))))
-                .map_err(e2s)?;
-        }
-    }
+    let at = |o: &OptimumMark| (o.t_f, y_of(o));
+    let others: Vec<_> = pic
+        .optima
+        .iter()
+        .filter(|o| !o.chosen)
+        .map(|o| Circle::new(at(o), 8, WHITE.stroke_width(3)))
+        .collect();
+    chart
+        .draw_series(others)
+        .map_err(e2s)?
+        .label("other local optimum")
+        .legend(|(x, y)| Circle::new((x, y), 6, BLACK.stroke_width(2)));
+    let chosen: Vec<_> = pic
+        .optima
+        .iter()
+        .filter(|o| o.chosen)
+        .map(|o| TriangleMarker::new(at(o), 14, RED.filled()))
+        .collect();
+    chart
+        .draw_series(chosen)
+        .map_err(e2s)?
+        .label("reported optimum")
+        .legend(|(x, y)| TriangleMarker::new((x, y), 9, RED.filled()));
+    let outside: Vec<_> = pic
+        .optima
+        .iter()
+        .filter(|o| o.leaves_joint_limits)
+        .map(|o| Cross::new(at(o), 12, BLACK.stroke_width(3)))
+        .collect();
+    chart
+        .draw_series(outside)
+        .map_err(e2s)?
+        .label("leaves the joint limits")
+        .legend(|(x, y)| Cross::new((x, y), 7, BLACK.stroke_width(2)));
     Ok(())
+}
+
+/// Sub-cells per cell side of the interpolated shading.
+const SUBCELLS: usize = 4;
+
+/// The value at `(u, v) ∈ [0, 1]²` of the cell with corners `c = [v00, v10, v11, v01]`.
+fn bilinear(c: [f64; 4], u: f64, v: f64) -> f64 {
+    (1.0 - v) * ((1.0 - u) * c[0] + u * c[1]) + v * ((1.0 - u) * c[3] + u * c[2])
 }
 
 fn draw_heat<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     pic: &LandscapePicture,
 ) -> Result<(), String> {
-    let (lo, hi) = colour_range(&pic.value.iter().flatten().copied().collect::<Vec<_>>());
+    let scale = Scale::of(&pic.value.iter().flatten().copied().collect::<Vec<_>>())
+        .ok_or("the landscape has no solved node")?;
     let n_tf = pic.t_f.len();
     let dtf = pic.period / n_tf.max(1) as f64;
     let t_hi = pic
@@ -218,12 +283,13 @@ fn draw_heat<DB: DrawingBackend>(
         .filter(|(_, row)| row.iter().any(|v| v.is_finite()))
         .map(|(t, _)| *t)
         .fold(0.0_f64, f64::max);
+    let y_top = t_hi * 1.04;
     let mut chart = ChartBuilder::on(area)
         .caption(&pic.title, (FONT, 26))
         .margin(16)
         .x_label_area_size(56)
         .y_label_area_size(80)
-        .build_cartesian_2d(0.0..pic.period, 0.0..t_hi * 1.04)
+        .build_cartesian_2d(0.0..pic.period, 0.0..y_top)
         .map_err(e2s)?;
     chart
         .configure_mesh()
@@ -234,40 +300,134 @@ fn draw_heat<DB: DrawingBackend>(
         .axis_desc_style((FONT, 22))
         .draw()
         .map_err(e2s)?;
-    // cells: each node fills the rectangle halfway to its neighbours
+    // not solved: grey with diagonal hatching, under everything that was
+    let grey = RGBColor(215, 215, 215);
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(0.0, 0.0), (pic.period, y_top)],
+            grey.filled(),
+        )))
+        .map_err(e2s)?
+        .label("not solved")
+        .legend(move |(x, y)| Rectangle::new([(x - 8, y - 8), (x + 8, y + 8)], grey.filled()));
+    let hatch = 24;
+    chart
+        .draw_series((0..2 * hatch).map(|k| {
+            let x0 = pic.period * (f64::from(k) / f64::from(hatch) - 1.0);
+            PathElement::new(
+                vec![(x0, 0.0), (x0 + pic.period, y_top)],
+                RGBColor(185, 185, 185).stroke_width(1),
+            )
+        }))
+        .map_err(e2s)?;
     let rows = pic.duration.len();
-    for (j, row) in pic.value.iter().enumerate() {
+    let value = |j: usize, i: usize| pic.value[j][i % n_tf];
+    let x_of = |i: usize| pic.t_f[i % n_tf] + if i >= n_tf { pic.period } else { 0.0 };
+    // each node fills its half-cell flat (seen where a neighbour is missing); cells with four
+    // solved corners are then shaded by interpolation over it
+    for j in 0..rows {
         let t = pic.duration[j];
-        let below = if j > 0 { pic.duration[j - 1] } else { 0.0 };
+        let below = if j > 0 { pic.duration[j - 1] } else { t };
         let above = if j + 1 < rows { pic.duration[j + 1] } else { t };
-        let (y0, y1) = (0.5 * (below + t), 0.5 * (t + above).max(t));
-        for (i, v) in row.iter().enumerate() {
+        let (y0, y1) = (0.5 * (below + t), 0.5 * (t + above));
+        for i in 0..n_tf {
+            let v = value(j, i);
             if !v.is_finite() {
                 continue;
             }
             let x0 = (pic.t_f[i] - 0.5 * dtf).max(0.0);
             let x1 = (pic.t_f[i] + 0.5 * dtf).min(pic.period);
-            let s = ((v - lo) / (hi - lo)).clamp(0.0, 1.0);
             chart
                 .draw_series(std::iter::once(Rectangle::new(
-                    [(x0, if j == 0 { t } else { y0 }), (x1, y1)],
-                    colour(s).filled(),
+                    [(x0, y0), (x1, y1)],
+                    colour(scale.position(v)).filled(),
                 )))
                 .map_err(e2s)?;
         }
     }
-    // contours at 12 levels between lo and hi
+    for j in 0..rows.saturating_sub(1) {
+        let (ya, yb) = (pic.duration[j], pic.duration[j + 1]);
+        for i in 0..n_tf {
+            let c = [
+                value(j, i),
+                value(j, i + 1),
+                value(j + 1, i + 1),
+                value(j + 1, i),
+            ];
+            if c.iter().any(|v| !v.is_finite()) {
+                continue;
+            }
+            let (xa, xb) = (x_of(i), x_of(i + 1));
+            let k = SUBCELLS as f64;
+            let mut cells = Vec::with_capacity(SUBCELLS * SUBCELLS);
+            for a in 0..SUBCELLS {
+                for b in 0..SUBCELLS {
+                    let (u0, v0) = (a as f64 / k, b as f64 / k);
+                    let val = bilinear(c, u0 + 0.5 / k, v0 + 0.5 / k);
+                    let x0 = xa + (xb - xa) * u0;
+                    let x1 = xa + (xb - xa) * (u0 + 1.0 / k);
+                    if x0 >= pic.period {
+                        continue;
+                    }
+                    cells.push(Rectangle::new(
+                        [
+                            (x0, ya + (yb - ya) * v0),
+                            (x1.min(pic.period), ya + (yb - ya) * (v0 + 1.0 / k)),
+                        ],
+                        colour(scale.position(val)).filled(),
+                    ));
+                }
+            }
+            chart.draw_series(cells).map_err(e2s)?;
+        }
+    }
+    // contours at levels evenly spaced on the colour scale
+    let mut t_f = pic.t_f.clone();
+    t_f.push(pic.period + pic.t_f.first().copied().unwrap_or(0.0));
+    let wrapped: Vec<Vec<f64>> = pic
+        .value
+        .iter()
+        .map(|r| {
+            let mut r = r.clone();
+            r.push(r.first().copied().unwrap_or(f64::NAN));
+            r
+        })
+        .collect();
     for k in 1..12 {
-        let level = lo + (hi - lo) * f64::from(k) / 12.0;
-        let segs = contour(&pic.t_f, &pic.duration, &pic.value, level);
+        let level = scale.value(f64::from(k) / 12.0);
+        let segs = contour(&t_f, &pic.duration, &wrapped, level);
         chart
-            .draw_series(
-                segs.into_iter()
-                    .map(|[a, b]| PathElement::new(vec![a, b], WHITE.mix(0.8).stroke_width(1))),
-            )
+            .draw_series(segs.into_iter().map(|[a, b]| {
+                PathElement::new(
+                    vec![(a.0.min(pic.period), a.1), (b.0.min(pic.period), b.1)],
+                    WHITE.mix(0.7).stroke_width(1),
+                )
+            }))
             .map_err(e2s)?;
     }
+    if pic.show_nodes {
+        let nodes = (0..rows).flat_map(|j| {
+            (0..n_tf)
+                .filter(move |&i| pic.value[j][i].is_finite())
+                .map(move |i| {
+                    Circle::new((pic.t_f[i], pic.duration[j]), 2, BLACK.mix(0.6).filled())
+                })
+        });
+        chart
+            .draw_series(nodes)
+            .map_err(e2s)?
+            .label("grid node")
+            .legend(|(x, y)| Circle::new((x, y), 3, BLACK.mix(0.6).filled()));
+    }
     draw_markers(&mut chart, pic, &|o| o.duration)?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 18))
+        .draw()
+        .map_err(e2s)?;
     Ok(())
 }
 
@@ -312,6 +472,14 @@ fn draw_curve<DB: DrawingBackend>(
             .map_err(e2s)?;
     }
     draw_markers(&mut chart, pic, &|o| o.value)?;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 18))
+        .draw()
+        .map_err(e2s)?;
     Ok(())
 }
 
@@ -319,34 +487,37 @@ fn draw_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     pic: &LandscapePicture,
 ) -> Result<(), String> {
-    let (lo, hi) = colour_range(&pic.value.iter().flatten().copied().collect::<Vec<_>>());
+    let scale = Scale::of(&pic.value.iter().flatten().copied().collect::<Vec<_>>())
+        .ok_or("the landscape has no solved node")?;
+    // the bar's axis is the scale's position; its labels are the values there
     let mut chart = ChartBuilder::on(area)
         .margin_top(60)
         .margin_bottom(72)
         .margin_right(8)
         .y_label_area_size(0)
         .right_y_label_area_size(90)
-        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .build_cartesian_2d(0.0..1.0, 0.0..1.0)
         .map_err(e2s)?;
+    let label = |s: &f64| format!("{:.3e}", scale.value(*s));
     chart
         .configure_mesh()
         .disable_mesh()
         .disable_x_axis()
-        .y_labels(6)
-        .y_desc(pic.value_label.as_str())
+        .y_labels(7)
+        .y_desc(format!("{} (log scale above the best)", pic.value_label))
         .label_style((FONT, 18))
         .axis_desc_style((FONT, 20))
-        .y_label_formatter(&|v| format!("{v:.3e}"))
+        .y_label_formatter(&label)
         .draw()
         .map_err(e2s)?;
     let steps = 100;
     for k in 0..steps {
-        let a = lo + (hi - lo) * f64::from(k) / f64::from(steps);
-        let b = lo + (hi - lo) * f64::from(k + 1) / f64::from(steps);
+        let a = f64::from(k) / f64::from(steps);
+        let b = f64::from(k + 1) / f64::from(steps);
         chart
             .draw_series(std::iter::once(Rectangle::new(
                 [(0.0, a), (1.0, b)],
-                colour(f64::from(k) / f64::from(steps)).filled(),
+                colour(a).filled(),
             )))
             .map_err(e2s)?;
     }
@@ -373,8 +544,30 @@ mod tests {
     fn colour_scale_ends() {
         assert_eq!(colour(0.0), RGBColor(68, 1, 84));
         assert_eq!(colour(1.0), RGBColor(253, 231, 37));
-        let (lo, hi) = colour_range(&[1.0, 2.0, f64::NAN, 3.0, 100.0]);
-        assert_eq!(lo, 1.0);
-        assert!(hi > lo);
+    }
+
+    #[test]
+    fn scale_is_logarithmic_above_the_best_and_never_saturates() {
+        let sc = Scale::of(&[1.0, 2.0, f64::NAN, 3.0, 100.0]).unwrap();
+        assert_eq!((sc.lo, sc.hi), (1.0, 100.0));
+        assert_eq!(sc.position(1.0), 0.0);
+        assert_eq!(sc.position(100.0), 1.0);
+        // a basin 1 % above the best is visibly apart from it; 50 and 100 are apart too
+        assert!(sc.position(1.01) > 0.1, "{}", sc.position(1.01));
+        assert!(sc.position(100.0) - sc.position(50.0) > 0.1);
+        for s in [0.0, 0.3, 0.77, 1.0] {
+            assert!((sc.position(sc.value(s)) - s).abs() < 1e-12);
+        }
+        assert!(Scale::of(&[f64::NAN]).is_none());
+    }
+
+    #[test]
+    fn bilinear_meets_the_corners() {
+        let c = [1.0, 2.0, 4.0, 3.0];
+        assert_eq!(bilinear(c, 0.0, 0.0), 1.0);
+        assert_eq!(bilinear(c, 1.0, 0.0), 2.0);
+        assert_eq!(bilinear(c, 1.0, 1.0), 4.0);
+        assert_eq!(bilinear(c, 0.0, 1.0), 3.0);
+        assert_eq!(bilinear(c, 0.5, 0.5), 2.5);
     }
 }
