@@ -1,6 +1,7 @@
 //! The `gaitspline` commands on good input: `inspect --json` against sysplotter's own numbers,
 //! `codegen-stats`, and `transition --json` for a path-optimal transition.
 
+use gaitspline_solver::shoot::newton::max_abs;
 use serde_json::Value;
 use std::process::Command;
 
@@ -60,7 +61,7 @@ fn inspect_json_matches_sysplotter() {
             for field in ["connection", "metric"] {
                 let (a, b) = (matrix(&got[field]), matrix(&case[field]));
                 assert_eq!(a.len(), b.len());
-                let scale = b.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+                let scale = max_abs(b.iter().flatten().copied());
                 for (x, y) in a.iter().flatten().zip(b.iter().flatten()) {
                     assert!(
                         (x - y).abs() <= 1e-12 * scale,

@@ -8,6 +8,7 @@
 
 use gaitspline::systems::{bundled_spec, derive_spec, meta_of_spec};
 use gaitspline::tape_geometry::TapeGeometry;
+use gaitspline_solver::shoot::newton::max_abs;
 use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 use std::alloc::System;
@@ -90,7 +91,7 @@ fn compare<S: Scalar, const N: usize>(
     for (field, x, y) in fields {
         let xs: Vec<f64> = x.iter().flat_map(|&v| parts(v)).collect();
         let ys: Vec<f64> = y.iter().flat_map(|&v| parts(v)).collect();
-        let scale = ys.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        let scale = max_abs(ys.iter().copied()).max(1e-300);
         for (p, q) in xs.iter().zip(&ys) {
             assert!(
                 (p - q).abs() <= 1e-10 * scale,

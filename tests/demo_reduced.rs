@@ -4,6 +4,7 @@
 //! files parse, the figures exist and are not trivial, and the forward gait's net displacement
 //! matches the independent values of `docs/physics.md` §6.3.
 
+use gaitspline_solver::shoot::newton::max_abs;
 use gaitspline_solver::{GaitLibrary, Geometry, GeometryJet, Level};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -30,12 +31,17 @@ fn read_json(p: &Path) -> Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{} does not parse: {e}", p.display()))
 }
 
+/// The largest |a − b|, NaN when any entry is NaN (a NaN must fail the check it feeds).
 fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
+    max_abs(a.iter().zip(b).map(|(x, y)| x - y))
+}
+
+#[test]
+fn max_abs_diff_propagates_nan() {
+    assert_eq!(max_abs_diff(&[1.0, -2.0], &[0.5, 1.0]), 3.0);
+    assert!(max_abs_diff(&[1.0, f64::NAN, 0.0], &[1.0, 0.0, 0.0]).is_nan());
+    assert!(max_abs_diff(&[0.0], &[f64::NAN]).is_nan());
 }
 
 fn metric_inner(g: &[[f64; 2]; 2], u: &[f64], v: &[f64]) -> f64 {
@@ -101,7 +107,7 @@ fn check_boundary(file: &Value, gaits: &GaitLibrary) {
         }
         Some("acceleration") | Some("torque") => {
             let vs = from.eval(t0, 1);
-            let scale = 1.0 + vs.iter().chain(&vd).fold(0.0f64, |m, x| m.max(x.abs()));
+            let scale = 1.0 + max_abs(vs.iter().chain(&vd).copied());
             let e2 = max_abs_diff(v0, &vs);
             let e3 = max_abs_diff(vt, &vd);
             assert!(e2 < 1e-8 * scale, "{name}: |ṙ(0) - φ̇₀(t₀)| = {e2:e}");

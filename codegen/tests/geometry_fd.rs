@@ -32,9 +32,8 @@ fn fd_field(
 
 fn rel(a: &[f64], b: &[f64]) -> f64 {
     let s = max_abs(b).max(1e-300);
-    a.iter()
-        .zip(b)
-        .fold(0.0, |m, (x, y)| m.max((x - y).abs() / s))
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| (x - y) / s).collect();
+    max_abs(&d)
 }
 
 fn check(mut sys: System, seed: u64) {

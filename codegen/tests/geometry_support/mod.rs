@@ -175,7 +175,14 @@ pub fn rm(store: &Store, n: usize, i: usize, j: usize, k: usize, l: usize) -> f6
         .sum()
 }
 
-/// The largest absolute value in a slice.
+/// The largest absolute value in a slice, NaN when any entry is NaN (`f64::max` alone would
+/// skip it and let a NaN pass a check).
 pub fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+    v.iter().fold(0.0, |m: f64, x| {
+        if m.is_nan() || x.is_nan() {
+            f64::NAN
+        } else {
+            m.max(x.abs())
+        }
+    })
 }

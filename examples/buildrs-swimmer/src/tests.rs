@@ -43,8 +43,9 @@ fn cholesky_pivots(g: &[[f64; N]; N]) -> [f64; N] {
     pivots
 }
 
+/// The largest magnitude, NaN when any entry is NaN (a NaN must fail the check it feeds).
 fn max_abs(xs: impl IntoIterator<Item = f64>) -> f64 {
-    xs.into_iter().fold(0.0, |m, x| m.max(x.abs()))
+    gaitspline_solver::shoot::newton::max_abs(xs)
 }
 
 #[test]

@@ -78,9 +78,9 @@ pub const FIELDS: [&str; 6] = [
     "nabla_h_inv",
 ];
 
-/// Largest absolute value.
+/// Largest absolute value, NaN when any entry is NaN (`f64::max` alone would skip it).
 pub fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+    gaitspline_solver::shoot::newton::max_abs(v.iter().copied())
 }
 
 /// Largest error of `a` against `b`, relative to `b`'s largest entry (a field-wise relative
@@ -88,7 +88,6 @@ pub fn max_abs(v: &[f64]) -> f64 {
 pub fn rel_err(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
     let scale = max_abs(b).max(f64::MIN_POSITIVE);
-    a.iter()
-        .zip(b)
-        .fold(0.0, |m, (x, y)| m.max((x - y).abs() / scale))
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| (x - y) / scale).collect();
+    max_abs(&d)
 }

@@ -4,6 +4,7 @@
 
 use gaitspline_solver::geometry::{Geometry, GeometryError, GeometryJet, Level, SystemInfo};
 use gaitspline_solver::jet::{jet_from_metric_derivatives, sym_inverse};
+use gaitspline_solver::shoot::newton::max_abs;
 use gaitspline_solver::testgeom::{ClosedForm, FlatCartesian, FlatPolar, Sphere};
 use gaitspline_solver::{Dual, Fluid, Scalar};
 
@@ -80,10 +81,7 @@ fn fd_riemann<G: Geometry<N>, const N: usize>(geom: &G, r: [f64; N]) -> [[[[f64;
 }
 
 fn max_diff<'a>(a: impl IntoIterator<Item = &'a f64>, b: impl IntoIterator<Item = &'a f64>) -> f64 {
-    a.into_iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
+    max_abs(a.into_iter().zip(b).map(|(x, y)| x - y))
 }
 
 fn flat3<const N: usize>(t: &[[[f64; N]; N]; N]) -> Vec<f64> {
@@ -262,9 +260,7 @@ fn flat_polar_has_christoffels_but_no_curvature() {
     assert!((j.christoffel[0][1][1] + rho).abs() < 1e-14);
     assert!((j.christoffel[1][0][1] - 1.0 / rho).abs() < 1e-14);
     assert!((j.christoffel[1][1][0] - 1.0 / rho).abs() < 1e-14);
-    let rmax = flat4(&j.riemann)
-        .iter()
-        .fold(0.0_f64, |a, x| a.max(x.abs()));
+    let rmax = max_abs(flat4(&j.riemann));
     assert!(rmax < 1e-14, "R = {rmax:e}");
     let flat = jet(
         &FlatCartesian::<5>,
@@ -421,7 +417,7 @@ fn riemann_symmetries_and_first_bianchi_in_four_dimensions() {
         let p = Perturbed4::new(seed);
         let j = jet(&p, P4_SHAPE, Level::Curvature);
         let rm = lowered(&j);
-        let scale = flat4(&rm).iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+        let scale = max_abs(flat4(&rm));
         assert!(scale > 1e-2, "the perturbed metric is curved");
         let tol = 1e-13 * scale.max(1.0);
         for i in 0..4 {

@@ -11,6 +11,7 @@ use gaitspline_solver::transition::{
 use gaitspline_solver::Erased;
 
 use crate::reference_gaits;
+use gaitspline_solver::shoot::newton::max_abs;
 use reference_gaits::reference_gaits as gaits;
 
 #[test]
@@ -23,7 +24,7 @@ fn paper_formulation_reports_what_it_reaches() {
         let opts = wp_opts.clone().with_formulation(Formulation::Paper);
         let tr = solve_transition(&Erased::<2, 2>(&ClosedForm), &from, 0.0, &to, &opts).unwrap();
         assert_eq!(tr.formulation, Formulation::Paper);
-        let be: f64 = tr.boundary_residual.iter().fold(0.0, |m, x| m.max(x.abs()));
+        let be = max_abs(tr.boundary_residual.iter().copied());
         assert_eq!(be, tr.boundary_error);
         let n = tr.boundary_residual.len() / 2;
         let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();

@@ -14,6 +14,7 @@ use gaitspline_solver::{Gait, Geometry, GeometryError, GeometryJet, Level, Scala
 use std::f64::consts::TAU;
 
 use crate::reference_gaits;
+use gaitspline_solver::shoot::newton::max_abs;
 use reference_gaits::reference_gaits as gaits;
 
 #[test]
@@ -169,10 +170,11 @@ fn played_poses_match_closed_form_body_motion() {
                 tr.cost_kind
             );
             // The body moved (the check is not vacuous).
-            let reach = pb
-                .pose
-                .iter()
-                .fold(0.0_f64, |m, p| m.max(p.x.abs() + p.y.abs() + p.theta.abs()));
+            let reach = max_abs(
+                pb.pose
+                    .iter()
+                    .map(|p| p.x.abs() + p.y.abs() + p.theta.abs()),
+            );
             assert!(reach > 0.1, "reach {reach}");
         }
     }
@@ -183,11 +185,7 @@ fn transition_samples_carry_their_velocity_and_poses_agree() {
     for (from, to, tr) in solved() {
         let traj = &tr.trajectory;
         // ṙ sampled from the ODE state is the derivative of the sampled r (central differences).
-        let scale = traj
-            .rdot
-            .iter()
-            .flatten()
-            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        let scale = max_abs(traj.rdot.iter().flatten().copied());
         for i in 1..traj.t.len() - 1 {
             let dt = traj.t[i + 1] - traj.t[i - 1];
             for j in 0..2 {
