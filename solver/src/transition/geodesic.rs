@@ -87,7 +87,14 @@ pub(super) fn solve_geodesic<G: Geometry<N>, const N: usize, const M: usize>(
             } else {
                 scan::<_, N, M>(&setup, lo, lambda, &extra_evals)?
             };
-            for (k, z) in candidates.iter().take(lo.polish).enumerate() {
+            // with `within_limits` every minimum: the best admissible one may lie behind any
+            // number of better ones that leave the limits
+            let polish = if opts.within_limits {
+                candidates.len()
+            } else {
+                lo.polish
+            };
+            for (k, z) in candidates.iter().take(polish).enumerate() {
                 att.tried += 1;
                 let (rep, method) = newton_then_lm::<_, M>(&setup.sys, z, &setup.nopts)?;
                 let obj = setup.length(&rep.z);
@@ -404,25 +411,42 @@ fn finish<G: Geometry<N>, const N: usize>(
         }
     };
     let found = att.sorted();
+    let mut checked = Vec::with_capacity(found.len());
     let mut optima: Vec<LocalOptimum> = found
         .iter()
         .map(|f| {
             let (states, _) = sampled(sys, &f.rep.z, spline::LIMIT_SAMPLES);
-            let norm = spline::recomputed_norm(sys, &f.rep.z).unwrap_or(f64::NAN);
+            let residual = spline::recomputed_norm(sys, &f.rep.z);
             let length = f.objective * lambda.sqrt();
+            let leaves = spline::leaves_limits(geom, states.iter().map(|(_, y)| y[0]));
+            // the one rule, on this optimum (a geodesic has no torque or acceleration)
+            let c = Checked {
+                failure: None,
+                check: Recomputed {
+                    residual: residual.clone(),
+                    tol: opts.residual_tol,
+                    duration: duration_of(length),
+                    duration_limit: f64::INFINITY,
+                    t_f: f.rep.z[0],
+                    violated: enforced_violation(opts.enforce_limits, leaves, false, false),
+                },
+            };
+            let converged = c.status() == Status::Converged;
+            checked.push(c);
             LocalOptimum {
                 value: length,
                 cost: length,
                 t_f: wrap_phase(f.rep.z[0], to.period),
                 duration: duration_of(length),
-                leaves_joint_limits: spline::leaves_limits(geom, states.iter().map(|(_, y)| y[0])),
-                converged: norm.is_finite() && norm < opts.residual_tol,
-                residual_norm: norm,
+                leaves_joint_limits: leaves,
+                converged,
+                residual_norm: residual.unwrap_or(f64::NAN),
                 chosen: false,
             }
         })
         .collect();
-    let (rep, method, solver_failure) = spline::pick(&found, &mut optima, &mut att, N + 1, opts);
+    let (rep, method, solver_failure) =
+        spline::pick(&found, &mut optima, &checked, &mut att, N + 1, opts);
     let z = rep.z.clone();
     let tf = z[0];
     let (states, end) = sampled(sys, &z, opts.samples);
@@ -433,18 +457,16 @@ fn finish<G: Geometry<N>, const N: usize>(
     let length = length_scaled * lambda.sqrt();
     let duration = duration_of(length);
     let mut traj = Trajectory::default();
-    let mut e0 = f64::NAN;
-    let mut drift = 0.0_f64;
+    let mut es = Vec::with_capacity(states.len());
     let mut jet = GeometryJet::<f64, N>::default();
     for (tau, y) in &states {
         if sys.geom.eval(&y[0], Level::Christoffel, &mut jet).is_err() {
+            // the speed is unknown there: the drift cannot be bounded
+            es.push(f64::NAN);
             continue;
         }
         let e = inner(&jet.g, &y[1], &y[1]);
-        if e0.is_nan() {
-            e0 = e;
-        }
-        drift = drift.max((e - e0).abs() / e0.abs().max(1.0));
+        es.push(e);
         let rdot: Vec<f64> = y[1].iter().map(|v| v / duration).collect();
         traj.t.push(tau * duration);
         traj.r.push(row(&y[0]));
@@ -466,6 +488,8 @@ fn finish<G: Geometry<N>, const N: usize>(
     let mut residual: Vec<f64> = (0..N).map(|k| y1[0][k] - phi[k]).collect();
     residual.push(ortho);
     let boundary_error = crate::shoot::newton::max_abs(residual.iter().copied());
+    let e0 = es.first().copied().unwrap_or(f64::NAN);
+    let drift = super::spline_finish::h_drift(e0, &es);
     let (joints, torque_x, acc_x) = limit_flags(geom, &traj, opts);
     let check = Recomputed {
         residual: spline::recomputed_norm(sys, &z),
@@ -476,6 +500,10 @@ fn finish<G: Geometry<N>, const N: usize>(
         violated: enforced_violation(opts.enforce_limits, joints, torque_x, acc_x),
     };
     let status = decide_status(solver_failure, &check);
+    // the reported optimum's flag by the same rule on the reported trajectory
+    if let Some(o) = optima.iter_mut().find(|o| o.chosen) {
+        o.converged = decide_status(None, &check) == Status::Converged;
+    }
     Ok(Transition {
         status,
         cost_kind: CostKind::Path,

@@ -77,7 +77,7 @@ pub use options::{CostKind, Formulation, Search, TransitionOptions};
 use paper::solve_paper;
 use report::{
     decide_status, enforced_violation, failure_of, failure_of_eval, newton_then_lm, Attempts,
-    Found, Recomputed,
+    Checked, Found, Recomputed,
 };
 pub use report::{
     FailureReason, LocalOptimum, SolveMethod, Status, Strategy, Trajectory, Transition,
@@ -87,8 +87,9 @@ pub use ritz_grid::{RitzOptions, FALLBACK_RHS_BUDGET};
 use spline::solve_spline;
 use spline::SplineSetup;
 
-/// The mean cost rate of a gait over one period (composite Simpson, 256 intervals): the default
-/// time penalty. For [`CostKind::Path`] the mean metric speed.
+/// The mean cost rate of a gait over one period (the periodic trapezoid rule on 256 equal
+/// intervals, spectrally accurate for a smooth periodic integrand): the default time penalty.
+/// For [`CostKind::Path`] the mean metric speed.
 ///
 /// # Errors
 /// [`EvalError`] if the geometry fails along the gait.
@@ -179,27 +180,74 @@ pub fn solve_transition_lanes<G: Geometry<N>, const N: usize, const MG: usize, c
     }
 }
 
+/// Most trajectory samples a solve accepts ([`TransitionOptions::samples`]): each holds six
+/// vectors, and far fewer already resolve any transition.
+pub const MAX_SAMPLES: usize = 100_000;
+/// Most target-phase starts a solve accepts ([`TransitionOptions::tf_starts`]).
+pub const MAX_TF_STARTS: usize = 10_000;
+
 fn validate(opts: &TransitionOptions, t0: f64) -> Result<(), TransitionError> {
-    let bad = |name, value: f64, ok: bool| {
+    let bad = |name, value: f64, ok: bool, requirement| {
         if ok {
             Ok(())
         } else {
-            Err(TransitionError::InvalidOption { name, value })
+            Err(TransitionError::InvalidOption {
+                name,
+                value,
+                requirement,
+            })
         }
     };
-    bad("t0", t0, t0.is_finite())?;
+    bad("t0", t0, t0.is_finite(), "must be finite")?;
     if let Some(c) = opts.time_penalty {
-        bad("time_penalty", c, c.is_finite() && c >= 0.0)?;
+        // docs/splines.md §4.1: with c = 0 the transversality in T has no finite solution
+        bad(
+            "time_penalty",
+            c,
+            c.is_finite() && c > 0.0,
+            "must be finite and > 0",
+        )?;
     }
     if let Some(t) = opts.fixed_duration {
-        bad("fixed_duration", t, t.is_finite() && t > 0.0)?;
+        bad(
+            "fixed_duration",
+            t,
+            t.is_finite() && t > 0.0,
+            "must be finite and > 0",
+        )?;
     }
     if let Some(l) = opts.metric_scale {
-        bad("metric_scale", l, l.is_finite() && l > 0.0)?;
+        bad(
+            "metric_scale",
+            l,
+            l.is_finite() && l > 0.0,
+            "must be finite and > 0",
+        )?;
     }
-    bad("residual_tol", opts.residual_tol, opts.residual_tol > 0.0)?;
-    bad("samples", opts.samples as f64, opts.samples >= 2)?;
-    bad("tf_starts", opts.tf_starts as f64, opts.tf_starts >= 1)?;
+    bad(
+        "residual_tol",
+        opts.residual_tol,
+        opts.residual_tol > 0.0,
+        "must be > 0",
+    )?;
+    bad(
+        "samples",
+        opts.samples as f64,
+        (2..=MAX_SAMPLES).contains(&opts.samples),
+        "must be in 2..=100000 (MAX_SAMPLES)",
+    )?;
+    bad(
+        "tf_starts",
+        opts.tf_starts as f64,
+        (1..=MAX_TF_STARTS).contains(&opts.tf_starts),
+        "must be in 1..=10000 (MAX_TF_STARTS)",
+    )?;
+    if opts.cost == CostKind::Path && opts.formulation == Formulation::Paper {
+        return Err(TransitionError::FormulationUnsupported {
+            cost: opts.cost,
+            formulation: opts.formulation,
+        });
+    }
     Ok(())
 }
 
@@ -304,12 +352,49 @@ pub(super) fn limit_flags<G: Geometry<N>, const N: usize>(
     let joints = geom.info().joint_limits.is_some_and(|lim| {
         traj.r
             .iter()
-            .any(|r| r.iter().zip(&lim).any(|(x, [lo, hi])| *x < *lo || *x > *hi))
+            .any(|r| r.iter().zip(&lim).any(|(x, b)| outside(*x, *b)))
     });
-    let maxabs = |rows: &Vec<Vec<f64>>| rows.iter().flatten().fold(0.0_f64, |m, x| m.max(x.abs()));
-    let torque = opts.torque_limit.is_some_and(|l| maxabs(&traj.torque) > l);
+    // a NaN sample is not known to be within a limit: it counts as exceeding it
+    let maxabs =
+        |rows: &Vec<Vec<f64>>| crate::shoot::newton::max_abs(rows.iter().flatten().copied());
+    let torque = opts
+        .torque_limit
+        .is_some_and(|l| !(maxabs(&traj.torque) <= l));
     let acc = opts
         .acceleration_limit
-        .is_some_and(|l| maxabs(&traj.acceleration) > l);
+        .is_some_and(|l| !(maxabs(&traj.acceleration) <= l));
     (joints, torque, acc)
+}
+
+/// Whether `x` is outside `[lo, hi]`; a NaN is (it is not known to be inside).
+fn outside(x: f64, [lo, hi]: [f64; 2]) -> bool {
+    !(lo <= x && x <= hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{limit_flags, CostKind, Trajectory, TransitionOptions};
+    use crate::testgeom::FlatCartesian;
+
+    #[test]
+    fn a_nan_sample_exceeds_every_limit() {
+        let opts = TransitionOptions::new(CostKind::Torque)
+            .with_torque_limit(1.0)
+            .with_acceleration_limit(1.0);
+        let traj = |x: f64| Trajectory {
+            r: vec![vec![0.0, 0.0], vec![x, 0.0]],
+            torque: vec![vec![0.5, 0.0], vec![x, 0.0]],
+            acceleration: vec![vec![0.5, 0.0], vec![x, 0.0]],
+            ..Trajectory::default()
+        };
+        assert_eq!(
+            limit_flags(&FlatCartesian::<2>, &traj(0.5), &opts),
+            (false, false, false)
+        );
+        let (_, torque, acc) = limit_flags(&FlatCartesian::<2>, &traj(f64::NAN), &opts);
+        assert!(
+            torque && acc,
+            "a NaN torque or acceleration is not within a limit"
+        );
+    }
 }

@@ -5,6 +5,7 @@
 //! so T drifts toward its upper bound (J falls as T grows); this is the ill-posedness that the
 //! well-posed default (`J + c T` with transversality conditions) removes.
 
+use super::spline_finish::{finish_spline, Rule};
 use super::*;
 use crate::shoot::guess::ranked_starts;
 use crate::shoot::paper::{minimize, PaperOptions, PaperStop};
@@ -93,38 +94,12 @@ pub(super) fn solve_paper<G: Geometry<N>, const N: usize, const M: usize>(
     }
     let paper_objective = att.optima.first().map_or(f64::NAN, |f| f.objective);
     setup.add_evals(sys.rhs_evals());
-    // The square system's status is meaningless here (the paper has no transversality rows):
-    // the paper's own test is the boundary error, decided by the same rule.
-    let mut opts_any = opts.clone();
-    opts_any.residual_tol = f64::INFINITY;
-    let setup_any = SplineSetup {
-        opts: &opts_any,
-        ..setup
-    };
-    let mut tr =
-        super::spline_finish::finish_spline(geom, &sg, &setup_any, t0, att, c_phys, lambda, None)?;
+    // The status by the one rule, the paper's test in place of the square system's residual
+    // (the paper has no transversality rows): the minimizer's stop, the boundary error, the
+    // duration and phase in range, and the enforced limits and `within_limits` as for every
+    // other path.
+    let rule = Rule::Paper { stop: stop_reason };
+    let mut tr = finish_spline(geom, &sg, &setup, t0, att, c_phys, lambda, None, &rule)?;
     tr.objective = paper_objective;
-    let check = Recomputed {
-        residual: Ok(tr.boundary_error),
-        tol: PAPER_BOUNDARY_TOL,
-        duration: tr.duration,
-        duration_limit: hi,
-        t_f: tr.t_f_unwrapped,
-        violated: None,
-    };
-    tr.status = decide_status(
-        stop_reason.or_else(|| {
-            (tr.boundary_error.is_finite() && tr.boundary_error >= PAPER_BOUNDARY_TOL).then_some(
-                FailureReason::BoundaryError {
-                    error: tr.boundary_error,
-                    tol: PAPER_BOUNDARY_TOL,
-                },
-            )
-        }),
-        &check,
-    );
-    for o in &mut tr.local_optima {
-        o.converged = tr.status == Status::Converged;
-    }
     Ok(tr)
 }

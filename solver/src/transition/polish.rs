@@ -82,9 +82,11 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     Ok(rep)
 }
 
-/// Polish the best `count` landscape minima on the free-boundary system, two at a time on two
-/// threads if `parallel` (and no budget applies yet). Each candidate's polish reads only the
-/// set-up and is recorded in `att` in candidate order, so the result is the same either way.
+/// Polish the best `count` landscape minima on the free-boundary system (every one with
+/// [`TransitionOptions::within_limits`]: the best admissible optimum may lie behind any number
+/// of better ones that leave the limits), two at a time on two threads if `parallel` (and no
+/// budget applies yet). Each candidate's polish reads only the set-up and is recorded in `att`
+/// in candidate order, so the result is the same either way.
 pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
@@ -93,7 +95,12 @@ pub(super) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
     att: &mut Attempts,
     parallel: bool,
 ) -> Result<(), TransitionError> {
-    let todo = &candidates[..count.min(candidates.len())];
+    let count = if setup.opts.within_limits {
+        candidates.len()
+    } else {
+        count.min(candidates.len())
+    };
+    let todo = &candidates[..count];
     let one = |k: usize| polish_one::<G, N, M>(sg, setup, &todo[k], k);
     // a budget check would read the other thread's count: with a budget, one at a time
     if !(parallel && setup.limit.get().is_none()) {

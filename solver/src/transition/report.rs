@@ -228,7 +228,11 @@ pub struct LocalOptimum {
     pub duration: f64,
     /// The sampled trajectory leaves the system's joint limits.
     pub leaves_joint_limits: bool,
-    /// Its residual, recomputed at the full tolerances, is finite and below tolerance.
+    /// Its status by the same rule as the transition's ([`Transition::status`]): the solver
+    /// that found it met its own test, its residual recomputed at the full tolerances is finite
+    /// and below tolerance, its duration and target phase are finite and in range, and it
+    /// breaks no enforced limit. (Whether it is inside the joint limits is
+    /// `leaves_joint_limits`; `within_limits` only chooses among the converged ones.)
     pub converged: bool,
     /// That residual's max-norm.
     pub residual_norm: f64,
@@ -240,12 +244,23 @@ pub struct LocalOptimum {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TransitionError {
     /// An option is out of range.
-    #[error("invalid option {name} = {value}")]
+    #[error("invalid option {name} = {value}: {requirement}")]
     InvalidOption {
         /// Its name.
         name: &'static str,
         /// Its value.
         value: f64,
+        /// What it must be, in words (e.g. `must be finite and > 0`).
+        requirement: &'static str,
+    },
+    /// The formulation has no problem for this cost: [`Formulation::Paper`] is defined for
+    /// the spline costs only, the path cost's geodesic has no penalty formulation.
+    #[error("the {formulation:?} formulation is not defined for the {cost:?} cost (only for Acceleration and Torque)")]
+    FormulationUnsupported {
+        /// The cost asked for.
+        cost: CostKind,
+        /// The formulation asked for.
+        formulation: Formulation,
     },
     /// The shape dimension is not supported by the dispatcher.
     #[error("shape dimension {0} is not supported (1..=6)")]
@@ -294,9 +309,10 @@ pub(super) fn failure_of_eval(e: &EvalError) -> FailureReason {
     }
 }
 
-/// What the returned trajectory shows, recomputed on it: the max-norm of the weighted residual of
+/// What the returned trajectory (or one local optimum) shows, recomputed on it: the max-norm of the weighted residual of
 /// the square system at the reported unknowns (or why it could not be evaluated), the duration
 /// and the target phase.
+#[derive(Clone)]
 pub(super) struct Recomputed {
     /// Max-norm of the weighted residual, or the evaluation's failure.
     pub(super) residual: Result<f64, FailureReason>,
@@ -347,6 +363,32 @@ pub(super) fn decide_status(solver_failure: Option<FailureReason>, check: &Recom
             Some(reason) => fail(reason.clone()),
             None => Status::Converged,
         },
+    }
+}
+
+/// A local optimum checked by the one rule: its solver's failure (if any) and what its own
+/// trajectory shows. `converged` of [`LocalOptimum`] is [`decide_status`] on it.
+#[derive(Clone)]
+pub(super) struct Checked {
+    /// The failure of the solver that found it (the paper formulation's minimizer stop).
+    pub(super) failure: Option<FailureReason>,
+    /// Recomputed on its own trajectory.
+    pub(super) check: Recomputed,
+}
+
+impl Checked {
+    /// Its status by the one rule.
+    pub(super) fn status(&self) -> Status {
+        decide_status(self.failure.clone(), &self.check)
+    }
+
+    /// Its status with no limit enforced: whether it is a solution at all.
+    pub(super) fn solved(&self) -> bool {
+        let free = Recomputed {
+            violated: None,
+            ..self.check.clone()
+        };
+        decide_status(self.failure.clone(), &free) == Status::Converged
     }
 }
 

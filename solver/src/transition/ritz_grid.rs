@@ -323,10 +323,16 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
     let v_min = minima.first().map_or(f64::NAN, |&(j, i)| value[j][i]);
     // a minimum far above the best one will not polish below it: on the bundled swimmers the
     // direct values exceed the polished optima by about 1 % or less (with `within_limits`
-    // every minimum is polished: the best admissible one may be far above)
+    // every minimum is refined and polished, however many: the best admissible one may be far
+    // above, and behind any number of better ones that leave the limits)
+    let refine_at_most = if setup.opts.within_limits {
+        usize::MAX
+    } else {
+        ro.polish.max(1) * 2
+    };
     let chosen: Vec<(usize, usize)> = minima
         .into_iter()
-        .take(ro.polish.max(1) * 2)
+        .take(refine_at_most)
         .take_while(|&(j, i)| setup.opts.within_limits || value[j][i] <= POLISH_WINDOW * v_min)
         .collect();
     let grid = Grid {

@@ -281,10 +281,12 @@ pub(super) fn spline_setup<'a, G: Geometry<N>, const N: usize>(
 
 /// The spline problem of a spline cost (an error for [`CostKind::Path`]).
 pub(super) fn spline_kind(opts: &TransitionOptions) -> Result<SplineKind, TransitionError> {
-    opts.cost.spline().ok_or(TransitionError::InvalidOption {
-        name: "cost",
-        value: 0.0,
-    })
+    opts.cost
+        .spline()
+        .ok_or(TransitionError::FormulationUnsupported {
+            cost: opts.cost,
+            formulation: opts.formulation,
+        })
 }
 
 pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
@@ -349,7 +351,17 @@ pub(super) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     {
         *v *= scale;
     }
-    finish_spline(geom, &sg, &setup, t0, att, c_phys, lambda, landscape)
+    finish_spline(
+        geom,
+        &sg,
+        &setup,
+        t0,
+        att,
+        c_phys,
+        lambda,
+        landscape,
+        &super::spline_finish::Rule::Square,
+    )
 }
 
 /// The shot landscape with its polish, and the multistart when nothing polishes.
@@ -451,32 +463,47 @@ pub(super) fn leaves_limits<G: Geometry<N>, const N: usize>(
     };
     shapes
         .into_iter()
-        .any(|r| r.iter().zip(&lim).any(|(x, [lo, hi])| *x < *lo || *x > *hi))
+        .any(|r| r.iter().zip(&lim).any(|(x, b)| outside(*x, *b)))
 }
 
-/// The optimum to report, marked `chosen` in `optima` (sorted like `found`): the best converged
-/// one, or with `within_limits` the best inside the joint limits; when `within_limits` finds
-/// none, the best with [`FailureReason::NoOptimumWithinLimits`]; when nothing converged, the
-/// best failure (`n` unknowns) with its reason, or [`FailureReason::BudgetExhausted`] when the
+/// The optimum to report, marked `chosen` in `optima` (sorted like `found`, `checked` its
+/// checks): the best converged one by the one status rule, or with `within_limits` the best
+/// converged one inside the joint limits. When there is none, the best that is a solution but
+/// breaks a limit, with [`FailureReason::NoOptimumWithinLimits`] (with `within_limits`, when it
+/// leaves the joint limits) or the limit it breaks; when nothing is a solution, the best
+/// failure (`n` unknowns) with its reason, or [`FailureReason::BudgetExhausted`] when the
 /// search stopped on its budget.
 pub(super) fn pick(
     found: &[Found],
     optima: &mut [LocalOptimum],
+    checked: &[Checked],
     att: &mut Attempts,
     n: usize,
     opts: &TransitionOptions,
 ) -> (NewtonReport, Option<SolveMethod>, Option<FailureReason>) {
-    let admissible =
-        |o: &LocalOptimum| o.converged && (!opts.within_limits || !o.leaves_joint_limits);
-    let best = optima.iter().position(admissible);
-    let fallback = optima.iter().position(|o| o.converged);
+    let inside = |k: usize| !(opts.within_limits && optima[k].leaves_joint_limits);
+    let best = (0..optima.len()).find(|&k| optima[k].converged && inside(k));
+    let fallback = (0..optima.len()).find(|&k| checked[k].solved());
     match (best, fallback) {
         (Some(k), _) | (None, Some(k)) => {
+            let failure = match (best, checked[k].status()) {
+                (Some(_), _) => None,
+                (None, _) if !inside(k) => Some(FailureReason::NoOptimumWithinLimits),
+                (None, Status::NotConverged { reason }) => Some(reason),
+                (None, Status::Converged) => Some(FailureReason::NoOptimumWithinLimits),
+            };
             optima[k].chosen = true;
-            let failure = best
-                .is_none()
-                .then_some(FailureReason::NoOptimumWithinLimits);
             (found[k].rep.clone(), Some(found[k].method), failure)
+        }
+        // nothing is a solution, and no attempt failed outright: the best found (the paper
+        // formulation's one minimizer result) with the reason its own check gives
+        (None, None) if att.failed.is_none() && !found.is_empty() => {
+            optima[0].chosen = true;
+            let reason = match checked[0].status() {
+                Status::NotConverged { reason } => reason,
+                Status::Converged => FailureReason::NonFinite,
+            };
+            (found[0].rep.clone(), Some(found[0].method), Some(reason))
         }
         (None, None) => {
             let spent = att.budget_spent;
