@@ -1,8 +1,10 @@
 //! The command line's typed errors and their exit codes.
 //!
 //! Every failure the CLI can report is a [`CliError`]. Bad input (a missing file, a malformed
-//! number list, an unknown system) exits with code 2; a failure while doing the work (a solver
-//! that did not converge, an I/O error while writing results) exits with code 1.
+//! spec or number list, an unknown system, an option value out of range) exits with code 2; a
+//! failure while doing the work (a geometry that fails at the start shape, a default time
+//! penalty that is not positive, a solver that did not converge, an I/O error while writing
+//! results) exits with code 1.
 
 use std::path::PathBuf;
 
@@ -86,6 +88,14 @@ pub enum CliError {
         /// The geometry error's message.
         message: String,
     },
+    /// The computation failed before a transition could be solved (the target gait's mean cost
+    /// rate, the default time penalty, is not positive and finite; an internal dimension
+    /// mismatch).
+    #[error("the computation failed: {message}")]
+    Computation {
+        /// The solver's message.
+        message: String,
+    },
     /// The solver could not produce a converged transition.
     #[error("transition did not converge: {reason}")]
     NotConverged {
@@ -139,6 +149,7 @@ impl CliError {
             | CliError::InvalidValue { .. }
             | CliError::Unsupported { .. } => EXIT_BAD_INPUT,
             CliError::Geometry { .. }
+            | CliError::Computation { .. }
             | CliError::NotConverged { .. }
             | CliError::Write { .. }
             | CliError::Figure { .. }

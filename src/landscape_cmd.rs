@@ -99,13 +99,8 @@ impl SystemVisitor for Draw<'_> {
             opts = opts.with_time_penalty(c);
         }
         let t0 = a.start_phase * from.period;
-        let tr =
-            solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts).map_err(|e| {
-                CliError::InvalidValue {
-                    option: "landscape",
-                    message: e.to_string(),
-                }
-            })?;
+        let tr = solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts)
+            .map_err(crate::transition_cmd::cli_error)?;
         let cost = a.cost.name();
         let stem = format!("landscape_{}_{cost}_{:.4}", meta.name, a.start_phase);
         let pic = picture_of(&tr, &meta.name, cost, to.period).ok_or_else(|| CliError::Figure {
@@ -165,14 +160,7 @@ pub fn run<B: Bundled>(args: &LandscapeArgs) -> Result<(), CliError> {
             message: format!("{} is not in [0, 1) (gait periods)", args.start_phase),
         });
     }
-    if let Some(c) = args.time_penalty {
-        if !(c.is_finite() && c >= 0.0) {
-            return Err(CliError::InvalidValue {
-                option: "--time-penalty",
-                message: format!("{c} is not a finite number >= 0"),
-            });
-        }
-    }
+    crate::transition_cmd::check_time_penalty(args.time_penalty)?;
     let gaits = load_gaits(args.gaits.as_deref())?;
     let visitor = Draw {
         args,

@@ -6,7 +6,8 @@ use crate::systems::{visit_selected, Bundled, SystemMeta, SystemVisitor};
 use gaitspline_solver::scenario::transition_poses;
 use gaitspline_solver::transition::{
     solve_transition_lanes, CostKind as SolverCost, FailureReason, Formulation, Landscape,
-    LandscapeOptions, LocalOptimum, Search, SolveMethod, Status, Transition, TransitionOptions,
+    LandscapeOptions, LocalOptimum, Search, SolveMethod, Status, Transition, TransitionError,
+    TransitionOptions, MAX_SAMPLES, MAX_TF_STARTS,
 };
 use gaitspline_solver::{Gait, GaitLibrary, Geometry};
 use serde::Serialize;
@@ -196,6 +197,77 @@ pub fn gait<const N: usize>(lib: &GaitLibrary, name: &str) -> Result<Gait<N>, Cl
     })
 }
 
+/// The command line's error for a solver error: invalid options (named as the command line
+/// names them) and an unsupported cost or dimension are bad input (exit 2); a geometry that
+/// fails at the start shape and a default time penalty that cannot be computed are a failed
+/// computation (exit 1).
+pub fn cli_error(e: TransitionError) -> CliError {
+    match e {
+        TransitionError::InvalidOption {
+            name,
+            value,
+            requirement,
+        } => CliError::InvalidValue {
+            option: match name {
+                "t0" => "--start-phase",
+                "time_penalty" => "--time-penalty",
+                "fixed_duration" => "--duration",
+                "samples" => "--samples",
+                "tf_starts" => "--tf-starts",
+                other => other,
+            },
+            message: format!("{value} {requirement}"),
+        },
+        e @ TransitionError::FormulationUnsupported { .. } => CliError::InvalidValue {
+            option: "--formulation",
+            message: e.to_string(),
+        },
+        e @ TransitionError::UnsupportedDimension(_) => CliError::Unsupported {
+            message: e.to_string(),
+        },
+        TransitionError::Geometry(message) => CliError::Geometry { message },
+        e @ (TransitionError::TimePenalty(_) | TransitionError::Dimension(_)) => {
+            CliError::Computation {
+                message: e.to_string(),
+            }
+        }
+    }
+}
+
+/// `--samples` within `2..=MAX_SAMPLES` and `--tf-starts` within `1..=MAX_TF_STARTS`: both
+/// size allocations, so an unbounded value could exhaust memory.
+pub fn check_counts(samples: Option<usize>, tf_starts: Option<usize>) -> Result<(), CliError> {
+    if let Some(n) = tf_starts {
+        if !(1..=MAX_TF_STARTS).contains(&n) {
+            return Err(CliError::InvalidValue {
+                option: "--tf-starts",
+                message: format!("{n} is not in 1..={MAX_TF_STARTS}"),
+            });
+        }
+    }
+    if let Some(n) = samples {
+        if !(2..=MAX_SAMPLES).contains(&n) {
+            return Err(CliError::InvalidValue {
+                option: "--samples",
+                message: format!("{n} is not in 2..={MAX_SAMPLES}"),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// `--time-penalty` finite and > 0 (docs/splines.md §4.1: with c = 0 the transversality in T
+/// has no finite solution).
+pub fn check_time_penalty(c: Option<f64>) -> Result<(), CliError> {
+    match c {
+        Some(c) if !(c.is_finite() && c > 0.0) => Err(CliError::InvalidValue {
+            option: "--time-penalty",
+            message: format!("{c} is not a finite number > 0"),
+        }),
+        _ => Ok(()),
+    }
+}
+
 struct Solve<'a> {
     args: &'a TransitionArgs,
     gaits: Option<&'a GaitLibrary>,
@@ -228,13 +300,8 @@ impl SystemVisitor for Solve<'_> {
             .with_search(solver_search(a.search))
             .with_within_limits(a.within_limits);
         let t0 = a.start_phase * from.period;
-        let tr =
-            solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts).map_err(|e| {
-                CliError::InvalidValue {
-                    option: "transition",
-                    message: e.to_string(),
-                }
-            })?;
+        let tr = solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts)
+            .map_err(cli_error)?;
         let (status, reason) = status_of(&tr);
         Ok(TransitionReport {
             schema_version: SCHEMA_VERSION,
@@ -273,14 +340,7 @@ fn check_args(a: &TransitionArgs) -> Result<(), CliError> {
             message: format!("{} is not in [0, 1) (gait periods)", a.start_phase),
         });
     }
-    if let Some(c) = a.time_penalty {
-        if !(c.is_finite() && c >= 0.0) {
-            return Err(CliError::InvalidValue {
-                option: "--time-penalty",
-                message: format!("{c} is not a finite number >= 0"),
-            });
-        }
-    }
+    check_time_penalty(a.time_penalty)?;
     if let Some(t) = a.duration {
         if !(t.is_finite() && t > 0.0) {
             return Err(CliError::InvalidValue {
@@ -289,16 +349,11 @@ fn check_args(a: &TransitionArgs) -> Result<(), CliError> {
             });
         }
     }
-    if a.tf_starts == Some(0) {
+    check_counts(Some(a.samples), a.tf_starts)?;
+    if a.cost == CostKind::Path && a.formulation == FormulationArg::Paper {
         return Err(CliError::InvalidValue {
-            option: "--tf-starts",
-            message: "0 starts".into(),
-        });
-    }
-    if a.samples < 2 {
-        return Err(CliError::InvalidValue {
-            option: "--samples",
-            message: format!("{} is less than 2", a.samples),
+            option: "--formulation",
+            message: "paper is defined for the acceleration and torque costs only: the path cost's geodesic has no penalty formulation".into(),
         });
     }
     Ok(())

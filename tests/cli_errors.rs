@@ -1,5 +1,6 @@
 //! Bad input to the `gaitspline` binary gives a clear `error: …` line and exit code 2 (bad
-//! input) — never a panic. Data driven: one row per mistake.
+//! input) — never a panic; a computation that fails on valid input exits 1. Data driven: one
+//! row per mistake.
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -201,6 +202,85 @@ fn bad_input_is_reported_with_exit_code_2() {
             ],
             &["cannot be used with"],
         ),
+        // c must be finite and positive (docs/splines.md §4.1)
+        (
+            vec![
+                "transition",
+                "--system",
+                "three_link_perfect",
+                "--cost",
+                "acceleration",
+                "--time-penalty",
+                "0",
+            ],
+            &["error:", "--time-penalty", "> 0"],
+        ),
+        (
+            vec![
+                "transition",
+                "--system",
+                "three_link_perfect",
+                "--cost",
+                "acceleration",
+                "--time-penalty",
+                "nan",
+            ],
+            &["error:", "--time-penalty", "> 0"],
+        ),
+        (
+            vec![
+                "landscape",
+                "--system",
+                "three_link_perfect",
+                "--cost",
+                "acceleration",
+                "--time-penalty",
+                "0",
+            ],
+            &["error:", "--time-penalty", "> 0"],
+        ),
+        // counts that size allocations are bounded, and the bound is named
+        (
+            vec![
+                "transition",
+                "--system",
+                "three_link_viscous",
+                "--cost",
+                "path",
+                "--samples",
+                "1000000000000",
+            ],
+            &["error:", "--samples", "2..=100000"],
+        ),
+        (
+            vec![
+                "transition",
+                "--system",
+                "three_link_viscous",
+                "--cost",
+                "path",
+                "--tf-starts",
+                "1000000000000",
+            ],
+            &["error:", "--tf-starts", "1..=10000"],
+        ),
+        (
+            vec!["demo", "--tf-starts", "1000000000000"],
+            &["error:", "--tf-starts", "1..=10000"],
+        ),
+        // the paper's formulation has no geodesic problem: not silently solved as one
+        (
+            vec![
+                "transition",
+                "--system",
+                "three_link_viscous",
+                "--cost",
+                "path",
+                "--formulation",
+                "paper",
+            ],
+            &["error:", "--formulation", "paper", "path"],
+        ),
         // demo
         (vec!["demo", "--points", "0"], &["error:", "--points"]),
         (vec!["demo", "--jobs", "0"], &["error:", "--jobs"]),
@@ -220,4 +300,39 @@ fn bad_input_is_reported_with_exit_code_2() {
     for (args, needles) in &cases {
         check(args, 2, needles);
     }
+}
+
+/// A gaits file whose `still` gait does not move: its mean cost rate, the default time penalty,
+/// is 0.
+fn still_gaits() -> PathBuf {
+    let text = std::fs::read_to_string("specs/gaits/three_link.toml").unwrap()
+        + "\n[[gait]]\nname = \"still\"\nperiod = 1.0\noffset = [0.3, 0.3]\ncos = [[0.0, 0.0]]\nsin = [[0.0, 0.0]]\n";
+    temp_file("still_gaits.toml", &text)
+}
+
+#[test]
+fn failed_computations_exit_with_code_1() {
+    let gaits = still_gaits();
+    let gaits = gaits.to_str().unwrap();
+    let out = std::env::temp_dir().join(format!("gaitspline-cli-errors-{}", std::process::id()));
+    let out = out.to_str().unwrap();
+    let still = [
+        "--system",
+        "three_link_perfect",
+        "--gaits",
+        gaits,
+        "--cost",
+        "acceleration",
+        "--to",
+        "still",
+    ];
+    // valid input, but the default time penalty (the target's mean cost rate) is 0: the
+    // computation fails, the input is not malformed
+    let needles = ["error:", "mean cost rate", "not positive"];
+    check(&[&["transition"][..], &still].concat(), 1, &needles);
+    check(
+        &[&["landscape"][..], &still, &["--out", out]].concat(),
+        1,
+        &needles,
+    );
 }

@@ -559,12 +559,7 @@ fn check_args(a: &DemoArgs) -> Result<(), CliError> {
             message: format!("{} is not in 1..=1000", a.points),
         });
     }
-    if a.tf_starts == Some(0) {
-        return Err(CliError::InvalidValue {
-            option: "--tf-starts",
-            message: "0 starts".into(),
-        });
-    }
+    crate::transition_cmd::check_counts(None, a.tf_starts)?;
     if a.jobs == Some(0) {
         return Err(CliError::InvalidValue {
             option: "--jobs",

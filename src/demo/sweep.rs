@@ -10,7 +10,7 @@ use crate::systems::SystemMeta;
 use crate::transition_cmd::{solver_cost, solver_formulation, status_of};
 use gaitspline_solver::scenario::{play, play_lead, Playback};
 use gaitspline_solver::transition::{
-    solve_transition_lanes, RitzOptions, Search, TransitionOptions,
+    solve_transition_lanes, Formulation, RitzOptions, Search, TransitionOptions,
 };
 use gaitspline_solver::{Gait, Geometry};
 use rayon::prelude::*;
@@ -256,8 +256,13 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
     settings: SweepSettings,
 ) -> TransitionFile {
     let clock = Instant::now();
+    // the formulation is the spline costs' choice: the path cost's geodesic has only one
+    let formulation = match job.cost {
+        CostKind::Path => Formulation::WellPosed,
+        _ => solver_formulation(settings.formulation),
+    };
     let mut opts = TransitionOptions::new(solver_cost(job.cost))
-        .with_formulation(solver_formulation(settings.formulation))
+        .with_formulation(formulation)
         .with_samples(settings.samples);
     if let Some(n) = settings.tf_starts {
         opts = opts.with_tf_starts(n);
