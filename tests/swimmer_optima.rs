@@ -114,27 +114,28 @@ fn check<G: Geometry<2>>(geom: &G, cost: CostKind, key: &str, value_key: &str) {
             tr.local_optima.len(),
             tr.rhs_evals,
         );
-        // NaN fails each comparison below (`!(x <= tol)`)
+        // a NaN fails each check below (`within` is false for it)
+        let within = |x: f64, tol: f64| x.abs() <= tol;
         let mut fail = |what: String| failures.push(format!("{t0_key}: {what}"));
         if tr.status != Status::Converged {
             fail(format!("{:?}", tr.status));
         }
-        if !(tr.boundary_error < 1e-9) {
+        if !within(tr.boundary_error, 1e-9) {
             fail(format!("boundary error {:e}", tr.boundary_error));
         }
-        if !(tr.h_drift < 1e-8) {
+        if !within(tr.h_drift, 1e-8) {
             fail(format!("H drift {:e}", tr.h_drift));
         }
-        if !(dv.abs() <= VALUE_TOL) {
+        if !within(dv, VALUE_TOL) {
             fail(format!(
                 "value differs from the reference by {dv:+e} (relative)"
             ));
         }
-        if !(dtf <= PHASE_TOL) {
+        if !within(dtf, PHASE_TOL) {
             fail(format!("t_f differs from the reference by {dtf:e} periods"));
         }
         if let Some(dt) = dt {
-            if !(dt.abs() <= PHASE_TOL) {
+            if !within(dt, PHASE_TOL) {
                 fail(format!("T differs from the reference by {dt:+e} periods"));
             }
             worst_t = worst_t.max(dt.abs());

@@ -359,11 +359,16 @@ pub(super) fn limit_flags<G: Geometry<N>, const N: usize>(
         |rows: &Vec<Vec<f64>>| crate::shoot::newton::max_abs(rows.iter().flatten().copied());
     let torque = opts
         .torque_limit
-        .is_some_and(|l| !(maxabs(&traj.torque) <= l));
+        .is_some_and(|l| above(maxabs(&traj.torque), l));
     let acc = opts
         .acceleration_limit
-        .is_some_and(|l| !(maxabs(&traj.acceleration) <= l));
+        .is_some_and(|l| above(maxabs(&traj.acceleration), l));
     (joints, torque, acc)
+}
+
+/// Whether `x` exceeds `limit`; a NaN does (it is not known to be within).
+fn above(x: f64, limit: f64) -> bool {
+    x.is_nan() || x > limit
 }
 
 /// Whether `x` is outside `[lo, hi]`; a NaN is (it is not known to be inside).
