@@ -5,7 +5,8 @@ use gaitspline_solver::shoot::newton::{solve, DimensionMismatch, Method, NewtonO
 use gaitspline_solver::shoot::systems::{unbounded, SplineKind, SplineSystem};
 use gaitspline_solver::testgeom::ClosedForm;
 use gaitspline_solver::transition::{
-    solve_transition, CostKind, FailureReason, Status, TransitionError, TransitionOptions,
+    solve_transition, CostKind, FailureReason, Formulation, Status, TransitionError,
+    TransitionOptions, MAX_SAMPLES, MAX_TF_STARTS,
 };
 use gaitspline_solver::Erased;
 use gaitspline_solver::{Gait, Geometry, Scalar, Tolerances};
@@ -100,6 +101,28 @@ fn invalid_options_are_typed_errors() {
             TransitionOptions::new(CostKind::Torque).with_time_penalty(-1.0),
             "time_penalty",
         ),
+        // c > 0 (docs/splines.md §4.1): zero and non-finite penalties are rejected too
+        (
+            TransitionOptions::new(CostKind::Torque).with_time_penalty(0.0),
+            "time_penalty",
+        ),
+        (
+            TransitionOptions::new(CostKind::Acceleration).with_time_penalty(f64::NAN),
+            "time_penalty",
+        ),
+        (
+            TransitionOptions::new(CostKind::Acceleration).with_time_penalty(f64::INFINITY),
+            "time_penalty",
+        ),
+        // counts that size allocations are bounded
+        (
+            TransitionOptions::new(CostKind::Path).with_samples(MAX_SAMPLES + 1),
+            "samples",
+        ),
+        (
+            TransitionOptions::new(CostKind::Path).with_tf_starts(MAX_TF_STARTS + 1),
+            "tf_starts",
+        ),
         (
             TransitionOptions::new(CostKind::Torque).with_fixed_duration(0.0),
             "fixed_duration",
@@ -124,6 +147,15 @@ fn invalid_options_are_typed_errors() {
         solve_transition(&Erased::<2, 2>(&ClosedForm), &from, f64::NAN, &to, &opts),
         Err(TransitionError::InvalidOption { name: "t0", .. })
     ));
+    // the paper formulation has no geodesic problem: rejected, not solved as a geodesic
+    let opts = TransitionOptions::new(CostKind::Path).with_formulation(Formulation::Paper);
+    assert_eq!(
+        solve_transition(&Erased::<2, 2>(&ClosedForm), &from, 0.0, &to, &opts),
+        Err(TransitionError::FormulationUnsupported {
+            cost: CostKind::Path,
+            formulation: Formulation::Paper
+        })
+    );
 }
 
 #[test]
