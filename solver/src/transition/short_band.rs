@@ -39,11 +39,18 @@ use serde::Serialize;
 /// node half a spacing away may have ([`required_spacing`]).
 pub(super) const EXCESS: f64 = 0.25;
 
-/// A seed is refined only when its direct value is at most this multiple of the best value so
-/// far. On the flat estimate a row 1.5× longer or shorter than a basin's optimal duration lies at
-/// most 1.34× above its minimum (`V = k / T³ + c T` with `k = c T*⁴ / 3`), and the rows are
-/// 1.5× apart.
-pub(super) const SEED_WINDOW: f64 = 1.5;
+/// A seed is refined only while its direct value at its own row is at most this multiple of the
+/// best value so far. On the flat estimate a row 1.5× longer or shorter than a basin's optimal
+/// duration lies at most 1.34× above the basin's minimum (`V = k / T³ + c T` with
+/// `k = c T*⁴ / 3`; the rows are 1.5× apart), and only minima within 1.25× of the best are
+/// polished (`FINE_WINDOW`): 1.34 × 1.25.
+pub(super) const SEED_WINDOW: f64 = 1.34 * 1.25;
+
+/// A seed is not solved at all when the Hermite curve's cost at it exceeds this multiple of the
+/// best value so far: its direct minimum would have to lie below a quarter of that cost (the
+/// Hermite curve is optimal on a flat metric, and a short curve sees little of the metric's
+/// variation) and still within [`SEED_WINDOW`] of the best.
+pub(super) const HERMITE_WINDOW: f64 = 4.0 * SEED_WINDOW;
 
 /// The ratio between successive short rows ([`super::landscape::rows`]), the local search's
 /// first step in T.
@@ -218,7 +225,11 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
     // best first; a seed next to a refined point (within two of their spacings and a row)
     // lies in the same basin
     seeds.sort_by(|a, b| a.0.total_cmp(&b.0));
-    for (_, tf, t, spacing) in seeds {
+    for (hv, tf, t, spacing) in seeds {
+        if !(hv <= HERMITE_WINDOW * v_best) {
+            // sorted: every later seed costs more
+            break;
+        }
         let near = |s: &Seed| {
             let d = (s.tf - tf).rem_euclid(period);
             d.min(period - d) <= 2.0 * spacing.max(s.spacing)
@@ -227,7 +238,8 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
         if band.seeds.iter().any(near) {
             continue;
         }
-        let Some(seed) = refine::<G, N, M>(sg, setup, ends, speed2, (tf, t), h, &mut ws) else {
+        let Some(seed) = refine::<G, N, M>(sg, setup, ends, speed2, (tf, t), h, v_best, &mut ws)
+        else {
             continue;
         };
         if seed.value > SEED_WINDOW * v_best {
@@ -338,7 +350,9 @@ fn best_in_tf<G: Geometry<N>, const N: usize, const M: usize>(
 
 /// A local search of the direct value `V(t_f, T)` from the seed `(tf, t)`: T moves by factors
 /// of [`ROW_RATIO`] towards lower values, t_f re-minimized at each T on the spacing that T
-/// needs; at a bracketed minimum the parabola's vertex in log T.
+/// needs; at a bracketed minimum the parabola's vertex in log T. `None` when the seed's own
+/// row value is above [`SEED_WINDOW`] times `v_best`.
+#[allow(clippy::too_many_arguments)]
 fn refine<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
@@ -346,6 +360,7 @@ fn refine<G: Geometry<N>, const N: usize, const M: usize>(
     speed2: f64,
     (tf, t): (f64, f64),
     grid_spacing: f64,
+    v_best: f64,
     ws: &mut Workspace,
 ) -> Option<Seed> {
     let period = setup.to.period;
@@ -355,6 +370,9 @@ fn refine<G: Geometry<N>, const N: usize, const M: usize>(
             .max(period * 1e-9)
     };
     let (v, tf, c) = best_in_tf::<G, N, M>(sg, setup, ends, (tf, t), spacing_at(t), None, ws)?;
+    if !(v <= SEED_WINDOW * v_best) {
+        return None;
+    }
     let mut mid = (v, tf, t, c);
     let mut step = ROW_RATIO;
     for _ in 0..T_MOVES {
