@@ -4,8 +4,8 @@
 //! The ring of target-phase columns is cut into two halves, `0 .. ⌈n/2⌉` and `⌈n/2⌉ .. n`,
 //! and each half is swept on its own. In each row:
 //!
-//! 1. **forward**: each node from its left neighbour or the node below, whichever costs less
-//!    there (the Hermite curve at a half's first node, and in the first row);
+//! 1. **forward**: each node from the lowest of its left neighbour's solution, the node below's
+//!    and, at every other column, the Hermite curve (each screened, the lowest one minimized);
 //! 2. the halves exchange their first nodes as the forward sweep left them;
 //! 3. **backward**: each node from its right neighbour where that costs less than the node's
 //!    own solution (another branch); a half's last node from the other half's first node;
@@ -244,10 +244,15 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
         for k in 0..*len {
             let prob = problem(ends, basis, *lo + k, t);
             let prev = k.checked_sub(1).and_then(|p| cs[p].as_deref());
+            // the neighbours' solutions and, at every other column (and wherever a neighbour is
+            // missing), the Hermite curve itself: at long durations the direct problem has
+            // several minima (curves winding differently), and a branch that no neighbour is on
+            // can still be the Hermite curve's; once found, the forward sweep carries it along
+            // the row
             let mut guesses: Vec<&[f64]> = Vec::with_capacity(3);
             guesses.extend(prev);
-            guesses.push(below[k].as_deref().unwrap_or(&zero));
-            if prev.is_none() {
+            guesses.extend(below[k].as_deref());
+            if (*lo + k) % 2 == 0 || guesses.len() < 2 {
                 guesses.push(&zero);
             }
             let got = solve_node::<G, N, M>(&prob, &guesses, ws, ends.tol);
