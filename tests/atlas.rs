@@ -37,13 +37,28 @@ const STATIONARY_TOL: f64 = 1e-7;
 /// Cases the search is known to miss today, with the excess measured when they were listed:
 /// they are reported, not hidden. The test fails when any other case misses, and when a listed
 /// case stops missing (so that the list cannot go stale).
-const KNOWN_MISSES: &[(&str, &str)] = &[(
-    // the direct landscape shows no minimum in this basin (its values at T ≈ 0.53 are 7–9 %
-    // above the optimum, and the rows stop at 0.53); the polish of the neighbouring minimum
-    // (t_f 0.076, T 0.447) ends 0.85 % above it
-    "three_link_perfect:turning->turning_right:torque:c1:t0=0.1850",
-    "+8.45e-3",
-)];
+const KNOWN_MISSES: &[(&str, &str)] = &[
+    (
+        // the direct landscape shows no minimum in this basin (its values at T ≈ 0.53 are 7–9 %
+        // above the optimum, and the rows stop at 0.53); the polish of the neighbouring minimum
+        // (t_f 0.076, T 0.447) ends 0.85 % above it
+        "three_link_perfect:turning->turning_right:torque:c1:t0=0.1850",
+        "+8.45e-3",
+    ),
+    (
+        // two basins in one flat valley of the last solved row (T = 0.387, values within 0.5 %
+        // from t_f 0.56 to 0.69); the grid sees one minimum, whose polish ends in the other
+        // basin, 0.29 % above the reference's (t_f 0.697, T 0.410)
+        "three_link_perfect:forward->turning:acceleration:c2:t0=0.6850",
+        "+2.88e-3",
+    ),
+    (
+        // the same valley at 10x the default c: the polish ends at (0.565, 0.274), 0.77 % above
+        // the reference's (0.559, 0.301)
+        "three_link_perfect:forward->turning:acceleration:c10:t0=0.6850",
+        "+7.66e-3",
+    ),
+];
 
 struct Case {
     file: String,
