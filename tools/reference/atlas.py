@@ -83,6 +83,13 @@ def case_list():
     for pair in dirs:
         for cost in ("acceleration", "torque"):
             add("four_link", "four_link", g4, pair, cost, 1, t0_set(4, 0.61))
+    # denser path sweeps (cheap)
+    for pair in xpairs:
+        add("three_link", "three_link", extra, pair, "path", None, t0_set(12, 0.61))
+    for pair in dirs:
+        add("four_link", "four_link", g4, pair, "path", None, t0_set(12, 0.61))
+        add("five_link", "five_link", g5, pair, "path", None, t0_set(12, 0.61))
+        add("six_link", "six_link", g6, pair, "path", None, t0_set(12, 0.61))
     for c in cases:
         cf = "" if c["c_factor"] is None else f":c{c['c_factor']:g}"
         c["id"] = f"{c['system']}:{c['from']}->{c['to']}:{c['cost']}{cf}:t0={c['t0']:.4f}"
@@ -162,6 +169,8 @@ def cmd_run(args):
     done = 0
     for case in case_list():
         if args.only and case["family"] != args.only:
+            continue
+        if args.cost and case["cost"] != args.cost:
             continue
         p = cache_path(case)
         if os.path.exists(p):
@@ -279,6 +288,7 @@ if __name__ == "__main__":
     r = sub.add_parser("run")
     r.add_argument("--only")
     r.add_argument("--max-cases", type=int, default=0)
+    r.add_argument("--cost", help="only cases of this cost (path, acceleration, torque)")
     sub.add_parser("assemble")
     sub.add_parser("list")
     sub.add_parser("summary")
