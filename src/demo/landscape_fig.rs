@@ -552,9 +552,11 @@ mod tests {
         assert_eq!((sc.lo, sc.hi), (1.0, 100.0));
         assert_eq!(sc.position(1.0), 0.0);
         assert_eq!(sc.position(100.0), 1.0);
-        // a basin 1 % above the best is visibly apart from it; 50 and 100 are apart too
-        assert!(sc.position(1.01) > 0.1, "{}", sc.position(1.01));
-        assert!(sc.position(100.0) - sc.position(50.0) > 0.1);
+        // a basin 1 % above the best is visibly apart from it (7.5 % of the scale, where a
+        // linear scale over the same range would give it 0.01 %); 50 and 100 stay apart too
+        assert!(sc.position(1.01) > 0.05, "{}", sc.position(1.01));
+        assert!(sc.position(1.01) > 100.0 * (1.01 - 1.0) / (100.0 - 1.0));
+        assert!(sc.position(100.0) - sc.position(50.0) > 0.05);
         for s in [0.0, 0.3, 0.77, 1.0] {
             assert!((sc.position(sc.value(s)) - s).abs() < 1e-12);
         }

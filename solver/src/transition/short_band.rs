@@ -175,11 +175,7 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
     n0: usize,
     v_best: f64,
 ) -> Band {
-    let mut band = Band {
-        seeds: Vec::new(),
-        rows: Vec::new(),
-        evals: 0,
-    };
+    let mut band = Band::default();
     let period = setup.to.period;
     let Some(speed2) = max_speed2(sg, setup) else {
         return band;
@@ -242,7 +238,7 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
         else {
             continue;
         };
-        if seed.value > SEED_WINDOW * v_best {
+        if !(seed.value <= SEED_WINDOW * v_best) {
             continue;
         }
         v_best = v_best.min(seed.value);
@@ -266,14 +262,19 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
 }
 
 /// The minimum of `f` bracketed by `[x − h, x + h]` around a sampled minimum at `x`, by golden
-/// section until the bracket is narrower than `tol`: `(f(x*), x*)`.
+/// section until the bracket is narrower than `tol` (or has shrunk by 1e-20, where rounding
+/// stops it): `(f(x*), x*)`.
 fn golden(f: &mut impl FnMut(f64) -> f64, x: f64, h: f64, tol: f64) -> (f64, f64) {
     const INV_PHI: f64 = 0.618_033_988_749_894_8;
     let (mut a, mut b) = (x - h, x + h);
     let mut c = b - INV_PHI * (b - a);
     let mut d = a + INV_PHI * (b - a);
     let (mut fc, mut fd) = (f(c), f(d));
-    while b - a > tol {
+    // 0.618^96 ≈ 1e-20
+    for _ in 0..96 {
+        if !(b - a > tol) {
+            break;
+        }
         // NaN counts as high: the bracket moves away from it
         if fc < fd || fd.is_nan() {
             b = d;
@@ -448,5 +449,8 @@ mod tests {
         assert!((x - 0.31).abs() < 1e-6, "{x}");
         assert!((v - 2.0).abs() < 1e-11);
         assert!(calls < 40, "{calls}");
+        // a tolerance below rounding still stops
+        let (_, x) = golden(&mut |x: f64| (x - 0.31).powi(2), 0.3, 0.05, 0.0);
+        assert!((x - 0.31).abs() < 1e-7, "{x}");
     }
 }
