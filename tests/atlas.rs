@@ -140,7 +140,7 @@ fn check(case: &Value) -> Result<(usize, usize), String> {
     }
     let num = |k: &str| got[k].as_f64().unwrap_or(f64::NAN);
     let boundary = num("boundary_error");
-    if !(boundary < BOUNDARY_TOL) {
+    if boundary.is_nan() || boundary >= BOUNDARY_TOL {
         return Err(format!("boundary error {boundary:e}"));
     }
     let path = cost == "path";
@@ -153,7 +153,7 @@ fn check(case: &Value) -> Result<(usize, usize), String> {
     let best = &case["best"];
     let v_ref = best["value"].as_f64().expect("best.value");
     let excess = (value - v_ref) / v_ref.abs();
-    if !(excess <= VALUE_TOL) {
+    if excess.is_nan() || excess > VALUE_TOL {
         return Err(format!(
             "value {value:.10e} exceeds the reference {v_ref:.10e} by {excess:+.3e} \
              (t_f {:.5} T {:.5}; reference t_f {:.5} T {:.5})",
@@ -176,7 +176,7 @@ fn check(case: &Value) -> Result<(usize, usize), String> {
         let scales = if path { [0.0, 1.0] } else { [t, 1.0] };
         for (k, (d, sc)) in tr.iter().zip(scales).enumerate() {
             let rel = (d * sc / value).abs();
-            if sc > 0.0 && !(rel < STATIONARY_TOL) {
+            if sc > 0.0 && (rel.is_nan() || rel >= STATIONARY_TOL) {
                 return Err(format!(
                     "value {excess:+.3e} below the reference but transversality[{k}] {rel:e}"
                 ));
@@ -203,7 +203,7 @@ fn check(case: &Value) -> Result<(usize, usize), String> {
     let mut found = 0;
     for o in case["optima"].as_array().into_iter().flatten() {
         let ov = o["value"].as_f64().unwrap_or(f64::NAN);
-        if !(ov <= 1.1 * v_ref) {
+        if ov.is_nan() || ov > 1.1 * v_ref {
             continue;
         }
         of += 1;

@@ -260,6 +260,24 @@ fn draw_markers<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The legend of the series drawn with labels ([`draw_markers`], the unsolved region, the nodes).
+fn draw_legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 18))
+        .draw()
+        .map_err(e2s)
+}
+
 /// Sub-cells per cell side of the interpolated shading.
 const SUBCELLS: usize = 4;
 
@@ -420,14 +438,7 @@ fn draw_heat<DB: DrawingBackend>(
             .legend(|(x, y)| Circle::new((x, y), 3, BLACK.mix(0.6).filled()));
     }
     draw_markers(&mut chart, pic, &|o| o.duration)?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 18))
-        .draw()
-        .map_err(e2s)?;
+    draw_legend(&mut chart)?;
     Ok(())
 }
 
@@ -472,14 +483,7 @@ fn draw_curve<DB: DrawingBackend>(
             .map_err(e2s)?;
     }
     draw_markers(&mut chart, pic, &|o| o.value)?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 18))
-        .draw()
-        .map_err(e2s)?;
+    draw_legend(&mut chart)?;
     Ok(())
 }
 

@@ -53,7 +53,7 @@ pub struct RitzOptions {
     /// same with or without it and is combined in the same order, so it changes the wall time
     /// and nothing else.
     pub parallel: bool,
-    /// Resolve the rows whose basins are narrower than the columns ([`super::short_band`]):
+    /// Resolve the rows whose basins are narrower than the columns (docs/solver.md, "The short rows"):
     /// on by default; off leaves the uniform grid alone (for comparison).
     pub short_rows: bool,
 }

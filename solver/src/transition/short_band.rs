@@ -132,7 +132,7 @@ pub struct Resolution {
 
 impl Resolution {
     /// The t_f spacing the landscape was resolved to around duration `t`: half the spacing
-    /// needed by the finest short row within a factor [`ROW_RATIO`] of `t`, else the grid's.
+    /// needed by the finest short row within a factor 1.5 of `t`, else the grid's.
     pub fn spacing_near(&self, t: f64) -> f64 {
         self.short_rows
             .iter()
@@ -205,7 +205,7 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
         let mut minima = 0;
         for i in 0..n0 {
             let (l, m, r) = (ring[(i + n0 - 1) % n0], ring[i], ring[(i + 1) % n0]);
-            if m.is_finite() && !(l < m) && !(r < m) {
+            if m.is_finite() && !below(l, m) && !below(r, m) {
                 minima += 1;
                 let (v, tf) = golden(&mut hermite, h * i as f64, h, need / 2.0);
                 v_best = v_best.min(v);
@@ -222,7 +222,7 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
     // lies in the same basin
     seeds.sort_by(|a, b| a.0.total_cmp(&b.0));
     for (hv, tf, t, spacing) in seeds {
-        if !(hv <= HERMITE_WINDOW * v_best) {
+        if !within(hv, HERMITE_WINDOW * v_best) {
             // sorted: every later seed costs more
             break;
         }
@@ -238,7 +238,7 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
         else {
             continue;
         };
-        if !(seed.value <= SEED_WINDOW * v_best) {
+        if !within(seed.value, SEED_WINDOW * v_best) {
             continue;
         }
         v_best = v_best.min(seed.value);
@@ -261,6 +261,16 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
     band
 }
 
+/// `a < b`, false when either is NaN (an unsolved neighbour is never the lower one).
+fn below(a: f64, b: f64) -> bool {
+    a < b
+}
+
+/// `a ≤ limit`, false when either is NaN (a NaN value is never within a window).
+fn within(a: f64, limit: f64) -> bool {
+    a <= limit
+}
+
 /// The minimum of `f` bracketed by `[x − h, x + h]` around a sampled minimum at `x`, by golden
 /// section until the bracket is narrower than `tol` (or has shrunk by 1e-20, where rounding
 /// stops it): `(f(x*), x*)`.
@@ -272,7 +282,7 @@ fn golden(f: &mut impl FnMut(f64) -> f64, x: f64, h: f64, tol: f64) -> (f64, f64
     let (mut fc, mut fd) = (f(c), f(d));
     // 0.618^96 ≈ 1e-20
     for _ in 0..96 {
-        if !(b - a > tol) {
+        if within(b - a, tol) || (b - a).is_nan() {
             break;
         }
         // NaN counts as high: the bracket moves away from it
@@ -326,7 +336,7 @@ fn best_in_tf<G: Geometry<N>, const N: usize, const M: usize>(
             l.as_ref().map_or(f64::NAN, |x| x.0),
             r.as_ref().map_or(f64::NAN, |x| x.0),
         );
-        if lv < mid.0 && !(rv < lv) {
+        if lv < mid.0 && !below(rv, lv) {
             centre -= spacing;
             mid = l?;
             continue;
@@ -371,7 +381,7 @@ fn refine<G: Geometry<N>, const N: usize, const M: usize>(
             .max(period * 1e-9)
     };
     let (v, tf, c) = best_in_tf::<G, N, M>(sg, setup, ends, (tf, t), spacing_at(t), None, ws)?;
-    if !(v <= SEED_WINDOW * v_best) {
+    if !within(v, SEED_WINDOW * v_best) {
         return None;
     }
     let mut mid = (v, tf, t, c);
@@ -390,7 +400,7 @@ fn refine<G: Geometry<N>, const N: usize, const M: usize>(
             lo.as_ref().map_or(f64::NAN, |x| x.0),
             hi.as_ref().map_or(f64::NAN, |x| x.0),
         );
-        if lv < mid.0 && !(hv < lv) {
+        if lv < mid.0 && !below(hv, lv) {
             mid = lo?;
             continue;
         }

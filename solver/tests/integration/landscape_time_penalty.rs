@@ -131,8 +131,11 @@ fn misses(search: &Search) -> (Vec<String>, usize) {
             );
             // the brute force is the global minimum of the exact value: nothing converged can
             // be lower than it by more than its own accuracy
-            assert!(!(excess < -1e-8), "below the global minimum: {excess:e}");
-            if tr.status != Status::Converged || !(excess <= 1e-7) {
+            assert!(
+                excess.is_nan() || excess >= -1e-8,
+                "below the global minimum: {excess:e}"
+            );
+            if tr.status != Status::Converged || excess.is_nan() || excess > 1e-7 {
                 out.push(format!("c = {factor} c0, t0 = {t0}: {excess:+.3e}"));
             }
         }
