@@ -6,8 +6,8 @@
 //! balances that against `c T` (`V ≈ ⁴⁄₃ c T`). A basin of duration T is therefore only about
 //! `T² √(c) / ‖φ̇_d‖` wide in t_f: it shrinks with the square of the duration, and the columns
 //! of the grid, spaced `P / tf_points` apart, step over the basins of the shortest rows (at
-//! four times the default time penalty a three-link torque optimum lasts 0.03 P and its basin
-//! is about a fifth of a column wide).
+//! four times the default time penalty the three-link torque optimum from t₀ = 0.05 P lasts
+//! 0.019 P, and its row needs a t_f spacing of 5e-4 P, a fortieth of a column).
 //!
 //! The basins are narrow, but the function behind them is not. On the flat estimate the Hermite
 //! curve's cost is `12 ‖Δ − T v̄‖² / T³ + 4 (‖v₀‖² + ⟨v₀, v₁⟩ + ‖v₁‖²) / T`: smooth functions of
