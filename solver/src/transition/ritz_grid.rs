@@ -374,7 +374,7 @@ pub(super) fn spline_ritz<G: Geometry<N>, const N: usize, const M: usize>(
         cs: &cs,
         fixed: fixed.is_some(),
     };
-    // the short rows on rings fine enough for their narrow basins (none with a fixed duration:
+    // the short rows, whose basins are narrower than the columns (none with a fixed duration:
     // its one row is the grid's)
     let band = match fixed {
         None if ro.short_rows => short_band::<G, N, M>(sg, setup, &ends, &rows[..swept], n, v_min),
