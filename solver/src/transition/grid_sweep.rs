@@ -311,7 +311,7 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
 }
 
 /// The family with `modes` bubble modes on `2 (modes + 1)` nodes, built on first use.
-fn family(bases: &mut Vec<Option<Basis>>, modes: usize) -> &Basis {
+pub(super) fn family(bases: &mut Vec<Option<Basis>>, modes: usize) -> &Basis {
     if bases.len() <= modes {
         bases.resize_with(modes + 1, || None);
     }

@@ -26,7 +26,7 @@
 //! value in the row), by the flat estimate above with the target gait's largest speed in the
 //! cost's metric.
 
-use super::grid_sweep::Ends;
+use super::grid_sweep::{family, Ends};
 use super::mean_cost_rate;
 use super::ritz_grid::{problem, solve_node, vertex};
 use super::spline::SplineSetup;
@@ -165,6 +165,20 @@ pub(super) struct Band {
     pub(super) evals: usize,
 }
 
+/// What the band's solves reuse: the Gauss–Newton workspace and the curve families by mode
+/// count (built once each).
+#[derive(Default)]
+struct Scratch {
+    ws: Workspace,
+    bases: Vec<Option<Basis>>,
+}
+
+/// The distance of two target phases on the ring of one period.
+fn phase_distance(a: f64, b: f64, period: f64) -> f64 {
+    let d = (a - b).rem_euclid(period);
+    d.min(period - d)
+}
+
 /// Resolve the rows of `rows` (the swept ones) whose basins are narrower than the grid's `n0`
 /// columns (see the module docs); `v_best` is the grid's lowest value.
 pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
@@ -180,7 +194,7 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
     let Some(speed2) = max_speed2(sg, setup) else {
         return band;
     };
-    let mut ws = Workspace::default();
+    let mut scratch = Scratch::default();
     let mut v_best = v_best;
     let mut seeds: Vec<(f64, f64, f64, f64)> = Vec::new();
     let h = period / n0 as f64;
@@ -194,11 +208,12 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
             break;
         }
         let k = ends.modes_at(t);
-        let basis = Basis::new(k, 2 * (k + 1));
+        let Scratch { ws, bases } = &mut scratch;
+        let basis = family(bases, k);
         let zeros = vec![0.0; k * N];
         let mut hermite = |tf: f64| {
-            problem(sg, setup, &basis, tf, t)
-                .value(&zeros, &mut ws)
+            problem(sg, setup, basis, tf, t)
+                .value(&zeros, ws)
                 .map_or(f64::NAN, |j| j + setup.c * t)
         };
         let ring: Vec<f64> = (0..n0).map(|i| hermite(h * i as f64)).collect();
@@ -227,14 +242,14 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
             break;
         }
         let near = |s: &Seed| {
-            let d = (s.tf - tf).rem_euclid(period);
-            d.min(period - d) <= 2.0 * spacing.max(s.spacing)
+            phase_distance(s.tf, tf, period) <= 2.0 * spacing.max(s.spacing)
                 && (s.t / t).ln().abs() <= ROW_RATIO.ln() * 1.01
         };
         if band.seeds.iter().any(near) {
             continue;
         }
-        let Some(seed) = refine::<G, N, M>(sg, setup, ends, speed2, (tf, t), h, v_best, &mut ws)
+        let Some(seed) =
+            refine::<G, N, M>(sg, setup, ends, speed2, (tf, t), h, v_best, &mut scratch)
         else {
             continue;
         };
@@ -249,15 +264,15 @@ pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
     let mut kept: Vec<Seed> = Vec::new();
     for s in band.seeds.drain(..) {
         let dup = kept.iter().any(|k| {
-            let d = (k.tf - s.tf).rem_euclid(period);
-            d.min(period - d) <= k.spacing.max(s.spacing) && (k.t / s.t).ln().abs() <= 0.05
+            phase_distance(k.tf, s.tf, period) <= k.spacing.max(s.spacing)
+                && (k.t / s.t).ln().abs() <= 0.05
         });
         if !dup {
             kept.push(s);
         }
     }
     band.seeds = kept;
-    band.evals = ws.evals;
+    band.evals = scratch.ws.evals;
     band
 }
 
@@ -316,14 +331,15 @@ fn best_in_tf<G: Geometry<N>, const N: usize, const M: usize>(
     (tf, t): (f64, f64),
     spacing: f64,
     warm: Option<&[f64]>,
-    ws: &mut Workspace,
+    scratch: &mut Scratch,
 ) -> Option<(f64, f64, Vec<f64>)> {
     let k = ends.modes_at(t);
-    let basis = Basis::new(k, 2 * (k + 1));
+    let Scratch { ws, bases } = scratch;
+    let basis = family(bases, k);
     let mut start = warm.map_or_else(|| vec![0.0; k * N], <[f64]>::to_vec);
     start.resize(k * N, 0.0);
     let at = |tfc: f64, start: &[f64], ws: &mut Workspace| {
-        let prob = problem(sg, setup, &basis, tfc, t);
+        let prob = problem(sg, setup, basis, tfc, t);
         solve_node::<G, N, M>(&prob, &[start], ws, ends.tol).map(|(j, c)| (j + setup.c * t, c))
     };
     let mut centre = tf;
@@ -372,7 +388,7 @@ fn refine<G: Geometry<N>, const N: usize, const M: usize>(
     (tf, t): (f64, f64),
     grid_spacing: f64,
     v_best: f64,
-    ws: &mut Workspace,
+    scratch: &mut Scratch,
 ) -> Option<Seed> {
     let period = setup.to.period;
     let spacing_at = |t: f64| {
@@ -380,22 +396,30 @@ fn refine<G: Geometry<N>, const N: usize, const M: usize>(
             .min(grid_spacing)
             .max(period * 1e-9)
     };
-    let (v, tf, c) = best_in_tf::<G, N, M>(sg, setup, ends, (tf, t), spacing_at(t), None, ws)?;
+    let (v, tf, c) = best_in_tf::<G, N, M>(sg, setup, ends, (tf, t), spacing_at(t), None, scratch)?;
     if !within(v, SEED_WINDOW * v_best) {
         return None;
     }
     let mut mid = (v, tf, t, c);
     let mut step = ROW_RATIO;
     for _ in 0..T_MOVES {
-        let side = |factor: f64, mid: &(f64, f64, f64, Vec<f64>), ws: &mut Workspace| {
+        let side = |factor: f64, mid: &(f64, f64, f64, Vec<f64>), scratch: &mut Scratch| {
             let tt = mid.2 * factor;
             // along the valley the target phase moves with the arrival time
             let tf0 = mid.1 + (tt - mid.2);
-            best_in_tf::<G, N, M>(sg, setup, ends, (tf0, tt), spacing_at(tt), Some(&mid.3), ws)
-                .map(|(v, tf, c)| (v, tf, tt, c))
+            best_in_tf::<G, N, M>(
+                sg,
+                setup,
+                ends,
+                (tf0, tt),
+                spacing_at(tt),
+                Some(&mid.3),
+                scratch,
+            )
+            .map(|(v, tf, c)| (v, tf, tt, c))
         };
-        let lo = side(1.0 / step, &mid, ws);
-        let hi = side(step, &mid, ws);
+        let lo = side(1.0 / step, &mid, scratch);
+        let hi = side(step, &mid, scratch);
         let (lv, hv) = (
             lo.as_ref().map_or(f64::NAN, |x| x.0),
             hi.as_ref().map_or(f64::NAN, |x| x.0),
@@ -411,7 +435,7 @@ fn refine<G: Geometry<N>, const N: usize, const M: usize>(
         // bracketed: the vertex in log T, then a finer bracket
         let x = vertex(lv, mid.0, hv, 1.0, 1.0);
         if x != 0.0 {
-            if let Some(p) = side(step.powf(x), &mid, ws) {
+            if let Some(p) = side(step.powf(x), &mid, scratch) {
                 if p.0 < mid.0 {
                     mid = p;
                 }
