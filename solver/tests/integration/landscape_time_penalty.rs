@@ -10,6 +10,7 @@
 //! column wide in t_f; elsewhere they are long and wide. The solver must reach the brute force's
 //! global optimum at every case, and without its short rows it must not (so the test can fail).
 
+use crate::flat_oracle::{hermite_value, state};
 use gaitspline_solver::testgeom::FlatCartesian;
 use gaitspline_solver::transition::{
     solve_transition, CostKind, RitzOptions, Search, Status, TransitionOptions,
@@ -35,25 +36,6 @@ fn gaits() -> (Gait<2>, Gait<2>) {
     (from, to)
 }
 
-/// Position and velocity of a one-harmonic gait.
-fn state(g: &Gait<2>, t: f64) -> ([f64; 2], [f64; 2]) {
-    let w = TAU / g.period;
-    let (s, c) = (w * t).sin_cos();
-    let x = [0, 1].map(|k| g.offset[k] + g.cos[0][k] * c + g.sin[0][k] * s);
-    let v = [0, 1].map(|k| w * (-g.cos[0][k] * s + g.sin[0][k] * c));
-    (x, v)
-}
-
-/// `∫|ẍ|²` of the cubic Hermite curve from (x0, v0) to (x1, v1) in time t, plus c t.
-fn value(x0: [f64; 2], v0: [f64; 2], x1: [f64; 2], v1: [f64; 2], t: f64, c: f64) -> f64 {
-    let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
-    let d = [x1[0] - x0[0], x1[1] - x0[1]];
-    let vs = [v0[0] + v1[0], v0[1] + v1[1]];
-    4.0 / t * (dot(v0, v0) + dot(v0, v1) + dot(v1, v1)) - 12.0 / (t * t) * dot(d, vs)
-        + 12.0 / (t * t * t) * dot(d, d)
-        + c * t
-}
-
 /// The target gait's mean cost rate `⟨|ẍ|²⟩ = ω⁴ r²` (a circle of radius r = ½, ω = 4π).
 fn c0() -> f64 {
     (2.0 * TAU).powi(4) * 0.25
@@ -64,10 +46,7 @@ fn c0() -> f64 {
 fn brute_force(t0: f64, c: f64) -> (f64, f64, f64) {
     let (from, to) = gaits();
     let (x0, v0) = state(&from, t0);
-    let f = |tf: f64, t: f64| {
-        let (x1, v1) = state(&to, tf);
-        value(x0, v0, x1, v1, t, c)
-    };
+    let f = |tf: f64, t: f64| hermite_value((x0, v0), state(&to, tf), t, c);
     let (n_tf, n_t) = (8192, 480);
     let period = to.period;
     let ratio = (3.0_f64 / 0.002).powf(1.0 / (n_t - 1) as f64);

@@ -9,13 +9,13 @@
 //! one, that the landscape shows both basins, and that a deliberately coarse grid misses the
 //! deep basin (so the test can fail) unless its short rows are resolved.
 
+use crate::flat_oracle::{hermite_value, state};
 use gaitspline_solver::testgeom::FlatCartesian;
 use gaitspline_solver::transition::{
     solve_transition, CostKind, LandscapeOptions, RitzOptions, Search, Status, TransitionOptions,
 };
 use gaitspline_solver::Erased;
 use gaitspline_solver::Gait;
-use std::f64::consts::TAU;
 
 const C: f64 = 49.962;
 const CENTRE: [f64; 2] = [0.5, 0.11];
@@ -40,32 +40,11 @@ fn gaits() -> (Gait<2>, Gait<2>) {
     (from, to)
 }
 
-/// Closed-form state of a gait: position and velocity at phase t (period 1, one harmonic).
-fn state(g: &Gait<2>, t: f64) -> ([f64; 2], [f64; 2]) {
-    let (s, c) = (TAU * t).sin_cos();
-    let x = [0, 1].map(|k| g.offset[k] + g.cos[0][k] * c + g.sin[0][k] * s);
-    let v = [0, 1].map(|k| TAU * (-g.cos[0][k] * s + g.sin[0][k] * c));
-    (x, v)
-}
-
-/// `∫|ẍ|²` of the cubic Hermite curve from (x0, v0) to (x1, v1) in time t, plus c t.
-fn value(x0: [f64; 2], v0: [f64; 2], x1: [f64; 2], v1: [f64; 2], t: f64) -> f64 {
-    let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
-    let d = [x1[0] - x0[0], x1[1] - x0[1]];
-    let vs = [v0[0] + v1[0], v0[1] + v1[1]];
-    4.0 / t * (dot(v0, v0) + dot(v0, v1) + dot(v1, v1)) - 12.0 / (t * t) * dot(d, vs)
-        + 12.0 / (t * t * t) * dot(d, d)
-        + C * t
-}
-
 /// Brute force: a dense (t_f, T) scan, then a shrinking pattern search from the best node.
 fn brute_force_spline(t0: f64) -> (f64, f64, f64) {
     let (from, to) = gaits();
     let (x0, v0) = state(&from, t0);
-    let f = |tf: f64, t: f64| {
-        let (x1, v1) = state(&to, tf);
-        value(x0, v0, x1, v1, t)
-    };
+    let f = |tf: f64, t: f64| hermite_value((x0, v0), state(&to, tf), t, C);
     let mut best = (f64::INFINITY, 0.0, 0.0);
     for i in 0..720 {
         let tf = i as f64 / 720.0;

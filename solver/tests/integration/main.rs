@@ -14,6 +14,7 @@ mod core_gait_fuzz;
 mod core_jet;
 mod core_ode;
 mod core_se2;
+mod flat_oracle;
 mod landscape_parallel;
 mod landscape_time_penalty;
 mod landscape_two_basins;
