@@ -182,24 +182,54 @@ pub fn bundled_spec(name: &str) -> Result<Spec, CliError> {
 /// neither this library nor its unit tests compile it again. A downstream crate can build its
 /// own command line over its own emitted swimmers the same way.
 pub trait Bundled {
-    /// Call `visitor` with the geometry named `name`; `None` for a name not in the set.
-    fn visit<V: SystemVisitor>(name: &str, visitor: V) -> Option<V::Output>;
+    /// Call `visitor` with the geometry named `name`; `None` for a name not in the set, an
+    /// error when a system of the set cannot be built (a spec that no longer derives).
+    fn visit<V: SystemVisitor>(name: &str, visitor: V) -> Option<Result<V::Output, CliError>>;
 }
 
-/// The bundled swimmers of `gaitspline-generated` (one per spec in `specs/`), each on its
-/// emitted code.
+/// Largest shape dimension whose bundled systems the command line runs on their emitted code;
+/// the larger ones run on the run-time tapes of their bundled specs ([`TapeGeometry`]).
 ///
-/// Each geometry runs its emitted `f64` and `Dual<J>` code (see [`lanes`]) behind a trait
-/// object, so the solver is instantiated once per shape dimension, not once per system, and
-/// its compile time is bounded whatever the number of systems or shooting unknowns.
+/// Measured (BENCHMARKS.md, "Which systems the binary links"): the tapes are as fast as the
+/// emitted code at five links and faster at six (one `Dual<N>` pass against two or three
+/// `Dual<2>` passes of the emitted straight-line code), while the five- and six-link modules
+/// were most of the generated crate's build. The generated crate compiles those modules only with
+/// its feature `all-systems`, which the command line does not ask for.
+pub const EMITTED_MAX_DIM: usize = gaitspline_codegen::frontend::ALWAYS_COMPILED_MAX_DIM;
+
+/// The bundled swimmers of `gaitspline-generated` (one per spec in `specs/`): those of at most
+/// [`EMITTED_MAX_DIM`] joint angles on their emitted code, the others on the run-time tapes of
+/// their bundled specs.
+///
+/// Each geometry runs its emitted `f64` and `Dual<J>` code (see [`lanes`]) or its tape behind a
+/// trait object, so the solver is instantiated once per shape dimension, not once per system,
+/// and its compile time is bounded whatever the number of systems or shooting unknowns.
 pub enum Generated {}
 
 impl Bundled for Generated {
-    fn visit<V: SystemVisitor>(name: &str, visitor: V) -> Option<V::Output> {
+    fn visit<V: SystemVisitor>(name: &str, visitor: V) -> Option<Result<V::Output, CliError>> {
         let meta = registry::meta(name)?;
+        if meta.dim() > EMITTED_MAX_DIM {
+            return Some(bundled_spec(name).and_then(|spec| visit_spec(&spec, visitor)));
+        }
+        // the arms name only the dimensions the binary runs emitted (their modules are always
+        // compiled); the larger systems' paths are never expanded
         macro_rules! run {
+            ($ty:path, 1) => {
+                Ok(visit_erased!(visitor, &meta, &$ty, 1))
+            };
+            ($ty:path, 2) => {
+                Ok(visit_erased!(visitor, &meta, &$ty, 2))
+            };
+            ($ty:path, 3) => {
+                Ok(visit_erased!(visitor, &meta, &$ty, 3))
+            };
             ($ty:path, $n:literal) => {
-                visit_erased!(visitor, &meta, &$ty, $n)
+                Err(CliError::Unsupported {
+                    message: format!(
+                        "{name}: no emitted code above {EMITTED_MAX_DIM} joint angles"
+                    ),
+                })
             };
         }
         gaitspline_generated::dispatch_system!(name, run)
@@ -229,12 +259,13 @@ pub fn visit_selected<B: Bundled, T, V: SystemVisitor<Output = Result<T, CliErro
 /// Visit a bundled system of `B` by name.
 ///
 /// # Errors
-/// [`CliError::UnknownSystem`] for a name not in `B`.
+/// [`CliError::UnknownSystem`] for a name not in `B`; a bundled spec that does not derive
+/// (run on its tapes) as [`CliError::Spec`].
 pub fn visit_bundled<B: Bundled, V: SystemVisitor>(
     name: &str,
     visitor: V,
 ) -> Result<V::Output, CliError> {
-    B::visit(name, visitor).ok_or_else(|| unknown_system(name))
+    B::visit(name, visitor).ok_or_else(|| unknown_system(name))?
 }
 
 /// The dual-number widths: the one each bundled geometry is compiled with in

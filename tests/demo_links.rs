@@ -6,11 +6,11 @@
 
 mod support;
 
-use gaitspline_solver::shoot::newton::max_abs;
 use gaitspline_solver::GaitLibrary;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use support::max_abs_diff;
 use support::schema::Schema;
 
 fn root() -> &'static Path {
@@ -44,18 +44,6 @@ fn vec_of(v: &Value) -> Vec<f64> {
 }
 
 /// The largest |a − b|, NaN when any entry is NaN (a NaN must fail the check it feeds).
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    max_abs(a.iter().zip(b).map(|(x, y)| x - y))
-}
-
-#[test]
-fn max_abs_diff_propagates_nan() {
-    assert_eq!(max_abs_diff(&[1.0, -2.0], &[0.5, 1.0]), 3.0);
-    assert!(max_abs_diff(&[1.0, f64::NAN, 0.0], &[1.0, 0.0, 0.0]).is_nan());
-    assert!(max_abs_diff(&[0.0], &[f64::NAN]).is_nan());
-}
-
 /// Width and height from a PNG's IHDR chunk.
 fn png_size(bytes: &[u8]) -> (u32, u32) {
     let be = |k: usize| u32::from_be_bytes([bytes[k], bytes[k + 1], bytes[k + 2], bytes[k + 3]]);

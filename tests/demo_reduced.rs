@@ -4,11 +4,14 @@
 //! files parse, the figures exist and are not trivial, and the forward gait's net displacement
 //! matches the independent values of `docs/physics.md` §6.3.
 
+mod support;
+
 use gaitspline_solver::shoot::newton::max_abs;
 use gaitspline_solver::{GaitLibrary, Geometry, GeometryJet, Level};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use support::max_abs_diff;
 
 fn out_dir() -> PathBuf {
     let d = std::env::temp_dir().join(format!("gaitspline-demo-reduced-{}", std::process::id()));
@@ -32,18 +35,6 @@ fn read_json(p: &Path) -> Value {
 }
 
 /// The largest |a − b|, NaN when any entry is NaN (a NaN must fail the check it feeds).
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    max_abs(a.iter().zip(b).map(|(x, y)| x - y))
-}
-
-#[test]
-fn max_abs_diff_propagates_nan() {
-    assert_eq!(max_abs_diff(&[1.0, -2.0], &[0.5, 1.0]), 3.0);
-    assert!(max_abs_diff(&[1.0, f64::NAN, 0.0], &[1.0, 0.0, 0.0]).is_nan());
-    assert!(max_abs_diff(&[0.0], &[f64::NAN]).is_nan());
-}
-
 fn metric_inner(g: &[[f64; 2]; 2], u: &[f64], v: &[f64]) -> f64 {
     (0..2)
         .flat_map(|i| (0..2).map(move |j| (i, j)))

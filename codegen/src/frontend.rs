@@ -200,6 +200,17 @@ pub fn bundled_specs(workspace_root: &Path) -> Result<Vec<PathBuf>, CodegenError
     Ok(v)
 }
 
+/// Largest shape dimension whose emitted module the generated crate always compiles. The larger
+/// systems' modules are compiled only with its feature [`ALL_SYSTEMS_FEATURE`] (on by default):
+/// the command line runs them on the run-time tapes, which were measured as fast or faster there
+/// (BENCHMARKS.md, "the emitted code and the tapes"), so a first build of the command line does not
+/// compile code it never calls. `build.rs` and `swimmer!` users are unaffected: they emit their own.
+pub const ALWAYS_COMPILED_MAX_DIM: usize = 3;
+
+/// The generated crate's feature that compiles every bundled module (see
+/// [`ALWAYS_COMPILED_MAX_DIM`]).
+pub const ALL_SYSTEMS_FEATURE: &str = "all-systems";
+
 /// Module names that the generated crate uses for files of its own.
 pub const RESERVED_MODULES: [&str; 2] = ["lib", "registry"];
 
@@ -221,7 +232,10 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
     );
     lib.push_str("//! `specs/`; each type implements `gaitspline_solver::Geometry<N>`. [`registry`] lists them\n");
     lib.push_str("//! all. Never edit these files: run `cargo run -p gaitspline-codegen --bin regen` after\n");
-    lib.push_str("//! changing, adding or removing a spec, or changing the generator.\n\n");
+    lib.push_str("//! changing, adding or removing a spec, or changing the generator.\n//!\n");
+    lib.push_str(&format!(
+        "//! The modules of systems with more than {ALWAYS_COMPILED_MAX_DIM} joint angles are compiled only with the\n//! feature `{ALL_SYSTEMS_FEATURE}` (default); without it, [`registry`] still lists every system and its spec.\n\n"
+    ));
     lib.push_str(
         "#[rustfmt::skip] // written by regen, guarded by the drift test\npub mod registry;\n\n",
     );
@@ -249,8 +263,13 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
             .clone()
             .with_precompiled_lanes(emit::lanes::precompiled(spec.shape_dim()));
         let g = generate_labelled(&spec, &opts, spec_path.clone())?;
+        let gate = if spec.shape_dim() > ALWAYS_COMPILED_MAX_DIM {
+            format!("#[cfg(feature = \"{ALL_SYSTEMS_FEATURE}\")]\n")
+        } else {
+            String::new()
+        };
         lib.push_str(&format!(
-            "/// `{}`: {} links, {} fluid, {} joint angles (from `{}`).\n#[rustfmt::skip] // prettyplease output, guarded by the drift test\npub mod {};\n",
+            "/// `{}`: {} links, {} fluid, {} joint angles (from `{}`).\n{gate}#[rustfmt::skip] // prettyplease output, guarded by the drift test\npub mod {};\n",
             spec.name,
             spec.body.links,
             spec.fluid.model_name(),
@@ -258,7 +277,10 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
             spec_path,
             g.module_name
         ));
-        reexports.push_str(&format!("pub use {}::{};\n", g.module_name, g.type_name));
+        reexports.push_str(&format!(
+            "{gate}pub use {}::{};\n",
+            g.module_name, g.type_name
+        ));
         files.push(BundleFile {
             path: PathBuf::from("generated/src").join(format!("{}.rs", g.module_name)),
             contents: g.code,

@@ -113,7 +113,8 @@ pub fn meta(name: &str) -> Option<SystemMeta> {
 
 /// Invoke `$m!(Type, "name", N)` once per bundled system (in [`NAMES`](crate::registry::NAMES) order), where
 /// `Type` is the emitted type (in scope through `use gaitspline_generated::*`) and `N` its shape
-/// dimension as a literal. Expands to items or statements, whatever `$m` expands to.
+/// dimension as a literal. Expands to items or statements, whatever `$m` expands to. Every type
+/// must exist: use it with the crate's feature `all-systems` (the default).
 #[macro_export]
 macro_rules! for_each_system {
     ($m:ident) => {
@@ -130,7 +131,8 @@ macro_rules! for_each_system {
 
 /// Invoke `$m!(Type, N, M)` once per bundled system and dual width `M` that its evaluation is
 /// precompiled for (`Type::PRECOMPILED_LANES`; `f64` is always precompiled too), in
-/// [`NAMES`](crate::registry::NAMES) order.
+/// [`NAMES`](crate::registry::NAMES) order (with the feature `all-systems`, as
+/// `for_each_system!`).
 #[macro_export]
 macro_rules! for_each_precompiled {
     ($m:ident) => {
@@ -148,7 +150,9 @@ macro_rules! for_each_precompiled {
 /// Dispatch a name to a bundled system: `dispatch_system!(name, cb)` is the expression
 /// `Some(cb!(path::to::Type, N))` when `name` (a `&str`) names a bundled system and `None`
 /// otherwise, with `N` the shape dimension as a literal, so `cb` can choose by its arms which
-/// systems to instantiate.
+/// systems to instantiate. The path of a system whose module is compiled only with the feature
+/// `all-systems` resolves only with it; a `cb` that does not expand it (the command line's, for
+/// those dimensions) works without.
 #[macro_export]
 macro_rules! dispatch_system {
     ($name:expr, $cb:ident) => {

@@ -76,6 +76,12 @@ def case_list():
     add("four_link", "four_link", g4, dirs[1], "acceleration", 1, t0_set(1))
     add("four_link", "four_link", g4, dirs[1], "torque", 1, t0_set(1))
     add("six_link", "six_link", g6, dirs[0], "acceleration", 1, t0_set(1))
+    # higher-N splines (the six-link torque model's expanded M.M graph is left out: memory)
+    add("five_link", "five_link", g5, dirs[0], "torque", 1, t0_set(1))
+    add("five_link", "five_link", g5, dirs[1], "acceleration", 1, t0_set(1))
+    add("five_link", "five_link", g5, dirs[1], "torque", 1, t0_set(1))
+    add("five_link", "five_link", g5, dirs[0], "acceleration", 1, t0_set(2, 0.87))
+    add("six_link", "six_link", g6, dirs[1], "acceleration", 1, t0_set(1))
     for cf in (4, 0.25, 10, 0.1, 2, 0.5):
         for pair in dirs:
             for cost in ("acceleration", "torque"):
