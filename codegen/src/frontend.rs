@@ -203,7 +203,7 @@ pub fn bundled_specs(workspace_root: &Path) -> Result<Vec<PathBuf>, CodegenError
 /// Largest shape dimension whose emitted module the generated crate always compiles. The larger
 /// systems' modules are compiled only with its feature [`ALL_SYSTEMS_FEATURE`] (on by default):
 /// the command line runs them on the run-time tapes, which were measured as fast or faster there
-/// (BENCHMARKS.md, "the emitted code and the tapes"), so a first build of the command line does not
+/// (BENCHMARKS.md, "Which systems the binary links"), so a first build of the command line does not
 /// compile code it never calls. `build.rs` and `swimmer!` users are unaffected: they emit their own.
 pub const ALWAYS_COMPILED_MAX_DIM: usize = 3;
 
