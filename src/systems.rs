@@ -190,10 +190,10 @@ pub trait Bundled {
 /// Largest shape dimension whose bundled systems the command line runs on their emitted code;
 /// the larger ones run on the run-time tapes of their bundled specs ([`TapeGeometry`]).
 ///
-/// Measured (BENCHMARKS.md, "Which systems the binary links"): the tapes are as fast as the
-/// emitted code at five links and faster at six (one `Dual<N>` pass against two or three
-/// `Dual<2>` passes of the emitted straight-line code), while the five- and six-link modules
-/// were most of the generated crate's build. The generated crate compiles those modules only with
+/// Measured (BENCHMARKS.md, "Which systems the binary links"): end to end the tapes are 7 %
+/// slower than the emitted code at five links and 25 % faster at six (one `Dual<N>` pass
+/// against two or three `Dual<2>` passes of the emitted straight-line code), while the five- and
+/// six-link modules were most of the generated crate's build. The generated crate compiles those modules only with
 /// its feature `all-systems`, which the command line does not ask for.
 pub const EMITTED_MAX_DIM: usize = gaitspline_codegen::frontend::ALWAYS_COMPILED_MAX_DIM;
 
