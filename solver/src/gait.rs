@@ -29,7 +29,6 @@
 //! loading panic.
 
 mod error;
-mod locate;
 mod raw;
 mod validate;
 

@@ -20,70 +20,10 @@ pub type Tensor3<S, const N: usize> = [[[S; N]; N]; N];
 /// A rank-4 array `t[a][b][c][d]`.
 pub type Tensor4<S, const N: usize> = [[[[S; N]; N]; N]; N];
 
-/// How much of the geometry an evaluation must fill in.
-///
-/// Every level has `g`, `g_inv`; all but [`Level::Metric`] have Γ. Above that they branch:
-/// the curvature needs the metric's second derivatives, the induced metric only its first, so
-/// [`Level::Induced`] (h*, ∇h* without R) costs about as little as [`Level::Christoffel`].
-/// Ask with [`Level::has_christoffel`], [`Level::has_curvature`] and [`Level::has_induced`];
-/// levels are deliberately not ordered.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Level {
-    /// `g`, `g_inv`.
-    Metric,
-    /// … and Γ (geodesics; the direct cost of the Riemannian cubic).
-    Christoffel,
-    /// … and h*, ∇h*, but not R (the direct cost of the effort spline).
-    Induced,
-    /// … and R (the Riemannian cubic).
-    Curvature,
-    /// … and R, h*, ∇h* (the torque / effort spline).
-    Effort,
-}
-
-impl Level {
-    /// Γ is filled in (every level but [`Level::Metric`]).
-    #[inline]
-    pub const fn has_christoffel(self) -> bool {
-        !matches!(self, Level::Metric)
-    }
-    /// R is filled in ([`Level::Curvature`], [`Level::Effort`]): the metric's second
-    /// derivatives are needed.
-    #[inline]
-    pub const fn has_curvature(self) -> bool {
-        matches!(self, Level::Curvature | Level::Effort)
-    }
-    /// h* and ∇h* are filled in ([`Level::Induced`], [`Level::Effort`]).
-    #[inline]
-    pub const fn has_induced(self) -> bool {
-        matches!(self, Level::Induced | Level::Effort)
-    }
-}
-
-/// The fluid model a system was derived for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Fluid {
-    /// Drag-dominated (resistive force theory): the metric is the drag metric D.
-    Viscous,
-    /// Inertia-dominated (potential flow): the metric is the reduced mass metric M.
-    Perfect,
-    /// A hand-written or closed-form test geometry.
-    Synthetic,
-}
-
-/// Static facts about a system.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SystemInfo<const N: usize> {
-    /// The spec's name, e.g. `three_link_perfect`.
-    pub name: &'static str,
-    /// Number of links (`N + 1` for a swimmer; 0 for synthetic geometries).
-    pub links: usize,
-    /// Which fluid model.
-    pub fluid: Fluid,
-    /// Per-joint `[lo, hi]` limits, if the spec gives any.
-    pub joint_limits: Option<[[f64; 2]; N]>,
-}
+// What an evaluation fills in, the fluid model and a system's static facts are defined once in
+// `gaitspline-vocab`, shared with the code generator; `Level::stages` is the evaluation contract
+// (its stages in order, and their checks) that every geometry of the code generator follows.
+pub use gaitspline_vocab::{Fluid, Level, SystemInfo};
 
 /// The geometry at one shape, to the requested [`Level`].
 #[derive(Clone, Copy, Debug)]
@@ -143,6 +83,27 @@ pub enum GeometryError {
         /// Which quantity.
         quantity: &'static str,
     },
+}
+
+impl From<gaitspline_vocab::CheckError> for GeometryError {
+    /// A failed check of the evaluation contract ([`gaitspline_vocab::contract`]), with the
+    /// same fields.
+    fn from(e: gaitspline_vocab::CheckError) -> Self {
+        match e {
+            gaitspline_vocab::CheckError::NotPositiveDefinite {
+                which,
+                pivot,
+                value,
+            } => GeometryError::NotPositiveDefinite {
+                which,
+                pivot,
+                value,
+            },
+            gaitspline_vocab::CheckError::NonFinite { quantity } => {
+                GeometryError::NonFinite { quantity }
+            }
+        }
+    }
 }
 
 /// A shape space with a Riemannian metric, its derived geometry and (for swimmers) a local

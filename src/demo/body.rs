@@ -113,8 +113,8 @@ mod tests {
         // Even N centre frame bisects the middle joint.
         let f = link_frames(&l, &r, BaseFrame::Center, [0.0; 3]);
         assert!((f[1][2] + f[2][2]).abs() < 1e-12);
-        assert_eq!(BaseFrame::parse("com-mean"), Some(BaseFrame::ComMean));
-        assert_eq!(BaseFrame::parse("2"), Some(BaseFrame::Link(2)));
-        assert_eq!(BaseFrame::parse("0"), None);
+        assert_eq!(BaseFrame::parse("com-mean", 4), Some(BaseFrame::ComMean));
+        assert_eq!(BaseFrame::parse("2", 4), Some(BaseFrame::Link(2)));
+        assert_eq!(BaseFrame::parse("0", 4), None);
     }
 }

@@ -182,9 +182,14 @@ mod tests {
             assert_eq!(BaseFrame::parse(&b.to_string(), 3), Some(b));
         }
         for name in BaseFrame::NAMES {
-            assert_eq!(BaseFrame::from_name(name).map(|b| b.to_string()), Some(name.into()));
+            assert_eq!(
+                BaseFrame::from_name(name).map(|b| b.to_string()),
+                Some(name.into())
+            );
         }
-        for rejected in ["0", "4", "-1", "middle", "centre", "centered", "Center", "", "1.0"] {
+        for rejected in [
+            "0", "4", "-1", "middle", "centre", "centered", "Center", "", "1.0",
+        ] {
             assert_eq!(BaseFrame::parse(rejected, 3), None, "{rejected:?}");
         }
         assert_eq!(BaseFrame::from_index(0, 3), None);

@@ -1,5 +1,7 @@
 //! Typed errors of gaits files and gait lookups.
 
+use gaitspline_vocab::diagnostics::location as at;
+
 /// Why a gaits file was rejected, or why a gait could not be taken from a [`GaitLibrary`].
 ///
 /// Every file error carries the `origin` (the path, or the label the caller passed), and all
@@ -164,13 +166,6 @@ pub enum GaitError {
         /// The gait's dimension.
         found: usize,
     },
-}
-
-fn at(origin: &str, line: Option<usize>) -> String {
-    match line {
-        Some(l) => format!("{origin}:{l}"),
-        None => origin.to_owned(),
-    }
 }
 
 /// `x` in plain notation when that is short, in scientific notation otherwise.

@@ -1,9 +1,9 @@
 //! Semantic checks of a parsed gaits file: serde image → [`DynGait`]s.
 
 use super::error::GaitError;
-use super::locate::Index;
 use super::raw::{RawFile, RawGait};
 use super::DynGait;
+use gaitspline_vocab::diagnostics::SourceIndex;
 
 /// The source (for line numbers, located only once something is wrong) and the origin label.
 struct Cx<'a> {
@@ -13,7 +13,7 @@ struct Cx<'a> {
 
 impl Cx<'_> {
     fn line(&self, key: &str) -> Option<usize> {
-        Index::new(self.src).line_of(key)
+        SourceIndex::new(self.src).line_of(key)
     }
 
     fn empty(&self, key: String, expected: &'static str) -> GaitError {
