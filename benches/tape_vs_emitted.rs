@@ -11,7 +11,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use gaitspline::generated::*;
-use gaitspline::systems::{bundled_spec, derive_spec, meta_of_spec};
+use gaitspline::systems::{bundled_spec, derive_spec};
 use gaitspline::tape_geometry::TapeGeometry;
 use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};
 use std::hint::black_box;
@@ -28,7 +28,7 @@ const LEVELS: [(&str, Level); 4] = [
 /// The run-time geometry of a bundled spec, built as `--spec FILE` builds it.
 fn tape<const N: usize>(name: &str) -> TapeGeometry<N> {
     let spec = bundled_spec(name).expect("bundled spec");
-    let meta = meta_of_spec(&spec);
+    let meta = spec.meta();
     let limits = meta
         .joint_limits
         .as_ref()

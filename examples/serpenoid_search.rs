@@ -21,8 +21,8 @@
 //! gaits-file coefficients, so the bundled files can be checked against a fresh run.
 
 use gaitspline::codegen::frontend;
-use gaitspline::codegen::spec::{FluidSpec, Spec};
-use gaitspline::solver::{reconstruct, Fluid, Gait, Geometry, GeometryJet, Level, Pose};
+use gaitspline::codegen::spec::Spec;
+use gaitspline::solver::{reconstruct, Gait, Geometry, GeometryJet, Level, Pose};
 use gaitspline::tape_geometry::TapeGeometry;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -112,10 +112,7 @@ fn tape_geometry<const N: usize>(spec: &Spec) -> TapeGeometry<N> {
     let derived = frontend::derive(spec)
         .unwrap_or_else(|e| panic!("{}: {e}", spec.name))
         .geometry;
-    let fluid = match spec.fluid {
-        FluidSpec::Viscous { .. } => Fluid::Viscous,
-        FluidSpec::Perfect { .. } => Fluid::Perfect,
-    };
+    let fluid = spec.fluid.fluid();
     let limits = spec
         .actuation
         .joint_limits

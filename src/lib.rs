@@ -1,7 +1,8 @@
 //! gaitspline: optimal gait transitions for planar N-link swimmers.
 //!
-//! This umbrella crate re-exports the code generator, the solver and the generated swimmers,
-//! and holds the command line (`gaitspline inspect | transition | demo | codegen-stats`).
+//! This umbrella crate re-exports the code generator, the solver, the generated swimmers and
+//! the vocabulary the first two share (`gaitspline-vocab`), and holds the command line
+//! (`gaitspline inspect | transition | demo | codegen-stats`).
 //!
 //! The command line and its dependencies (clap, plotters, indicatif, rayon, serde) sit behind
 //! the default cargo feature `cli`. A crate that only needs [`swimmer!`], the solver and the
@@ -11,6 +12,7 @@ pub use gaitspline_codegen as codegen;
 pub use gaitspline_generated as generated;
 pub use gaitspline_macros::swimmer;
 pub use gaitspline_solver as solver;
+pub use gaitspline_vocab as vocab;
 
 #[cfg(feature = "cli")]
 pub mod atomic;

@@ -9,9 +9,9 @@ use crate::error::CliError;
 use crate::tape_geometry::{Interpreted, TapeGeometry};
 use gaitspline_codegen::frontend::{self, CodegenError};
 use gaitspline_codegen::geometry::DerivedGeometry;
-use gaitspline_codegen::spec::{self as cspec, FluidSpec, Spec, SpecError};
+use gaitspline_codegen::spec::{Spec, SpecError};
 use gaitspline_generated::registry;
-use gaitspline_solver::{CompiledGeometry, Erased, Fluid, Geometry};
+use gaitspline_solver::{CompiledGeometry, Erased, Geometry};
 use std::path::Path;
 
 pub use gaitspline_solver::{BaseFrame, SystemMeta};
@@ -19,29 +19,6 @@ pub use gaitspline_solver::{BaseFrame, SystemMeta};
 /// Largest shape dimension the run-time dispatch instantiates (six links; the solver itself
 /// supports up to 6).
 pub const MAX_DIM: usize = 5;
-
-/// The metadata of a validated spec: for a bundled system, exactly what the generated
-/// [`registry::meta`] holds (a test checks this for every bundled spec).
-pub fn meta_of_spec(spec: &Spec) -> SystemMeta {
-    SystemMeta {
-        name: spec.name.clone(),
-        links: spec.body.links,
-        fluid: match spec.fluid {
-            FluidSpec::Viscous { .. } => Fluid::Viscous,
-            FluidSpec::Perfect { .. } => Fluid::Perfect,
-        },
-        link_lengths: spec.body.link_lengths.clone(),
-        aspect_ratio: spec.body.aspect_ratio,
-        base_frame: match spec.body.base_frame {
-            cspec::BaseFrame::Center => BaseFrame::Center,
-            cspec::BaseFrame::Tail => BaseFrame::Tail,
-            cspec::BaseFrame::Head => BaseFrame::Head,
-            cspec::BaseFrame::ComMean => BaseFrame::ComMean,
-            cspec::BaseFrame::Link(k) => BaseFrame::Link(k),
-        },
-        joint_limits: spec.actuation.joint_limits.clone(),
-    }
-}
 
 /// A typed callback receiving a system's geometry with its dimension as a constant.
 ///
@@ -124,7 +101,7 @@ macro_rules! visit_erased {
 
 /// Visit the run-time geometry of a spec file, dispatching its dimension to a constant.
 pub fn visit_spec<V: SystemVisitor>(spec: &Spec, visitor: V) -> Result<V::Output, CliError> {
-    let meta = meta_of_spec(spec);
+    let meta = spec.meta();
     let derived = derive_spec(spec)?;
     macro_rules! go {
         ($($n:literal),*) => {
@@ -272,7 +249,7 @@ mod tests {
         for name in names {
             let spec = bundled_spec(name).expect("bundled spec validates");
             let meta = registry::meta(name).expect("registered");
-            assert_eq!(meta, meta_of_spec(&spec), "{name}");
+            assert_eq!(meta, spec.meta(), "{name}");
             let (seen, describes, n) = visit_bundled::<Generated, _>(name, Probe).expect("visit");
             assert_eq!(seen, meta, "{name}");
             assert!(

@@ -9,8 +9,8 @@
 //! the solver's SE(2) reconstruction.
 
 use gaitspline::codegen::frontend;
-use gaitspline::codegen::spec::{FluidSpec, Spec};
-use gaitspline::solver::{reconstruct, Fluid, Gait, GaitLibrary, Geometry, Pose};
+use gaitspline::codegen::spec::Spec;
+use gaitspline::solver::{reconstruct, Gait, GaitLibrary, Geometry, Pose};
 use gaitspline::tape_geometry::TapeGeometry;
 use std::path::{Path, PathBuf};
 
@@ -32,10 +32,7 @@ fn spec(stem: &str, fluid: &str) -> Spec {
 }
 
 fn geometry<const N: usize>(spec: &Spec) -> TapeGeometry<N> {
-    let fluid = match spec.fluid {
-        FluidSpec::Viscous { .. } => Fluid::Viscous,
-        FluidSpec::Perfect { .. } => Fluid::Perfect,
-    };
+    let fluid = spec.fluid.fluid();
     let limits = spec
         .actuation
         .joint_limits

@@ -6,7 +6,7 @@
 //! Runs without the test harness (`harness = false`) on the main thread only, so the
 //! process-wide allocation counter sees nothing but the code under test.
 
-use gaitspline::systems::{bundled_spec, derive_spec, meta_of_spec};
+use gaitspline::systems::{bundled_spec, derive_spec};
 use gaitspline::tape_geometry::TapeGeometry;
 use gaitspline_solver::shoot::newton::max_abs;
 use gaitspline_solver::{Dual, Geometry, GeometryJet, Level, Scalar};
@@ -18,7 +18,7 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 fn tape<const N: usize>(name: &str) -> TapeGeometry<N> {
     let spec = bundled_spec(name).unwrap();
-    let meta = meta_of_spec(&spec);
+    let meta = spec.meta();
     let limits = meta
         .joint_limits
         .as_ref()

@@ -4,10 +4,10 @@
 
 use crate::cas::{Ctx, TapeStats};
 use crate::emit::registry::{emit_registry, RegistryEntry};
-use crate::emit::{self, EmitError, EmitOptions, FluidKind, SystemMeta};
+use crate::emit::{self, EmitError, EmitMeta, EmitOptions};
 use crate::geometry::{self, DeriveError, DerivedGeometry, GeometryInput};
 use crate::physics::{self, Physics, PhysicsError};
-use crate::spec::{FluidSpec, Spec, SpecError};
+use crate::spec::{Spec, SpecError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -116,16 +116,10 @@ pub fn derive(spec: &Spec) -> Result<Derivation, CodegenError> {
     })
 }
 
-fn meta(spec: &Spec, label: String) -> SystemMeta {
-    SystemMeta {
-        name: spec.name.clone(),
+fn meta(spec: &Spec, label: String) -> EmitMeta {
+    EmitMeta {
+        system: spec.meta(),
         type_name: spec.type_name(),
-        links: spec.body.links,
-        fluid: match spec.fluid {
-            FluidSpec::Viscous { .. } => FluidKind::Viscous,
-            FluidSpec::Perfect { .. } => FluidKind::Perfect,
-        },
-        joint_limits: spec.actuation.joint_limits.clone(),
         description: spec.description.clone(),
         spec_label: label,
     }

@@ -2,17 +2,23 @@
 //! and typed errors for bad options — on hand-built systems and a bundled spec.
 
 mod geometry_support;
-use gaitspline_codegen::emit::{emit_system, EmitError, EmitOptions, FluidKind, SystemMeta};
+use gaitspline_codegen::emit::{emit_system, EmitError, EmitMeta, EmitOptions};
 use gaitspline_codegen::frontend;
+use gaitspline_codegen::spec::{BaseFrame, Fluid, SystemMeta};
 use geometry_support::*;
 
-fn meta() -> SystemMeta {
-    SystemMeta {
-        name: "dense_three".into(),
+fn meta() -> EmitMeta {
+    EmitMeta {
+        system: SystemMeta {
+            name: "dense_three".into(),
+            links: 4,
+            fluid: Fluid::Synthetic,
+            link_lengths: vec![0.25; 4],
+            aspect_ratio: 0.1,
+            base_frame: BaseFrame::Center,
+            joint_limits: Some(vec![[-1.0, 1.0], [-2.0, 2.0], [-0.5, 0.25]]),
+        },
         type_name: "DenseThree".into(),
-        links: 4,
-        fluid: FluidKind::Synthetic,
-        joint_limits: Some(vec![[-1.0, 1.0], [-2.0, 2.0], [-0.5, 0.25]]),
         description: Some("a test metric".into()),
         spec_label: "tests/dense_three.toml".into(),
     }
@@ -87,7 +93,7 @@ fn bad_names_and_limits_are_typed_errors() {
     let e = emit_system(&m, &geo, &EmitOptions::default()).unwrap_err();
     assert!(matches!(e, EmitError::Ident { .. }), "{e}");
     let mut m = meta();
-    m.joint_limits = Some(vec![[-1.0, 1.0]]);
+    m.system.joint_limits = Some(vec![[-1.0, 1.0]]);
     let e = emit_system(&m, &geo, &EmitOptions::default()).unwrap_err();
     assert!(
         matches!(
@@ -100,7 +106,7 @@ fn bad_names_and_limits_are_typed_errors() {
         "{e}"
     );
     let mut m = meta();
-    m.joint_limits = Some(vec![[-1.0, f64::NAN]; 3]);
+    m.system.joint_limits = Some(vec![[-1.0, f64::NAN]; 3]);
     let e = emit_system(&m, &geo, &EmitOptions::default()).unwrap_err();
     assert!(matches!(e, EmitError::JointLimit { joint: 0, .. }), "{e}");
 }

@@ -67,6 +67,9 @@ fn paper_swimmers_match_the_paper() {
     assert_eq!(perfect.type_name(), "ThreeLinkPerfect");
 }
 
+/// The number of links of [`MINIMAL`].
+const MINIMAL_LINKS: usize = 4;
+
 const MINIMAL: &str = r#"
 name = "w"
 [body]
@@ -124,6 +127,71 @@ fn base_frames_and_per_joint_limits() {
         Some(vec![[-1.0, 1.0], [-2.0, 0.5], [0.0, 3.0]])
     );
     assert_eq!(spec.actuation.cometric[0], vec![2.0, 1.0, 0.0]);
+}
+
+/// `BaseFrame::parse` (the one parser of a base frame's text, shared with the solver) accepts
+/// exactly the frames the spec validator accepts — a name as a TOML string, a link index as a
+/// TOML integer — and reads them as the same frame, for accepted and rejected candidates alike.
+#[test]
+fn base_frame_parser_agrees_with_the_validator() {
+    let links = MINIMAL_LINKS;
+    let names = [
+        "center",
+        "tail",
+        "head",
+        "com-mean",
+        "centre",
+        "centered",
+        "Center",
+        "CENTER",
+        "middle",
+        "com_mean",
+        "commean",
+        "com-mean ",
+        " tail",
+        "link",
+        "link1",
+        "",
+        "1",
+        "4",
+        "0",
+        "5",
+        "-1",
+        "1.0",
+        "+2",
+        "4294967297",
+        "99999999999999999999",
+    ];
+    let validate = |value: &str| {
+        let src = MINIMAL.replace(
+            "aspect_ratio = 0.2",
+            &format!("aspect_ratio = 0.2\nbase_frame = {value}"),
+        );
+        Spec::from_toml_str(&src, "frame.toml").map(|s| s.body.base_frame)
+    };
+    let mut accepted = 0;
+    for name in names {
+        // as a TOML string: the names
+        let quoted = validate(&format!("{name:?}")).ok();
+        assert_eq!(quoted, BaseFrame::from_name(name), "string {name:?}");
+        // as a TOML integer (where it is one): the link indices
+        let unquoted = name
+            .parse::<i64>()
+            .is_ok()
+            .then(|| validate(name).ok())
+            .flatten();
+        if let Ok(k) = name.parse::<i64>() {
+            assert_eq!(unquoted, BaseFrame::from_index(k, links), "integer {name}");
+        }
+        assert_eq!(
+            BaseFrame::parse(name, links),
+            quoted.or(unquoted),
+            "parse({name:?}) and the validator disagree"
+        );
+        accepted += usize::from(quoted.or(unquoted).is_some());
+    }
+    // the four names and links 1, 4 and +2
+    assert_eq!(accepted, 7);
 }
 
 #[test]

@@ -148,6 +148,27 @@ impl EvalStage {
         }
     }
 
+    /// Whether the stage's pivots are checked ([`check_pivots`]) before its results: only the
+    /// inverse's.
+    pub const fn checks_pivots(self) -> bool {
+        matches!(self, EvalStage::Inverse)
+    }
+
+    /// The name of the [`Level`] method that says whether a level runs this stage, for code
+    /// that branches on the level at run time (the emitted `Geometry::eval`): `has_christoffel`,
+    /// `has_curvature`, `has_induced`; `None` for the shape stages (one per level, chosen by a
+    /// `match`) and the inverse (every level runs it).
+    pub const fn level_predicate(self) -> Option<&'static str> {
+        match self {
+            EvalStage::Christoffel => Some("has_christoffel"),
+            EvalStage::Curvature => Some("has_curvature"),
+            EvalStage::Effort => Some("has_induced"),
+            EvalStage::Metric | EvalStage::MetricD1 | EvalStage::MetricD2 | EvalStage::Inverse => {
+                None
+            }
+        }
+    }
+
     /// Whether this is a shape stage (`r ↦ g, …`), the first of every evaluation.
     pub const fn is_shape_stage(self) -> bool {
         matches!(
@@ -243,6 +264,29 @@ mod tests {
                 EvalStage::Metric
             };
             assert_eq!(level.shape_stage(), shape);
+        }
+        for stage in EvalStage::ALL {
+            let predicate: Option<fn(Level) -> bool> = match stage.level_predicate() {
+                None => None,
+                Some("has_christoffel") => Some(Level::has_christoffel),
+                Some("has_curvature") => Some(Level::has_curvature),
+                Some("has_induced") => Some(Level::has_induced),
+                Some(other) => panic!("{stage:?}: no method {other}"),
+            };
+            let runs: Vec<bool> = Level::ALL.iter().map(|l| l.runs(stage)).collect();
+            match predicate {
+                Some(p) => assert_eq!(runs, Level::ALL.map(p), "{stage:?}"),
+                // a shape stage is chosen per level; the inverse runs at every level
+                None if stage.is_shape_stage() => assert_eq!(
+                    Level::ALL
+                        .iter()
+                        .filter(|l| l.shape_stage() == stage)
+                        .count(),
+                    runs.iter().filter(|&&r| r).count()
+                ),
+                None => assert!(runs.iter().all(|&r| r), "{stage:?}"),
+            }
+            assert_eq!(stage.checks_pivots(), stage == EvalStage::Inverse);
         }
     }
 

@@ -12,7 +12,9 @@ mod optimize;
 pub mod registry;
 pub mod stagefn;
 
-use crate::geometry::{DerivedGeometry, Field};
+use crate::geometry::{checked_fields, DerivedGeometry, Field};
+use gaitspline_vocab::contract::METRIC;
+use gaitspline_vocab::{EvalStage, Fluid, Level, SystemMeta};
 use literal::float;
 use proc_macro2::{Literal, TokenStream};
 use quote::quote;
@@ -78,30 +80,20 @@ impl EmitOptions {
     }
 }
 
-/// The fluid model, as emitted into `SystemInfo`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FluidKind {
-    /// `Fluid::Viscous`.
-    Viscous,
-    /// `Fluid::Perfect`.
-    Perfect,
-    /// `Fluid::Synthetic`.
-    Synthetic,
-}
+/// The fluid model, as emitted into `SystemInfo`: the shared [`Fluid`] (this name is kept for
+/// code written against the emitter's former copy of it).
+pub use gaitspline_vocab::Fluid as FluidKind;
 
-/// Static facts about the system, emitted into `Geometry::info`.
+/// What the emitter needs to know about a system besides its geometry: the system's metadata
+/// (the one [`SystemMeta`] the solver and the command line use; `Geometry::info` is emitted
+/// from its name, links, fluid and joint limits) and how the emitted code names and documents
+/// it.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SystemMeta {
-    /// The spec's name (`three_link_perfect`).
-    pub name: String,
+pub struct EmitMeta {
+    /// The system (name, links, fluid, joint limits, …).
+    pub system: SystemMeta,
     /// The Rust type name (`ThreeLinkPerfect`).
     pub type_name: String,
-    /// Number of links.
-    pub links: usize,
-    /// Fluid model.
-    pub fluid: FluidKind,
-    /// One `[lo, hi]` per joint, if given.
-    pub joint_limits: Option<Vec<[f64; 2]>>,
     /// The spec's description, if any.
     pub description: Option<String>,
     /// What the header names as the source.
@@ -177,7 +169,7 @@ fn ident(name: &str, what: &'static str) -> Result<proc_macro2::Ident, EmitError
 
 /// Emit the whole file for one system.
 pub fn emit_system(
-    meta: &SystemMeta,
+    meta: &EmitMeta,
     geo: &DerivedGeometry,
     opts: &EmitOptions,
 ) -> Result<String, EmitError> {
@@ -204,27 +196,20 @@ pub fn emit_system(
         calls.insert(st.name, e.call);
     }
     let call = |k: &str| calls.get(k).cloned().unwrap_or_default();
-    let (c_metric, c_d1, c_d2, c_inv, c_gam, c_riem, c_eff, c_conn) = (
-        call("metric"),
-        call("metric_d1"),
-        call("metric_d2"),
-        call("inverse"),
-        call("christoffel"),
-        call("curvature"),
-        call("effort"),
-        call("connection"),
-    );
+    let c_conn = call("connection");
+    let body = eval_body(&solver, |s| call(s.name()));
     let ndg = Literal::usize_unsuffixed(Field::Dg.len(n));
     let nddg = Literal::usize_unsuffixed(Field::Ddg.len(n));
 
-    let name = &meta.name;
-    let links = Literal::usize_unsuffixed(meta.links);
-    let fluid = match meta.fluid {
-        FluidKind::Viscous => quote!(#solver::Fluid::Viscous),
-        FluidKind::Perfect => quote!(#solver::Fluid::Perfect),
-        FluidKind::Synthetic => quote!(#solver::Fluid::Synthetic),
+    let system = &meta.system;
+    let name = &system.name;
+    let links = Literal::usize_unsuffixed(system.links);
+    let fluid = match system.fluid {
+        Fluid::Viscous => quote!(#solver::Fluid::Viscous),
+        Fluid::Perfect => quote!(#solver::Fluid::Perfect),
+        Fluid::Synthetic => quote!(#solver::Fluid::Synthetic),
     };
-    let limits = match &meta.joint_limits {
+    let limits = match &system.joint_limits {
         None => quote!(::core::option::Option::None),
         Some(l) => {
             if l.len() != n {
@@ -246,15 +231,15 @@ pub fn emit_system(
 
     let stats = geo.stats();
     let total: usize = stats.values().map(|s| s.instructions).sum();
-    let fluid_text = match meta.fluid {
-        FluidKind::Viscous => "a viscous fluid (drag metric)",
-        FluidKind::Perfect => "a perfect fluid (mass metric)",
-        FluidKind::Synthetic => "a synthetic geometry",
+    let fluid_text = match system.fluid {
+        Fluid::Viscous => "a viscous fluid (drag metric)",
+        Fluid::Perfect => "a perfect fluid (mass metric)",
+        Fluid::Synthetic => "a synthetic geometry",
     };
     let mut docs = vec![
         format!(
             " Shape-space geometry of the `{}` swimmer: {} links in {}, {} joint angles.",
-            name, meta.links, fluid_text, n
+            name, system.links, fluid_text, n
         ),
         String::new(),
     ];
@@ -298,51 +283,7 @@ pub fn emit_system(
                 let mut dg = [S::zero(); #ndg];
                 let mut ddg = [S::zero(); #nddg];
                 let mut pivot = [S::zero(); #nl];
-                match level {
-                    #solver::Level::Metric => #c_metric,
-                    #solver::Level::Christoffel | #solver::Level::Induced => #c_d1,
-                    #solver::Level::Curvature | #solver::Level::Effort => #c_d2,
-                }
-                if !(Self::all_finite(jet.g.as_flattened()) && Self::all_finite(&dg) && Self::all_finite(&ddg)) {
-                    return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "metric" });
-                }
-                #c_inv;
-                for (k, p) in pivot.iter().enumerate() {
-                    let value = p.re();
-                    if value.is_nan() {
-                        return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "metric" });
-                    }
-                    if value <= 0.0 {
-                        return ::core::result::Result::Err(#solver::GeometryError::NotPositiveDefinite {
-                            which: "metric",
-                            pivot: k,
-                            value,
-                        });
-                    }
-                }
-                if !Self::all_finite(jet.g_inv.as_flattened()) {
-                    return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "metric inverse" });
-                }
-                if level.has_christoffel() {
-                    #c_gam;
-                    if !Self::all_finite(jet.christoffel.as_flattened().as_flattened()) {
-                        return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "Christoffel symbols" });
-                    }
-                }
-                if level.has_curvature() {
-                    #c_riem;
-                    if !Self::all_finite(jet.riemann.as_flattened().as_flattened().as_flattened()) {
-                        return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "Riemann tensor" });
-                    }
-                }
-                if level.has_induced() {
-                    #c_eff;
-                    if !(Self::all_finite(jet.h_inv.as_flattened())
-                        && Self::all_finite(jet.nabla_h_inv.as_flattened().as_flattened()))
-                    {
-                        return ::core::result::Result::Err(#solver::GeometryError::NonFinite { quantity: "effort metric" });
-                    }
-                }
+                #body
                 ::core::result::Result::Ok(())
             }
 
@@ -382,6 +323,126 @@ pub fn emit_system(
     })?;
     let body = prettyplease::unparse(&parsed);
     Ok(format!("{}\n{}", header(&meta.spec_label), body))
+}
+
+/// `eval_generic`'s body up to its `Ok(())`: the evaluation contract
+/// ([`gaitspline_vocab::contract`]) written out for every level at once — a `match` on the
+/// level for its shape stage ([`Level::shape_stage`]), then every other stage of
+/// [`EvalStage::ALL`], unconditionally when every level runs it and under its
+/// [`EvalStage::level_predicate`] otherwise, each followed by the contract's checks (the pivots
+/// after the inverse, then [`checked_fields`] finite) returning the solver's `GeometryError`
+/// with the contract's names. `call` gives a stage's call tokens.
+fn eval_body(solver: &TokenStream, call: impl Fn(EvalStage) -> TokenStream) -> TokenStream {
+    let err =
+        |e: TokenStream| quote!(return ::core::result::Result::Err(#solver::GeometryError::#e););
+    let checks = |stage: EvalStage| {
+        let mut out = TokenStream::new();
+        if stage.checks_pivots() {
+            let nan = err(quote!(NonFinite { quantity: #METRIC }));
+            let npd = err(quote!(NotPositiveDefinite {
+                which: #METRIC,
+                pivot: k,
+                value,
+            }));
+            out.extend(quote! {
+                for (k, p) in pivot.iter().enumerate() {
+                    let value = p.re();
+                    if value.is_nan() {
+                        #nan
+                    }
+                    if value <= 0.0 {
+                        #npd
+                    }
+                }
+            });
+        }
+        let finite: Vec<TokenStream> = checked_fields(stage)
+            .iter()
+            .map(|&f| {
+                let values = jet_values(f);
+                quote!(Self::all_finite(#values))
+            })
+            .collect();
+        let all = match finite.as_slice() {
+            [one] => quote!(!#one),
+            many => quote!(!(#(#many)&&*)),
+        };
+        let quantity = stage.quantity();
+        let fail = err(quote!(NonFinite { quantity: #quantity }));
+        out.extend(quote! {
+            if #all {
+                #fail
+            }
+        });
+        out
+    };
+
+    // the shape stage, chosen per level (arms in the order of `Level::ALL`)
+    let mut arms: Vec<(EvalStage, Vec<Level>)> = Vec::new();
+    for level in Level::ALL {
+        let shape = level.shape_stage();
+        match arms.iter_mut().find(|(s, _)| *s == shape) {
+            Some((_, levels)) => levels.push(level),
+            None => arms.push((shape, vec![level])),
+        }
+    }
+    let arm_tokens = arms.iter().map(|(shape, levels)| {
+        let pats = levels.iter().map(|l| {
+            let l = quote::format_ident!("{l:?}");
+            quote!(#solver::Level::#l)
+        });
+        let c = call(*shape);
+        quote!(#(#pats)|* => #c,)
+    });
+    let mut body = quote! {
+        match level {
+            #(#arm_tokens)*
+        }
+    };
+    // Every shape stage has the same checks (g, ∂g, ∂²g, the latter zeros when not computed),
+    // so they follow the `match` once.
+    if let Some((shape, _)) = arms.first() {
+        body.extend(checks(*shape));
+    }
+    for stage in EvalStage::ALL.into_iter().filter(|s| !s.is_shape_stage()) {
+        let c = call(stage);
+        let step = {
+            let ch = checks(stage);
+            quote! {
+                #c;
+                #ch
+            }
+        };
+        if Level::ALL.iter().all(|l| l.runs(stage)) {
+            body.extend(step);
+        } else if let Some(p) = stage.level_predicate() {
+            let p = quote::format_ident!("{p}");
+            body.extend(quote! {
+                if level.#p() {
+                    #step
+                }
+            });
+        }
+    }
+    body
+}
+
+/// The emitted expression of the values of `f` that a check reads: a flat slice of the jet's
+/// field, or of the local derivative buffers `dg`, `ddg` (`pivot` for the pivots).
+fn jet_values(f: Field) -> TokenStream {
+    match f {
+        Field::G => quote!(jet.g.as_flattened()),
+        Field::GInv => quote!(jet.g_inv.as_flattened()),
+        Field::Christoffel => quote!(jet.christoffel.as_flattened().as_flattened()),
+        Field::Riemann => quote!(jet.riemann.as_flattened().as_flattened().as_flattened()),
+        Field::HInv => quote!(jet.h_inv.as_flattened()),
+        Field::NablaHInv => quote!(jet.nabla_h_inv.as_flattened().as_flattened()),
+        Field::Dg => quote!(&dg),
+        Field::Ddg => quote!(&ddg),
+        Field::Pivot => quote!(&pivot),
+        Field::Shape => quote!(r),
+        Field::Connection => quote!(a.as_flattened()),
+    }
 }
 
 /// `Geometry::eval`'s body and the precompiled entry points (see

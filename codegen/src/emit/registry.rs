@@ -10,7 +10,8 @@
 //! what to instantiate).
 
 use super::{literal::float, EmitError, VERSION};
-use crate::spec::{BaseFrame, FluidSpec, Spec};
+use crate::spec::Spec;
+use gaitspline_vocab::{BaseFrame, Fluid, SystemMeta};
 use std::fmt::Write as _;
 
 /// One system of the registry.
@@ -41,15 +42,15 @@ fn base_frame(b: BaseFrame) -> String {
     }
 }
 
-fn meta_expr(spec: &Spec) -> Result<String, EmitError> {
-    let lengths = spec
-        .body
+/// `meta` as a Rust expression (in a file that imports `SystemMeta`, `Fluid`, `BaseFrame`).
+fn meta_expr(meta: &SystemMeta) -> Result<String, EmitError> {
+    let lengths = meta
         .link_lengths
         .iter()
         .map(|&l| f64_lit(l, "link length"))
         .collect::<Result<Vec<_>, _>>()?
         .join(", ");
-    let limits = match &spec.actuation.joint_limits {
+    let limits = match &meta.joint_limits {
         None => "None".to_string(),
         Some(l) => {
             let pairs = l
@@ -66,9 +67,10 @@ fn meta_expr(spec: &Spec) -> Result<String, EmitError> {
             format!("Some(vec![{pairs}])")
         }
     };
-    let fluid = match spec.fluid {
-        FluidSpec::Viscous { .. } => "Fluid::Viscous",
-        FluidSpec::Perfect { .. } => "Fluid::Perfect",
+    let fluid = match meta.fluid {
+        Fluid::Viscous => "Fluid::Viscous",
+        Fluid::Perfect => "Fluid::Perfect",
+        Fluid::Synthetic => "Fluid::Synthetic",
     };
     Ok(format!(
         "SystemMeta {{
@@ -80,10 +82,10 @@ fn meta_expr(spec: &Spec) -> Result<String, EmitError> {
             base_frame: {frame},
             joint_limits: {limits},
         }}",
-        name = spec.name,
-        links = spec.body.links,
-        aspect = f64_lit(spec.body.aspect_ratio, "aspect ratio")?,
-        frame = base_frame(spec.body.base_frame),
+        name = meta.name,
+        links = meta.links,
+        aspect = f64_lit(meta.aspect_ratio, "aspect ratio")?,
+        frame = base_frame(meta.base_frame),
     ))
 }
 
@@ -134,7 +136,7 @@ use gaitspline_solver::{BaseFrame, Fluid, SystemMeta};
             s,
             "        {:?} => Some({}),",
             e.spec.name,
-            meta_expr(&e.spec)?
+            meta_expr(&e.spec.meta())?
         );
     }
     s.push_str("        _ => None,\n    }\n}\n\n");

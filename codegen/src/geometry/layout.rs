@@ -8,6 +8,8 @@
 //! - `Dg[sym(i,j) * n + k]` = ∂ₖ gᵢⱼ;
 //! - `Ddg[sym(i,j) * ns + sym(k,l)]` = ∂ₖ∂ₗ gᵢⱼ.
 
+use gaitspline_vocab::EvalStage;
+
 /// A field of one geometry evaluation. Nested fields use row-major index order, exactly as in
 /// `gaitspline_solver::GeometryJet`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -34,6 +36,22 @@ pub enum Field {
     NablaHInv,
     /// `connection[row][k]`, rows x, y, θ.
     Connection,
+}
+
+/// The fields the evaluation contract checks for finiteness after `stage`
+/// ([`gaitspline_vocab::check_finite`]): g, ∂g and ∂²g after every shape stage (those it does
+/// not compute are zeros), then the stage's results. The inverse's pivots are checked apart,
+/// first ([`gaitspline_vocab::check_pivots`]).
+pub const fn checked_fields(stage: EvalStage) -> &'static [Field] {
+    match stage {
+        EvalStage::Metric | EvalStage::MetricD1 | EvalStage::MetricD2 => {
+            &[Field::G, Field::Dg, Field::Ddg]
+        }
+        EvalStage::Inverse => &[Field::GInv],
+        EvalStage::Christoffel => &[Field::Christoffel],
+        EvalStage::Curvature => &[Field::Riemann],
+        EvalStage::Effort => &[Field::HInv, Field::NablaHInv],
+    }
 }
 
 impl Field {

@@ -22,27 +22,18 @@ pub mod opaque;
 pub mod stage;
 
 pub use inverse::InverseMethod;
-pub use layout::{Dest, Field, Slot};
+pub use layout::{checked_fields, Dest, Field, Slot};
 pub use stage::{Stage, Store};
+// How much to evaluate, and the stages each level runs with their checks: the evaluation
+// contract shared with the solver (`gaitspline_vocab::contract`).
+pub use gaitspline_vocab::{EvalStage, Level};
 
 use crate::cas::{CasError, Ctx, Expr, SymMatrix, Tape, TapeStats};
 use effort::CometricError;
+use gaitspline_vocab::{check_finite, check_pivots, CheckError};
 use layout::{sym_count, sym_index, sym_pairs};
 use opaque::Opaque;
 use std::collections::BTreeMap;
-
-/// How much to evaluate (mirrors `gaitspline_solver::Level`; cumulative).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Level {
-    /// g, g⁻¹.
-    Metric,
-    /// … and Γ.
-    Christoffel,
-    /// … and R.
-    Curvature,
-    /// … and h*, ∇h*.
-    Effort,
-}
 
 /// What the geometry is derived from.
 #[derive(Clone, Copy, Debug)]
@@ -94,7 +85,8 @@ fn cas(quantity: &'static str) -> impl Fn(CasError) -> DeriveError {
     move |source| DeriveError::Cas { quantity, source }
 }
 
-/// Why the interpreter stopped (mirrors `gaitspline_solver::GeometryError`).
+/// Why the interpreter stopped: a failed check of the evaluation contract (as
+/// `gaitspline_solver::GeometryError` reports it) or a shape of the wrong length.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum InterpretError {
     /// A non-positive pivot of the metric's factorization.
@@ -119,6 +111,18 @@ pub enum InterpretError {
         /// Given.
         got: usize,
     },
+}
+
+impl From<CheckError> for InterpretError {
+    /// A failed check of the evaluation contract (its `which` is always the metric here).
+    fn from(e: CheckError) -> Self {
+        match e {
+            CheckError::NotPositiveDefinite { pivot, value, .. } => {
+                InterpretError::NotPositiveDefinite { pivot, value }
+            }
+            CheckError::NonFinite { quantity } => InterpretError::NonFinite { quantity },
+        }
+    }
 }
 
 /// Every stage of one system's geometry.
@@ -238,16 +242,22 @@ pub fn derive(ctx: &mut Ctx, input: &GeometryInput<'_>) -> Result<DerivedGeometr
         .enumerate()
         .map(|(k, &e)| (e, vec![plain(Field::Ddg, &[k])]))
         .collect();
-    let metric = stage("metric", ctx, shape_in(), g_out.clone(), vec![])?;
+    let metric = stage(
+        EvalStage::Metric.name(),
+        ctx,
+        shape_in(),
+        g_out.clone(),
+        vec![],
+    )?;
     let metric_d1 = stage(
-        "metric_d1",
+        EvalStage::MetricD1.name(),
         ctx,
         shape_in(),
         g_out.iter().chain(&dg_out).cloned().collect(),
         vec![],
     )?;
     let metric_d2 = stage(
-        "metric_d2",
+        EvalStage::MetricD2.name(),
         ctx,
         shape_in(),
         g_out
@@ -298,7 +308,13 @@ pub fn derive(ctx: &mut Ctx, input: &GeometryInput<'_>) -> Result<DerivedGeometr
                 .zip(&inv.ginv)
                 .map(|((i, j), &e)| (e, sym_dests(Field::GInv, &[], i, j))),
         );
-        let s = stage("inverse", &c2, o.inputs(&[Field::G]), outs, vec![])?;
+        let s = stage(
+            EvalStage::Inverse.name(),
+            &c2,
+            o.inputs(&[Field::G]),
+            outs,
+            vec![],
+        )?;
         let count = s.stats().instructions;
         candidates.insert(method, count);
         if best
@@ -318,7 +334,7 @@ pub fn derive(ctx: &mut Ctx, input: &GeometryInput<'_>) -> Result<DerivedGeometr
         }
     }
     let christoffel = stage(
-        "christoffel",
+        EvalStage::Christoffel.name(),
         &c2,
         o.inputs(&[Field::GInv, Field::Dg]),
         gam_out,
@@ -353,7 +369,7 @@ pub fn derive(ctx: &mut Ctx, input: &GeometryInput<'_>) -> Result<DerivedGeometr
         })
         .collect();
     let curvature = stage(
-        "curvature",
+        EvalStage::Curvature.name(),
         &c2,
         o.inputs(&[Field::GInv, Field::Dg, Field::Ddg, Field::Christoffel]),
         riem_out,
@@ -373,7 +389,7 @@ pub fn derive(ctx: &mut Ctx, input: &GeometryInput<'_>) -> Result<DerivedGeometr
         }
     }
     let effort = stage(
-        "effort",
+        EvalStage::Effort.name(),
         &c2,
         o.inputs(&[Field::GInv, Field::Dg, Field::Christoffel]),
         eff_out,
@@ -411,6 +427,19 @@ impl DerivedGeometry {
         ]
     }
 
+    /// The tape of an evaluation stage.
+    pub fn stage(&self, stage: EvalStage) -> &Stage {
+        match stage {
+            EvalStage::Metric => &self.metric,
+            EvalStage::MetricD1 => &self.metric_d1,
+            EvalStage::MetricD2 => &self.metric_d2,
+            EvalStage::Inverse => &self.inverse,
+            EvalStage::Christoffel => &self.christoffel,
+            EvalStage::Curvature => &self.curvature,
+            EvalStage::Effort => &self.effort,
+        }
+    }
+
     /// Instruction statistics per derived quantity.
     pub fn stats(&self) -> BTreeMap<String, TapeStats> {
         self.stages()
@@ -419,8 +448,9 @@ impl DerivedGeometry {
             .collect()
     }
 
-    /// Evaluate with the tape interpreter, exactly as the emitted `eval` does: the oracle for the
-    /// emitted code. Returns every field (fields above `level` stay zero).
+    /// Evaluate with the tape interpreter, exactly as the emitted `eval` does — the stages of
+    /// [`Level::stages`] with the contract's checks after each ([`checked_fields`]) — the oracle
+    /// for the emitted code. Returns every field (fields above `level` stay zero).
     pub fn interpret(&self, r: &[f64], level: Level) -> Result<Store, InterpretError> {
         let n = self.n;
         if r.len() != n {
@@ -432,53 +462,15 @@ impl DerivedGeometry {
         let mut store = Store::new(n);
         store.field_mut(Field::Shape).copy_from_slice(r);
         let mut scratch = Vec::new();
-        let first = match level {
-            Level::Metric => &self.metric,
-            Level::Christoffel => &self.metric_d1,
-            Level::Curvature | Level::Effort => &self.metric_d2,
-        };
-        first.interpret(n, &mut store, &mut scratch);
-        let finite = |s: &Store, f: Field| s.field(f).iter().all(|x| x.is_finite());
-        if !finite(&store, Field::G) || !finite(&store, Field::Dg) || !finite(&store, Field::Ddg) {
-            return Err(InterpretError::NonFinite { quantity: "metric" });
-        }
-        self.inverse.interpret(n, &mut store, &mut scratch);
-        for (pivot, &value) in store.field(Field::Pivot).iter().enumerate() {
-            if value.is_nan() {
-                return Err(InterpretError::NonFinite { quantity: "metric" });
+        for &stage in level.stages() {
+            self.stage(stage).interpret(n, &mut store, &mut scratch);
+            if stage.checks_pivots() {
+                check_pivots(store.field(Field::Pivot).iter().copied())?;
             }
-            if value <= 0.0 {
-                return Err(InterpretError::NotPositiveDefinite { pivot, value });
-            }
-        }
-        if !finite(&store, Field::GInv) {
-            return Err(InterpretError::NonFinite {
-                quantity: "metric inverse",
-            });
-        }
-        if level >= Level::Christoffel {
-            self.christoffel.interpret(n, &mut store, &mut scratch);
-            if !finite(&store, Field::Christoffel) {
-                return Err(InterpretError::NonFinite {
-                    quantity: "Christoffel symbols",
-                });
-            }
-        }
-        if level >= Level::Curvature {
-            self.curvature.interpret(n, &mut store, &mut scratch);
-            if !finite(&store, Field::Riemann) {
-                return Err(InterpretError::NonFinite {
-                    quantity: "Riemann tensor",
-                });
-            }
-        }
-        if level >= Level::Effort {
-            self.effort.interpret(n, &mut store, &mut scratch);
-            if !finite(&store, Field::HInv) || !finite(&store, Field::NablaHInv) {
-                return Err(InterpretError::NonFinite {
-                    quantity: "effort metric",
-                });
-            }
+            let values = checked_fields(stage)
+                .iter()
+                .flat_map(|&f| store.field(f).iter().copied());
+            check_finite(stage, values)?;
         }
         Ok(store)
     }

@@ -1,5 +1,7 @@
 //! Typed errors of spec loading: every variant names the file, the key and what was expected.
 
+use gaitspline_vocab::diagnostics::location as at;
+
 /// Why a swimmer spec was rejected.
 ///
 /// Every variant carries the `origin` (the file name, or whatever the caller passed as origin),
@@ -63,13 +65,6 @@ pub enum SpecError {
         /// What it holds.
         got: String,
     },
-}
-
-fn at(origin: &str, line: Option<usize>) -> String {
-    match line {
-        Some(l) => format!("{origin}:{l}"),
-        None => origin.to_string(),
-    }
 }
 
 impl SpecError {

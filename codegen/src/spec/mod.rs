@@ -24,11 +24,9 @@
 //! ```
 
 mod error;
-mod locate;
 mod raw;
 mod validate;
 
-use std::fmt;
 use std::path::Path;
 
 pub use error::SpecError;
@@ -69,32 +67,9 @@ pub struct Body {
     pub base_frame: BaseFrame,
 }
 
-/// Choice of the base (body) frame; see `docs/physics.md` §1.3.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-pub enum BaseFrame {
-    /// Middle link (odd N), or the middle joint bisecting the two middle links (even N).
-    Center,
-    /// Link 1.
-    Tail,
-    /// Link N.
-    Head,
-    /// Length-weighted mean of link centres and of link angles.
-    ComMean,
-    /// Link k (1-based, 1..=N).
-    Link(usize),
-}
-
-impl fmt::Display for BaseFrame {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            BaseFrame::Center => f.write_str("center"),
-            BaseFrame::Tail => f.write_str("tail"),
-            BaseFrame::Head => f.write_str("head"),
-            BaseFrame::ComMean => f.write_str("com-mean"),
-            BaseFrame::Link(k) => write!(f, "{k}"),
-        }
-    }
-}
+// The base (body) frame and the fluid model's kind are the vocabulary shared with the solver
+// (`gaitspline-vocab`); `BaseFrame::from_name` / `from_index` are what `body.base_frame` accepts.
+pub use gaitspline_vocab::{BaseFrame, Fluid, SystemMeta};
 
 /// The fluid model.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -116,12 +91,17 @@ pub enum FluidSpec {
 }
 
 impl FluidSpec {
+    /// The fluid model, without its parameters.
+    pub fn fluid(&self) -> Fluid {
+        match self {
+            FluidSpec::Viscous { .. } => Fluid::Viscous,
+            FluidSpec::Perfect { .. } => Fluid::Perfect,
+        }
+    }
+
     /// `"viscous"` or `"perfect"`, as in the spec.
     pub fn model_name(&self) -> &'static str {
-        match self {
-            FluidSpec::Viscous { .. } => "viscous",
-            FluidSpec::Perfect { .. } => "perfect",
-        }
+        self.fluid().name()
     }
 }
 
@@ -159,6 +139,20 @@ impl Spec {
     /// The name in UpperCamelCase, for generated types: `three_link_perfect` → `ThreeLinkPerfect`.
     pub fn type_name(&self) -> String {
         camel_case(&self.name)
+    }
+
+    /// The system's metadata, as the solver and the command line know it (and as the generated
+    /// registry lists it for a bundled spec).
+    pub fn meta(&self) -> SystemMeta {
+        SystemMeta {
+            name: self.name.clone(),
+            links: self.body.links,
+            fluid: self.fluid.fluid(),
+            link_lengths: self.body.link_lengths.clone(),
+            aspect_ratio: self.body.aspect_ratio,
+            base_frame: self.body.base_frame,
+            joint_limits: self.actuation.joint_limits.clone(),
+        }
     }
 }
 

@@ -1,10 +1,11 @@
-//! The serde image of the TOML format (`deny_unknown_fields` everywhere) and the translation of
-//! serde/TOML errors into [`SpecError`]s that name key, line and expectation.
+//! The serde image of the TOML format (`deny_unknown_fields` everywhere) and what each key must
+//! hold, in words; the translation of serde/TOML errors into [`SpecError`]s that name key, line
+//! and expectation is the shared one of `gaitspline_vocab::diagnostics`.
 
+use gaitspline_vocab::diagnostics::{self, TomlError, UNKNOWN_EXPECTATION};
 use serde::Deserialize;
 
 use super::error::SpecError;
-use super::locate::{line_col, path_at};
 
 /// The whole file.
 #[derive(Debug, Deserialize)]
@@ -69,108 +70,53 @@ pub(crate) fn expectation(path: &str) -> &'static str {
         "actuation" => "a table [actuation] with optional cometric and joint_limits",
         "actuation.cometric" => "\"identity\" or an (N-1)x(N-1) symmetric positive definite matrix (array of rows)",
         "actuation.joint_limits" => "[lo, hi] for all joints, or one [lo, hi] pair per joint, with finite lo < hi",
-        _ => "a valid value",
-    }
-}
-
-fn join(path: &str, key: &str) -> String {
-    if path.is_empty() {
-        key.to_string()
-    } else {
-        format!("{path}.{key}")
-    }
-}
-
-/// Make serde's type names readable.
-fn humanize(expected: &str) -> String {
-    match expected.trim() {
-        "usize" | "u64" | "i64" | "u32" | "i32" => "an integer".to_string(),
-        "f64" | "f32" => "a number".to_string(),
-        other => other.to_string(),
+        _ => UNKNOWN_EXPECTATION,
     }
 }
 
 /// Parse `src` into the raw serde image, translating every failure into a [`SpecError`].
 pub(crate) fn parse(src: &str, origin: &str) -> Result<RawSpec, SpecError> {
-    // Syntax first, so that semantic errors below can rely on a well-formed document.
-    if let Err(e) = src.parse::<toml::Table>() {
-        let (line, column) = e.span().map_or((1, 1), |s| line_col(src, s.start));
-        return Err(SpecError::Syntax {
-            origin: origin.to_string(),
-            line,
-            column,
-            message: e.message().trim().lines().collect::<Vec<_>>().join("; "),
-        });
-    }
-    toml::from_str::<RawSpec>(src).map_err(|e| translate(src, origin, &e))
-}
-
-fn translate(src: &str, origin: &str, e: &toml::de::Error) -> SpecError {
-    let msg = e.message().trim();
-    let span = e.span();
-    let at_path = span.as_ref().map(|s| path_at(src, s)).unwrap_or_default();
-    let line = span.as_ref().map(|s| line_col(src, s.start).0);
-    let origin = origin.to_string();
-    if let Some(rest) = msg.strip_prefix("unknown field `") {
-        let (field, tail) = rest.split_once('`').unwrap_or((rest, ""));
-        // The span may be the key itself or the enclosing table; make the path end in the key.
-        let key = if at_path == field || at_path.ends_with(&format!(".{field}")) {
-            at_path
-        } else {
-            join(&at_path, field)
-        };
-        let allowed = tail.trim_start_matches(',').trim();
-        let allowed = allowed.strip_prefix("expected ").unwrap_or(allowed);
-        let allowed = if allowed.contains("there are no fields") || allowed.is_empty() {
-            "no keys here".to_string()
-        } else {
-            allowed.to_string()
-        };
-        let line = super::locate::line_of_path(src, &key).or(line);
-        return SpecError::UnknownKey {
-            origin,
-            line,
-            key,
-            expected: allowed,
-        };
-    }
-    if let Some(rest) = msg.strip_prefix("missing field `") {
-        let field = rest.split('`').next().unwrap_or(rest);
-        let key = join(&at_path, field);
-        return SpecError::MissingKey {
-            origin,
-            expected: expectation(&key).to_string(),
-            key,
-        };
-    }
-    for prefix in ["invalid type: ", "invalid value: ", "invalid length "] {
-        if let Some(rest) = msg.strip_prefix(prefix) {
-            let (got, exp) = rest.rsplit_once(", expected ").unwrap_or((rest, ""));
-            let known = expectation(&at_path);
-            let expected = if known == "a valid value" {
-                humanize(exp)
-            } else {
-                known.to_string()
-            };
-            let got = if prefix == "invalid length " {
-                format!("length {got}")
-            } else {
-                got.to_string()
-            };
-            return SpecError::Invalid {
+    diagnostics::parse(src, expectation).map_err(|e| {
+        let origin = origin.to_string();
+        match e {
+            TomlError::Syntax {
+                line,
+                column,
+                message,
+            } => SpecError::Syntax {
                 origin,
                 line,
-                key: at_path,
+                column,
+                message,
+            },
+            TomlError::UnknownKey {
+                line,
+                key,
+                expected,
+            } => SpecError::UnknownKey {
+                origin,
+                line,
+                key,
+                expected,
+            },
+            // A spec's missing-key message names no line (the gaits file's names its table's).
+            TomlError::MissingKey { key, expected, .. } => SpecError::MissingKey {
+                origin,
+                key,
+                expected,
+            },
+            TomlError::Invalid {
+                line,
+                key,
                 expected,
                 got,
-            };
+            } => SpecError::Invalid {
+                origin,
+                line,
+                key,
+                expected,
+                got,
+            },
         }
-    }
-    SpecError::Invalid {
-        origin,
-        line,
-        expected: expectation(&at_path).to_string(),
-        key: at_path,
-        got: msg.to_string(),
-    }
+    })
 }

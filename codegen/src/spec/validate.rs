@@ -1,6 +1,7 @@
 //! Semantic validation: raw serde image → [`Spec`].
 
-use super::locate::line_of_path;
+use gaitspline_vocab::diagnostics::SourceIndex;
+
 use super::raw::{expectation, RawActuation, RawBody, RawFluid, RawSpec};
 use super::{camel_case, Actuation, BaseFrame, Body, FluidSpec, Spec, SpecError, MAX_LINKS};
 
@@ -27,7 +28,7 @@ impl Cx<'_> {
     fn invalid_with(&self, key: &str, expected: &str, got: impl Into<String>) -> SpecError {
         SpecError::Invalid {
             origin: self.origin.to_string(),
-            line: line_of_path(self.src, key),
+            line: SourceIndex::new(self.src).line_of(key),
             key: key.to_string(),
             expected: expected.to_string(),
             got: got.into(),
@@ -45,7 +46,7 @@ impl Cx<'_> {
     fn unknown(&self, key: &str, expected: String) -> SpecError {
         SpecError::UnknownKey {
             origin: self.origin.to_string(),
-            line: line_of_path(self.src, key),
+            line: SourceIndex::new(self.src).line_of(key),
             key: key.to_string(),
             expected,
         }
@@ -140,20 +141,13 @@ fn base_frame(cx: &Cx<'_>, v: &toml::Value, links: usize) -> Result<BaseFrame, S
     let key = "body.base_frame";
     let expected =
         format!("\"center\", \"tail\", \"head\", \"com-mean\" or a link index 1..={links}");
+    let invalid = |got: String| cx.invalid_with(key, &expected, got);
     match v {
-        toml::Value::String(s) => match s.as_str() {
-            "center" => Ok(BaseFrame::Center),
-            "tail" => Ok(BaseFrame::Tail),
-            "head" => Ok(BaseFrame::Head),
-            "com-mean" => Ok(BaseFrame::ComMean),
-            _ => Err(cx.invalid_with(key, &expected, format!("{s:?}"))),
-        },
-        toml::Value::Integer(k) => usize::try_from(*k)
-            .ok()
-            .filter(|k| (1..=links).contains(k))
-            .map(BaseFrame::Link)
-            .ok_or_else(|| cx.invalid_with(key, &expected, k.to_string())),
-        other => Err(cx.invalid_with(key, &expected, describe(other))),
+        toml::Value::String(s) => BaseFrame::from_name(s).ok_or_else(|| invalid(format!("{s:?}"))),
+        toml::Value::Integer(k) => {
+            BaseFrame::from_index(*k, links).ok_or_else(|| invalid(k.to_string()))
+        }
+        other => Err(invalid(describe(other))),
     }
 }
 
