@@ -2,10 +2,11 @@
 //!
 //! The generated crate covers the bundled swimmers with emitted straight-line Rust; a spec file
 //! given on the command line is derived at run time instead. This module runs the derivation's
-//! stages exactly as the emitted `eval` does — the shape tape (`r ↦ g`, `(g, ∂g)` or
-//! `(g, ∂g, ∂²g)` by level), then the inverse with its pivots, Γ, R and h*, ∇h* — through
-//! codegen's linked interpreter ([`Linked`]), generically over [`Scalar`] so that dual numbers
-//! flow through them as through emitted code.
+//! stages exactly as the emitted `eval` does, by the one evaluation contract
+//! ([`gaitspline_vocab::contract`]: the stages of [`Level::stages`] — the shape tape (`r ↦ g`,
+//! `(g, ∂g)` or `(g, ∂g, ∂²g)` by level), then the inverse with its pivots, Γ, R and h*, ∇h* —
+//! with its checks after each) — through codegen's linked interpreter ([`Linked`]),
+//! generically over [`Scalar`] so that dual numbers flow through them as through emitted code.
 //!
 //! Everything that can be decided once is decided in [`TapeGeometry::new`]: each tape is
 //! validated (a malformed tape is a [`TapeGeometryError`], never a silent zero) and linked into
@@ -21,8 +22,11 @@
 //! scalar type, and the fixed-size `f64` one) and reuses them.
 
 use gaitspline_codegen::cas::{Linked, Linker, Reg, TapeArithmetic, TapeError, F64_REGISTERS};
-use gaitspline_codegen::geometry::{DerivedGeometry, Field, Slot, Stage};
+use gaitspline_codegen::geometry::{
+    checked_fields, DerivedGeometry, EvalStage, Field, Slot, Stage,
+};
 use gaitspline_solver::{Fluid, Geometry, GeometryError, GeometryJet, Level, Scalar, SystemInfo};
+use gaitspline_vocab::{check_finite, check_pivots};
 use std::any::Any;
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -153,6 +157,20 @@ enum JetField {
 }
 
 impl JetField {
+    /// The jet field that `f` is, if it is one (the derivatives ∂g, ∂²g and the pivots are
+    /// internal to the evaluation).
+    fn of(f: Field) -> Option<Self> {
+        match f {
+            Field::G => Some(JetField::G),
+            Field::GInv => Some(JetField::GInv),
+            Field::Christoffel => Some(JetField::Christoffel),
+            Field::Riemann => Some(JetField::Riemann),
+            Field::HInv => Some(JetField::HInv),
+            Field::NablaHInv => Some(JetField::NablaHInv),
+            Field::Shape | Field::Pivot | Field::Dg | Field::Ddg | Field::Connection => None,
+        }
+    }
+
     fn field(self) -> Field {
         match self {
             JetField::G => Field::G,
@@ -188,13 +206,14 @@ struct Read {
     negate: bool,
 }
 
-/// One program segment (a stage) and the emitted code's check after it.
+/// One program segment (a stage) and the contract's checks after it.
 #[derive(Clone, Debug, PartialEq)]
 struct Step {
     segment: usize,
-    /// Registers that must be finite, else [`GeometryError::NonFinite`] naming `quantity`.
+    stage: EvalStage,
+    /// Registers that must be finite ([`checked_fields`]), else [`GeometryError::NonFinite`]
+    /// naming the stage's quantity.
     finite: Vec<u32>,
-    quantity: &'static str,
     /// After the inverse: the metric's pivots, checked before `finite`.
     pivots: Vec<u32>,
 }
@@ -213,9 +232,32 @@ type Slots = HashMap<(Field, usize), (Reg, bool)>;
 #[derive(Clone)]
 struct StepDraft {
     segment: usize,
+    stage: EvalStage,
     finite: Vec<Reg>,
-    quantity: &'static str,
     pivots: Vec<Reg>,
+}
+
+/// The order in which the levels are linked. Each continues the segments and slots of the
+/// longest level linked before it whose stages begin its own ([`Level::stages`]): Effort those
+/// of Curvature, Induced those of Christoffel, so no stage is linked twice for them.
+const LINK_ORDER: [Level; 5] = [
+    Level::Metric,
+    Level::Christoffel,
+    Level::Curvature,
+    Level::Effort,
+    Level::Induced,
+];
+
+/// Where a level's [`Plan`] sits in [`TapeGeometry`]'s `levels` (the order of [`Level::ALL`]).
+#[inline]
+const fn plan_index(level: Level) -> usize {
+    match level {
+        Level::Metric => 0,
+        Level::Christoffel => 1,
+        Level::Induced => 2,
+        Level::Curvature => 3,
+        Level::Effort => 4,
+    }
 }
 
 /// A swimmer geometry derived at run time from a spec, evaluated by interpreting its tapes.
@@ -357,80 +399,47 @@ impl<const N: usize> TapeGeometry<N> {
             base.insert((Field::Shape, k), (r, false));
         }
 
-        // Levels Metric, Christoffel, Curvature; Effort continues Curvature's slots, Induced
-        // Christoffel's.
-        let mut drafts: Vec<(Vec<StepDraft>, Slots)> = Vec::new();
-        for (level, first) in [
-            (Level::Metric, &derived.metric),
-            (Level::Christoffel, &derived.metric_d1),
-            (Level::Curvature, &derived.metric_d2),
-        ] {
-            let mut slots = base.clone();
-            let mut steps = Vec::new();
-            let finite = link_stage(&mut lk, first, N, &mut slots)?;
-            steps.push(StepDraft {
-                segment: lk.mark(),
-                finite,
-                quantity: "metric",
-                pivots: Vec::new(),
-            });
-            link_stage(&mut lk, &derived.inverse, N, &mut slots)?;
-            let pivots = (0..N)
-                .map(|k| slots.get(&(Field::Pivot, k)).map(|&(r, _)| r))
-                .collect::<Option<Vec<_>>>()
-                .ok_or_else(|| TapeGeometryError::Layout {
-                    stage: derived.inverse.name,
-                    detail: format!("the inverse does not write all {N} pivots"),
-                })?;
-            steps.push(StepDraft {
-                segment: lk.mark(),
-                finite: reads_of(&slots, Field::GInv, N)
-                    .into_iter()
+        // Each level runs the stages of the evaluation contract, `Level::stages`, with the
+        // contract's checks after each.
+        let mut linked: Vec<(Level, Vec<StepDraft>, Slots)> = Vec::new();
+        for level in LINK_ORDER {
+            let stages = level.stages();
+            let (mut steps, mut slots, done) = linked
+                .iter()
+                .filter(|(l, ..)| stages.starts_with(l.stages()))
+                .max_by_key(|(l, ..)| l.stages().len())
+                .map_or_else(
+                    || (Vec::new(), base.clone(), 0),
+                    |(l, steps, slots)| (steps.clone(), slots.clone(), l.stages().len()),
+                );
+            for &stage in &stages[done..] {
+                let tape = derived.stage(stage);
+                link_stage(&mut lk, tape, N, &mut slots)?;
+                let pivots = if stage.checks_pivots() {
+                    (0..N)
+                        .map(|k| slots.get(&(Field::Pivot, k)).map(|&(r, _)| r))
+                        .collect::<Option<Vec<_>>>()
+                        .ok_or_else(|| TapeGeometryError::Layout {
+                            stage: tape.name,
+                            detail: format!("the inverse does not write all {N} pivots"),
+                        })?
+                } else {
+                    Vec::new()
+                };
+                let finite = checked_fields(stage)
+                    .iter()
+                    .flat_map(|&f| reads_of(&slots, f, N))
                     .map(|(_, r, _)| r)
-                    .collect(),
-                quantity: "metric inverse",
-                pivots,
-            });
-            if level.has_christoffel() {
-                let finite = link_stage(&mut lk, &derived.christoffel, N, &mut slots)?;
+                    .collect();
                 steps.push(StepDraft {
                     segment: lk.mark(),
+                    stage,
                     finite,
-                    quantity: "Christoffel symbols",
-                    pivots: Vec::new(),
+                    pivots,
                 });
             }
-            if level.has_curvature() {
-                let finite = link_stage(&mut lk, &derived.curvature, N, &mut slots)?;
-                steps.push(StepDraft {
-                    segment: lk.mark(),
-                    finite,
-                    quantity: "Riemann tensor",
-                    pivots: Vec::new(),
-                });
-            }
-            drafts.push((steps, slots));
+            linked.push((level, steps, slots));
         }
-        let (curvature_steps, curvature_slots) =
-            drafts.pop().ok_or(TapeGeometryError::Dimension {
-                derived: derived.n,
-                expected: N,
-            })?;
-        // the effort stage continuing a level's steps and slots
-        let mut with_effort = |(mut steps, mut slots): (Vec<StepDraft>, Slots)| {
-            let finite = link_stage(&mut lk, &derived.effort, N, &mut slots)?;
-            steps.push(StepDraft {
-                segment: lk.mark(),
-                finite,
-                quantity: "effort metric",
-                pivots: Vec::new(),
-            });
-            Ok::<_, TapeGeometryError>((steps, slots))
-        };
-        let effort = with_effort((curvature_steps.clone(), curvature_slots.clone()))?;
-        // Induced continues Christoffel's slots: the effort stage reads g⁻¹, ∂g and Γ only
-        let induced = with_effort(drafts[1].clone())?;
-        drafts.extend([(curvature_steps, curvature_slots), effort, induced]);
 
         let mut conn_slots = base;
         link_stage(&mut lk, &derived.connection, N, &mut conn_slots)?;
@@ -439,45 +448,31 @@ impl<const N: usize> TapeGeometry<N> {
 
         let program = lk.finish();
         let ix = |r: Reg| program.index(r) as u32;
-        let fields: [&[JetField]; 5] = [
-            &[JetField::G, JetField::GInv],
-            &[JetField::G, JetField::GInv, JetField::Christoffel],
-            &[
-                JetField::G,
-                JetField::GInv,
-                JetField::Christoffel,
-                JetField::Riemann,
-            ],
-            &[
-                JetField::G,
-                JetField::GInv,
-                JetField::Christoffel,
-                JetField::Riemann,
-                JetField::HInv,
-                JetField::NablaHInv,
-            ],
-            &[
-                JetField::G,
-                JetField::GInv,
-                JetField::Christoffel,
-                JetField::HInv,
-                JetField::NablaHInv,
-            ],
-        ];
         let mut levels: [Plan; 5] = Default::default();
-        for ((plan, (steps, slots)), fields) in levels.iter_mut().zip(&drafts).zip(fields) {
+        for (level, steps, slots) in &linked {
+            let plan = &mut levels[plan_index(*level)];
             plan.steps = steps
                 .iter()
-                .map(|s| Step {
-                    segment: s.segment,
-                    finite: s.finite.iter().map(|&r| ix(r)).collect(),
-                    quantity: s.quantity,
-                    pivots: s.pivots.iter().map(|&r| ix(r)).collect(),
+                .map(|s| {
+                    // the same register may hold several entries (symmetric ones, zeros)
+                    let mut finite: Vec<u32> = s.finite.iter().map(|&r| ix(r)).collect();
+                    finite.sort_unstable();
+                    finite.dedup();
+                    Step {
+                        segment: s.segment,
+                        stage: s.stage,
+                        finite,
+                        pivots: s.pivots.iter().map(|&r| ix(r)).collect(),
+                    }
                 })
                 .collect();
-            plan.reads = fields
+            // the jet fields among the checked ones: what the level fills in
+            plan.reads = level
+                .stages()
                 .iter()
-                .map(|&f| {
+                .flat_map(|&s| checked_fields(s))
+                .filter_map(|&f| JetField::of(f))
+                .map(|f| {
                     let reads = reads_of(slots, f.field(), N)
                         .into_iter()
                         .map(|(index, r, negate)| Read {
@@ -522,7 +517,8 @@ impl<const N: usize> TapeGeometry<N> {
     }
 
     /// Run `plan` on the shape `r` in `regs` (constants loaded), each segment by `run`, with
-    /// the emitted code's checks between stages, and read the results into `out`.
+    /// the contract's checks between stages (as the emitted code has them), and read the
+    /// results into `out`.
     fn run_plan<S: Scalar>(
         &self,
         plan: &Plan,
@@ -537,34 +533,15 @@ impl<const N: usize> TapeGeometry<N> {
             }
         }
         let get = |regs: &[S], k: u32| regs.get(k as usize).copied();
+        let value = |regs: &[S], k: u32| get(regs, k).map_or(f64::NAN, |v| v.re());
         for step in &plan.steps {
             // The buffers were sized for this program, so running cannot fail; NaN-like
             // failure is reported rather than stale numbers passed on.
             run(step.segment, regs).map_err(|_| GeometryError::NonFinite {
-                quantity: step.quantity,
+                quantity: step.stage.quantity(),
             })?;
-            for (pivot, &p) in step.pivots.iter().enumerate() {
-                let value = get(regs, p).map_or(f64::NAN, |v| v.re());
-                if value.is_nan() {
-                    return Err(GeometryError::NonFinite { quantity: "metric" });
-                }
-                if value <= 0.0 {
-                    return Err(GeometryError::NotPositiveDefinite {
-                        which: "metric",
-                        pivot,
-                        value,
-                    });
-                }
-            }
-            if !step
-                .finite
-                .iter()
-                .all(|&k| get(regs, k).is_some_and(|v| v.re().is_finite()))
-            {
-                return Err(GeometryError::NonFinite {
-                    quantity: step.quantity,
-                });
-            }
+            check_pivots(step.pivots.iter().map(|&p| value(regs, p)))?;
+            check_finite(step.stage, step.finite.iter().map(|&k| value(regs, k)))?;
         }
         for (field, reads) in &plan.reads {
             read_out(reads, regs, field.slice(out));
@@ -597,13 +574,7 @@ impl<const N: usize> Geometry<N> for TapeGeometry<N> {
         if !r.iter().all(|x| x.re().is_finite()) {
             return Err(GeometryError::NonFinite { quantity: "shape" });
         }
-        let plan = &self.levels[match level {
-            Level::Metric => 0,
-            Level::Christoffel => 1,
-            Level::Curvature => 2,
-            Level::Effort => 3,
-            Level::Induced => 4,
-        }];
+        let plan = &self.levels[plan_index(level)];
         if S::LANES != usize::MAX && S::LANES > N {
             // a dual wider than the shape: its Jacobian in `Dual<N>`, then the chain rule
             return gaitspline_solver::eval_by_jacobian::<S, N, N>(r, level, out, |x, l, o| {
