@@ -2,6 +2,7 @@
 
 use crate::cli::CodegenStatsArgs;
 use crate::error::CliError;
+use crate::json::{write_json, JsonOut};
 use crate::systems::{derive_spec, load_spec};
 use gaitspline_codegen::cas::TapeStats;
 use serde::Serialize;
@@ -52,12 +53,7 @@ pub fn stats(args: &CodegenStatsArgs) -> Result<CodegenStats, CliError> {
 pub fn run(args: &CodegenStatsArgs) -> Result<(), CliError> {
     let s = stats(args)?;
     if args.json {
-        let text = serde_json::to_string_pretty(&s).map_err(|e| CliError::Serialize {
-            what: "codegen statistics".into(),
-            message: e.to_string(),
-        })?;
-        println!("{text}");
-        return Ok(());
+        return write_json(JsonOut::Stdout, "codegen statistics", &s);
     }
     println!(
         "{} ({} links): derived in {:.3} s, inverse by {} (candidates: {})",

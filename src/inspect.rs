@@ -4,6 +4,7 @@
 
 use crate::cli::InspectArgs;
 use crate::error::{parse_number_list, CliError};
+use crate::json::{write_json, JsonOut, SCHEMA_VERSION};
 use crate::systems::{derive_spec, load_spec};
 use gaitspline_codegen::geometry::{Field, Level};
 use gaitspline_codegen::physics;
@@ -12,7 +13,7 @@ use serde::Serialize;
 /// Everything `inspect` reports.
 #[derive(Clone, Debug, Serialize)]
 pub struct Inspection {
-    /// The format's version ([`crate::transition_cmd::SCHEMA_VERSION`]).
+    /// The format's version ([`SCHEMA_VERSION`]).
     pub schema_version: u32,
     /// The spec's name.
     pub system: String,
@@ -79,7 +80,7 @@ pub fn inspect(args: &InspectArgs) -> Result<Inspection, CliError> {
         .map(|t| t.chunks(n * n).map(|m| nest2(m, n)).collect())
         .collect();
     Ok(Inspection {
-        schema_version: crate::transition_cmd::SCHEMA_VERSION,
+        schema_version: SCHEMA_VERSION,
         system: spec.name.clone(),
         shape: shape.clone(),
         connection,
@@ -129,11 +130,7 @@ pub fn render_text(i: &Inspection) -> String {
 pub fn run(args: &InspectArgs) -> Result<(), CliError> {
     let i = inspect(args)?;
     if args.json {
-        let text = serde_json::to_string_pretty(&i).map_err(|e| CliError::Serialize {
-            what: "inspection".into(),
-            message: e.to_string(),
-        })?;
-        println!("{text}");
+        write_json(JsonOut::Stdout, "inspection", &i)?;
     } else {
         print!("{}", render_text(&i));
     }

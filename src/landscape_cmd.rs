@@ -4,8 +4,9 @@
 use crate::cli::LandscapeArgs;
 use crate::demo::landscape_fig::{write_landscape, LandscapePicture, OptimumMark};
 use crate::error::CliError;
+use crate::json::{write_json, JsonOut, SCHEMA_VERSION};
 use crate::systems::{visit_selected, Bundled, SystemMeta, SystemVisitor};
-use crate::transition_cmd::{gait, gaits_for, load_gaits, solver_cost, SCHEMA_VERSION};
+use crate::transition_cmd::{gait, gaits_for, load_gaits, solver_cost};
 use gaitspline_solver::transition::{
     solve_transition_lanes, Landscape, LocalOptimum, Transition, TransitionOptions,
 };
@@ -120,12 +121,8 @@ impl SystemVisitor for Draw<'_> {
             landscape: tr.landscape.clone().unwrap_or_default(),
             local_optima: tr.local_optima.clone(),
         };
-        let json = serde_json::to_vec_pretty(&report).map_err(|e| CliError::Serialize {
-            what: "landscape".into(),
-            message: e.to_string(),
-        })?;
         let json_path = a.out.join(format!("{stem}.json"));
-        crate::atomic::write_atomic(&json_path, &json)?;
+        write_json(JsonOut::File(&json_path), "landscape", &report)?;
         println!(
             "{}: {} local optima; wrote {}, {}, {}",
             meta.name,

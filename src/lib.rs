@@ -27,6 +27,8 @@ pub mod error;
 #[cfg(feature = "cli")]
 pub mod inspect;
 #[cfg(feature = "cli")]
+pub mod json;
+#[cfg(feature = "cli")]
 pub mod landscape_cmd;
 #[cfg(feature = "cli")]
 pub mod systems;

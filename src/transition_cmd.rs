@@ -2,6 +2,7 @@
 
 use crate::cli::{CostKind, FormulationArg, SearchArg, TransitionArgs};
 use crate::error::CliError;
+use crate::json::{write_json, JsonOut};
 use crate::systems::{visit_selected, Bundled, SystemMeta, SystemVisitor};
 use gaitspline_solver::scenario::transition_poses;
 use gaitspline_solver::transition::{
@@ -39,15 +40,9 @@ pub fn solver_search(s: SearchArg) -> Search {
     }
 }
 
-/// The version of the JSON formats written by `inspect --json`, `transition --json`,
-/// `landscape` and the demo (see `docs/formats.md` and the schemas in `docs/schemas/`).
-///
-/// 3: `inspect --json`, the demo's `summary.json` and its per-transition files carry the
-/// version too, and `summary.json` names the formulation as the command line does
-/// (`well-posed` / `paper`).
-///
-/// 4: the demo's `summary.json` names the swimmers' number of links (`links`, `demo --links`).
-pub const SCHEMA_VERSION: u32 = 4;
+/// The version of the JSON formats, kept at this path for code written before it moved to
+/// [`crate::json`].
+pub use crate::json::SCHEMA_VERSION;
 
 /// `"converged"` or `"not_converged"`, and the reason in words.
 pub fn status_of(t: &Transition) -> (&'static str, Option<String>) {
@@ -374,11 +369,7 @@ pub fn solve<B: Bundled>(args: &TransitionArgs) -> Result<TransitionReport, CliE
 pub fn run<B: Bundled>(args: &TransitionArgs) -> Result<(), CliError> {
     let rep = solve::<B>(args)?;
     if args.json {
-        let text = serde_json::to_string_pretty(&rep).map_err(|e| CliError::Serialize {
-            what: "transition".into(),
-            message: e.to_string(),
-        })?;
-        println!("{text}");
+        write_json(JsonOut::Stdout, "transition", &rep)?;
     } else {
         println!(
             "{} {} transition {} -> {} from phase {:.4}: {}{}",

@@ -692,7 +692,7 @@ pub fn run_demo<B: Bundled>(args: &DemoArgs) -> Result<Summary, CliError> {
     }
     let records: Vec<_> = owned.iter().map(|f| f.record.clone()).collect();
     let summary = Summary {
-        schema_version: crate::transition_cmd::SCHEMA_VERSION,
+        schema_version: crate::json::SCHEMA_VERSION,
         links: args.links,
         formulation: args.formulation,
         points: args.points,

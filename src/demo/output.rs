@@ -4,6 +4,7 @@ use crate::atomic::write_atomic;
 use crate::cli::{CostKind, FormulationArg};
 use crate::demo::sweep::{method_label, Record, TransitionFile};
 use crate::error::CliError;
+use crate::json::{write_json, JsonOut};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -35,7 +36,7 @@ pub struct TableRow {
 /// The whole summary.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
-    /// The format's version ([`crate::transition_cmd::SCHEMA_VERSION`]).
+    /// The format's version ([`crate::json::SCHEMA_VERSION`]).
     pub schema_version: u32,
     /// Number of links of the swimmers (`--links`).
     pub links: usize,
@@ -198,13 +199,6 @@ pub fn summary_csv(records: &[Record]) -> String {
     s
 }
 
-fn to_json<T: Serialize>(what: &str, v: &T) -> Result<Vec<u8>, CliError> {
-    serde_json::to_vec_pretty(v).map_err(|e| CliError::Serialize {
-        what: what.to_string(),
-        message: e.to_string(),
-    })
-}
-
 /// The file name of one transition's JSON.
 pub fn transition_file_name(r: &Record) -> String {
     format!("{}_{}_{:02}.json", r.swimmer, r.cost_kind.name(), r.point)
@@ -217,7 +211,7 @@ pub fn write_transitions(dir: &Path, files: &[TransitionFile]) -> Result<Vec<Pat
         .iter()
         .map(|f| {
             let p = sub.join(transition_file_name(&f.record));
-            write_atomic(&p, &to_json("transition", f)?)?;
+            write_json(JsonOut::File(&p), "transition", f)?;
             Ok(p)
         })
         .collect()
@@ -225,7 +219,7 @@ pub fn write_transitions(dir: &Path, files: &[TransitionFile]) -> Result<Vec<Pat
 
 /// Write summary.json and summary.csv.
 pub fn write_summary(dir: &Path, summary: &Summary) -> Result<(), CliError> {
-    write_atomic(&dir.join("summary.json"), &to_json("summary", summary)?)?;
+    write_json(JsonOut::File(&dir.join("summary.json")), "summary", summary)?;
     write_atomic(
         &dir.join("summary.csv"),
         summary_csv(&summary.transitions).as_bytes(),

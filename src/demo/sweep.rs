@@ -185,7 +185,7 @@ pub struct ScenarioSeries {
 /// One transition's file: the record, the boundary data and the sampled trajectories.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct TransitionFile {
-    /// The format's version ([`crate::transition_cmd::SCHEMA_VERSION`]; 0 when read from a file
+    /// The format's version ([`crate::json::SCHEMA_VERSION`]; 0 when read from a file
     /// written before the version was recorded).
     #[serde(default)]
     pub schema_version: u32,
@@ -376,7 +376,7 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
         None => (Vec::new(), None),
     };
     TransitionFile {
-        schema_version: crate::transition_cmd::SCHEMA_VERSION,
+        schema_version: crate::json::SCHEMA_VERSION,
         record,
         gaits: [from.name.clone(), to.name.clone()],
         t0,
