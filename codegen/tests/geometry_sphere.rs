@@ -86,3 +86,44 @@ fn indefinite_metric_reports_the_failing_pivot() {
         other => panic!("expected a failing pivot 1, got {other:?}"),
     }
 }
+
+/// Each level runs exactly the stages of `Level::stages` (the evaluation contract): the jet
+/// fields their checks read are those of the full evaluation, every other one stays zero — the
+/// induced level in particular has h*, ∇h* without R.
+#[test]
+fn every_level_fills_exactly_the_fields_of_its_stages() {
+    use gaitspline_codegen::geometry::{checked_fields, Field, Level};
+    let mut sys = sphere3();
+    let n = sys.n();
+    let geo = sys.derive(&identity(n));
+    let r = [0.7, 1.1, 0.4];
+    let full = geo.interpret(&r, Level::Effort).expect("interpretation");
+    for level in Level::ALL {
+        let st = geo.interpret(&r, level).expect("interpretation");
+        for f in [
+            Field::G,
+            Field::GInv,
+            Field::Christoffel,
+            Field::Riemann,
+            Field::HInv,
+            Field::NablaHInv,
+        ] {
+            let filled = level
+                .stages()
+                .iter()
+                .any(|&s| checked_fields(s).contains(&f));
+            if filled {
+                assert_eq!(st.field(f), full.field(f), "{level:?}: {f:?}");
+            } else {
+                assert!(st.field(f).iter().all(|&x| x == 0.0), "{level:?}: {f:?}");
+            }
+        }
+    }
+    let filled = |level: Level, f: Field| {
+        level
+            .stages()
+            .iter()
+            .any(|&s| checked_fields(s).contains(&f))
+    };
+    assert!(filled(Level::Induced, Field::NablaHInv) && !filled(Level::Induced, Field::Riemann));
+}

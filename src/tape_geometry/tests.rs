@@ -211,3 +211,22 @@ fn behind_the_trait_object_the_tapes_evaluate_what_they_do_directly() {
     same(&tg, &erased, seeded::<2>());
     same(&tg, &erased, seeded::<6>());
 }
+
+#[test]
+fn every_level_has_its_own_plan_with_the_contracts_stages() {
+    for (i, level) in Level::ALL.into_iter().enumerate() {
+        assert_eq!(plan_index(level), i, "{level:?}");
+    }
+    let mut order = LINK_ORDER.to_vec();
+    order.sort_by_key(|&l| plan_index(l));
+    assert_eq!(order, Level::ALL, "every level is linked once");
+    let g = closed_form_by_cas();
+    for level in Level::ALL {
+        let stages: Vec<EvalStage> = g.levels[plan_index(level)]
+            .steps
+            .iter()
+            .map(|s| s.stage)
+            .collect();
+        assert_eq!(stages, level.stages(), "{level:?}");
+    }
+}
