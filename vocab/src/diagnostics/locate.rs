@@ -1,6 +1,7 @@
-//! Where things are in a gaits file: the dotted path of every key and array element
-//! (`gait[1].cos[0][2]`) with its byte span, from `toml_edit`'s span-keeping parse, so that
-//! errors can name a key and its line. Only used once a file has been found faulty.
+//! Where things are in a TOML document: the dotted path of every key and array element
+//! (`body.links`, `gait[1].cos[0][2]`) with its byte span, from `toml_edit`'s span-keeping
+//! parse, so that errors can name a key and its line. Only used once a file has been found
+//! faulty, so it indexes on demand.
 
 use std::ops::Range;
 
@@ -18,16 +19,16 @@ enum Node<'a> {
     Value(&'a Value),
 }
 
-/// The keys and array elements of a document with their spans.
-pub(super) struct Index<'a> {
+/// The keys and array elements of a TOML document with their spans.
+pub struct SourceIndex<'a> {
     src: &'a str,
     entries: Vec<Entry>,
 }
 
-impl<'a> Index<'a> {
+impl<'a> SourceIndex<'a> {
     /// Index `src`; empty when it is not valid TOML. The walk uses an explicit stack, so deep
     /// nesting cannot exhaust the call stack.
-    pub(super) fn new(src: &'a str) -> Self {
+    pub fn new(src: &'a str) -> Self {
         let mut entries = Vec::new();
         if let Ok(doc) = ImDocument::parse(src) {
             let root = doc.as_table();
@@ -48,7 +49,7 @@ impl<'a> Index<'a> {
     }
 
     /// The 1-based line of the value (or else the key) at `path`, if it is in the document.
-    pub(super) fn line_of(&self, path: &str) -> Option<usize> {
+    pub fn line_of(&self, path: &str) -> Option<usize> {
         self.entries
             .iter()
             .find(|e| e.path == path)
@@ -58,7 +59,7 @@ impl<'a> Index<'a> {
 
     /// The dotted path of the innermost key or value whose span contains `span`; `""` (the
     /// top level) when none does.
-    pub(super) fn path_at(&self, span: &Range<usize>) -> String {
+    pub fn path_at(&self, span: &Range<usize>) -> String {
         let mut best: Option<(usize, &str)> = None;
         for e in &self.entries {
             for s in [&e.key_span, &e.value_span].into_iter().flatten() {
@@ -146,7 +147,7 @@ fn walk<'d>(
 
 /// 1-based (line, column) of a byte offset (clamped to the text, rounded down to a character
 /// boundary).
-pub(super) fn line_col(src: &str, offset: usize) -> (usize, usize) {
+pub fn line_col(src: &str, offset: usize) -> (usize, usize) {
     let mut offset = offset.min(src.len());
     while !src.is_char_boundary(offset) {
         offset -= 1;
