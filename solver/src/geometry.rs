@@ -149,7 +149,7 @@ pub enum GeometryError {
 /// connection. `N` is the shape dimension (number of joints).
 ///
 /// A geometry is an immutable description of a system, so it is `Sync`: the direct landscape
-/// evaluates it from two threads at once (`transition::ritz_grid`).
+/// evaluates it from two threads at once (`transition::grid::sweep`).
 pub trait Geometry<const N: usize>: Sync {
     /// Static facts about the system.
     fn info(&self) -> SystemInfo<N>;

@@ -1,298 +1,89 @@
-//! The legacy multistart search ([`Search::Multistart`]), kept for comparison and as the fallback
-//! when no landscape minimum polishes: Hermite-guess multistart, then continuation strategies.
+//! The one adaptive continuation loop: a solution followed in a parameter `s` from 0 (where it
+//! is known) to 1 (the problem asked for).
 //!
-//! Every continuation is one adaptive loop ([`continue_path`]) in a parameter s ∈ [0, 1]:
-//! * the **metric homotopy** (the metric frozen at the start shape, s = 0, to the true one);
-//! * the **cost homotopy** of the effort spline (h = g at s = 0 to h = M g̃ M);
-//! * the **penalty continuation** (c(s) = 16^(1−s) c, from 16 c down to c).
+//! Both of its users are legacy strategies ([`crate::transition::legacy`]): the multistart's
+//! continuations (the metric homotopy, the effort spline's cost homotopy, the penalty
+//! continuation), and the metric-homotopy seed of a node of the shot landscape. They follow
+//! the same rule — a first step of [`FIRST_STEP`], a step that converges grows by
+//! [`GROWTH`], one that fails is halved — and differ in one number only, the smallest step
+//! before a path is abandoned: [`PATH_MIN_STEP`] for a continuation of the multistart (the
+//! last resort of a transition), [`SEED_MIN_STEP`] for a seed (one node among many, which the
+//! landscape's march may reach otherwise).
 
-use super::*;
-use crate::problem::wrap::{EffortBlend, Homotopy};
-use crate::shoot::guess::{ranked_starts, Start};
+/// The first step in `s`.
+pub(crate) const FIRST_STEP: f64 = 0.25;
 
-/// The smallest continuation step before a path is abandoned.
-const MIN_STEP: f64 = 1e-3;
-/// Starts (best-ranked) from which the metric homotopy always runs.
-const HOMOTOPY_ALWAYS: usize = 2;
+/// The factor a converged step grows by.
+const GROWTH: f64 = 1.5;
 
-/// Follow a solution from s = 0 (where `z` solves the problem) to s = 1 with adaptive steps:
-/// a step that converges grows by 1.5, one that fails is halved until it falls below
-/// [`MIN_STEP`]. `solve_at(s, z, last)` solves the problem at parameter s from `z` (polishing
-/// only when `last`). Returns the solution at s = 1, if reached.
-fn continue_path<F>(
-    mut z: Vec<f64>,
+/// The smallest step of a continuation of the multistart before it is abandoned.
+pub(crate) const PATH_MIN_STEP: f64 = 1e-3;
+
+/// The smallest step of a node's metric-homotopy seed before it is abandoned.
+pub(crate) const SEED_MIN_STEP: f64 = 1.0 / 64.0;
+
+/// Follow a path from `s = 0` to `s = 1` with adaptive steps, from a step of `first_step`
+/// until the step falls to `min_step` or below. `step(s, last)` solves the problem at `s` from
+/// the last solution it found (it keeps that itself; `last` is true at `s = 1`) and returns
+/// `Some` when it converged. Returns what `step` returned at `s = 1`, if the path got there.
+///
+/// # Errors
+/// The first error of `step`.
+pub(crate) fn follow<T, E>(
     first_step: f64,
-    att: &mut Attempts,
-    mut solve_at: F,
-) -> Result<Option<(NewtonReport, Method)>, TransitionError>
-where
-    F: FnMut(f64, &[f64], bool) -> Result<(NewtonReport, Method), DimensionMismatch>,
-{
+    min_step: f64,
+    mut step: impl FnMut(f64, bool) -> Result<Option<T>, E>,
+) -> Result<Option<T>, E> {
     let (mut s, mut ds) = (0.0_f64, first_step);
-    while ds > MIN_STEP {
+    while ds > min_step {
         let s_next = (s + ds).min(1.0);
         let last = s_next >= 1.0;
-        let (rep, method) = solve_at(s_next, &z, last)?;
-        att.iterations += rep.iterations;
-        if rep.outcome != Outcome::Converged {
-            ds *= 0.5;
-            continue;
-        }
-        z.clone_from(&rep.z);
-        s = s_next;
-        ds *= 1.5;
-        if last {
-            let mut rep = rep;
-            rep.iterations = 0;
-            return Ok(Some((rep, method)));
+        match step(s_next, last)? {
+            Some(at_end) => {
+                s = s_next;
+                ds *= GROWTH;
+                if last {
+                    return Ok(Some(at_end));
+                }
+            }
+            None => ds *= 0.5,
         }
     }
     Ok(None)
 }
 
-/// Record the end of a continuation path with its objective on the true geometry.
-fn record_path<G: Geometry<N>, const N: usize>(
-    sg: &G,
-    setup: &SplineSetup<'_, N>,
-    att: &mut Attempts,
-    end: Option<(NewtonReport, Method)>,
-    strategy: Strategy,
-    start: usize,
-) -> bool {
-    let Some((rep, method)) = end else {
-        return false;
-    };
-    let obj = setup.objective(sg, &rep.z);
-    att.record(
-        rep,
-        obj,
-        SolveMethod {
-            strategy,
-            iteration: method,
-            start,
-        },
-    );
-    true
-}
+#[cfg(test)]
+mod tests {
+    use super::{follow, FIRST_STEP, PATH_MIN_STEP, SEED_MIN_STEP};
 
-/// The legacy search: Hermite multistart, the metric homotopy from the two best starts, then
-/// (only while nothing converged) the cost homotopy, the fixed-duration and penalty
-/// continuations and the homotopy from the remaining starts.
-pub(super) fn multistart<G: Geometry<N>, const N: usize, const M: usize>(
-    sg: &G,
-    setup: &SplineSetup<'_, N>,
-    att: &mut Attempts,
-) -> Result<(), TransitionError> {
-    let (c, free, to) = (setup.c, setup.opts.fixed_duration, setup.to);
-    let starts = ranked_starts(
-        sg,
-        setup.kind,
-        &setup.x0,
-        &setup.v0,
-        to,
-        c,
-        free,
-        setup.opts.tf_starts,
-        16,
-        (0.05 * to.period, 3.0 * to.period),
-    );
-    for (i, st) in starts.iter().enumerate() {
-        if setup.spent().is_some() {
-            break;
-        }
-        let Some(z0) = setup.shootable_start::<_, M>(sg, st.tf, st.t) else {
-            continue;
-        };
-        att.tried += 1;
-        let (rep, method) = setup.run::<_, M>(sg, c, free, &z0)?;
-        let obj = (rep.outcome == Outcome::Converged)
-            .then(|| setup.objective(sg, &rep.z))
-            .flatten();
-        att.record(
-            rep,
-            obj,
-            SolveMethod {
-                strategy: Strategy::Direct,
-                iteration: method,
-                start: i,
-            },
-        );
+    #[test]
+    fn steps_grow_on_success_and_halve_on_failure() {
+        // a problem that only converges in steps of at most 0.1
+        let mut at = 0.0_f64;
+        let mut tried = Vec::new();
+        let end = follow::<f64, ()>(FIRST_STEP, PATH_MIN_STEP, |s, last| {
+            tried.push(s);
+            if s - at <= 0.1 + 1e-12 {
+                at = s;
+                Ok(Some(if last { 1.0 } else { s }))
+            } else {
+                Ok(None)
+            }
+        });
+        assert_eq!(end, Ok(Some(1.0)));
+        assert!((at - 1.0).abs() < 1e-15);
+        assert!((tried[0] - 0.25).abs() < 1e-15 && (tried[1] - 0.125).abs() < 1e-15);
     }
-    if !setup.opts.continuation {
-        return Ok(());
-    }
-    homotopy::<_, N, M>(sg, setup, &starts, 0..HOMOTOPY_ALWAYS, false, att)?;
-    if att.optima.is_empty() && setup.kind == SplineKind::Effort {
-        effort_blend::<_, N, M>(sg, setup, att)?;
-    }
-    if att.optima.is_empty() {
-        fixed_then_free::<_, N, M>(sg, setup, &starts, att)?;
-    }
-    if att.optima.is_empty() {
-        penalty::<_, N, M>(sg, setup, att)?;
-    }
-    if att.optima.is_empty() {
-        homotopy::<_, N, M>(sg, setup, &starts, HOMOTOPY_ALWAYS..starts.len(), true, att)?;
-    }
-    Ok(())
-}
 
-/// Solve with T frozen at each of the four best starts' durations, then release T.
-fn fixed_then_free<G: Geometry<N>, const N: usize, const M: usize>(
-    sg: &G,
-    setup: &SplineSetup<'_, N>,
-    starts: &[Start],
-    att: &mut Attempts,
-) -> Result<(), TransitionError> {
-    if setup.opts.fixed_duration.is_some() {
-        return Ok(());
-    }
-    for (i, st) in starts.iter().enumerate().take(4) {
-        let Some(z0) = setup.hermite_z::<_, M>(sg, st.tf, st.t) else {
-            continue;
-        };
-        att.tried += 1;
-        let (rep, _) = setup.run_with::<_, M>(sg, setup.c, Some(st.t), &z0, false)?;
-        att.iterations += rep.iterations;
-        if rep.outcome != Outcome::Converged {
-            continue;
-        }
-        let (rep2, method) = setup.run::<_, M>(sg, setup.c, None, &rep.z)?;
-        let obj = (rep2.outcome == Outcome::Converged)
-            .then(|| setup.objective(sg, &rep2.z))
-            .flatten();
-        att.record(
-            rep2,
-            obj,
-            SolveMethod {
-                strategy: Strategy::FixedDuration,
-                iteration: method,
-                start: i,
-            },
-        );
-    }
-    Ok(())
-}
-
-/// Continuation in the time penalty, c(s) = 16^(1−s) c, from the three best starts at 16 c.
-fn penalty<G: Geometry<N>, const N: usize, const M: usize>(
-    sg: &G,
-    setup: &SplineSetup<'_, N>,
-    att: &mut Attempts,
-) -> Result<(), TransitionError> {
-    let c = setup.c;
-    if c.is_nan() || c <= 0.0 || setup.opts.fixed_duration.is_some() {
-        return Ok(());
-    }
-    let c_of = |s: f64| c * 16.0_f64.powf(1.0 - s);
-    let starts = ranked_starts(
-        sg,
-        setup.kind,
-        &setup.x0,
-        &setup.v0,
-        setup.to,
-        c_of(0.0),
-        None,
-        setup.opts.tf_starts,
-        16,
-        (0.02 * setup.to.period, 3.0 * setup.to.period),
-    );
-    for (i, st) in starts.iter().enumerate().take(3) {
-        let Some(z0) = setup.hermite_z::<_, M>(sg, st.tf, st.t) else {
-            continue;
-        };
-        att.tried += 1;
-        let (rep, _) = setup.run_with::<_, M>(sg, c_of(0.0), None, &z0, false)?;
-        att.iterations += rep.iterations;
-        if rep.outcome != Outcome::Converged {
-            continue;
-        }
-        let end = continue_path(rep.z, 0.25, att, |s, z, last| {
-            setup.run_with::<_, M>(sg, c_of(s), None, z, last)
-        })?;
-        record_path(sg, setup, att, end, Strategy::PenaltyContinuation, i);
-    }
-    Ok(())
-}
-
-/// Continuation in the cost for the effort spline: solve with h = g (the cubic, in effort
-/// variables) by the multistart, then blend h to the true induced metric ([`EffortBlend`]).
-fn effort_blend<G: Geometry<N>, const N: usize, const M: usize>(
-    sg: &G,
-    setup: &SplineSetup<'_, N>,
-    att: &mut Attempts,
-) -> Result<(), TransitionError> {
-    let (c, free) = (setup.c, setup.opts.fixed_duration);
-    let base = EffortBlend { inner: sg, s: 0.0 };
-    let starts = ranked_starts(
-        &base,
-        SplineKind::Effort,
-        &setup.x0,
-        &setup.v0,
-        setup.to,
-        c,
-        free,
-        setup.opts.tf_starts,
-        16,
-        (0.05 * setup.to.period, 3.0 * setup.to.period),
-    );
-    for (i, st) in starts.iter().enumerate() {
-        let Some(z0) = setup.shootable_start::<_, M>(&base, st.tf, st.t) else {
-            continue;
-        };
-        att.tried += 1;
-        let (rep, _) = setup.run_with::<_, M>(&base, c, free, &z0, false)?;
-        att.iterations += rep.iterations;
-        if rep.outcome != Outcome::Converged {
-            continue;
-        }
-        let end = continue_path(rep.z, 0.25, att, |s, z, last| {
-            setup.run_with::<_, M>(&EffortBlend { inner: sg, s }, c, free, z, last)
-        })?;
-        if record_path(sg, setup, att, end, Strategy::CostHomotopy, i) {
-            return Ok(());
+    #[test]
+    fn a_path_that_never_converges_gives_up_at_its_smallest_step() {
+        for (min, want) in [(PATH_MIN_STEP, 8), (SEED_MIN_STEP, 4)] {
+            let mut n = 0;
+            let end = follow::<(), ()>(FIRST_STEP, min, |_, _| {
+                n += 1;
+                Ok(None)
+            });
+            assert_eq!((end, n), (Ok(None), want));
         }
     }
-    Ok(())
-}
-
-/// Continuation from the metric frozen at the start shape (s = 0, flat) to the true metric
-/// (s = 1), from each of the given starts. Stops at the first success when `first_only`.
-fn homotopy<G: Geometry<N>, const N: usize, const M: usize>(
-    sg: &G,
-    setup: &SplineSetup<'_, N>,
-    starts: &[Start],
-    range: core::ops::Range<usize>,
-    first_only: bool,
-    att: &mut Attempts,
-) -> Result<(), TransitionError> {
-    let (c, free) = (setup.c, setup.opts.fixed_duration);
-    let at = |s: f64| Homotopy {
-        inner: sg,
-        base: setup.x0,
-        s,
-    };
-    for (i, st) in starts
-        .iter()
-        .enumerate()
-        .skip(range.start)
-        .take(range.len())
-    {
-        let Some(z0) = setup.hermite_z::<_, M>(&at(0.0), st.tf, st.t) else {
-            continue;
-        };
-        att.tried += 1;
-        let (rep, _) = setup.run_with::<_, M>(&at(0.0), c, free, &z0, false)?;
-        att.iterations += rep.iterations;
-        if rep.outcome != Outcome::Converged {
-            continue;
-        }
-        let end = continue_path(rep.z, 0.25, att, |s, z, last| {
-            setup.run_with::<_, M>(&at(s), c, free, z, last)
-        })?;
-        if record_path(sg, setup, att, end, Strategy::MetricHomotopy, i) && first_only {
-            return Ok(());
-        }
-    }
-    Ok(())
 }

@@ -1,55 +1,23 @@
-//! The global phase: the value landscape over the free boundary data.
+//! The value landscape over the free boundary data, as data (the result reports it), and the
+//! shape of every landscape grid: its rows and its local minima.
 //!
-//! For the splines the free data are the target phase t_f and the duration T. With both fixed the
-//! problem is a two-point boundary value problem with both ends given, which is well conditioned
-//! for short T (the flat, cubic-Hermite solution is already close). It is solved on a grid
+//! For the splines the free data are the target phase t_f and the duration T; the value of a
+//! node is `V(t_f, T) = J*(t_f, T) + c T`, the cost of the two-point problem with both ends
+//! fixed plus the time penalty. Rows are outward from short T:
 //!
 //! ```text
 //! t_f ∈ { P i / n_tf : i = 0 … n_tf − 1 }            (periodic)
-//! T   ∈ { P (t_min + j Δt) : j = 0, 1, … }            (rows, outward from short T)
+//! T   ∈ { P t_min · 1.5ʲ while finer than Δt, then uniform in Δt }
 //! ```
 //!
-//! column by column, each node warm-started from the two nodes below it (secant predictor), and
-//! the value `V(t_f, T) = J*(t_f, T) + c T` recorded. A column stops at the first row with
-//! `c T > V_best`: since `J ≥ 0`, no longer transition can beat the best node found so far.
-//! For geodesics the free datum is t_f alone and the scan is `L(t_f)` over the same columns.
-//!
-//! The grid's local minima (8-neighbourhood, periodic in t_f) are the basins' representatives;
-//! [`super::spline`] and [`super::geodesic`] polish the best of them with the square
-//! free-boundary system and keep every distinct optimum as data.
+//! For geodesics the free datum is t_f alone and the landscape is `L(t_f)` over one row. The
+//! grid's local minima (8-neighbourhood, periodic in t_f) are the basins' representatives.
 
-use super::node::{node_tolerances, NodeSolver, NODE_ITERATIONS, NODE_RESIDUAL};
-use super::reach::{seed, substep, DEAD_ROW_SEEDS, SEEDS, SUBSTEP_FAILS};
-use super::*;
+use serde::Serialize;
 
-/// Settings of the global phase ([`Search::Landscape`]).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct LandscapeOptions {
-    /// Target-phase columns over one period of the target gait.
-    pub tf_points: usize,
-    /// Shortest duration, in target periods.
-    pub t_min: f64,
-    /// Duration step between rows, in target periods.
-    pub t_step: f64,
-    /// Longest duration, in target periods (rows stop earlier once `c T` exceeds the best value).
-    pub t_max: f64,
-    /// How many of the best local minima are polished.
-    pub polish: usize,
-}
-
-impl Default for LandscapeOptions {
-    /// 48 columns (Δt_f = P/48 ≈ 0.021 P); rows from 0.02 P, geometric (ratio 1.5) up to
-    /// 0.16 P, then in steps of 0.08 P up to 3 P; six minima polished. See `docs/solver.md` for how the grid was chosen.
-    fn default() -> Self {
-        Self {
-            tf_points: 48,
-            t_min: 0.02,
-            t_step: 0.08,
-            t_max: 3.0,
-            polish: 6,
-        }
-    }
-}
+/// The ratio between successive geometric rows ([`rows`]); also the short rows' local search's
+/// first step in T (`grid::short_rows`).
+pub(crate) const ROW_RATIO: f64 = 1.5;
 
 /// The value landscape, as data: `value[j][i]` at duration `duration[j]` and target phase
 /// `t_f[i]` (physical units; `NaN` where a node was not solved or was pruned by the bound).
@@ -72,21 +40,52 @@ pub struct Landscape {
     pub resolution: Option<Resolution>,
 }
 
-/// One grid node kept as a polishing candidate.
-#[derive(Clone, Debug)]
-pub(super) struct Candidate {
-    /// The node's unknowns.
-    pub(super) z: Vec<f64>,
-    /// Interior states `[x, v, p, q]` at `τ = s / S`, s = 1 … S − 1, flat (`4N` each), for a
-    /// multiple shot on `S` segments or on any coarser partition whose segment count divides
-    /// `S` ([`super::polish`]); `None` for a single shot.
-    pub(super) interior: Option<Vec<f64>>,
+/// How a short row was resolved: its duration, the t_f spacing its basins need, and the local
+/// minima of the Hermite cost found along it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BandRow {
+    /// The row's duration T.
+    pub duration: f64,
+    /// The t_f spacing the basins' width estimate asks for (time on the target gait); each
+    /// minimum along the row is narrowed to half of it.
+    pub required_spacing: f64,
+    /// Local minima of the Hermite curve's cost along the row.
+    pub minima: usize,
+}
+
+/// How finely the direct landscape was resolved, as the result reports it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Resolution {
+    /// The grid's t_f spacing (target periods of time).
+    pub grid_spacing: f64,
+    /// The short rows whose basins are narrower than the grid's columns, shortest first
+    /// (empty when the columns resolve every row).
+    pub short_rows: Vec<BandRow>,
+    /// Distinct local minima of the direct landscape refined into polishing candidates.
+    pub basins_seen: usize,
+    /// The t_f spacing to which the lowest refined minimum was resolved.
+    pub spacing_at_best: Option<f64>,
+    /// The t_f spacing to which the landscape was resolved at the reported optimum's duration
+    /// (the finest among the short rows within a factor 1.5 of it; the grid's otherwise).
+    pub chosen_spacing: Option<f64>,
+}
+
+impl Resolution {
+    /// The t_f spacing the landscape was resolved to around duration `t`: half the spacing
+    /// needed by the finest short row within a factor 1.5 of `t`, else the grid's.
+    pub fn spacing_near(&self, t: f64) -> f64 {
+        self.short_rows
+            .iter()
+            .filter(|r| (r.duration / t).ln().abs() <= ROW_RATIO.ln() * 1.01)
+            .map(|r| r.required_spacing / 2.0)
+            .fold(self.grid_spacing, f64::min)
+    }
 }
 
 /// Indices of the grid's local minima, best first: nodes with a finite value not above any of
 /// their (up to) eight neighbours; t_f wraps around, T does not. Unsolved neighbours count as
 /// `+∞`.
-pub(super) fn local_minima(value: &[Vec<f64>]) -> Vec<(usize, usize)> {
+pub(crate) fn local_minima(value: &[Vec<f64>]) -> Vec<(usize, usize)> {
     let rows = value.len();
     let mut out = Vec::new();
     for (j, row) in value.iter().enumerate() {
@@ -122,256 +121,17 @@ pub(super) fn local_minima(value: &[Vec<f64>]) -> Vec<(usize, usize)> {
     out
 }
 
-/// The rows of the landscape: geometric (ratio 1.5) from `t_min` while that is finer than the
-/// uniform step, then uniform; ending at `t_end` (included when `include_end`).
-pub(super) fn rows(t_min: f64, t_step: f64, t_end: f64, include_end: bool) -> Vec<f64> {
+/// The rows of the landscape: geometric (ratio [`ROW_RATIO`]) from `t_min` while that is finer
+/// than the uniform step, then uniform; ending at `t_end` (included when `include_end`).
+pub(crate) fn rows(t_min: f64, t_step: f64, t_end: f64, include_end: bool) -> Vec<f64> {
     let mut out = Vec::new();
     let mut t = t_min;
     while t < t_end * (1.0 - 1e-9) {
         out.push(t);
-        t = (t * 1.5).min(t + t_step);
+        t = (t * ROW_RATIO).min(t + t_step);
     }
     if include_end || out.is_empty() {
         out.push(t_end);
     }
     out
-}
-
-/// The deviation `z − h` of unknowns `z` from the flat (Hermite) unknowns `h`.
-pub(super) fn deviation(z: &[f64], h: &[f64]) -> Vec<f64> {
-    z.iter().zip(h).map(|(a, b)| a - b).collect()
-}
-
-/// The unknowns `d + h` predicted by a deviation `d` from the flat unknowns `h`, with
-/// `(t_f, T)` pinned to `(tf, t)`.
-pub(super) fn lifted(d: &[f64], h: &[f64], tf: f64, t: f64) -> Vec<f64> {
-    let mut z: Vec<f64> = d.iter().zip(h).map(|(a, b)| a + b).collect();
-    z[0] = tf;
-    z[1] = t;
-    z
-}
-
-/// The flat (Hermite) unknowns per node, computed on first use (`Some(None)`: unavailable).
-type HermiteCache = Vec<Vec<Option<Option<Vec<f64>>>>>;
-
-/// The flat (Hermite) unknowns at node `(j, i)`, cached.
-fn hermite_at<G: Geometry<N>, const N: usize, const M: usize>(
-    cache: &mut HermiteCache,
-    sg: &G,
-    setup: &SplineSetup<'_, N>,
-    tf: &[f64],
-    rows: &[f64],
-    j: usize,
-    i: usize,
-) -> Option<Vec<f64>> {
-    cache[j][i]
-        .get_or_insert_with(|| setup.hermite_z::<_, M>(sg, tf[i], rows[j]))
-        .clone()
-}
-
-/// The spline landscape over `(t_f, T)` on the (scaled) geometry `sg`.
-///
-/// Returns the landscape and its local minima as polishing candidates (best first).
-pub(super) fn spline_landscape<G: Geometry<N>, const N: usize, const M: usize>(
-    sg: &G,
-    setup: &SplineSetup<'_, N>,
-    lo: &LandscapeOptions,
-) -> Result<(Landscape, Vec<Candidate>), TransitionError> {
-    let period = setup.to.period;
-    let n_tf = lo.tf_points.max(1);
-    let fixed = setup.opts.fixed_duration;
-    // Rows: uniform from t_min; with a fixed duration they march up to it and end there.
-    let t_end = fixed.unwrap_or(lo.t_max * period);
-    let rows = rows(
-        lo.t_min * period,
-        lo.t_step * period,
-        t_end,
-        fixed.is_some(),
-    );
-    let tf: Vec<f64> = (0..n_tf).map(|i| period * i as f64 / n_tf as f64).collect();
-    let mut value = vec![vec![f64::NAN; n_tf]; rows.len()];
-    let mut zs: Vec<Vec<Option<Vec<f64>>>> = vec![vec![None; n_tf]; rows.len()];
-    let mut hz: HermiteCache = vec![vec![None; n_tf]; rows.len()];
-    let mut solver = NodeSolver::new(NODE_RESIDUAL.max(setup.nopts.tol), NODE_ITERATIONS);
-    let evals_before = setup.rhs_evals();
-    let mut v_best = f64::INFINITY;
-    let (mut solved, mut failed) = (0, 0);
-    let mut extra_evals = 0;
-    let mut seeds_left = SEEDS;
-    // Row by row, outward from short T: along a row T is fixed, so the shot's map from the
-    // costates to the end state is the same for every column and only the target moves; the
-    // quasi-Newton Jacobian carries over from column to column. Each row is swept forward and
-    // then backward around the period; a node is attempted only next to a solved one (or in
-    // the first row), so regions without a solution cost little.
-    let n = n_tf;
-    for (j, &tj) in rows.iter().enumerate() {
-        if fixed.is_none() && setup.c * tj > v_best {
-            break;
-        }
-        let mut sys = setup.system(sg, setup.c, Some(tj));
-        sys.tol = node_tolerances(&setup.opts.ode);
-        let mut tried = vec![false; n];
-        // A row above a row without any solved node (the march died below it): seed it by the
-        // metric homotopy at a few evenly spaced columns, within the landscape's seed budget.
-        if j > 0 && !zs[j - 1].iter().any(Option::is_some) {
-            for k in 0..DEAD_ROW_SEEDS {
-                if seeds_left == 0 {
-                    break;
-                }
-                seeds_left -= 1;
-                let i = k * n / DEAD_ROW_SEEDS;
-                tried[i] = true;
-                let (got, evals) = seed::<_, N, M>(sg, setup, &mut solver, tf[i], tj)?;
-                extra_evals += evals;
-                if let Some((v, z)) = got {
-                    value[j][i] = v;
-                    v_best = v_best.min(v);
-                    zs[j][i] = Some(z);
-                }
-            }
-        }
-        let mut substepped = vec![false; n];
-        let mut substep_fails = 0;
-        for dir in [1_isize, -1] {
-            for k in 0..2 * n {
-                let i = (k as isize * dir).rem_euclid(n as isize) as usize;
-                if zs[j][i].is_some() {
-                    continue;
-                }
-                let prev_i = (i as isize - dir).rem_euclid(n as isize) as usize;
-                let prev2_i = (i as isize - 2 * dir).rem_euclid(n as isize) as usize;
-                // Predictors work on the deviation from the flat (Hermite) solution, D = z − H:
-                // the costates grow like powers of 1/T, the deviation varies smoothly.
-                let h_here = hermite_at::<_, N, M>(&mut hz, sg, setup, &tf, &rows, j, i);
-                let dev = |hz: &mut HermiteCache, jj: usize, ii: usize| -> Option<Vec<f64>> {
-                    let z = zs[jj][ii].as_ref()?;
-                    let h = hermite_at::<_, N, M>(hz, sg, setup, &tf, &rows, jj, ii)?;
-                    Some(deviation(z, &h))
-                };
-                let prev = dev(&mut hz, j, prev_i);
-                let prev2 = dev(&mut hz, j, prev2_i);
-                let below = j.checked_sub(1).and_then(|jj| dev(&mut hz, jj, i));
-                let below2 = j.checked_sub(2).and_then(|jj| dev(&mut hz, jj, i));
-                let below_prev = j.checked_sub(1).and_then(|jj| dev(&mut hz, jj, prev_i));
-                let have_prev = zs[j][prev_i].is_some();
-                let have_below = j > 0 && zs[j - 1][i].is_some();
-                if tried[i] && !have_prev {
-                    continue;
-                }
-                if j > 0 && !have_prev && !have_below {
-                    continue;
-                }
-                let tfi = tf[i];
-                sys.fixed_phase = Some(tfi);
-                // a deviation predictor plus the flat solution here, with (t_f, T) pinned
-                let lift = |d: Vec<f64>| h_here.as_ref().map(|h| lifted(&d, h, tfi, tj));
-                let lin = |a: &Vec<f64>, b: &Vec<f64>, c: &Vec<f64>, w: f64| -> Vec<f64> {
-                    a.iter()
-                        .zip(b)
-                        .zip(c)
-                        .map(|((a, b), c)| a + w * (b - c))
-                        .collect()
-                };
-                // the secant along the column, weighted by the (geometric) row spacing
-                let w_col = if j >= 2 {
-                    (tj - rows[j - 1]) / (rows[j - 1] - rows[j - 2])
-                } else {
-                    1.0
-                };
-                // Guesses, best first: the bilinear predictor from the solved previous, lower
-                // and lower-previous nodes; the secant predictors along the row and the column;
-                // the previous and lower nodes; the flat (Hermite) guess.
-                let mut guesses: Vec<Vec<f64>> = Vec::with_capacity(6);
-                if let (Some(p), Some(b), Some(bp)) = (&prev, &below, &below_prev) {
-                    guesses.extend(lift(lin(p, b, bp, 1.0)));
-                }
-                if let (Some(p), Some(p2)) = (&prev, &prev2) {
-                    // the periodic phase: the secant runs over the unwrapped t_f
-                    guesses.extend(lift(lin(p, p, p2, 1.0)));
-                }
-                if let (Some(b), Some(b2)) = (&below, &below2) {
-                    guesses.extend(lift(lin(b, b, b2, w_col)));
-                }
-                guesses.extend(prev.clone().and_then(lift));
-                if !tried[i] {
-                    guesses.extend(below.clone().and_then(lift));
-                    guesses.extend(h_here.clone());
-                }
-                tried[i] = true;
-                let mut got = None;
-                for z0 in guesses {
-                    if let Some(z) = solver.solve::<_, M>(&sys, &z0)? {
-                        got = Some(z);
-                        break;
-                    }
-                }
-                // the last residual evaluation was at the solution: its cost is the node's J*
-                let mut node = got.and_then(|z| {
-                    let v = sys.last_cost.get() + setup.c * tj;
-                    v.is_finite().then_some((v, z))
-                });
-                // The first row without any solved node: seed it by the metric homotopy from
-                // the flat metric frozen at the start shape (where the Hermite guess is exact).
-                if node.is_none() && j == 0 && seeds_left > 0 && !zs[0].iter().any(Option::is_some)
-                {
-                    seeds_left -= 1;
-                    let r = seed::<_, N, M>(sg, setup, &mut solver, tfi, tj)?;
-                    extra_evals += r.1;
-                    node = r.0;
-                }
-                // A node whose lower neighbour is solved but whose predictors all failed:
-                // continue up the column in sub-steps of T (the nonlinearity of the fixed-end
-                // problem grows with T, so a full row step can be too long).
-                if node.is_none() && have_below && !substepped[i] && substep_fails < SUBSTEP_FAILS {
-                    substepped[i] = true;
-                    if let Some(db) = below.as_deref() {
-                        let r =
-                            substep::<_, N, M>(sg, setup, &mut solver, tfi, rows[j - 1], tj, db)?;
-                        extra_evals += r.1;
-                        node = r.0;
-                        substep_fails = if node.is_some() { 0 } else { substep_fails + 1 };
-                    }
-                }
-                if let Some((v, z)) = node {
-                    value[j][i] = v;
-                    v_best = v_best.min(v);
-                    zs[j][i] = Some(z);
-                }
-            }
-        }
-        solved += zs[j].iter().filter(|z| z.is_some()).count();
-        failed += tried
-            .iter()
-            .zip(&zs[j])
-            .filter(|(t, z)| **t && z.is_none())
-            .count();
-        setup.add_evals(sys.rhs_evals() + extra_evals);
-        extra_evals = 0;
-    }
-    // With a fixed duration only the last row is the landscape of the problem.
-    let minima = if fixed.is_some() {
-        let last = rows.len() - 1;
-        local_minima(&value[last..])
-            .into_iter()
-            .map(|(_, i)| (last, i))
-            .collect()
-    } else {
-        local_minima(&value)
-    };
-    let candidates = minima
-        .into_iter()
-        .filter_map(|(j, i)| zs[j][i].clone().map(|z| Candidate { z, interior: None }))
-        .collect();
-    Ok((
-        Landscape {
-            t_f: tf,
-            duration: rows,
-            value,
-            nodes_solved: solved,
-            nodes_failed: failed,
-            rhs_evals: setup.rhs_evals() - evals_before,
-            resolution: None,
-        },
-        candidates,
-    ))
 }

@@ -15,22 +15,37 @@
 //!   only t_f is optimized. [`Formulation::Paper`] solves the paper's penalty formulation
 //!   instead ([`paper`](self#formulations)).
 //!
-//! # Search (the default, [`Search::Landscape`])
-//! 1. **Global phase** ([`landscape`](LandscapeOptions)): the value `V(t_f, T) = J* + c T` of the
-//!    two-point problem with both ends fixed, on a grid over the free data, each node
-//!    warm-started from its solved neighbours, outward from short T (geodesics: `L(t_f)`).
-//! 2. **Polish**: the best local minima of the grid are solved on the square free-boundary
-//!    system at full tolerance; every distinct optimum is kept ([`Transition::local_optima`]),
-//!    and the best (or, with [`TransitionOptions::with_within_limits`], the best inside the joint
-//!    limits) is reported.
-//! 3. If no minimum polishes, the legacy multistart with its continuations runs as a fallback
-//!    ([`Search::Multistart`] runs it alone).
+//! # Search (the default, [`Search::Ritz`]), by phases
+//! 1. **Grid**: the value `V(t_f, T) = J + c T` of the two-point problem with both ends fixed,
+//!    minimized directly over a curve family (no costate is integrated) on a grid over the free
+//!    data, each node warm-started from its solved neighbours, outward from short T; the short
+//!    rows, whose basins are narrower than the columns, resolved further in t_f (geodesics: the
+//!    direct scan of `L(t_f)`). The landscape is reported ([`Transition::landscape`]).
+//! 2. **Refine**: the grid's best local minima refined between its nodes and re-solved on a
+//!    richer family, turned into shooting unknowns (geodesics: none needed).
+//! 3. **Polish**: the candidates solved on the square free-boundary system at full tolerance
+//!    (splines: through a multiple shot first); every distinct optimum is kept
+//!    ([`Transition::local_optima`]).
+//! 4. **Finish**: every optimum checked by the one status rule below, and the best (or, with
+//!    [`TransitionOptions::with_within_limits`], the best inside the joint limits) reported.
+//!
+//! If no candidate polishes, the legacy shot landscape ([`Search::Landscape`]) and the legacy
+//! multistart with its continuations ([`Search::Multistart`]) run as fallbacks, within
+//! [`RitzOptions::fallback_rhs_budget`]; each can also be asked for alone.
 //!
 //! # Status
 //! One rule decides it for every cost, formulation and search: **converged** only when the
 //! residual recomputed on the returned unknowns at the full tolerances is finite and below
 //! tolerance and the duration and target phase are finite and in range; every other outcome is
 //! [`Status::NotConverged`] with its own [`FailureReason`].
+//!
+//! # Layout (docs/solver.md, "Layout")
+//! The files follow the phases: `grid/`, `refine/`, `polish/`, `finish/`, each importing only
+//! earlier phases and the shared leaves (`options.rs`, `report.rs`, `status.rs`,
+//! `attempts.rs`, `candidate.rs`, `landscape.rs`, `tolerances.rs`, `continuation.rs`,
+//! `setup/`, …); `legacy/` holds the shot landscape and the multistart; `spline.rs`,
+//! `geodesic.rs` and `paper.rs` run the phases. `solver/tests/transition_layout.rs` keeps the
+//! imports explicit and free of cycles.
 //!
 //! # Formulations
 //! The paper's formulation minimizes `‖Δx‖ + ‖Δv‖ + J` by projected BFGS from the best Hermite
@@ -43,79 +58,43 @@
 //! 1/λ and the torque cost by 1/λ², and the time penalty is scaled by the same power, so the
 //! optimal (t_f, T) is unchanged; every reported number is in physical units.
 
-use crate::gait::Gait;
-use crate::geometry::{Geometry, GeometryJet, Level};
-use crate::ode::{Step, Tolerances};
-use crate::problem::wrap::Scaled;
-use crate::problem::{cubic, inner, mat_vec, RhsFlags};
-use crate::shoot::guess::hermite_costates;
-use crate::shoot::newton::{self, DimensionMismatch, Method, NewtonOptions, NewtonReport, Outcome};
-use crate::shoot::systems::{cost_rate, GeodesicSystem, SplineKind, SplineSystem};
-use crate::shoot::{EvalError, IntegratorFailure, System};
-use core::cell::Cell;
-use serde::Serialize;
+mod attempts;
+mod candidate;
 mod continuation;
-mod fine;
+mod finish;
 mod geodesic;
-mod grid_sweep;
+mod grid;
 mod landscape;
-mod node;
+mod legacy;
+mod newton_lm;
 mod options;
 mod pair;
 mod paper;
 mod polish;
-mod reach;
+mod refine;
 mod report;
-mod ritz_grid;
-mod short_band;
+mod setup;
 mod spline;
-mod spline_finish;
+mod status;
+mod tolerances;
+mod vertex;
 
+use crate::gait::Gait;
+use crate::geometry::Geometry;
 use geodesic::solve_geodesic;
-use landscape::spline_landscape;
-pub use landscape::{Landscape, LandscapeOptions};
-pub use options::{CostKind, Formulation, Search, TransitionOptions};
 use paper::solve_paper;
-use report::{
-    decide_status, enforced_violation, failure_of, failure_of_eval, newton_then_lm, Attempts,
-    Checked, Found, Recomputed,
+use spline::solve_spline;
+
+pub use landscape::{BandRow, Landscape, Resolution};
+pub use options::{
+    CostKind, Formulation, LandscapeOptions, RitzOptions, Search, TransitionOptions,
+    FALLBACK_RHS_BUDGET, MAX_SAMPLES, MAX_TF_STARTS,
 };
 pub use report::{
     FailureReason, LocalOptimum, SolveMethod, Status, Strategy, Trajectory, Transition,
     TransitionError,
 };
-pub use ritz_grid::{RitzOptions, FALLBACK_RHS_BUDGET};
-pub use short_band::{BandRow, Resolution};
-use spline::solve_spline;
-use spline::SplineSetup;
-
-/// The mean cost rate of a gait over one period (the periodic trapezoid rule on 256 equal
-/// intervals, spectrally accurate for a smooth periodic integrand): the default time penalty.
-/// For [`CostKind::Path`] the mean metric speed.
-///
-/// # Errors
-/// [`EvalError`] if the geometry fails along the gait.
-pub fn mean_cost_rate<G: Geometry<N>, const N: usize>(
-    geom: &G,
-    gait: &Gait<N>,
-    cost: CostKind,
-) -> Result<f64, EvalError> {
-    let m = 256;
-    let h = gait.period / m as f64;
-    let mut s = 0.0;
-    for i in 0..m {
-        // periodic: the trapezoid rule is spectrally accurate
-        let t = h * i as f64;
-        s += cost_rate(
-            geom,
-            cost.spline(),
-            &gait.eval(t, 0),
-            &gait.eval(t, 1),
-            &gait.eval(t, 2),
-        )?;
-    }
-    Ok(s / m as f64)
-}
+pub use setup::mean_cost_rate;
 
 /// Solve the optimal transition from `from` at phase `t0` to the gait `to`.
 ///
@@ -182,12 +161,7 @@ pub fn solve_transition_lanes<G: Geometry<N>, const N: usize, const MG: usize, c
     }
 }
 
-/// Most trajectory samples a solve accepts ([`TransitionOptions::samples`]): each holds six
-/// vectors, and far fewer already resolve any transition.
-pub const MAX_SAMPLES: usize = 100_000;
-/// Most target-phase starts a solve accepts ([`TransitionOptions::tf_starts`]).
-pub const MAX_TF_STARTS: usize = 10_000;
-
+/// Reject options out of range, and a start phase `t0` that is not finite.
 fn validate(opts: &TransitionOptions, t0: f64) -> Result<(), TransitionError> {
     let bad = |name, value: f64, ok: bool, requirement| {
         if ok {
@@ -251,157 +225,4 @@ fn validate(opts: &TransitionOptions, t0: f64) -> Result<(), TransitionError> {
         });
     }
     Ok(())
-}
-
-/// λ = tr g(x0) / n unless given.
-fn metric_scale<G: Geometry<N>, const N: usize>(
-    geom: &G,
-    x0: &[f64; N],
-    opts: &TransitionOptions,
-) -> Result<f64, TransitionError> {
-    if let Some(l) = opts.metric_scale {
-        return Ok(l);
-    }
-    let mut jet = GeometryJet::<f64, N>::default();
-    geom.eval(x0, Level::Metric, &mut jet)
-        .map_err(|e| TransitionError::Geometry(e.to_string()))?;
-    let tr: f64 = (0..N).map(|i| jet.g[i][i]).sum::<f64>() / N.max(1) as f64;
-    if tr.is_finite() && tr > 0.0 {
-        Ok(tr)
-    } else {
-        Err(TransitionError::Geometry(format!("metric trace {tr}")))
-    }
-}
-
-/// The residual tolerance of the loose first phase of every solve.
-const LOOSE_RESIDUAL: f64 = 1e-6;
-/// Step limit of the loose phase (a converging shot takes tens of steps; run-away shots are
-/// abandoned early).
-const LOOSE_MAX_STEPS: usize = 5_000;
-/// How often a start's duration is shrunk until its shot can be integrated.
-const START_SHRINKS: usize = 6;
-/// Iterations of the loose phase (per method).
-const LOOSE_ITERATIONS: usize = 40;
-/// Iterations allowed to polish a loose solution.
-const POLISH_ITERATIONS: usize = 12;
-/// Durations beyond this many target periods are rejected during the iteration.
-const MAX_DURATION_PERIODS: f64 = 8.0;
-
-/// Margin (rad) of the search box around both gaits' ranges.
-const BOX_MARGIN: f64 = core::f64::consts::TAU;
-
-/// The per-coordinate range of both gaits, widened by [`BOX_MARGIN`]: shots that leave it have
-/// run away and are abandoned early.
-fn search_box<const N: usize>(from: &Gait<N>, to: &Gait<N>) -> [[f64; 2]; N] {
-    let mut b = [[f64::INFINITY, f64::NEG_INFINITY]; N];
-    for g in [from, to] {
-        for i in 0..64 {
-            let x = g.eval(g.period * f64::from(i) / 64.0, 0);
-            for (bk, xk) in b.iter_mut().zip(x) {
-                bk[0] = bk[0].min(xk - BOX_MARGIN);
-                bk[1] = bk[1].max(xk + BOX_MARGIN);
-            }
-        }
-    }
-    b
-}
-
-/// Integration tolerances of the loose phase: at most 1e-8 relative, few steps allowed.
-fn loose_tolerances(tight: &Tolerances) -> Tolerances {
-    Tolerances {
-        rtol: tight.rtol.max(1e-8),
-        atol: tight.atol.max(1e-10),
-        max_steps: tight.max_steps.min(LOOSE_MAX_STEPS),
-        ..*tight
-    }
-}
-
-fn wrap_phase(tf: f64, period: f64) -> f64 {
-    let w = tf.rem_euclid(period);
-    if w >= period {
-        0.0
-    } else {
-        w
-    }
-}
-
-fn row(x: &[f64]) -> Vec<f64> {
-    x.to_vec()
-}
-
-/// Push the samples at `taus` that fall in this step.
-pub(super) fn collect_samples<Y: crate::ode::OdeVector>(
-    taus: &[f64],
-    st: &Step<'_, Y>,
-    out: &mut Vec<(f64, Y)>,
-) {
-    let n = out.len();
-    for &tau in taus.iter().skip(n) {
-        if tau <= st.t1 + 1e-14 {
-            out.push((tau, st.interpolate(tau.min(st.t1))));
-        } else {
-            break;
-        }
-    }
-}
-
-/// (joint limits left, torque limit exceeded, acceleration limit exceeded).
-pub(super) fn limit_flags<G: Geometry<N>, const N: usize>(
-    geom: &G,
-    traj: &Trajectory,
-    opts: &TransitionOptions,
-) -> (bool, bool, bool) {
-    let joints = geom.info().joint_limits.is_some_and(|lim| {
-        traj.r
-            .iter()
-            .any(|r| r.iter().zip(&lim).any(|(x, b)| outside(*x, *b)))
-    });
-    // a NaN sample is not known to be within a limit: it counts as exceeding it
-    let maxabs =
-        |rows: &Vec<Vec<f64>>| crate::shoot::newton::max_abs(rows.iter().flatten().copied());
-    let torque = opts
-        .torque_limit
-        .is_some_and(|l| above(maxabs(&traj.torque), l));
-    let acc = opts
-        .acceleration_limit
-        .is_some_and(|l| above(maxabs(&traj.acceleration), l));
-    (joints, torque, acc)
-}
-
-/// Whether `x` exceeds `limit`; a NaN does (it is not known to be within).
-fn above(x: f64, limit: f64) -> bool {
-    x.is_nan() || x > limit
-}
-
-/// Whether `x` is outside `[lo, hi]`; a NaN is (it is not known to be inside).
-fn outside(x: f64, [lo, hi]: [f64; 2]) -> bool {
-    !(lo <= x && x <= hi)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{limit_flags, CostKind, Trajectory, TransitionOptions};
-    use crate::testgeom::FlatCartesian;
-
-    #[test]
-    fn a_nan_sample_exceeds_every_limit() {
-        let opts = TransitionOptions::new(CostKind::Torque)
-            .with_torque_limit(1.0)
-            .with_acceleration_limit(1.0);
-        let traj = |x: f64| Trajectory {
-            r: vec![vec![0.0, 0.0], vec![x, 0.0]],
-            torque: vec![vec![0.5, 0.0], vec![x, 0.0]],
-            acceleration: vec![vec![0.5, 0.0], vec![x, 0.0]],
-            ..Trajectory::default()
-        };
-        assert_eq!(
-            limit_flags(&FlatCartesian::<2>, &traj(0.5), &opts),
-            (false, false, false)
-        );
-        let (_, torque, acc) = limit_flags(&FlatCartesian::<2>, &traj(f64::NAN), &opts);
-        assert!(
-            torque && acc,
-            "a NaN torque or acceleration is not within a limit"
-        );
-    }
 }

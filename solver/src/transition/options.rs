@@ -1,6 +1,10 @@
-//! Options of a transition solve: the cost, the formulation, tolerances, the search.
+//! Options of a transition solve: the cost, the formulation, tolerances, the search and the
+//! settings of its global phases, and the bounds of the sizes a solve accepts.
 
-use super::*;
+use crate::ode::Tolerances;
+use crate::problem::RhsFlags;
+use crate::shoot::systems::SplineKind;
+use serde::Serialize;
 
 /// The cost being minimized.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
@@ -43,7 +47,8 @@ pub enum Formulation {
     Paper,
 }
 
-/// Options of [`solve_transition`], built with `with_*` methods.
+/// Options of [`solve_transition`](crate::transition::solve_transition), built with `with_*`
+/// methods.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TransitionOptions {
     /// The cost.
@@ -70,7 +75,8 @@ pub struct TransitionOptions {
     pub torque_limit: Option<f64>,
     /// Flag solutions whose max |covariant acceleration component| exceeds this.
     pub acceleration_limit: Option<f64>,
-    /// Treat a limit violation as [`FailureReason::ConstraintViolation`].
+    /// Treat a limit violation as
+    /// [`FailureReason::ConstraintViolation`](crate::transition::FailureReason::ConstraintViolation).
     pub enforce_limits: bool,
     /// Run the continuation fallbacks when no direct start converges.
     pub continuation: bool,
@@ -87,15 +93,19 @@ pub struct TransitionOptions {
 /// How the free boundary data `(t_f, T)` (geodesics: `t_f`) are searched.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum Search {
-    /// Map the value landscape of the direct (Ritz) approximation on a grid, then polish its
-    /// best local minima by shooting (the default for the splines; geodesics use
-    /// [`Search::Landscape`]'s scan of `L(t_f)`).
+    /// The default: map the value landscape of the direct (Ritz) approximation on a grid,
+    /// refine its best local minima, then polish them by shooting (geodesics: the direct scan
+    /// of `L(t_f)` on the columns of the default [`LandscapeOptions`]). When nothing polishes,
+    /// the legacy shot landscape and multistart run as fallbacks, within
+    /// [`RitzOptions::fallback_rhs_budget`].
     Ritz(RitzOptions),
-    /// Map the value landscape on a grid of shot fixed-end problems, then polish its best
-    /// local minima.
+    /// Legacy: map the value landscape on a grid of shot fixed-end problems (geodesics: the
+    /// shot scan of `L(t_f)`), then polish its best local minima, with basin hops along t_f.
+    /// Kept for comparison (`--search landscape`) and as the first fallback of [`Search::Ritz`].
     Landscape(LandscapeOptions),
-    /// The legacy search: Hermite-guess multistart over `tf_starts` target phases, followed by
-    /// continuation strategies. Kept for comparison.
+    /// Legacy: Hermite-guess multistart over `tf_starts` target phases, followed by
+    /// continuation strategies. Kept for comparison (`--search multistart`) and as the last
+    /// fallback of the other searches.
     Multistart,
 }
 
@@ -227,3 +237,105 @@ impl TransitionOptions {
         self
     }
 }
+
+/// Settings of the default global phase ([`Search::Ritz`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RitzOptions {
+    /// Target-phase columns over one period of the target gait.
+    pub tf_points: usize,
+    /// Shortest duration, in target periods.
+    pub t_min: f64,
+    /// Largest duration step between rows, in target periods (rows are geometric, ratio 1.5,
+    /// while that is finer).
+    pub t_step: f64,
+    /// Longest duration, in target periods (rows stop earlier once `c T` exceeds the best value).
+    pub t_max: f64,
+    /// Bubble modes of the curve family at the shortest durations (polynomial degree
+    /// `modes + 3`).
+    pub modes: usize,
+    /// Modes added per target period of duration: a row of duration `T` uses
+    /// `modes + ⌈modes_per_period · T / P⌉` modes, on `2 (modes + 1)` Gauss–Legendre nodes.
+    pub modes_per_period: f64,
+    /// A node's Gauss–Newton iteration stops once a step lowers its cost by less than this,
+    /// relatively.
+    pub node_tolerance: f64,
+    /// How many of the best local minima are polished.
+    pub polish: usize,
+    /// Right-hand-side evaluations that the fallback searches (the shot landscape, then the
+    /// multistart and its continuations) may spend when no direct candidate polishes. Past it
+    /// no further shot is started, and a transition that found nothing reports
+    /// [`crate::transition::FailureReason::BudgetExhausted`].
+    pub fallback_rhs_budget: usize,
+    /// Use two threads: for the two halves of each grid row (`grid::sweep`), and for two of the
+    /// grid's minima at a time as they are refined and polished (`pair.rs`). Every piece is the
+    /// same with or without it and is combined in the same order, so it changes the wall time
+    /// and nothing else.
+    pub parallel: bool,
+    /// Resolve the rows whose basins are narrower than the columns (docs/solver.md, "The short rows"):
+    /// on by default; off leaves the uniform grid alone (for comparison).
+    pub short_rows: bool,
+}
+
+/// The default [`RitzOptions::fallback_rhs_budget`]: about eight times the most that a direct
+/// search and its polish spent on any of the demo's transitions at three to five links
+/// (260 000, a five-link acceleration transition), and enough for the fallbacks to find the
+/// acceleration transition of `solver/tests/integration/shoot_budget.rs` (half of it is
+/// not). At six links, where a right-hand side in the splines' dual width costs about 0.1 ms,
+/// the fallbacks then give up after a few minutes instead of running on for tens of minutes.
+pub const FALLBACK_RHS_BUDGET: usize = 2_000_000;
+
+impl Default for RitzOptions {
+    /// 48 columns, rows from 0.02 P (geometric, ratio 1.5) up to steps of 0.1 P and 2 P,
+    /// 4 + 8 T / P modes, node tolerance 1e-5, 6 minima polished, a fallback budget of
+    /// [`FALLBACK_RHS_BUDGET`] right-hand sides, two threads, the short rows resolved. See `docs/solver.md` for how they were chosen.
+    fn default() -> Self {
+        Self {
+            tf_points: 48,
+            t_min: 0.02,
+            t_step: 0.1,
+            t_max: 2.0,
+            modes: 4,
+            modes_per_period: 8.0,
+            node_tolerance: 1e-5,
+            polish: 6,
+            fallback_rhs_budget: FALLBACK_RHS_BUDGET,
+            parallel: true,
+            short_rows: true,
+        }
+    }
+}
+
+/// Settings of the legacy shot landscape ([`Search::Landscape`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LandscapeOptions {
+    /// Target-phase columns over one period of the target gait.
+    pub tf_points: usize,
+    /// Shortest duration, in target periods.
+    pub t_min: f64,
+    /// Duration step between rows, in target periods.
+    pub t_step: f64,
+    /// Longest duration, in target periods (rows stop earlier once `c T` exceeds the best value).
+    pub t_max: f64,
+    /// How many of the best local minima are polished.
+    pub polish: usize,
+}
+
+impl Default for LandscapeOptions {
+    /// 48 columns (Δt_f = P/48 ≈ 0.021 P); rows from 0.02 P, geometric (ratio 1.5) up to
+    /// 0.16 P, then in steps of 0.08 P up to 3 P; six minima polished. See `docs/solver.md` for how the grid was chosen.
+    fn default() -> Self {
+        Self {
+            tf_points: 48,
+            t_min: 0.02,
+            t_step: 0.08,
+            t_max: 3.0,
+            polish: 6,
+        }
+    }
+}
+
+/// Most trajectory samples a solve accepts ([`TransitionOptions::samples`]): each holds six
+/// vectors, and far fewer already resolve any transition.
+pub const MAX_SAMPLES: usize = 100_000;
+/// Most target-phase starts a solve accepts ([`TransitionOptions::tf_starts`]).
+pub const MAX_TF_STARTS: usize = 10_000;

@@ -4,7 +4,7 @@
 //! computed what.
 
 /// `[f(0), …, f(n − 1)]`, on two threads if `parallel` and `n > 1`.
-pub(super) fn map_in_order<R: Send>(
+pub(crate) fn map_in_order<R: Send>(
     parallel: bool,
     n: usize,
     f: impl Fn(usize) -> R + Sync,

@@ -1,29 +1,42 @@
-//! The paper's penalty formulation ([`Formulation::Paper`]): minimize
-//! `‖x(T) − φ_d(t_f)‖ + ‖v(T) − φ̇_d(t_f)‖ + J` over `(t_f, T, p₀, q₀)` within bounds, started the
-//! way the paper would — from the best-ranked cubic-Hermite guess — and reported as reached:
+//! The paper's penalty formulation ([`Formulation::Paper`](crate::transition::Formulation)):
+//! minimize `‖x(T) − φ_d(t_f)‖ + ‖v(T) − φ̇_d(t_f)‖ + J` over `(t_f, T, p₀, q₀)` within bounds,
+//! started the way the paper would — from the best-ranked cubic-Hermite guess — and reported as reached:
 //! its boundary error, its cost and where T went. The objective has no term that holds T back,
 //! so T drifts toward its upper bound (J falls as T grows); this is the ill-posedness that the
 //! well-posed default (`J + c T` with transversality conditions) removes.
 
-use super::spline_finish::{finish_spline, Rule};
-use super::*;
+use crate::gait::Gait;
+use crate::geometry::Geometry;
 use crate::shoot::guess::ranked_starts;
+use crate::shoot::newton::{Method, NewtonReport, Outcome};
 use crate::shoot::paper::{minimize, PaperOptions, PaperStop};
+use crate::shoot::System;
+use crate::transition::attempts::Attempts;
+use crate::transition::finish::rule::Rule;
+use crate::transition::finish::spline::finish_spline;
+use crate::transition::options::TransitionOptions;
+use crate::transition::report::{
+    FailureReason, SolveMethod, Strategy, Transition, TransitionError,
+};
+use crate::transition::setup::spline::{spline_kind, spline_setup};
+use crate::transition::setup::MAX_DURATION_PERIODS;
+use crate::transition::status::failure_of_eval;
 
 /// BFGS iterations of the paper formulation.
 const PAPER_ITERATIONS: usize = 200;
-/// The paper formulation counts as converged only below this boundary error.
-pub(super) const PAPER_BOUNDARY_TOL: f64 = 1e-6;
 
-pub(super) fn solve_paper<G: Geometry<N>, const N: usize, const M: usize>(
+/// The transition by the paper's formulation, from the best-ranked Hermite guess, through the
+/// splines' finish under [`Rule::Paper`] (its boundary error judged against
+/// `finish::rule::PAPER_BOUNDARY_TOL`).
+pub(crate) fn solve_paper<G: Geometry<N>, const N: usize, const M: usize>(
     geom: &G,
     from: &Gait<N>,
     t0: f64,
     to: &Gait<N>,
     opts: &TransitionOptions,
 ) -> Result<Transition, TransitionError> {
-    let kind = spline::spline_kind(opts)?;
-    let (setup, sg, c_phys, lambda) = spline::spline_setup(geom, kind, from, t0, to, opts)?;
+    let kind = spline_kind(opts)?;
+    let (setup, sg, c_phys, lambda) = spline_setup(geom, kind, from, t0, to, opts)?;
     let sys = setup.system(&sg, setup.c, opts.fixed_duration);
     let scale = lambda.powf(opts.cost.scale_power());
     let mut lower = vec![f64::NEG_INFINITY; 2 * N + 2];

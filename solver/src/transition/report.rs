@@ -1,7 +1,12 @@
-//! The result of a transition solve as data: status, failure reasons, trajectory, method, and
-//! the book-keeping over attempts.
+//! The result of a transition solve as data: status, failure reasons, trajectory, method, local
+//! optima, and the errors of invalid input. (The rule that decides the status is
+//! `status.rs`; the book-keeping over attempts is `attempts.rs`.)
 
-use super::*;
+use crate::shoot::newton::{DimensionMismatch, Method};
+use crate::shoot::IntegratorFailure;
+use crate::transition::landscape::Landscape;
+use crate::transition::options::{CostKind, Formulation};
+use serde::Serialize;
 
 /// Which globalization produced a solution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
@@ -96,7 +101,7 @@ pub enum FailureReason {
     /// The integrator failed.
     #[error("the integration failed: {0}")]
     Integrator(IntegratorFailure),
-    /// A converged solution violates a limit (with [`TransitionOptions::enforce_limits`]).
+    /// A converged solution violates a limit (with [`TransitionOptions::enforce_limits`](crate::transition::TransitionOptions::enforce_limits)).
     #[error("the solution violates the {what}")]
     ConstraintViolation {
         /// Which limit.
@@ -142,7 +147,7 @@ pub struct Trajectory {
     pub cost_rate: Vec<f64>,
 }
 
-/// The result of [`solve_transition`], as data.
+/// The result of [`solve_transition`](crate::transition::solve_transition), as data.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Transition {
     /// Converged or not (and why).
@@ -240,7 +245,7 @@ pub struct LocalOptimum {
     pub chosen: bool,
 }
 
-/// Invalid input to [`solve_transition`].
+/// Invalid input to [`solve_transition`](crate::transition::solve_transition).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum TransitionError {
     /// An option is out of range.
@@ -274,267 +279,4 @@ pub enum TransitionError {
     /// The default time penalty could not be computed.
     #[error("mean cost rate of the target gait is not positive and finite: {0}")]
     TimePenalty(f64),
-}
-
-/// The reason a solver report that did not converge gives.
-pub(super) fn failure_of(rep: &NewtonReport, tol: f64) -> FailureReason {
-    match &rep.outcome {
-        Outcome::Converged => FailureReason::ResidualAboveTolerance {
-            norm: rep.norm,
-            tol,
-        },
-        Outcome::IterationLimit => FailureReason::IterationLimit,
-        Outcome::SingularJacobian => FailureReason::SingularJacobian,
-        Outcome::LineSearchFailed => FailureReason::LineSearchFailed,
-        Outcome::Eval(e) => failure_of_eval(e),
-        &Outcome::BudgetExhausted { budget } => FailureReason::BudgetExhausted { budget },
-    }
-}
-
-/// The reason an evaluation error gives.
-pub(super) fn failure_of_eval(e: &EvalError) -> FailureReason {
-    match e {
-        EvalError::Integrator(f) => FailureReason::Integrator(f.clone()),
-        EvalError::NonFinite => FailureReason::NonFinite,
-        EvalError::NonPositiveDuration { duration } => FailureReason::NonPositiveDuration {
-            duration: *duration,
-        },
-        EvalError::DurationTooLong { duration, limit } => FailureReason::DurationTooLong {
-            duration: *duration,
-            limit: *limit,
-        },
-        EvalError::Geometry { message } => FailureReason::Geometry {
-            message: message.clone(),
-        },
-    }
-}
-
-/// What the returned trajectory (or one local optimum) shows, recomputed on it: the max-norm of the weighted residual of
-/// the square system at the reported unknowns (or why it could not be evaluated), the duration
-/// and the target phase.
-#[derive(Clone)]
-pub(super) struct Recomputed {
-    /// Max-norm of the weighted residual, or the evaluation's failure.
-    pub(super) residual: Result<f64, FailureReason>,
-    /// The tolerance it must be below.
-    pub(super) tol: f64,
-    /// The reported duration.
-    pub(super) duration: f64,
-    /// Its upper limit.
-    pub(super) duration_limit: f64,
-    /// The reported target phase.
-    pub(super) t_f: f64,
-    /// The limit the trajectory breaks, when the options enforce limits
-    /// ([`enforced_violation`]).
-    pub(super) violated: Option<FailureReason>,
-}
-
-/// The one rule deciding a transition's status, for every cost, formulation and search: a
-/// solver failure stays a failure; otherwise **converged** only when the recomputed residual is
-/// finite and below tolerance, the duration and target phase are finite and in range, and no
-/// enforced limit is broken.
-pub(super) fn decide_status(solver_failure: Option<FailureReason>, check: &Recomputed) -> Status {
-    let fail = |reason| Status::NotConverged { reason };
-    if let Some(reason) = solver_failure {
-        return fail(reason);
-    }
-    if !check.t_f.is_finite() {
-        return fail(FailureReason::NonFinite);
-    }
-    if !(check.duration.is_finite() && check.duration > 0.0) {
-        return fail(FailureReason::NonPositiveDuration {
-            duration: check.duration,
-        });
-    }
-    if check.duration > check.duration_limit {
-        return fail(FailureReason::DurationTooLong {
-            duration: check.duration,
-            limit: check.duration_limit,
-        });
-    }
-    match &check.residual {
-        Err(reason) => fail(reason.clone()),
-        Ok(norm) if !norm.is_finite() => fail(FailureReason::NonFinite),
-        Ok(norm) if *norm >= check.tol => fail(FailureReason::ResidualAboveTolerance {
-            norm: *norm,
-            tol: check.tol,
-        }),
-        Ok(_) => match &check.violated {
-            Some(reason) => fail(reason.clone()),
-            None => Status::Converged,
-        },
-    }
-}
-
-/// A local optimum checked by the one rule: its solver's failure (if any) and what its own
-/// trajectory shows. `converged` of [`LocalOptimum`] is [`decide_status`] on it.
-#[derive(Clone)]
-pub(super) struct Checked {
-    /// The failure of the solver that found it (the paper formulation's minimizer stop).
-    pub(super) failure: Option<FailureReason>,
-    /// Recomputed on its own trajectory.
-    pub(super) check: Recomputed,
-}
-
-impl Checked {
-    /// Its status by the one rule.
-    pub(super) fn status(&self) -> Status {
-        decide_status(self.failure.clone(), &self.check)
-    }
-
-    /// Its status with no limit enforced: whether it is a solution at all.
-    pub(super) fn solved(&self) -> bool {
-        let free = Recomputed {
-            violated: None,
-            ..self.check.clone()
-        };
-        decide_status(self.failure.clone(), &free) == Status::Converged
-    }
-}
-
-/// The constraint a solution breaks when limits are enforced (joint limits before torque
-/// before acceleration); `None` when they are not, or when it breaks none.
-pub(super) fn enforced_violation(
-    enforce: bool,
-    joints: bool,
-    torque: bool,
-    acceleration: bool,
-) -> Option<FailureReason> {
-    let what = if joints {
-        "joint limits"
-    } else if torque {
-        "torque limit"
-    } else if acceleration {
-        "acceleration limit"
-    } else {
-        return None;
-    };
-    enforce.then(|| FailureReason::ConstraintViolation { what: what.into() })
-}
-
-/// One converged solution of the square system.
-#[derive(Clone, Debug)]
-pub(super) struct Found {
-    /// Its objective (internal units).
-    pub(super) objective: f64,
-    /// The solver's report.
-    pub(super) rep: NewtonReport,
-    /// How it was found.
-    pub(super) method: SolveMethod,
-}
-
-/// Book-keeping over all attempts: every distinct converged solution, and the best failure.
-pub(super) struct Attempts {
-    pub(super) optima: Vec<Found>,
-    pub(super) failed: Option<NewtonReport>,
-    pub(super) iterations: usize,
-    pub(super) tried: usize,
-    pub(super) found: usize,
-    /// Geometry evaluations of the direct global phase.
-    pub(super) geometry_evals: usize,
-    /// The fallbacks' budget, when they stopped on it (set where they end).
-    pub(super) budget_spent: Option<usize>,
-    period: f64,
-}
-
-impl Attempts {
-    /// Book-keeping for a target gait of period `period` (phases are compared modulo it).
-    pub(super) fn new(period: f64) -> Self {
-        Self {
-            optima: Vec::new(),
-            failed: None,
-            iterations: 0,
-            tried: 0,
-            found: 0,
-            geometry_evals: 0,
-            budget_spent: None,
-            period,
-        }
-    }
-
-    /// Whether two converged unknown vectors are the same solution: target phases equal modulo
-    /// the period, the other unknowns equal to 1e-5 relative.
-    fn same(&self, a: &[f64], b: &[f64]) -> bool {
-        let d = (a[0] - b[0]).rem_euclid(self.period);
-        if d.min(self.period - d) > 1e-6 * self.period {
-            return false;
-        }
-        let size = a[1..].iter().fold(1.0_f64, |m, x| m.max(x.abs()));
-        a[1..]
-            .iter()
-            .zip(&b[1..])
-            .all(|(x, y)| (x - y).abs() <= 1e-5 * size)
-    }
-
-    /// Record a report; `objective` ranks converged ones.
-    pub(super) fn record(
-        &mut self,
-        rep: NewtonReport,
-        objective: Option<f64>,
-        method: SolveMethod,
-    ) {
-        self.iterations += rep.iterations;
-        if rep.outcome == Outcome::Converged {
-            if let Some(obj) = objective.filter(|o| o.is_finite()) {
-                self.found += 1;
-                let dup = self.optima.iter().position(|f| self.same(&f.rep.z, &rep.z));
-                match dup {
-                    Some(k) if obj < self.optima[k].objective => {
-                        self.optima[k] = Found {
-                            objective: obj,
-                            rep,
-                            method,
-                        }
-                    }
-                    Some(_) => {}
-                    None => self.optima.push(Found {
-                        objective: obj,
-                        rep,
-                        method,
-                    }),
-                }
-                return;
-            }
-        }
-        if self.failed.as_ref().is_none_or(|f| rep.norm < f.norm) {
-            self.failed = Some(rep);
-        }
-    }
-
-    /// The distinct optima, best first.
-    pub(super) fn sorted(&self) -> Vec<Found> {
-        let mut v = self.optima.clone();
-        v.sort_by(|a, b| a.objective.total_cmp(&b.objective));
-        v
-    }
-
-    /// The report to show when nothing converged: the best failure, or a placeholder of `n`
-    /// NaN unknowns when not even a start could be set up.
-    pub(super) fn failure_report(&mut self, n: usize) -> NewtonReport {
-        self.failed.take().unwrap_or(NewtonReport {
-            z: vec![f64::NAN; n],
-            residual: Vec::new(),
-            norm: f64::INFINITY,
-            iterations: 0,
-            outcome: Outcome::IterationLimit,
-        })
-    }
-}
-
-/// Solve one system from `z0` with Newton then (if needed) LM.
-pub(super) fn newton_then_lm<Sys: System, const M: usize>(
-    sys: &Sys,
-    z0: &[f64],
-    base: &NewtonOptions,
-) -> Result<(NewtonReport, Method), DimensionMismatch> {
-    let mut o = base.clone();
-    o.method = Method::Newton;
-    let first = newton::solve::<Sys, M>(sys, z0, &o)?;
-    if first.outcome == Outcome::Converged {
-        return Ok((first, Method::Newton));
-    }
-    o.method = Method::LevenbergMarquardt;
-    let mut second = newton::solve::<Sys, M>(sys, z0, &o)?;
-    second.iterations += first.iterations;
-    Ok((second, Method::LevenbergMarquardt))
 }

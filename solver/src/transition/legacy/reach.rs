@@ -2,31 +2,38 @@
 //! metric-homotopy seed of a node, sub-steps of T up a column, and basin hops along t_f through
 //! an optimum.
 
-use super::landscape::{deviation, lifted, local_minima, Candidate};
-use super::node::{node_tolerances, NodeSolver, NODE_ITERATIONS, NODE_RESIDUAL};
-use super::*;
+use crate::geometry::Geometry;
+use crate::problem::wrap::Homotopy;
+use crate::shoot::System;
+use crate::transition::candidate::Candidate;
+use crate::transition::continuation::{follow, FIRST_STEP, SEED_MIN_STEP};
+use crate::transition::landscape::local_minima;
+use crate::transition::legacy::deviation::{deviation, lifted};
+use crate::transition::legacy::node::{NodeSolver, NODE_ITERATIONS};
+use crate::transition::report::TransitionError;
+use crate::transition::setup::spline::SplineSetup;
+use crate::transition::tolerances::{Stage, NODE_RESIDUAL};
 
 /// A solved node: its value `J* + c T` and its unknowns.
-pub(super) type Solved = (f64, Vec<f64>);
+pub(crate) type Solved = (f64, Vec<f64>);
 
 /// Metric-homotopy seeds per landscape: of the first row when no Hermite guess converges, and
 /// of rows above a row without any solved node.
-pub(super) const SEEDS: usize = 8;
+pub(crate) const SEEDS: usize = 8;
 /// Seeds per row above a row without any solved node.
-pub(super) const DEAD_ROW_SEEDS: usize = 2;
+pub(crate) const DEAD_ROW_SEEDS: usize = 2;
 
 /// Solve the node `(t_f, T)` by continuation in the metric: from the metric frozen at the
 /// start shape (`s = 0`, where the Hermite guess solves the problem) to the true metric
-/// (`s = 1`), adaptive steps. Returns the node's value and unknowns, and the right-hand-side
-/// evaluations spent.
-pub(super) fn seed<G: Geometry<N>, const N: usize, const M: usize>(
+/// (`s = 1`), by the one adaptive loop ([`follow`], with the seed's smallest step). Returns
+/// the node's value and unknowns, and the right-hand-side evaluations spent.
+pub(crate) fn seed<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
     solver: &mut NodeSolver,
     tf: f64,
     t: f64,
 ) -> Result<(Option<Solved>, usize), TransitionError> {
-    use crate::problem::wrap::Homotopy;
     let at = |s: f64| Homotopy {
         inner: sg,
         base: setup.x0,
@@ -36,34 +43,27 @@ pub(super) fn seed<G: Geometry<N>, const N: usize, const M: usize>(
     let Some(mut z) = setup.hermite_z::<_, M>(&at(0.0), tf, t) else {
         return Ok((None, 0));
     };
-    let (mut s, mut ds) = (0.0_f64, 0.25_f64);
-    while ds > 1.0 / 64.0 {
-        let s_next = (s + ds).min(1.0);
-        let g = at(s_next);
+    let end = follow(FIRST_STEP, SEED_MIN_STEP, |s, last| {
+        let g = at(s);
         let mut sys = setup.system(&g, setup.c, Some(t));
-        sys.tol = node_tolerances(&setup.opts.ode);
+        sys.tol = Stage::Node.integration(&setup.opts.ode);
         sys.fixed_phase = Some(tf);
         solver.forget_jacobian();
         let got = solver.solve::<_, M>(&sys, &z)?;
         evals += sys.rhs_evals();
-        match got {
-            Some(zn) => {
-                z = zn;
-                s = s_next;
-                ds *= 1.5;
-                if s >= 1.0 {
-                    let v = sys.last_cost.get() + setup.c * t;
-                    return Ok((v.is_finite().then_some((v, z)), evals));
-                }
-            }
-            None => ds *= 0.5,
-        }
-    }
-    Ok((None, evals))
+        let Some(zn) = got else {
+            return Ok::<_, TransitionError>(None);
+        };
+        z = zn;
+        // at s = 1 the node's value (`None` when it is not finite: the seed failed)
+        let v = sys.last_cost.get() + setup.c * t;
+        Ok(Some((last && v.is_finite()).then(|| (v, z.clone()))))
+    })?;
+    Ok((end.flatten(), evals))
 }
 
 /// Consecutive failed sub-step continuations after which a row stops trying them.
-pub(super) const SUBSTEP_FAILS: usize = 3;
+pub(crate) const SUBSTEP_FAILS: usize = 3;
 
 /// Sub-steps tried between two rows, in order.
 const SUBSTEPS: [usize; 2] = [3, 9];
@@ -73,7 +73,7 @@ const SUBSTEPS: [usize; 2] = [3, 9];
 /// value and unknowns at `t_hi` if every sub-step converged, and the right-hand-side
 /// evaluations spent.
 #[allow(clippy::too_many_arguments)]
-pub(super) fn substep<G: Geometry<N>, const N: usize, const M: usize>(
+pub(crate) fn substep<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
     solver: &mut NodeSolver,
@@ -114,7 +114,7 @@ fn march<G: Geometry<N>, const N: usize, const M: usize>(
             return Ok(None);
         };
         let mut sys = setup.system(sg, setup.c, Some(t));
-        sys.tol = node_tolerances(&setup.opts.ode);
+        sys.tol = Stage::Node.integration(&setup.opts.ode);
         sys.fixed_phase = Some(tf);
         solver.forget_jacobian();
         let got = solver.solve::<_, M>(&sys, &lifted(&d, &h, tf, t))?;
@@ -133,10 +133,10 @@ fn march<G: Geometry<N>, const N: usize, const M: usize>(
 /// from the solved node `(tf0, t)` with unknowns `z0`, and return the row's local minima whose
 /// value is below the value at `tf0` (best first), with the right-hand-side evaluations spent.
 ///
-/// The grid of [`spline_landscape`] marches outward from short T and stops where single
+/// The grid of the shot landscape marches outward from short T and stops where single
 /// shooting no longer follows the solution family; a polished optimum is a solved point at
 /// long T, and the row through it reaches basins the march did not.
-pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
+pub(crate) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
     n_tf: usize,
@@ -148,7 +148,7 @@ pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
     let n = n_tf.max(3);
     let tf_at = |k: usize| (tf0 + period * k as f64 / n as f64).rem_euclid(period);
     let mut sys = setup.system(sg, setup.c, Some(t));
-    sys.tol = node_tolerances(&setup.opts.ode);
+    sys.tol = Stage::Node.integration(&setup.opts.ode);
     let mut solver = NodeSolver::new(NODE_RESIDUAL.max(setup.nopts.tol), NODE_ITERATIONS);
     let mut value = vec![f64::NAN; n];
     let mut zs: Vec<Option<Vec<f64>>> = vec![None; n];
@@ -200,7 +200,7 @@ pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
                     let tf_last =
                         tf_at((((step - 1) as isize) * dir).rem_euclid(n as isize) as usize);
                     let dtf = period * dir as f64 / n as f64;
-                    for parts in [3_usize, 9] {
+                    for parts in SUBSTEPS {
                         let path: Vec<(f64, f64)> = (1..=parts)
                             .map(|q| (tf_last + dtf * q as f64 / parts as f64, t))
                             .collect();
@@ -233,7 +233,7 @@ pub(super) fn row_minima<G: Geometry<N>, const N: usize, const M: usize>(
     let out = minima
         .into_iter()
         .filter(|&(_, i)| i != 0 && value[i] < reference * (1.0 - 1e-9))
-        .filter_map(|(_, i)| zs[i].clone().map(|z| Candidate { z, interior: None }))
+        .filter_map(|(_, i)| zs[i].clone().map(Candidate::single))
         .collect();
     Ok((out, sys.rhs_evals() + hop_evals))
 }

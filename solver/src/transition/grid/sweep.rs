@@ -1,5 +1,5 @@
-//! The sweep over the direct landscape's grid ([`super::ritz_grid`]): row by row outward from
-//! the shortest duration, each node warm-started from its solved neighbours.
+//! The sweep over the direct landscape's grid: row by row outward from the shortest duration,
+//! each node warm-started from its solved neighbours.
 //!
 //! The ring of target-phase columns is cut into two halves, `0 .. ⌈n/2⌉` and `⌈n/2⌉ .. n`,
 //! and each half is swept on its own. In each row:
@@ -13,58 +13,30 @@
 //!    time penalty `c T` alone exceeds the best value so far.
 //!
 //! A half reads nothing that the other writes in the same step, so the landscape is the same
-//! whether the halves run on two threads ([`super::RitzOptions::parallel`]) or one after the
+//! whether the halves run on two threads ([`RitzOptions::parallel`](crate::transition::RitzOptions::parallel)) or one after the
 //! other.
 
-use super::ritz_grid::solve_node;
 use crate::geometry::Geometry;
-use crate::ritz::{Basis, FixedEnds, Workspace};
-use crate::shoot::systems::SplineKind;
+use crate::ritz::{Basis, Workspace};
+use crate::transition::grid::node::{column_problem, family, solve_node, Ends};
 use std::sync::mpsc;
-
-/// The data shared by every direct problem of a grid: the start, each column's target state,
-/// the time penalty and the curve families.
-pub(super) struct Ends<'a, G, const N: usize> {
-    pub(super) sg: &'a G,
-    pub(super) kind: SplineKind,
-    pub(super) x0: [f64; N],
-    pub(super) v0: [f64; N],
-    /// `(x₁, v₁)`, the target gait's state at each column's target phase.
-    pub(super) targets: Vec<([f64; N], [f64; N])>,
-    /// The time penalty `c`.
-    pub(super) c: f64,
-    /// A node's Gauss–Newton tolerance ([`super::RitzOptions::node_tolerance`]).
-    pub(super) tol: f64,
-    /// Bubble modes at the shortest durations and per target period of duration.
-    pub(super) modes: (usize, f64),
-    /// The target gait's period.
-    pub(super) period: f64,
-}
-
-impl<G, const N: usize> Ends<'_, G, N> {
-    /// The bubble modes of the family of a row of duration `t`.
-    pub(super) fn modes_at(&self, t: f64) -> usize {
-        let (m0, per) = self.modes;
-        m0.max(1) + (per.max(0.0) * t / self.period).ceil() as usize
-    }
-}
 
 /// The grid's values and solutions, row by row (`NaN` and `None` where no node was solved,
 /// and in the rows past the stop).
-pub(super) struct Sweep {
-    pub(super) value: Vec<Vec<f64>>,
-    pub(super) cs: Vec<Vec<Option<Vec<f64>>>>,
+pub(crate) struct Sweep {
+    pub(crate) value: Vec<Vec<f64>>,
+    pub(crate) cs: Vec<Vec<Option<Vec<f64>>>>,
     /// Geometry evaluations spent.
-    pub(super) evals: usize,
+    pub(crate) evals: usize,
     /// How many rows were swept (the first ones).
-    pub(super) swept: usize,
+    pub(crate) swept: usize,
     /// The most bubble modes of a row swept.
-    pub(super) max_modes: usize,
+    pub(crate) max_modes: usize,
 }
 
 /// Sweep the rows of durations `rows` (all of them if `fixed`, else until `c T` exceeds the
 /// best value), the halves on two threads if `parallel`.
-pub(super) fn sweep<G: Geometry<N>, const N: usize, const M: usize>(
+pub(crate) fn sweep<G: Geometry<N>, const N: usize, const M: usize>(
     ends: &Ends<'_, G, N>,
     rows: &[f64],
     fixed: bool,
@@ -242,7 +214,7 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
         let mut value = vec![f64::NAN; *len];
         let mut cs: Vec<Option<Vec<f64>>> = vec![None; *len];
         for k in 0..*len {
-            let prob = problem(ends, basis, *lo + k, t);
+            let prob = column_problem(ends, basis, *lo + k, t);
             let prev = k.checked_sub(1).and_then(|p| cs[p].as_deref());
             // the neighbours' solutions and, at every other column (and wherever a neighbour is
             // missing), the Hermite curve itself: at long durations the direct problem has
@@ -297,7 +269,7 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
                 seam
             };
             let Some(c) = next else { continue };
-            let prob = problem(ends, basis, *lo + k, t);
+            let prob = column_problem(ends, basis, *lo + k, t);
             let here = value[k] - ends.c * t;
             // worth a solve unless the node's own solution is known to cost no more
             let worth = prob.value(c, ws).is_ok_and(|v| here.is_nan() || v < here);
@@ -307,34 +279,6 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
             let got = solve_node::<G, N, M>(&prob, &[c], ws, ends.tol);
             keep(got, ends.c * t, &mut value[k], &mut cs[k]);
         }
-    }
-}
-
-/// The family with `modes` bubble modes on `2 (modes + 1)` nodes, built on first use.
-pub(super) fn family(bases: &mut Vec<Option<Basis>>, modes: usize) -> &Basis {
-    if bases.len() <= modes {
-        bases.resize_with(modes + 1, || None);
-    }
-    bases[modes].get_or_insert_with(|| Basis::new(modes, 2 * (modes + 1)))
-}
-
-/// The direct problem at column `i` and duration `t` on `basis`.
-fn problem<'b, G, const N: usize>(
-    ends: &'b Ends<'_, G, N>,
-    basis: &'b Basis,
-    i: usize,
-    t: f64,
-) -> FixedEnds<'b, G, N> {
-    let (x1, v1) = ends.targets[i];
-    FixedEnds {
-        geom: ends.sg,
-        kind: ends.kind,
-        basis,
-        x0: ends.x0,
-        v0: ends.v0,
-        x1,
-        v1,
-        duration: t,
     }
 }
 

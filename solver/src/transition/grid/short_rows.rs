@@ -26,74 +26,57 @@
 //! value in the row), by the flat estimate above with the target gait's largest speed in the
 //! cost's metric.
 
-use super::grid_sweep::{family, Ends};
-use super::mean_cost_rate;
-use super::ritz_grid::{problem, solve_node, vertex};
-use super::spline::SplineSetup;
 use crate::geometry::Geometry;
 use crate::ritz::{Basis, Workspace};
 use crate::shoot::systems::cost_rate;
-use serde::Serialize;
+use crate::transition::grid::node::{family, problem, solve_node, Ends};
+use crate::transition::landscape::{BandRow, ROW_RATIO};
+use crate::transition::setup::mean_cost_rate;
+use crate::transition::setup::spline::SplineSetup;
+use crate::transition::vertex::vertex;
 
 /// The excess over a basin's minimum, as a fraction of the row's time penalty `c T`, that a
 /// node half a spacing away may have ([`required_spacing`]).
-pub(super) const EXCESS: f64 = 0.25;
+pub(crate) const EXCESS: f64 = 0.25;
 
 /// A seed is refined only while its direct value at its own row is at most this multiple of the
 /// best value so far. On the flat estimate a row 1.5× longer or shorter than a basin's optimal
 /// duration lies at most 1.34× above the basin's minimum (`V = k / T³ + c T` with
 /// `k = c T*⁴ / 3`; the rows are 1.5× apart), and only minima within 1.25× of the best are
-/// polished (`FINE_WINDOW`): 1.34 × 1.25.
-pub(super) const SEED_WINDOW: f64 = 1.34 * 1.25;
+/// polished (`refine::FINE_WINDOW`): 1.34 × 1.25.
+pub(crate) const SEED_WINDOW: f64 = 1.34 * 1.25;
 
 /// A seed is not solved at all when the Hermite curve's cost at it exceeds this multiple of the
 /// best value so far: its direct minimum would have to lie below a quarter of that cost (the
 /// Hermite curve is optimal on a flat metric, and a short curve sees little of the metric's
 /// variation) and still within [`SEED_WINDOW`] of the best.
-pub(super) const HERMITE_WINDOW: f64 = 4.0 * SEED_WINDOW;
-
-/// The ratio between successive short rows ([`super::landscape::rows`]), the local search's
-/// first step in T.
-const ROW_RATIO: f64 = 1.5;
+pub(crate) const HERMITE_WINDOW: f64 = 4.0 * SEED_WINDOW;
 
 /// Moves of the local search in T before it stops.
 const T_MOVES: usize = 6;
 
-/// How a short row was resolved: its duration, the t_f spacing its basins need, and the local
-/// minima of the Hermite cost found along it.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct BandRow {
-    /// The row's duration T.
-    pub duration: f64,
-    /// The t_f spacing the basins' width estimate asks for (time on the target gait); each
-    /// minimum along the row is narrowed to half of it.
-    pub required_spacing: f64,
-    /// Local minima of the Hermite curve's cost along the row.
-    pub minima: usize,
-}
-
 /// A refined local minimum of the direct value found in the short rows.
 #[derive(Clone, Debug)]
-pub(super) struct Seed {
+pub(crate) struct Seed {
     /// `V = J_K + c T` at the refined point.
-    pub(super) value: f64,
-    pub(super) tf: f64,
-    pub(super) t: f64,
+    pub(crate) value: f64,
+    pub(crate) tf: f64,
+    pub(crate) t: f64,
     /// The direct solution's coefficients.
-    pub(super) coeffs: Vec<f64>,
+    pub(crate) coeffs: Vec<f64>,
     /// The t_f spacing it was resolved to.
-    pub(super) spacing: f64,
+    pub(crate) spacing: f64,
 }
 
 /// The column spacing a row of duration `t` needs: `t² √(EXCESS · c / (3 s²))`, with `s²` the
 /// largest squared speed of the target gait in the cost's metric (see the module docs).
-pub(super) fn required_spacing(t: f64, c: f64, speed2: f64) -> f64 {
+pub(crate) fn required_spacing(t: f64, c: f64, speed2: f64) -> f64 {
     t * t * (EXCESS * c / (3.0 * speed2)).sqrt()
 }
 
 /// The largest `‖φ̇_d(t)‖²_m` over 64 phases of the target gait (`m` the cost's metric: g for
 /// the cubic, the induced metric h for the effort spline); `None` if the geometry fails.
-pub(super) fn max_speed2<G: Geometry<N>, const N: usize>(
+pub(crate) fn max_speed2<G: Geometry<N>, const N: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
 ) -> Option<f64> {
@@ -113,41 +96,12 @@ pub(super) fn max_speed2<G: Geometry<N>, const N: usize>(
     (s2 > 0.0).then_some(s2)
 }
 
-/// How finely the direct landscape was resolved, as the result reports it.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Resolution {
-    /// The grid's t_f spacing (target periods of time).
-    pub grid_spacing: f64,
-    /// The short rows whose basins are narrower than the grid's columns, shortest first
-    /// (empty when the columns resolve every row).
-    pub short_rows: Vec<BandRow>,
-    /// Distinct local minima of the direct landscape refined into polishing candidates.
-    pub basins_seen: usize,
-    /// The t_f spacing to which the lowest refined minimum was resolved.
-    pub spacing_at_best: Option<f64>,
-    /// The t_f spacing to which the landscape was resolved at the reported optimum's duration
-    /// (the finest among the short rows within a factor 1.5 of it; the grid's otherwise).
-    pub chosen_spacing: Option<f64>,
-}
-
-impl Resolution {
-    /// The t_f spacing the landscape was resolved to around duration `t`: half the spacing
-    /// needed by the finest short row within a factor 1.5 of `t`, else the grid's.
-    pub fn spacing_near(&self, t: f64) -> f64 {
-        self.short_rows
-            .iter()
-            .filter(|r| (r.duration / t).ln().abs() <= ROW_RATIO.ln() * 1.01)
-            .map(|r| r.required_spacing / 2.0)
-            .fold(self.grid_spacing, f64::min)
-    }
-}
-
 /// The factor (at most 1) by which the grid's shortest row is shortened for the time penalty:
 /// the optimal duration of a short transition scales as `c^(−1/4)` (`V = k / T³ + c T` is least
 /// at `T = (3k / c)^(1/4)`), so above the target gait's own mean cost rate `c₀` the rows start
 /// at `(c₀ / c)^(1/4)` times the grid's shortest duration. 1 when `c ≤ c₀` or `c₀` is not
 /// available.
-pub(super) fn shortest_scale<G: Geometry<N>, const N: usize>(
+pub(crate) fn shortest_scale<G: Geometry<N>, const N: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
 ) -> f64 {
@@ -159,10 +113,10 @@ pub(super) fn shortest_scale<G: Geometry<N>, const N: usize>(
 
 /// What the short rows found: their refined minima and how each row was resolved.
 #[derive(Default)]
-pub(super) struct Band {
-    pub(super) seeds: Vec<Seed>,
-    pub(super) rows: Vec<BandRow>,
-    pub(super) evals: usize,
+pub(crate) struct Band {
+    pub(crate) seeds: Vec<Seed>,
+    pub(crate) rows: Vec<BandRow>,
+    pub(crate) evals: usize,
 }
 
 /// What the band's solves reuse: the Gauss–Newton workspace and the curve families by mode
@@ -181,7 +135,7 @@ fn phase_distance(a: f64, b: f64, period: f64) -> f64 {
 
 /// Resolve the rows of `rows` (the swept ones) whose basins are narrower than the grid's `n0`
 /// columns (see the module docs); `v_best` is the grid's lowest value.
-pub(super) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
+pub(crate) fn short_band<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
     ends: &Ends<'_, G, N>,

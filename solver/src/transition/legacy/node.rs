@@ -1,25 +1,15 @@
-//! The solver of one landscape node: a fixed-(t_f, T) boundary value problem (geodesics: fixed
-//! t_f), solved by quasi-Newton at loose tolerances.
+//! The solver of one node of the shot landscape: a fixed-(t_f, T) boundary value problem
+//! (geodesics: fixed t_f), solved by quasi-Newton at the tolerances of
+//! [`Stage::Node`](crate::transition::tolerances::Stage::Node).
 
-use super::*;
+use crate::shoot::newton::{self, max_abs, DimensionMismatch};
+use crate::shoot::System;
+use core::cell::Cell;
 
-/// Integration tolerances of the grid nodes.
-pub(super) fn node_tolerances(tight: &Tolerances) -> Tolerances {
-    Tolerances {
-        rtol: tight.rtol.max(1e-6),
-        atol: tight.atol.max(1e-8),
-        max_steps: tight.max_steps.min(LOOSE_MAX_STEPS),
-        ..*tight
-    }
-}
-
-/// Residual tolerance of a grid node: well above the integration error of
-/// [`node_tolerances`], so that Newton never stalls on integrator noise.
-pub(super) const NODE_RESIDUAL: f64 = 1e-5;
 /// Newton iterations per grid node and guess, at most: a warm-started node takes one to
 /// three, a node at long T where single shooting is ill-conditioned can take twenty or more
 /// damped steps; iteration stops earlier once the residual stalls (see [`STALL_RATIO`]).
-pub(super) const NODE_ITERATIONS: usize = 40;
+pub(crate) const NODE_ITERATIONS: usize = 40;
 /// A node's iteration stops when its residual has not fallen below `STALL_RATIO` times its
 /// value [`STALL_WINDOW`] iterations earlier.
 const STALL_RATIO: f64 = 0.8;
@@ -30,25 +20,25 @@ const STALL_WINDOW: usize = 3;
 /// from node to node and improved by Broyden's update after every step; it is recomputed at the
 /// current point when the iteration stops contracting. Along a row of the landscape the shot's
 /// map is the same for every node, so most nodes cost a few `f64` shots.
-pub(super) struct NodeSolver {
+pub(crate) struct NodeSolver {
     lu: Option<nalgebra::DMatrix<f64>>,
     /// Residual and Jacobian evaluations so far.
-    pub(super) counts: Cell<(usize, usize)>,
+    pub(crate) counts: Cell<(usize, usize)>,
     /// Residual tolerance (max-norm of the weighted residual).
-    pub(super) tol: f64,
+    pub(crate) tol: f64,
     /// Iterations per node.
-    pub(super) max_iterations: usize,
+    pub(crate) max_iterations: usize,
 }
 
 impl NodeSolver {
     /// Drop the carried Jacobian: the next solve starts from an exact one (after a change of
     /// the problem that Broyden's updates would not follow, e.g. another duration).
-    pub(super) fn forget_jacobian(&mut self) {
+    pub(crate) fn forget_jacobian(&mut self) {
         self.lu = None;
     }
 
     /// A solver without a Jacobian yet.
-    pub(super) fn new(tol: f64, max_iterations: usize) -> Self {
+    pub(crate) fn new(tol: f64, max_iterations: usize) -> Self {
         Self {
             lu: None,
             counts: Cell::new((0, 0)),
@@ -63,7 +53,7 @@ impl NodeSolver {
     ///
     /// # Errors
     /// [`DimensionMismatch`] when `M` is 0 or `z0` does not have the system's dimension.
-    pub(super) fn solve<Sys: System, const M: usize>(
+    pub(crate) fn solve<Sys: System, const M: usize>(
         &mut self,
         sys: &Sys,
         z0: &[f64],
@@ -75,7 +65,7 @@ impl NodeSolver {
                 unknowns: sys.dim(),
             });
         }
-        let max_norm = |r: &DVector<f64>| crate::shoot::newton::max_abs(r.iter().copied());
+        let max_norm = |r: &DVector<f64>| max_abs(r.iter().copied());
         let sq = |r: &DVector<f64>| r.norm_squared();
         let mut z = z0.to_vec();
         let mut buf = vec![0.0; z0.len()];

@@ -1,0 +1,86 @@
+//! The limits a trajectory is checked against: the system's joint limits, and the torque and
+//! acceleration limits of the options. A NaN sample is not known to be within a limit: it
+//! counts as outside.
+
+use crate::geometry::Geometry;
+use crate::shoot::newton::max_abs;
+use crate::transition::options::TransitionOptions;
+use crate::transition::report::Trajectory;
+
+/// (joint limits left, torque limit exceeded, acceleration limit exceeded).
+pub(crate) fn limit_flags<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    traj: &Trajectory,
+    opts: &TransitionOptions,
+) -> (bool, bool, bool) {
+    let joints = geom.info().joint_limits.is_some_and(|lim| {
+        traj.r
+            .iter()
+            .any(|r| r.iter().zip(&lim).any(|(x, b)| outside(*x, *b)))
+    });
+    // a NaN sample is not known to be within a limit: it counts as exceeding it
+    let maxabs = |rows: &Vec<Vec<f64>>| max_abs(rows.iter().flatten().copied());
+    let torque = opts
+        .torque_limit
+        .is_some_and(|l| above(maxabs(&traj.torque), l));
+    let acc = opts
+        .acceleration_limit
+        .is_some_and(|l| above(maxabs(&traj.acceleration), l));
+    (joints, torque, acc)
+}
+
+/// Whether `x` exceeds `limit`; a NaN does (it is not known to be within).
+fn above(x: f64, limit: f64) -> bool {
+    x.is_nan() || x > limit
+}
+
+/// Whether `x` is outside `[lo, hi]`; a NaN is (it is not known to be inside).
+fn outside(x: f64, [lo, hi]: [f64; 2]) -> bool {
+    !(lo <= x && x <= hi)
+}
+
+/// Samples used to decide whether a local optimum leaves the joint limits.
+pub(crate) const LIMIT_SAMPLES: usize = 101;
+
+/// Whether sampled shapes leave the joint limits of `geom`.
+pub(crate) fn leaves_limits<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    shapes: impl IntoIterator<Item = [f64; N]>,
+) -> bool {
+    let Some(lim) = geom.info().joint_limits else {
+        return false;
+    };
+    shapes
+        .into_iter()
+        .any(|r| r.iter().zip(&lim).any(|(x, b)| outside(*x, *b)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::limit_flags;
+    use crate::testgeom::FlatCartesian;
+    use crate::transition::options::{CostKind, TransitionOptions};
+    use crate::transition::report::Trajectory;
+
+    #[test]
+    fn a_nan_sample_exceeds_every_limit() {
+        let opts = TransitionOptions::new(CostKind::Torque)
+            .with_torque_limit(1.0)
+            .with_acceleration_limit(1.0);
+        let traj = |x: f64| Trajectory {
+            r: vec![vec![0.0, 0.0], vec![x, 0.0]],
+            torque: vec![vec![0.5, 0.0], vec![x, 0.0]],
+            acceleration: vec![vec![0.5, 0.0], vec![x, 0.0]],
+            ..Trajectory::default()
+        };
+        assert_eq!(
+            limit_flags(&FlatCartesian::<2>, &traj(0.5), &opts),
+            (false, false, false)
+        );
+        let (_, torque, acc) = limit_flags(&FlatCartesian::<2>, &traj(f64::NAN), &opts);
+        assert!(
+            torque && acc,
+            "a NaN torque or acceleration is not within a limit"
+        );
+    }
+}

@@ -1,0 +1,111 @@
+//! The multiple shot of a polishing candidate that carries interior states: on
+//! [`segments_for`] segments, refined to twice as many where Newton does not solve it, up to the
+//! finest partition its states are on (docs/solver.md §2, "Refinement").
+
+use crate::geometry::Geometry;
+use crate::shoot::multiple::MultipleShooting;
+use crate::shoot::newton::{self, Method, NewtonReport, Outcome};
+use crate::shoot::System;
+use crate::transition::candidate::{segments_for, Candidate};
+use crate::transition::newton_lm::newton_then_lm;
+use crate::transition::report::TransitionError;
+use crate::transition::setup::spline::SplineSetup;
+use crate::transition::tolerances::{Stage, LOOSE_RESIDUAL};
+
+/// Newton iterations at most of a multiple shot. From the direct solutions of the demo's
+/// spline cases the converging ones take 2–8 (12 for one five-link candidate); one that has
+/// not converged by then stagnates (a five-link candidate spent 36 iterations and 0.7 million
+/// right-hand sides failing).
+const MULTIPLE_ITERATIONS: usize = 15;
+
+/// Newton iterations at most of a multiple shot on a partition that can still be refined: a
+/// start that has not converged by then is refined rather than iterated further.
+const COARSE_ITERATIONS: usize = 6;
+
+/// Solve the candidate's multiple shot at the loose tolerances (its report; the leading
+/// `2N + 2` unknowns of a converged `z` are the single shot's).
+fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    cand: &Candidate,
+    interior: &[[[f64; N]; 4]],
+    last: bool,
+) -> Result<NewtonReport, TransitionError> {
+    if let Some(rep) = setup.over_budget(&cand.z) {
+        return Ok(rep);
+    }
+    let mut sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
+    sys.tol = Stage::Loose.integration(&setup.opts.ode);
+    let w = sys.w_v;
+    let ms = MultipleShooting {
+        single: &sys,
+        segments: interior.len() + 1,
+        // x, v, p, q scale like amplitude × ω⁰…³ with ω ~ 1 / w_v
+        w_blocks: [sys.w_x, w, w * w, w * w * w],
+    };
+    let z0 = MultipleShooting::<G, N>::unknowns(&cand.z, interior);
+    let mut o = setup.nopts.clone();
+    o.tol = setup.nopts.tol.max(LOOSE_RESIDUAL);
+    // Levenberg–Marquardt after a failed Newton only on the finest partition: a coarser one
+    // that Newton cannot solve is refined instead
+    let rep = if last {
+        o.max_iterations = o.max_iterations.min(MULTIPLE_ITERATIONS);
+        newton_then_lm::<_, M>(&ms, &z0, &o)?.0
+    } else {
+        o.max_iterations = o.max_iterations.min(COARSE_ITERATIONS);
+        o.method = Method::Newton;
+        newton::solve::<_, M>(&ms, &z0, &o)?
+    };
+    setup.add_evals(sys.rhs_evals());
+    Ok(rep)
+}
+
+/// The candidate's multiple shot on [`segments_for`] segments, and where that fails on twice
+/// as many, up to the finest partition its interior states are on. The leading `2N + 2`
+/// unknowns of the first that converges start the single shot; `None` when every one iterated
+/// and failed (their iterations are added to `iterations`).
+///
+/// A longer segment amplifies the error of the direct solution's costates more: on the
+/// six-link perfect-fluid swimmer at a fixed duration of 0.15 P, the two-segment shot from the
+/// direct solution stalls with continuity residuals of 10²–10³, the four-segment one converges
+/// in 4 iterations; on the five-link one's torque transition at t₀ = P / 6 the five-segment
+/// shot stalls at residual 3, the ten-segment one converges in 6. Where none could even be
+/// evaluated at its start (a segment left the search box), the single shot from the direct
+/// costates is tried instead, as before refinement.
+pub(crate) fn refined_multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    cand: &Candidate,
+    states: &[[[f64; N]; 4]],
+    iterations: &mut usize,
+) -> Result<Option<Vec<f64>>, TransitionError> {
+    let finest = states.len() + 1;
+    let first = segments_for(cand.z[1], setup.to.period).min(finest);
+    // the first partition and its doublings; each divides the finest (see `finest_segments`)
+    let partitions = core::iter::successors(Some(first), |&s| (2 * s <= finest).then_some(2 * s))
+        .take_while(|&s| finest % s == 0);
+    let mut evaluated = false;
+    for segments in partitions {
+        let stride = finest / segments;
+        let interior: Vec<[[f64; N]; 4]> = (1..segments).map(|s| states[s * stride - 1]).collect();
+        let rep = multiple_shot::<G, N, M>(sg, setup, cand, &interior, 2 * segments > finest)?;
+        match rep.outcome {
+            Outcome::Converged => return Ok(Some(rep.z[..2 * N + 2].to_vec())),
+            Outcome::BudgetExhausted { .. } => return Ok(None),
+            Outcome::Eval(_) if rep.iterations == 0 => {}
+            _ => evaluated = true,
+        }
+        *iterations += rep.iterations;
+    }
+    // one that iterated and failed: the multiple shot is the better conditioned problem, so a
+    // single shot from the same data fails too (the three-link demo's one such candidate took
+    // 24 more iterations to say so)
+    Ok((!evaluated).then(|| cand.z.clone()))
+}
+
+/// Interior states stored flat (`4N` per state) back as `[x, v, p, q]` blocks.
+pub(crate) fn decode<const N: usize>(flat: &[f64]) -> Vec<[[f64; N]; 4]> {
+    flat.chunks_exact(4 * N)
+        .map(|c| core::array::from_fn(|b| core::array::from_fn(|k| c[b * N + k])))
+        .collect()
+}

@@ -1,0 +1,112 @@
+//! Phase 3 of the search for the splines, **polish**: the candidates solved exactly on the
+//! square free-boundary system — a multiple shot from the direct solution's interior states
+//! where the candidate carries them (`polish/multiple.rs`), then the single
+//! shot at full tolerance ([`SplineSetup::run`]) — and recorded in [`Attempts`].
+
+use crate::geometry::Geometry;
+use crate::shoot::newton::{NewtonReport, Outcome};
+use crate::transition::attempts::Attempts;
+use crate::transition::candidate::Candidate;
+use crate::transition::pair::map_in_order;
+use crate::transition::polish::multiple::{decode, refined_multiple_shot};
+use crate::transition::report::{SolveMethod, Strategy, TransitionError};
+use crate::transition::setup::spline::SplineSetup;
+
+/// Polish the best `count` landscape minima on the free-boundary system (every one with
+/// `TransitionOptions::within_limits`: the best admissible optimum may lie behind any number
+/// of better ones that leave the limits), two at a time on two threads if `parallel` (and no
+/// budget applies yet). Each candidate's polish reads only the set-up and is recorded in `att`
+/// in candidate order, so the result is the same either way.
+pub(crate) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    candidates: &[Candidate],
+    count: usize,
+    att: &mut Attempts,
+    parallel: bool,
+) -> Result<(), TransitionError> {
+    let count = if setup.opts.within_limits {
+        candidates.len()
+    } else {
+        count.min(candidates.len())
+    };
+    let todo = &candidates[..count];
+    let one = |k: usize| polish_one::<G, N, M>(sg, setup, &todo[k], k);
+    // a budget check would read the other thread's count: with a budget, one at a time
+    if !(parallel && setup.limit.get().is_none()) {
+        for k in 0..todo.len() {
+            one(k)?.record(att);
+        }
+        return Ok(());
+    }
+    for polished in map_in_order(true, todo.len(), one) {
+        polished?.record(att);
+    }
+    Ok(())
+}
+
+/// What polishing one candidate found, to be recorded in [`Attempts`].
+struct Polished {
+    /// Newton iterations of the multiple shots that failed.
+    multiple_iterations: usize,
+    /// The single shot's report, its objective if it converged, and how it was found; `None`
+    /// when the multiple shots failed and no single shot was started.
+    shot: Option<(NewtonReport, Option<f64>, SolveMethod)>,
+}
+
+impl Polished {
+    fn record(self, att: &mut Attempts) {
+        att.tried += 1;
+        att.iterations += self.multiple_iterations;
+        if let Some((rep, obj, method)) = self.shot {
+            att.record(rep, obj, method);
+        }
+    }
+}
+
+/// Polish candidate `k`: its multiple shot where it carries interior states, then the single
+/// shot at full tolerance.
+fn polish_one<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    cand: &Candidate,
+    k: usize,
+) -> Result<Polished, TransitionError> {
+    let mut multiple_iterations = 0;
+    let start = match cand.interior.as_deref() {
+        Some(interior) if !interior.is_empty() => {
+            match refined_multiple_shot::<G, N, M>(
+                sg,
+                setup,
+                cand,
+                &decode::<N>(interior),
+                &mut multiple_iterations,
+            )? {
+                Some(z) => z,
+                None => {
+                    return Ok(Polished {
+                        multiple_iterations,
+                        shot: None,
+                    })
+                }
+            }
+        }
+        _ => cand.z.clone(),
+    };
+    let (rep, method) = setup.run::<_, M>(sg, setup.c, setup.opts.fixed_duration, &start)?;
+    let obj = (rep.outcome == Outcome::Converged)
+        .then(|| setup.objective(sg, &rep.z))
+        .flatten();
+    Ok(Polished {
+        multiple_iterations,
+        shot: Some((
+            rep,
+            obj,
+            SolveMethod {
+                strategy: Strategy::Landscape,
+                iteration: method,
+                start: k,
+            },
+        )),
+    })
+}
