@@ -3,8 +3,8 @@
 //!
 //! For each node `(t_f, T)` of the grid the fixed-end spline problem is minimized over the
 //! curve family of [`crate::ritz::Basis`] (the Hermite curve plus polynomial bubble modes) by
-//! Gauss–Newton, warm-started from the solved neighbour of the node ([`sweep`]); the node's
-//! value is `V(t_f, T) = J_K(t_f, T) + c T` ([`node`]). No costate equation is integrated, so
+//! Gauss–Newton, warm-started from the solved neighbour of the node ([`sweep`](mod@sweep));
+//! the node's value is `V(t_f, T) = J_K(t_f, T) + c T` ([`node`]). No costate equation is integrated, so
 //! every duration is as well conditioned as a short one and no node is lost to a shot that
 //! cannot be integrated. `J_K` is an upper bound of the fixed-end optimum on the family,
 //! converging to it spectrally in the number of modes; it only has to rank the basins. The
