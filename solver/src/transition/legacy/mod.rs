@@ -5,11 +5,11 @@
 //!   before the direct grid. It is public API (`Search::Landscape`, `--search landscape`, the
 //!   benches and `landscape_two_basins.rs` compare it with the direct grid), and it is the
 //!   first fallback of the direct search when none of its candidates polishes, within
-//!   `RitzOptions::fallback_rhs_budget` (docs/solver.md §2, "Layout").
+//!   `RitzOptions::fallback_rhs_budget` (docs/solver.md §2 and "Layout").
 //! * The **multistart** ([`multistart`], with its [`continuations`]): public API
-//!   (`Search::Multistart`, `--search multistart`), and the last fallback of every search. It
-//!   is the one strategy that finds the closed-form fallback transition of
-//!   `solver/tests/integration/shoot_budget.rs`.
+//!   (`Search::Multistart`, `--search multistart`), and the last fallback of every search (in
+//!   the solver's tests it finds two transitions of `landscape_time_penalty.rs` without short
+//!   rows that neither the direct grid nor the shot landscape found).
 //!
 //! These files import only the shared leaves of `transition/` (set-up, tolerances, candidate,
 //! landscape, attempts, the continuation loop) and each other; the spline and geodesic
