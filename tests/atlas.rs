@@ -39,22 +39,18 @@ const STATIONARY_TOL: f64 = 1e-7;
 /// case stops missing (so that the list cannot go stale).
 const KNOWN_MISSES: &[(&str, &str)] = &[
     (
-        // the direct landscape shows no minimum in this basin (its values at T ≈ 0.53 are 7–9 %
-        // above the optimum, and the rows stop at 0.53); the polish of the neighbouring minimum
-        // (t_f 0.076, T 0.447) ends 0.85 % above it
+        // the reference's optimum (t_f 0.111, T 0.541) lies on a branch of the fixed-end problem
+        // that the direct solves do not reach: with the duration fixed at that T, our best fixed-
+        // end optimum is at t_f 0.065, 6 % above it, and more bubble modes (up to 12 + 24 T/P)
+        // change nothing; the polish of the neighbouring minimum ends 0.85 % above the optimum
         "three_link_perfect:turning->turning_right:torque:c1:t0=0.1850",
         "+8.45e-3",
     ),
     (
-        // two basins in one flat valley of the last solved row (T = 0.387, values within 0.5 %
-        // from t_f 0.56 to 0.69); the grid sees one minimum, whose polish ends in the other
-        // basin, 0.29 % above the reference's (t_f 0.697, T 0.410)
-        "three_link_perfect:forward->turning:acceleration:c2:t0=0.6850",
-        "+2.88e-3",
-    ),
-    (
-        // the same valley at 10x the default c: the polish ends at (0.565, 0.274), 0.77 % above
-        // the reference's (0.559, 0.301)
+        // the same kind of miss at 10x the default c: at the reference's (t_f, T) = (0.559,
+        // 0.301) our direct solves and the fixed-duration shot reach a fixed-end optimum with
+        // J = 0.606 against the reference's 0.538 (another branch); the polish ends at
+        // (0.565, 0.274), 0.77 % above
         "three_link_perfect:forward->turning:acceleration:c10:t0=0.6850",
         "+7.66e-3",
     ),
@@ -64,6 +60,10 @@ struct Case {
     file: String,
     v: Value,
 }
+
+/// Cases that were known misses and reach the reference now, in the CI subset whatever the
+/// stride: the flat valley floor resolved on half rows (`refine/flat.rs`).
+const FIXED_MISSES: &[&str] = &["three_link_perfect:forward->turning:acceleration:c2:t0=0.6850"];
 
 fn cases() -> Vec<Case> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/atlas");
@@ -85,7 +85,10 @@ fn cases() -> Vec<Case> {
         let three = name.starts_with("three_link");
         let stride = (list.len() / SUBSET).max(1);
         for (k, c) in list.iter().enumerate() {
-            let keep = all || if three { k % stride == 0 } else { k < HIGHER_N };
+            let id = c["id"].as_str().unwrap_or_default();
+            let keep = all
+                || FIXED_MISSES.contains(&id)
+                || if three { k % stride == 0 } else { k < HIGHER_N };
             if keep {
                 out.push(Case {
                     file: name.clone(),

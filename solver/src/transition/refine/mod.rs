@@ -9,6 +9,7 @@
 //! ([`resolve`]). The geodesics have no refine phase: their grid is one row, and its columns'
 //! direct curves are their candidates as they are (`grid::geodesic`).
 
+pub(crate) mod flat;
 pub(crate) mod minimum;
 pub(crate) mod resolve;
 
@@ -20,6 +21,7 @@ use crate::transition::landscape::{Landscape, Resolution};
 use crate::transition::options::RitzOptions;
 use crate::transition::pair::map_in_order;
 use crate::transition::setup::spline::SplineSetup;
+use flat::flat_seeds;
 use minimum::refine_minimum;
 use resolve::{candidate_at, fine_family};
 
@@ -72,15 +74,49 @@ pub(crate) fn refine<G: Geometry<N>, const N: usize, const M: usize>(
     let jobs = chosen.len() + seeds.len();
     for (got, job_evals) in map_in_order(ro.parallel, jobs, |k| {
         let mut ws = Workspace::default();
-        let got = match chosen.get(k) {
-            Some(&node) => refine_minimum::<G, N, M>(sg, setup, &grid, &fine, node, &mut ws)
-                .map(|(v, c)| (v, c, period / n as f64)),
+        let mut got = Vec::new();
+        match chosen.get(k) {
+            Some(&node) => {
+                let dtf = period / n as f64;
+                got.extend(
+                    refine_minimum::<G, N, M>(sg, setup, &grid, &fine, node, &mut ws)
+                        .map(|(v, c)| (v, c, dtf)),
+                );
+                // a flat valley floor around the best minimum: its half rows (refine/flat.rs)
+                let seeds = if k == 0 {
+                    flat_seeds::<G, N, M>(sg, setup, &grid, node, v_min, &mut ws)
+                } else {
+                    Vec::new()
+                };
+                for s in seeds {
+                    got.extend(
+                        candidate_at::<G, N, M>(
+                            sg,
+                            setup,
+                            &fine,
+                            &[(s.tf, s.t)],
+                            s.coeffs,
+                            &mut ws,
+                        )
+                        .map(|(v, c)| (v, c, dtf)),
+                    );
+                }
+            }
             None => {
                 let s = &seeds[k - chosen.len()];
-                candidate_at::<G, N, M>(sg, setup, &fine, &[(s.tf, s.t)], s.coeffs.clone(), &mut ws)
-                    .map(|(v, c)| (v, c, s.spacing))
+                got.extend(
+                    candidate_at::<G, N, M>(
+                        sg,
+                        setup,
+                        &fine,
+                        &[(s.tf, s.t)],
+                        s.coeffs.clone(),
+                        &mut ws,
+                    )
+                    .map(|(v, c)| (v, c, s.spacing)),
+                );
             }
-        };
+        }
         (got, ws.evals)
     }) {
         evals += job_evals;
