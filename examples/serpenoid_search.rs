@@ -1,12 +1,14 @@
-//! Grid search behind the bundled serpenoid gaits of the 4-, 5- and 6-link swimmers
-//! (`specs/gaits/{four,five,six}_link.toml`; the method is described in `docs/gaits.md`).
+//! Grid search behind the bundled serpenoid gaits of the 4- to 10-link swimmers
+//! (`specs/gaits/{four,five,six,seven,eight,nine,ten}_link.toml`; the method is described in
+//! `docs/gaits.md`).
 //!
 //! ```text
-//! cargo run --release --example serpenoid_search [-- four_link five_link six_link]
+//! cargo run --release --example serpenoid_search [-- four_link five_link … ten_link]
 //! ```
 //!
-//! For each swimmer the perfect-fluid spec (`specs/<n>_link_perfect.toml`) is derived at run
-//! time into the command line's tape geometry. The forward gait is the travelling wave
+//! For each swimmer the perfect-fluid spec (`specs/<n>_link_perfect.toml` for four to six links,
+//! `specs/large/<n>_link_perfect.toml` for seven to ten) is derived at run time into the command
+//! line's tape geometry. The forward gait is the travelling wave
 //! `αⱼ(t) = A sin(ωt + φ − j·lag)`, `j = 0 … N−2` from the tail joint, period 1. Each candidate
 //! `(A, lag)` is played for one period from phase 0 (φ = 0), the body pose is integrated with
 //! [`reconstruct`], and the score is the length of the net displacement (signed by its x
@@ -26,6 +28,7 @@ use gaitspline::solver::{reconstruct, Fluid, Gait, Geometry, GeometryJet, Level,
 use gaitspline::tape_geometry::TapeGeometry;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// Margin kept from every joint limit, in radians.
 const MARGIN: f64 = 0.25;
@@ -338,9 +341,9 @@ fn print_gait<const N: usize>(g: &Gait<N>) {
     println!("    sin = [[{}]]", row(&g.sin[0]));
 }
 
-fn run<const N: usize>(root: &Path, stem: &str) {
+fn run<const N: usize>(root: &Path, dir: &str, stem: &str) {
     let load = |fluid: &str| {
-        let path: PathBuf = root.join(format!("specs/{stem}_{fluid}.toml"));
+        let path: PathBuf = root.join(format!("{dir}/{stem}_{fluid}.toml"));
         frontend::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
     };
     let perfect_spec = load("perfect");
@@ -438,18 +441,37 @@ fn run<const N: usize>(root: &Path, stem: &str) {
 fn main() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let all = ["four_link", "five_link", "six_link"];
+    let all = [
+        "four_link",
+        "five_link",
+        "six_link",
+        "seven_link",
+        "eight_link",
+        "nine_link",
+        "ten_link",
+    ];
     let chosen: Vec<&str> = if args.is_empty() {
         all.to_vec()
     } else {
         args.iter().map(String::as_str).collect()
     };
     for stem in chosen {
+        let start = Instant::now();
         match stem {
-            "four_link" => run::<3>(root, stem),
-            "five_link" => run::<4>(root, stem),
-            "six_link" => run::<5>(root, stem),
-            other => eprintln!("unknown swimmer {other:?}: expected one of {all:?}"),
+            // The bundled specs (emitted into `generated/`) …
+            "four_link" => run::<3>(root, "specs", stem),
+            "five_link" => run::<4>(root, "specs", stem),
+            "six_link" => run::<5>(root, "specs", stem),
+            // … and the larger ones, read at run time only.
+            "seven_link" => run::<6>(root, "specs/large", stem),
+            "eight_link" => run::<7>(root, "specs/large", stem),
+            "nine_link" => run::<8>(root, "specs/large", stem),
+            "ten_link" => run::<9>(root, "specs/large", stem),
+            other => {
+                eprintln!("unknown swimmer {other:?}: expected one of {all:?}");
+                continue;
+            }
         }
+        println!("  ({stem}: {:.1} s)", start.elapsed().as_secs_f64());
     }
 }
