@@ -1,5 +1,6 @@
-//! The bundled gaits of the 4-, 5- and 6-link swimmers (`specs/gaits/<n>_link.toml`) do what
-//! their names say on both fluids' swimmers: one cycle of `forward` moves the body forward
+//! The bundled gaits of the 4- to 10-link swimmers (`specs/gaits/<n>_link.toml`) do what
+//! their names say on both fluids' swimmers (`specs/<n>_link_{perfect,viscous}.toml` for four to
+//! six links, `specs/large/…` for seven to ten): one cycle of `forward` moves the body forward
 //! (net x > 0) and one cycle of `turning` turns it left (net θ > 0), each is the same
 //! serpenoid wave (turning with one constant bias on every joint), and both stay inside the
 //! spec's joint limits with the documented margin. The checks are also run on gaits that must
@@ -26,8 +27,9 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn spec(stem: &str, fluid: &str) -> Spec {
-    let path: PathBuf = root().join(format!("specs/{stem}_{fluid}.toml"));
+/// The spec `<dir>/<stem>_<fluid>.toml`, `dir` relative to the workspace root.
+fn spec(dir: &str, stem: &str, fluid: &str) -> Spec {
+    let path: PathBuf = root().join(format!("{dir}/{stem}_{fluid}.toml"));
     frontend::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
@@ -172,11 +174,12 @@ fn mirrored<const N: usize>(g: &Gait<N>) -> Gait<N> {
     m
 }
 
-fn check_swimmer<const N: usize>(stem: &str) {
+/// Every check on `specs/gaits/<stem>.toml` and the swimmers `<spec_dir>/<stem>_*.toml`.
+fn check_swimmer<const N: usize>(spec_dir: &str, stem: &str) {
     let path = root().join(format!("specs/gaits/{stem}.toml"));
     let lib = GaitLibrary::load(&path).unwrap_or_else(|e| panic!("{e}"));
-    let perfect_spec = spec(stem, "perfect");
-    let viscous_spec = spec(stem, "viscous");
+    let perfect_spec = spec(spec_dir, stem, "perfect");
+    let viscous_spec = spec(spec_dir, stem, "viscous");
     assert_eq!(perfect_spec.shape_dim(), N, "{stem}");
     assert_eq!(viscous_spec.shape_dim(), N, "{stem}");
     // The command line's default for this link count is this file.
@@ -250,15 +253,35 @@ fn check_swimmer<const N: usize>(stem: &str) {
 
 #[test]
 fn four_link_gaits_move_as_named() {
-    check_swimmer::<3>("four_link");
+    check_swimmer::<3>("specs", "four_link");
 }
 
 #[test]
 fn five_link_gaits_move_as_named() {
-    check_swimmer::<4>("five_link");
+    check_swimmer::<4>("specs", "five_link");
 }
 
 #[test]
 fn six_link_gaits_move_as_named() {
-    check_swimmer::<5>("six_link");
+    check_swimmer::<5>("specs", "six_link");
+}
+
+#[test]
+fn seven_link_gaits_move_as_named() {
+    check_swimmer::<6>("specs/large", "seven_link");
+}
+
+#[test]
+fn eight_link_gaits_move_as_named() {
+    check_swimmer::<7>("specs/large", "eight_link");
+}
+
+#[test]
+fn nine_link_gaits_move_as_named() {
+    check_swimmer::<8>("specs/large", "nine_link");
+}
+
+#[test]
+fn ten_link_gaits_move_as_named() {
+    check_swimmer::<9>("specs/large", "ten_link");
 }

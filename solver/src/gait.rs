@@ -39,7 +39,7 @@ use crate::scalar::Scalar;
 use std::path::Path;
 
 /// The bundled scenario gaits per number of links: (links, file name, text).
-const BUNDLED: [(usize, &str, &str); 4] = [
+const BUNDLED: [(usize, &str, &str); 8] = [
     (
         3,
         "specs/gaits/three_link.toml",
@@ -59,6 +59,26 @@ const BUNDLED: [(usize, &str, &str); 4] = [
         6,
         "specs/gaits/six_link.toml",
         include_str!("../../specs/gaits/six_link.toml"),
+    ),
+    (
+        7,
+        "specs/gaits/seven_link.toml",
+        include_str!("../../specs/gaits/seven_link.toml"),
+    ),
+    (
+        8,
+        "specs/gaits/eight_link.toml",
+        include_str!("../../specs/gaits/eight_link.toml"),
+    ),
+    (
+        9,
+        "specs/gaits/nine_link.toml",
+        include_str!("../../specs/gaits/nine_link.toml"),
+    ),
+    (
+        10,
+        "specs/gaits/ten_link.toml",
+        include_str!("../../specs/gaits/ten_link.toml"),
     ),
 ];
 
@@ -222,7 +242,8 @@ impl GaitLibrary {
     }
 
     /// The bundled gaits `forward` and `turning` (period 1) of a swimmer with `links` links,
-    /// from `specs/gaits/{three,four,five,six}_link.toml`; `None` for other link counts.
+    /// from `specs/gaits/{three,four,…,ten}_link.toml` (3 to 10 links); `None` for other link
+    /// counts.
     pub fn bundled(links: usize) -> Option<Self> {
         let (_, origin, text) = BUNDLED.iter().find(|(n, _, _)| *n == links)?;
         // The bundled files are fixed at compile time and parsed by the tests.
