@@ -87,7 +87,7 @@ pub struct TransitionArgs {
     #[arg(long)]
     pub spec: Option<PathBuf>,
     /// A gaits file (TOML); default: the bundled gaits (`forward`, `turning`) for the system's
-    /// number of links, `specs/gaits/<n>_link.toml` (3 to 6 links).
+    /// number of links, `specs/gaits/<n>_link.toml` (3 to 10 links).
     #[arg(long)]
     pub gaits: Option<PathBuf>,
     /// The cost to minimize.

@@ -173,7 +173,7 @@ pub fn load_gaits(path: Option<&std::path::Path>) -> Result<Option<GaitLibrary>,
 }
 
 /// The gaits a command uses on a swimmer of `links` links: those of `--gaits FILE` when given,
-/// else the bundled `specs/gaits/<links>_link.toml` (three to six links).
+/// else the bundled `specs/gaits/<links>_link.toml` (three to ten links).
 pub fn gaits_for(
     loaded: Option<&GaitLibrary>,
     links: usize,
@@ -184,7 +184,7 @@ pub fn gaits_for(
             .map(Cow::Owned)
             .ok_or_else(|| CliError::Gaits {
                 message: format!(
-                    "no bundled gaits for a swimmer of {links} links (there are for 3 to 6); give --gaits FILE"
+                    "no bundled gaits for a swimmer of {links} links (there are for 3 to 10); give --gaits FILE"
                 ),
             }),
     }
