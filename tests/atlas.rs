@@ -37,24 +37,7 @@ const STATIONARY_TOL: f64 = 1e-7;
 /// Cases the search is known to miss today, with the excess measured when they were listed:
 /// they are reported, not hidden. The test fails when any other case misses, and when a listed
 /// case stops missing (so that the list cannot go stale).
-const KNOWN_MISSES: &[(&str, &str)] = &[
-    (
-        // the reference's optimum (t_f 0.111, T 0.541) lies on a branch of the fixed-end problem
-        // that the direct solves do not reach: with the duration fixed at that T, our best fixed-
-        // end optimum is at t_f 0.065, 6 % above it, and more bubble modes (up to 12 + 24 T/P)
-        // change nothing; the polish of the neighbouring minimum ends 0.85 % above the optimum
-        "three_link_perfect:turning->turning_right:torque:c1:t0=0.1850",
-        "+8.45e-3",
-    ),
-    (
-        // the same kind of miss at 10x the default c: at the reference's (t_f, T) = (0.559,
-        // 0.301) our direct solves and the fixed-duration shot reach a fixed-end optimum with
-        // J = 0.606 against the reference's 0.538 (another branch); the polish ends at
-        // (0.565, 0.274), 0.77 % above
-        "three_link_perfect:forward->turning:acceleration:c10:t0=0.6850",
-        "+7.66e-3",
-    ),
-];
+const KNOWN_MISSES: &[(&str, &str)] = &[];
 
 struct Case {
     file: String,
@@ -62,8 +45,19 @@ struct Case {
 }
 
 /// Cases that were known misses and reach the reference now, in the CI subset whatever the
-/// stride: the flat valley floor resolved on half rows (`refine/flat.rs`).
-const FIXED_MISSES: &[&str] = &["three_link_perfect:forward->turning:acceleration:c2:t0=0.6850"];
+/// stride:
+/// - the flat valley floor resolved on half rows (`refine/flat.rs`): acceleration, 2× c;
+/// - branches of the fixed-end problem reached only from longer durations, carried down by the
+///   grid's downward sweep from the row past its stop (`grid/sweep.rs`): the torque transition
+///   (+0.85 % before), the acceleration transition at 10× c (+0.77 %; at the reference's
+///   (t_f, T) = (0.559, 0.301) the Hermite curve's branch has J = 0.606, the one from above
+///   0.538) and the five-link one (+4.2 %, the reference's second-best optimum).
+const FIXED_MISSES: &[&str] = &[
+    "three_link_perfect:forward->turning:acceleration:c2:t0=0.6850",
+    "three_link_perfect:turning->turning_right:torque:c1:t0=0.1850",
+    "three_link_perfect:forward->turning:acceleration:c10:t0=0.6850",
+    "five_link_perfect:forward->turning:acceleration:c1:t0=0.3700",
+];
 
 fn cases() -> Vec<Case> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/atlas");

@@ -65,26 +65,59 @@ pub(crate) fn solve_node<G: Geometry<N>, const N: usize, const M: usize>(
     ws: &mut Workspace,
     rel: f64,
 ) -> Option<(f64, Vec<f64>)> {
+    solve_node_from::<G, N, M>(prob, guesses, ws, rel).map(|(j, c, _)| (j, c))
+}
+
+/// [`solve_node`], with the index of the guess whose minimum was kept.
+pub(crate) fn solve_node_from<G: Geometry<N>, const N: usize, const M: usize>(
+    prob: &FixedEnds<'_, G, N>,
+    guesses: &[&[f64]],
+    ws: &mut Workspace,
+    rel: f64,
+) -> Option<(f64, Vec<f64>, usize)> {
     let screen = if guesses.len() > 1 {
         SCREEN_DECREASE.max(rel)
     } else {
         rel
     };
-    let mut best: Option<(f64, Vec<f64>)> = None;
-    for g in guesses {
+    let mut best: Option<(f64, Vec<f64>, usize)> = None;
+    for (i, g) in guesses.iter().enumerate() {
         let mut c = g.to_vec();
         if let Ok(j) = prob.minimize_to::<M>(&mut c, ws, screen) {
-            if j.is_finite() && best.as_ref().is_none_or(|(b, _)| j < *b) {
-                best = Some((j, c));
+            if j.is_finite() && best.as_ref().is_none_or(|(b, _, _)| j < *b) {
+                best = Some((j, c, i));
             }
         }
     }
     if screen > rel {
-        let (_, mut c) = best?;
+        let (_, mut c, i) = best?;
         let j = prob.minimize_to::<M>(&mut c, ws, rel).ok()?;
-        return j.is_finite().then_some((j, c));
+        return j.is_finite().then_some((j, c, i));
     }
     best
+}
+
+/// Minimize the direct problem from `start` only if it leads below a known minimum `own`
+/// (the node's own `J`, `NaN` when it has none): screened to [`SCREEN_DECREASE`], the way
+/// [`solve_node`] compares its guesses, and then continued to `rel` only while lower than `own`.
+/// `None` when the screened or the final minimum is not lower, or the solve fails.
+pub(crate) fn solve_if_lower<G: Geometry<N>, const N: usize, const M: usize>(
+    prob: &FixedEnds<'_, G, N>,
+    start: &[f64],
+    own: f64,
+    ws: &mut Workspace,
+    rel: f64,
+) -> Option<(f64, Vec<f64>)> {
+    let lower = |j: f64| j.is_finite() && (own.is_nan() || j < own);
+    let mut c = start.to_vec();
+    let screened = prob
+        .minimize_to::<M>(&mut c, ws, SCREEN_DECREASE.max(rel))
+        .ok()?;
+    if !lower(screened) {
+        return None;
+    }
+    let j = prob.minimize_to::<M>(&mut c, ws, rel).ok()?;
+    lower(j).then_some((j, c))
 }
 
 /// The relative decrease at which the guesses of a node are compared (see [`solve_node`]):

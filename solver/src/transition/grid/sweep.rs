@@ -9,8 +9,17 @@
 //! 2. the halves exchange their first nodes as the forward sweep left them;
 //! 3. **backward**: each node from its right neighbour where that costs less than the node's
 //!    own solution (another branch); a half's last node from the other half's first node;
-//! 4. the halves exchange their lowest values, and the sweep stops before the first row whose
-//!    time penalty `c T` alone exceeds the best value so far.
+//! 4. the halves exchange their lowest values, and the sweep stops after the first row whose
+//!    time penalty `c T` alone exceeds the best value so far: no node of that row can be the
+//!    best, but it bounds the band of durations below it, where the optimum can lie, and it
+//!    is where the downward sweep starts.
+//!
+//! Then, once every row is swept, **downward**: each column from its top row to its first,
+//! each node from the node above, screened against the node's own minimum (the lower one
+//! kept), except where the node above is the forward sweep's continuation of the node's own
+//! solution. The rows are swept upward, so a branch of the fixed-end problem that is reached
+//! only from longer durations (the Hermite curve and the shorter neighbours lie on another)
+//! would otherwise never be carried down to the durations where it is the best.
 //!
 //! A half reads nothing that the other writes in the same step, so the landscape is the same
 //! whether the halves run on two threads ([`RitzOptions::parallel`](crate::transition::RitzOptions::parallel)) or one after the
@@ -18,7 +27,9 @@
 
 use crate::geometry::Geometry;
 use crate::ritz::{Basis, Workspace};
-use crate::transition::grid::node::{column_problem, family, solve_node, Ends};
+use crate::transition::grid::node::{
+    column_problem, family, solve_if_lower, solve_node, solve_node_from, Ends,
+};
 use std::sync::mpsc;
 
 /// The grid's values and solutions, row by row (`NaN` and `None` where no node was solved,
@@ -34,8 +45,8 @@ pub(crate) struct Sweep {
     pub(crate) max_modes: usize,
 }
 
-/// Sweep the rows of durations `rows` (all of them if `fixed`, else until `c T` exceeds the
-/// best value), the halves on two threads if `parallel`.
+/// Sweep the rows of durations `rows` (all of them if `fixed`, else up to the first whose `c T`
+/// exceeds the best value), the halves on two threads if `parallel`.
 pub(crate) fn sweep<G: Geometry<N>, const N: usize, const M: usize>(
     ends: &Ends<'_, G, N>,
     rows: &[f64],
@@ -76,16 +87,18 @@ pub(crate) fn sweep<G: Geometry<N>, const N: usize, const M: usize>(
     } else {
         let mut v_best = f64::INFINITY;
         for &t in rows {
-            if stop(t, v_best) {
-                break;
-            }
             a.forward::<M>(t);
             b.forward::<M>(t);
             let (seam_a, seam_b) = (b.first(), a.first());
             a.backward::<M>(t, seam_a.as_deref());
             b.backward::<M>(t, seam_b.as_deref());
             v_best = v_best.min(a.row_min()).min(b.row_min());
+            if stop(t, v_best) {
+                break;
+            }
         }
+        a.downward::<M>(rows);
+        b.downward::<M>(rows);
     }
     let swept = a.value.len();
     let mut value = vec![vec![f64::NAN; n]; rows.len()];
@@ -139,6 +152,9 @@ struct Half<'a, G, const N: usize> {
     /// Values and solutions of this half's columns, one entry per row swept.
     value: Vec<Vec<f64>>,
     cs: Vec<Vec<Option<Vec<f64>>>>,
+    /// Whether a node's solution is the forward sweep's continuation of the node below's
+    /// (final) solution, not replaced since: the downward sweep skips the node below it.
+    continues_below: Vec<Vec<bool>>,
     /// The curve families by number of modes.
     bases: Vec<Option<Basis>>,
     ws: Workspace,
@@ -152,6 +168,7 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
             len,
             value: Vec::new(),
             cs: Vec::new(),
+            continues_below: Vec::new(),
             bases: Vec::new(),
             ws: Workspace::default(),
         }
@@ -161,9 +178,6 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
     fn run<const M: usize>(&mut self, rows: &[f64], stop: &dyn Fn(f64, f64) -> bool, peer: Peer) {
         let mut v_best = f64::INFINITY;
         for &t in rows {
-            if stop(t, v_best) {
-                break;
-            }
             self.forward::<M>(t);
             let Some(Message::First(seam)) = peer.swap(Message::First(self.first())) else {
                 return;
@@ -179,7 +193,12 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
             } else {
                 v_best.min(theirs).min(mine)
             };
+            if stop(t, v_best) {
+                break;
+            }
         }
+        // the columns are independent from here on: no exchange
+        self.downward::<M>(rows);
     }
 
     /// The forward sweep of a new row of duration `t`.
@@ -213,6 +232,7 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
         };
         let mut value = vec![f64::NAN; *len];
         let mut cs: Vec<Option<Vec<f64>>> = vec![None; *len];
+        let mut continues = vec![false; *len];
         for k in 0..*len {
             let prob = column_problem(ends, basis, *lo + k, t);
             let prev = k.checked_sub(1).and_then(|p| cs[p].as_deref());
@@ -227,11 +247,65 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
             if (*lo + k) % 2 == 0 || guesses.len() < 2 {
                 guesses.push(&zero);
             }
-            let got = solve_node::<G, N, M>(&prob, &guesses, ws, ends.tol);
-            keep(got, ends.c * t, &mut value[k], &mut cs[k]);
+            let from_below = below[k].as_ref().map(|_| usize::from(prev.is_some()));
+            let got = solve_node_from::<G, N, M>(&prob, &guesses, ws, ends.tol);
+            let won = got.as_ref().map(|g| g.2);
+            if keep(
+                got.map(|(j, c, _)| (j, c)),
+                ends.c * t,
+                &mut value[k],
+                &mut cs[k],
+            ) {
+                continues[k] = won.is_some() && won == from_below;
+            }
         }
         self.value.push(value);
         self.cs.push(cs);
+        self.continues_below.push(continues);
+    }
+
+    /// The downward sweep over the rows swept (durations `rows[..swept]`): in each column, from
+    /// the second row from the top down to the first, each node from the node above (on this
+    /// row's family), screened against its own solution, keeping the lower; skipped where the
+    /// node above is the continuation of this node's own solution (it leads back to it).
+    fn downward<const M: usize>(&mut self, rows: &[f64]) {
+        let Self {
+            ends,
+            lo,
+            len,
+            value: values,
+            cs: sols,
+            continues_below,
+            bases,
+            ws,
+        } = self;
+        for j in (0..values.len().saturating_sub(1)).rev() {
+            let t = rows[j];
+            let modes = ends.modes_at(t);
+            let basis = family(bases, modes);
+            let (lower, upper) = sols.split_at_mut(j + 1);
+            let (below, above) = (&mut lower[j], &upper[0]);
+            for k in 0..*len {
+                let Some(c) = above[k].as_ref() else { continue };
+                if continues_below[j + 1][k] {
+                    continue;
+                }
+                let mut c = c.clone();
+                c.resize(modes * N, 0.0);
+                let prob = column_problem(ends, basis, *lo + k, t);
+                // screened against the node's own minimum: the node above's curve, made for a
+                // longer duration, starts costlier than the minimum it leads to
+                let own = values[j][k] - ends.c * t;
+                let got = solve_if_lower::<G, N, M>(&prob, &c, own, ws, ends.tol);
+                // another branch only if lower by more than the node tolerance resolves
+                let significant = got
+                    .as_ref()
+                    .is_some_and(|(jn, _)| own.is_nan() || *jn < own - ends.tol * own.abs());
+                if keep(got, ends.c * t, &mut values[j][k], &mut below[k]) && significant {
+                    continues_below[j][k] = false;
+                }
+            }
+        }
     }
 
     /// This half's first node in the current row.
@@ -255,10 +329,15 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
             len,
             value: values,
             cs: rows,
+            continues_below,
             bases,
             ws,
         } = self;
-        let (Some(value), Some(cs)) = (values.last_mut(), rows.last_mut()) else {
+        let (Some(value), Some(cs), Some(continues)) = (
+            values.last_mut(),
+            rows.last_mut(),
+            continues_below.last_mut(),
+        ) else {
             return;
         };
         let basis = family(bases, ends.modes_at(t));
@@ -277,19 +356,28 @@ impl<'a, G: Geometry<N>, const N: usize> Half<'a, G, N> {
                 continue;
             }
             let got = solve_node::<G, N, M>(&prob, &[c], ws, ends.tol);
-            keep(got, ends.c * t, &mut value[k], &mut cs[k]);
+            if keep(got, ends.c * t, &mut value[k], &mut cs[k]) {
+                continues[k] = false;
+            }
         }
     }
 }
 
 /// Keep a node's new solution `got = (J, c)` if its value `J + penalty` is lower than
-/// `value`'s (or `value` is unset).
-fn keep(got: Option<(f64, Vec<f64>)>, penalty: f64, value: &mut f64, cs: &mut Option<Vec<f64>>) {
+/// `value`'s (or `value` is unset); whether it was kept.
+fn keep(
+    got: Option<(f64, Vec<f64>)>,
+    penalty: f64,
+    value: &mut f64,
+    cs: &mut Option<Vec<f64>>,
+) -> bool {
     if let Some((j, c)) = got {
         let v = j + penalty;
         if !value.is_finite() || v < *value - 1e-12 * v.abs() {
             *value = v;
             *cs = Some(c);
+            return true;
         }
     }
+    false
 }
