@@ -56,8 +56,9 @@ pub(crate) struct SplineGrid {
 }
 
 /// The direct grid over `(t_f, T)` on the (scaled) geometry `sg`: rows from the shortest
-/// duration (shortened for a large time penalty, [`shortest_scale`]) until `c T` exceeds the
-/// best value, or the fixed duration's one row; then the short rows ([`short_band`]).
+/// duration (shortened for a large time penalty, [`shortest_scale`]) up to the first whose
+/// `c T` exceeds the best value, then swept downward ([`sweep`](mod@sweep)), or the fixed
+/// duration's one row; then the short rows ([`short_band`]).
 pub(crate) fn spline_grid<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
