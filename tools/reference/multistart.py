@@ -26,9 +26,11 @@ def same(a, b, period):
     return abs(a["value"] - b["value"]) <= 1e-6 * max(abs(a["value"]), abs(b["value"]), 1e-300)
 
 
-def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10, seeds=()):
+def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10, seeds=(), detail=None):
     """coarse/fine: ocp.Transcription at K and 2K.  t0 in time units of the current gait.
-    seeds: extra (t_f, T) starts, e.g. the optima of a neighbouring case."""
+    seeds: extra (t_f, T) starts, e.g. the optima of a neighbouring case.
+    detail: optional function of a fine solve result (with its "z"), returning a dict of extra fields
+    for `best` and each entry of `optima` (e.g. the active set of joint limits)."""
     P = coarse.target.period
     x0 = np.asarray(current.eval(t0)).ravel()
     v0 = np.asarray(current.eval(t0, 1)).ravel()
@@ -90,4 +92,8 @@ def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10,
         "optima": [{"t_f": q["t_f"], "T": q["T"], "value": q["value"]} for q in uniq],
         "distinct_optima_all": len(distinct),
     }
+    if detail is not None:
+        out["best"].update(detail(b))
+        for o, q in zip(out["optima"], uniq):
+            o.update(detail(q))
     return out

@@ -9,7 +9,12 @@ gait at t0; x(T), v(T) equal to the target gait at the free phase t_f.
 Path problem (viscous): state x, control v, T = 1 fixed, minimise the energy int v^T D v dt
 (its minimiser is the constant-speed shortest path, length = sqrt(energy)), x(1) on the target
 gait at free t_f.
+Optional joint limits |alpha_j| <= L_j (Transcription(joint_limit=...), or .limited(L)): simple
+variable bounds on the position rows of X at every node (interval starts, collocation points, end);
+exact at the nodes, between nodes the degree-d polynomial may exceed L by the interpolation error
+(check with max_abs_angle).  Without a limit the NLP and its bounds are exactly the unconstrained ones.
 """
+import copy
 import math
 
 import casadi as ca
@@ -116,8 +121,10 @@ def lifted(geom, cost):
 class Transcription:
     """One IPOPT solver per (geometry, cost, target gait, mesh); t0 data and c are parameters."""
 
-    def __init__(self, geom, cost, target, K=20, d=5, tol=1e-11, max_iter=300, Tmax=20.0, jit=False, lift=False):
+    def __init__(self, geom, cost, target, K=20, d=5, tol=1e-11, max_iter=300, Tmax=20.0, jit=False, lift=False,
+                 joint_limit=None):
         self.geom, self.cost, self.target, self.K, self.d = geom, cost, target, K, d
+        self.joint_limit = None
         n = geom.n
         self.n = n
         tau, C, D, B = legendre_scheme(d)
@@ -197,6 +204,32 @@ class Transcription:
         self.solver = ca.nlpsol("S", "ipopt", {"x": z, "p": p, "f": obj, "g": g}, opts)
         self.spline = spline
         self.Tmax = Tmax
+        self.joint_limit = self._limits(joint_limit)
+
+    # ---- joint limits -----------------------------------------------------------------
+    def _limits(self, L):
+        if L is None:
+            return None
+        L = np.broadcast_to(np.asarray(L, dtype=float), (self.n,)).copy()
+        if np.any(L <= 0):
+            raise ValueError("joint limits must be positive")
+        return L
+
+    def limited(self, L):
+        """The same transcription (sharing the IPOPT solver) with joint limits |alpha_j| <= L_j."""
+        t = copy.copy(self)
+        t.joint_limit = self._limits(L)
+        return t
+
+    def x_offset(self):
+        """index of vec(X) in z."""
+        return 2 if self.spline else 1
+
+    def position_bound_indices(self):
+        """idx[j, m]: index in z of joint j's position at X column m."""
+        ncols = self.K * (self.d + 1) + 1
+        m = np.arange(ncols)
+        return np.array([self.x_offset() + m * self.ns + j for j in range(self.n)])
 
     # ---- packing --------------------------------------------------------------------
     def pack(self, tf, T, X, U):
@@ -295,6 +328,11 @@ class Transcription:
             lbx[0] = ubx[0] = tf0
             if self.spline:
                 lbx[1] = ubx[1] = z0[1]
+        if self.joint_limit is not None:
+            idx = self.position_bound_indices()
+            for j in range(self.n):
+                lbx[idx[j]] = -self.joint_limit[j]
+                ubx[idx[j]] = self.joint_limit[j]
         sol = self.solver(x0=z0, p=p, lbx=lbx, ubx=ubx, lbg=0, ubg=0)
         st = self.solver.stats()
         z = np.array(sol["x"]).ravel()
@@ -309,7 +347,62 @@ class Transcription:
         else:
             res.update(T=None, J=None, value=math.sqrt(max(J, 0.0)), energy=J)
         res["max_abs_joint_angle"] = self.max_abs_angle(z)
+        if self.joint_limit is not None:
+            # multipliers of J + cT (the NLP objective is divided by scale)
+            res["lam_x"] = np.array(sol["lam_x"]).ravel() * scale
+            res["max_abs_joint_angle_nodes"] = float(np.abs(X[:self.n, :]).max())
         return res
+
+    def active_arcs(self, z, lam_x=None, tol=1e-6, per=40):
+        """Where |alpha_j| >= L_j - tol, per joint and bound, on a dense sampling of the solution
+        (per samples per interval, plus the nodes).  Each arc: normalised entry/exit times s0, s1,
+        physical times T s0, T s1, the nodes inside it and their bound multipliers (lam_x of that
+        bound, in units of J + cT; > 0 means the bound pushes, by IPOPT's sign convention upper
+        bounds have lam >= 0 and lower bounds lam <= 0)."""
+        if self.joint_limit is None:
+            return []
+        tf, T, X, U = self.unpack(z)
+        K, d, tau = self.K, self.d, self.tau
+        loc = np.linspace(0, 1, per + 1)
+        Lm = lagrange_matrix(tau, loc)
+        s_list, a_list = [], []
+        for k in range(K):
+            Xk = X[:self.n, k * (d + 1):(k + 1) * (d + 1)]
+            s_list.append((k + loc) / K)
+            a_list.append(Xk @ Lm.T)
+        s = np.concatenate(s_list)
+        A = np.hstack(a_list)
+        order = np.argsort(s, kind="stable")
+        s, A = s[order], A[:, order]
+        tx, _ = self.times()
+        idx = self.position_bound_indices()
+        arcs = []
+        for j in range(self.n):
+            L = self.joint_limit[j]
+            for side, sign in (("upper", 1.0), ("lower", -1.0)):
+                act = sign * A[j] >= L - tol
+                i = 0
+                while i < len(s):
+                    if not act[i]:
+                        i += 1
+                        continue
+                    i1 = i
+                    while i1 + 1 < len(s) and act[i1 + 1]:
+                        i1 += 1
+                    s0, s1 = float(s[i]), float(s[i1])
+                    nodes = [m for m in range(len(tx)) if s0 - 1e-12 <= tx[m] <= s1 + 1e-12
+                             and sign * X[j, m] >= L - tol]
+                    arc = {"joint": j, "bound": side, "limit": float(sign * L),
+                           "s_entry": s0, "s_exit": s1, "t_entry": float(T * s0), "t_exit": float(T * s1),
+                           "max_abs_angle": float(np.abs(A[j, i:i1 + 1]).max()),
+                           "node_s": [float(tx[m]) for m in nodes]}
+                    if lam_x is not None:
+                        lam = [float(lam_x[idx[j, m]]) for m in nodes]
+                        arc["node_multipliers"] = lam
+                        arc["multiplier_sum"] = float(sum(lam))
+                    arcs.append(arc)
+                    i = i1 + 1
+        return arcs
 
     def max_abs_angle(self, z, per=40):
         tf, T, X, U = self.unpack(z)
