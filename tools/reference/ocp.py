@@ -201,7 +201,8 @@ class Transcription:
         if jit:
             opts.update({"jit": True, "compiler": "shell",
                          "jit_options": {"flags": ["-O1"], "verbose": False}})
-        self.solver = ca.nlpsol("S", "ipopt", {"x": z, "p": p, "f": obj, "g": g}, opts)
+        self._nlp, self._opts = {"x": z, "p": p, "f": obj, "g": g}, opts
+        self.solver = ca.nlpsol("S", "ipopt", self._nlp, opts)
         self.spline = spline
         self.Tmax = Tmax
         self.joint_limit = self._limits(joint_limit)
@@ -215,10 +216,15 @@ class Transcription:
             raise ValueError("joint limits must be positive")
         return L
 
-    def limited(self, L):
-        """The same transcription (sharing the IPOPT solver) with joint limits |alpha_j| <= L_j."""
+    def limited(self, L, ipopt_options=None):
+        """The same transcription with joint limits |alpha_j| <= L_j; it shares the IPOPT solver unless
+        ipopt_options (e.g. a small mu_init and bound_push for warm starts) are given."""
         t = copy.copy(self)
         t.joint_limit = self._limits(L)
+        if ipopt_options:
+            opts = dict(self._opts)
+            opts.update(ipopt_options)
+            t.solver = ca.nlpsol("S", "ipopt", self._nlp, opts)
         return t
 
     def x_offset(self):
@@ -355,7 +361,7 @@ class Transcription:
 
     def active_arcs(self, z, lam_x=None, tol=1e-6, per=40):
         """Where |alpha_j| >= L_j - tol, per joint and bound, on a dense sampling of the solution
-        (per samples per interval, plus the nodes).  Each arc: normalised entry/exit times s0, s1,
+        (per + 1 equispaced samples per interval, plus all nodes).  Each arc: normalised entry/exit times s0, s1,
         physical times T s0, T s1, the nodes inside it and their bound multipliers (lam_x of that
         bound, in units of J + cT; > 0 means the bound pushes, by IPOPT's sign convention upper
         bounds have lam >= 0 and lower bounds lam <= 0)."""
@@ -370,11 +376,13 @@ class Transcription:
             Xk = X[:self.n, k * (d + 1):(k + 1) * (d + 1)]
             s_list.append((k + loc) / K)
             a_list.append(Xk @ Lm.T)
+        tx, _ = self.times()
+        s_list.append(tx)
+        a_list.append(X[:self.n, :])              # the nodes themselves, where the bound is imposed
         s = np.concatenate(s_list)
         A = np.hstack(a_list)
         order = np.argsort(s, kind="stable")
         s, A = s[order], A[:, order]
-        tx, _ = self.times()
         idx = self.position_bound_indices()
         arcs = []
         for j in range(self.n):

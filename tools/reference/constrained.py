@@ -1,0 +1,222 @@
+"""Reference optima with joint limits |alpha_j(t)| <= L: tests/data/constrained/three_link.json.
+
+    python tools/reference/constrained.py run [--max-cases N]   # solve, cache per case
+    python tools/reference/constrained.py assemble              # write the JSON file
+    python tools/reference/constrained.py table                 # print a summary table
+
+Each case is solved twice with atlas.py's machinery (same transcriptions, default time penalty,
+multistart, K = 10 -> 20 refinement): once unconstrained and once with the joint limits imposed as
+bounds on the position states at every node (ocp.Transcription.limited).  The constrained
+multistart gets, besides the usual starts, the unconstrained optima of the same case and the
+constrained optima of the nearest solved t0 as seeds.  Per-case results are cached as JSON in
+$GSREF_CONSTRAINED_CACHE (default /work/scratch-ref/cache-constrained), never in atlas.py's cache.
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import atlas  # noqa: E402
+import gaits as gaitmod  # noqa: E402
+import multistart  # noqa: E402
+
+ROOT = atlas.ROOT
+CACHE = os.environ.get("GSREF_CONSTRAINED_CACHE", "/work/scratch-ref/cache-constrained")
+OUT = os.path.join(ROOT, "tests", "data", "constrained", "three_link.json")
+LIMIT = 2.3
+ACTIVE_TOL = 1e-6
+
+
+def case_list():
+    """The cases, in priority order."""
+    cases = []
+
+    def add(cost, t0):
+        cases.append(dict(family="constrained_three_link", system="three_link_perfect",
+                          gaits="specs/gaits/three_link.toml", **{"from": "forward", "to": "turning"},
+                          cost=cost, c_factor=1, t0=t0, joint_limit=LIMIT))
+    for cost, t0 in [("acceleration", 0.5), ("acceleration", 0.45), ("acceleration", 0.55), ("torque", 0.5),
+                     ("acceleration", 0.05), ("torque", 0.05), ("acceleration", 0.4), ("acceleration", 0.6),
+                     ("torque", 0.45), ("torque", 0.55), ("torque", 0.4), ("torque", 0.6),
+                     ("acceleration", 0.9), ("torque", 0.9)]:
+        add(cost, t0)
+    for c in cases:
+        c["id"] = (f"{c['system']}:{c['from']}->{c['to']}:{c['cost']}:c{c['c_factor']:g}:t0={c['t0']:.4f}"
+                   f":limit={c['joint_limit']:g}")
+    return cases
+
+
+def cache_path(case):
+    safe = case["id"].replace(":", "_").replace(">", "").replace("=", "")
+    return os.path.join(CACHE, safe + ".json")
+
+
+def nearest(case, key):
+    """optima (t_f, T) of `key` ("unconstrained" or "constrained") of the nearest cached case of the
+    same cost at another t0 (up to 3)."""
+    best_d, seeds = None, []
+    for other in case_list():
+        if other["id"] == case["id"] or other["cost"] != case["cost"]:
+            continue
+        p = cache_path(other)
+        if not os.path.exists(p):
+            continue
+        d = abs(other["t0"] - case["t0"])
+        d = min(d, 1 - d)
+        if best_d is None or d < best_d:
+            best_d = d
+            seeds = [(o["t_f"], o["T"]) for o in json.load(open(p))[key]["optima"]][:3]
+    return seeds
+
+
+# The K = 20 re-solve is a warm start from the interpolated K = 10 optimum.  IPOPT's adaptive barrier
+# starts with a large mu, which near an active touch point pushes the iterate off the bound and often
+# into another basin (seen at t0 = 0.5: the warm start left the 0.6976 optimum for a 0.7051 one).  The
+# fine constrained solver therefore uses a monotone barrier with a small initial mu and bound push.
+FINE_OPTIONS = {"ipopt.mu_strategy": "monotone", "ipopt.mu_init": 1e-7,
+                "ipopt.bound_push": 1e-9, "ipopt.bound_frac": 1e-9}
+_fine = {}
+
+
+def fine_limited(fi, L):
+    key = (id(fi), L)
+    if key not in _fine:
+        _fine[key] = fi.limited(L, FINE_OPTIONS)
+    return _fine[key]
+
+
+def run_case(case):
+    gs = gaitmod.load_gaits(os.path.join(ROOT, case["gaits"]))
+    cur = gs[case["from"]]
+    cost = case["cost"]
+    c = atlas.default_c(case["system"], cost, case["gaits"], case["to"]) * case["c_factor"]
+    scale = c
+    co = atlas.transcription(case["system"], cost, case["gaits"], case["to"], atlas.K_COARSE)
+    fi = atlas.transcription(case["system"], cost, case["gaits"], case["to"], 2 * atlas.K_COARSE)
+    t0 = case["t0"] * cur.period
+    out = dict(case)
+    out["time_penalty"] = c
+    # unconstrained, exactly as atlas.py does (seeds: nearest unconstrained case of this file)
+    t = time.time()
+    free = multistart.solve_case(co, fi, cur, t0, c, scale, cost, case["c_factor"],
+                                 seeds=nearest(case, "unconstrained"))
+    free["seconds"] = time.time() - t
+    out["unconstrained"] = free
+    # constrained: same starts plus the unconstrained optima and the nearest constrained optima
+    col = co.limited(case["joint_limit"])
+    fil = fine_limited(fi, case["joint_limit"])
+    seeds = [(o["t_f"], o["T"]) for o in free["optima"]][:3] + nearest(case, "constrained")
+
+    def detail(q):
+        return {"max_abs_joint_angle_nodes": q["max_abs_joint_angle_nodes"],
+                "active_arcs": fil.active_arcs(q["z"], q["lam_x"], tol=ACTIVE_TOL)}
+    t = time.time()
+    res = multistart.solve_case(col, fil, cur, t0, c, scale, cost, case["c_factor"], seeds=seeds, detail=detail)
+    res["seconds"] = time.time() - t
+    out["constrained"] = res
+    return out
+
+
+def cmd_run(args):
+    os.makedirs(CACHE, exist_ok=True)
+    done = 0
+    for case in case_list():
+        p = cache_path(case)
+        if os.path.exists(p):
+            continue
+        r = run_case(case)
+        with open(p + ".tmp", "w") as f:
+            json.dump(r, f)
+        os.replace(p + ".tmp", p)
+        print(row(r), flush=True)
+        done += 1
+        if args.max_cases and done >= args.max_cases:
+            break
+
+
+def row(r):
+    u, k = r["unconstrained"]["best"], r["constrained"]["best"]
+    if u is None or k is None:
+        return f"{r['id']}: no optimum (unconstrained {u is not None}, constrained {k is not None})"
+    arcs = "; ".join(f"j{a['joint']} {a['bound']} t=[{a['t_entry']:.4f}, {a['t_exit']:.4f}]"
+                     for a in k["active_arcs"]) or "none"
+    return (f"{r['id']}: free {u['value']:.10g} (max|a| {u['max_abs_joint_angle']:.4f}) limited {k['value']:.10g} "
+            f"(+{(k['value'] - u['value']) / abs(u['value']):.3e}, max|a| {k['max_abs_joint_angle']:.7f}) "
+            f"arcs {arcs} ref {r['constrained']['refinement_error']:.1e} "
+            f"{r['unconstrained']['seconds']:.0f}+{r['constrained']['seconds']:.0f}s")
+
+
+ABOUT = ("Reference optima of gait transitions of gaitspline's three-link perfect-fluid swimmer with joint limits "
+         "|alpha_j(t)| <= joint_limit imposed, computed independently of gaitspline's solver by "
+         "tools/reference/constrained.py (Python, CasADi, IPOPT), with the machinery of tools/reference/atlas.py "
+         "(see the about field of tests/data/atlas/three_link.json for the geometry, transcription, multistart "
+         "and refinement). The limits are simple bounds on the joint-angle states at every node of the "
+         "Gauss-Legendre collocation (interval starts, the 5 collocation points per interval, the end point), "
+         "exact there; between nodes the degree-5 polynomial may exceed the limit by at most the interpolation "
+         "error (max_abs_joint_angle is sampled densely, 40 points per interval; max_abs_joint_angle_nodes is "
+         "the maximum over the nodes). Each case is solved unconstrained (unconstrained: same multistart as "
+         "the atlas, seeds from the nearest unconstrained case of this file) and constrained (same starts plus "
+         "the unconstrained optima of the case and the constrained optima of the nearest t0 as seeds); both at "
+         "K = 10 for the multistart and K = 20 for the reported numbers (refinement_error: relative change of "
+         "best.value); the constrained K = 20 warm-start re-solve uses IPOPT's monotone barrier with mu_init "
+         "1e-7 and bound_push = bound_frac = 1e-9 (the default adaptive barrier pushed warm starts off active "
+         "touch points into other basins). active_arcs: for each joint and bound, the maximal intervals where the dense sampling has "
+         "|alpha_j| >= joint_limit - 1e-6 (s in normalised time [0, 1], t = T s physical time from the start of "
+         "the transition), the nodes inside each arc and IPOPT's bound multipliers lam_x there, in units of the "
+         "objective J + cT (upper bound: lam >= 0, lower bound: lam <= 0; discrete multipliers, i.e. the "
+         "measure of the node's share of the arc). time_penalty: the default c (c_factor 1).")
+
+
+def cmd_assemble(args):
+    cases = []
+    for case in case_list():
+        p = cache_path(case)
+        if not os.path.exists(p):
+            continue
+        r = json.load(open(p))
+        u, k = r["unconstrained"], r["constrained"]
+        if u["best"] is None or k["best"] is None:
+            continue
+        cases.append({
+            "id": r["id"], "system": r["system"], "gaits": r["gaits"], "from": r["from"], "to": r["to"],
+            "cost": r["cost"], "t0": r["t0"], "time_penalty": r["time_penalty"], "c_factor": r["c_factor"],
+            "joint_limit": r["joint_limit"],
+            "best": k["best"], "refinement_error": k["refinement_error"], "optima": k["optima"],
+            "active_arcs": k["best"]["active_arcs"],
+            "starts": k["starts"], "converged_starts": k["converged_starts"],
+            "binding": u["best"]["max_abs_joint_angle"] > r["joint_limit"],
+            "relative_increase": (k["best"]["value"] - u["best"]["value"]) / abs(u["best"]["value"]),
+            "unconstrained": {"best": u["best"], "refinement_error": u["refinement_error"],
+                              "optima": u["optima"], "starts": u["starts"],
+                              "converged_starts": u["converged_starts"]},
+            "seconds": {"unconstrained": u["seconds"], "constrained": k["seconds"]},
+        })
+    doc = {"about": ABOUT, "generator": "tools/reference/constrained.py",
+           "command": "python tools/reference/constrained.py run && python tools/reference/constrained.py assemble",
+           "versions": atlas.versions(), "cases": cases}
+    os.makedirs(os.path.dirname(OUT), exist_ok=True)
+    with open(OUT, "w") as f:
+        json.dump(doc, f, indent=1)
+        f.write("\n")
+    print(OUT, len(cases))
+
+
+def cmd_table(args):
+    for case in case_list():
+        p = cache_path(case)
+        if os.path.exists(p):
+            print(row(json.load(open(p))))
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("--max-cases", type=int, default=0)
+    sub.add_parser("assemble")
+    sub.add_parser("table")
+    a = ap.parse_args()
+    {"run": cmd_run, "assemble": cmd_assemble, "table": cmd_table}[a.cmd](a)
