@@ -123,6 +123,14 @@ pub struct TransitionArgs {
     /// Report the best local optimum that stays inside the spec's joint limits.
     #[arg(long)]
     pub within_limits: bool,
+    /// Also solve the constrained problem: the best transition whose joint angles stay inside
+    /// the limits at all times (spline costs; touch points on the limits, reported with their
+    /// times and multipliers under `constrained`).
+    #[arg(long)]
+    pub constrained: bool,
+    /// Joint limits `LO,HI` (rad) for every joint, instead of the spec's.
+    #[arg(long, value_parser = parse_limits, allow_hyphen_values = true, value_name = "LO,HI")]
+    pub joint_limits: Option<[f64; 2]>,
     /// Print JSON (status, t_f, T, cost, residuals, local optima, landscape, samples of t, r,
     /// ṙ, effort, body pose).
     #[arg(long)]
@@ -300,4 +308,23 @@ mod tests {
             PathBuf::from("x")
         );
     }
+}
+
+/// `LO,HI` as two finite numbers with `LO < HI`.
+fn parse_limits(s: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [lo, hi] = parts[..] else {
+        return Err(format!("expected LO,HI (two numbers), got {s:?}"));
+    };
+    let num = |x: &str| {
+        x.parse::<f64>()
+            .map_err(|e| format!("{x:?} is not a number: {e}"))
+    };
+    let (lo, hi) = (num(lo)?, num(hi)?);
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(format!(
+            "the limits must be finite with LO < HI, got {lo}, {hi}"
+        ));
+    }
+    Ok([lo, hi])
 }

@@ -6,9 +6,9 @@ use crate::json::{write_json, JsonOut};
 use crate::systems::{visit_selected, Bundled, SystemMeta, SystemVisitor};
 use gaitspline_solver::scenario::transition_poses;
 use gaitspline_solver::transition::{
-    solve_transition_lanes, CostKind as SolverCost, FailureReason, Formulation, Landscape,
-    LandscapeOptions, LocalOptimum, Search, SolveMethod, Status, Transition, TransitionError,
-    TransitionOptions, MAX_SAMPLES, MAX_TF_STARTS,
+    solve_transition_lanes, ConstrainedOptimum, CostKind as SolverCost, FailureReason, Formulation,
+    Landscape, LandscapeOptions, LocalOptimum, Search, SolveMethod, Status, TouchPoint, Transition,
+    TransitionError, TransitionOptions, MAX_SAMPLES, MAX_TF_STARTS,
 };
 use gaitspline_solver::{Gait, GaitLibrary, Geometry};
 use serde::Serialize;
@@ -111,8 +111,70 @@ pub struct TransitionReport {
     pub local_optima: Vec<LocalOptimum>,
     /// The value landscape of the global phase.
     pub landscape: Option<Landscape>,
+    /// The best transition inside the joint limits (`--constrained`; null otherwise, for the
+    /// path cost, or when the system has no joint limits).
+    pub constrained: Option<ConstrainedReport>,
     /// Samples along the transition.
     pub samples: Samples,
+}
+
+/// The constrained optimum of one transition (`--constrained`), see docs/formats.md.
+#[derive(Clone, Debug, Serialize)]
+pub struct ConstrainedReport {
+    /// `converged` / `not_converged`, by the rule of [`ConstrainedOptimum::status`].
+    pub status: &'static str,
+    /// Why not converged, in words.
+    pub reason: Option<String>,
+    /// Why not converged, as data.
+    pub failure: Option<FailureReason>,
+    /// J + cT.
+    pub value: f64,
+    /// J.
+    pub cost_value: f64,
+    /// Target phase t_f.
+    pub t_f: f64,
+    /// Duration T.
+    pub duration: f64,
+    /// Touch points on the limits, in time order.
+    pub touches: Vec<TouchPoint>,
+    /// Max-norm of the touch system's weighted residual, recomputed.
+    pub residual_norm: f64,
+    /// Largest excess of a joint angle over its limit at the check samples (rad).
+    pub max_limit_excess: f64,
+    /// Samples of that check.
+    pub samples_checked: usize,
+    /// J + cT of the unconstrained local optimum it was found from.
+    pub unconstrained_value: f64,
+    /// Unconstrained local optima the touch loop started from.
+    pub optima_tried: usize,
+}
+
+impl From<&ConstrainedOptimum> for ConstrainedReport {
+    fn from(c: &ConstrainedOptimum) -> Self {
+        let (status, reason, failure) = match &c.status {
+            Status::Converged => ("converged", None, None),
+            Status::NotConverged { reason } => (
+                "not_converged",
+                Some(reason.to_string()),
+                Some(reason.clone()),
+            ),
+        };
+        Self {
+            status,
+            reason,
+            failure,
+            value: c.value,
+            cost_value: c.cost,
+            t_f: c.t_f,
+            duration: c.duration,
+            touches: c.touches.clone(),
+            residual_norm: c.residual_norm,
+            max_limit_excess: c.max_limit_excess,
+            samples_checked: c.samples_checked,
+            unconstrained_value: c.unconstrained_value,
+            optima_tried: c.optima_tried,
+        }
+    }
 }
 
 /// Sampled trajectory of a transition, with the body pose (base frame, starting at identity).
@@ -293,7 +355,11 @@ impl SystemVisitor for Solve<'_> {
         }
         opts = opts
             .with_search(solver_search(a.search))
-            .with_within_limits(a.within_limits);
+            .with_within_limits(a.within_limits)
+            .with_constrained(a.constrained);
+        if let Some(l) = &a.joint_limits {
+            opts = opts.with_joint_limits(vec![*l; N]);
+        }
         let t0 = a.start_phase * from.period;
         let tr = solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts)
             .map_err(cli_error)?;
@@ -303,6 +369,7 @@ impl SystemVisitor for Solve<'_> {
             failure: reason_of(&tr),
             local_optima: tr.local_optima.clone(),
             landscape: tr.landscape.clone(),
+            constrained: tr.constrained.as_ref().map(ConstrainedReport::from),
             system: meta.name.clone(),
             cost: a.cost,
             formulation: a.formulation,

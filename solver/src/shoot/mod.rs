@@ -5,13 +5,15 @@
 //! * [`systems`]: the residual maps R(z) (generic over the scalar, so `Dual<M>` gives ∂R/∂z);
 //! * [`newton`]: damped Newton with backtracking and Levenberg–Marquardt on nalgebra matrices;
 //! * [`guess`]: cubic-Hermite initial data and the multistart grid in (t_f, T);
-//! * [`paper`]: the paper's own (penalty) formulation, for reproduction.
+//! * [`paper`]: the paper's own (penalty) formulation, for reproduction;
+//! * [`touch`]: the spline system with touch points on the joint limits.
 
 pub mod guess;
 pub mod multiple;
 pub mod newton;
 pub mod paper;
 pub mod systems;
+pub mod touch;
 
 use crate::geometry::GeometryError;
 use crate::ode::OdeError;
@@ -131,6 +133,14 @@ pub enum EvalError {
     /// The residual is not finite.
     #[error("non-finite residual")]
     NonFinite,
+    /// A touch point's time is not inside (0, 1) after the previous one (`shoot::touch`).
+    #[error("touch point {index} at tau = {time} is not after the previous one inside (0, 1)")]
+    TouchOrder {
+        /// Which touch (or the number of touches, for the end of the arc).
+        index: usize,
+        /// Its rescaled time.
+        time: f64,
+    },
 }
 
 impl From<OdeError<RhsError>> for EvalError {

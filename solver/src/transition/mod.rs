@@ -60,6 +60,7 @@
 
 mod attempts;
 mod candidate;
+mod constrain;
 mod continuation;
 mod finish;
 mod geodesic;
@@ -85,14 +86,15 @@ use geodesic::solve_geodesic;
 use paper::solve_paper;
 use spline::solve_spline;
 
+pub use constrain::{BOUND_SLACK, CHECK_SAMPLES};
 pub use landscape::{BandRow, Landscape, Resolution};
 pub use options::{
     CostKind, Formulation, LandscapeOptions, RitzOptions, Search, TransitionOptions,
     FALLBACK_RHS_BUDGET, MAX_SAMPLES, MAX_TF_STARTS,
 };
 pub use report::{
-    FailureReason, LocalOptimum, SolveMethod, Status, Strategy, Trajectory, Transition,
-    TransitionError,
+    ConstrainedOptimum, FailureReason, LocalOptimum, SolveMethod, Status, Strategy, TouchPoint,
+    Trajectory, Transition, TransitionError,
 };
 pub use setup::mean_cost_rate;
 
@@ -151,6 +153,13 @@ pub fn solve_transition_lanes<G: Geometry<N>, const N: usize, const MG: usize, c
     opts: &TransitionOptions,
 ) -> Result<Transition, TransitionError> {
     validate(opts, t0)?;
+    if let Some(v) = opts.joint_limits.as_ref().filter(|v| v.len() != N) {
+        return Err(TransitionError::InvalidOption {
+            name: "joint_limits",
+            value: v.len() as f64,
+            requirement: "one [lo, hi] per shape coordinate (the value is how many were given)",
+        });
+    }
     if MG == 0 || MG > N + 1 || MS == 0 || MS > 2 * N + 2 {
         return Err(TransitionError::UnsupportedDimension(N));
     }
@@ -198,6 +207,14 @@ fn validate(opts: &TransitionOptions, t0: f64) -> Result<(), TransitionError> {
             l,
             l.is_finite() && l > 0.0,
             "must be finite and > 0",
+        )?;
+    }
+    for (j, &[lo, hi]) in opts.joint_limits.iter().flatten().enumerate() {
+        bad(
+            "joint_limits",
+            j as f64,
+            lo.is_finite() && hi.is_finite() && lo < hi,
+            "each joint's [lo, hi] must be finite with lo < hi (the value is the joint)",
         )?;
     }
     bad(

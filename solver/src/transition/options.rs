@@ -85,6 +85,14 @@ pub struct TransitionOptions {
     /// Report the best local optimum that stays inside the system's joint limits (and say so
     /// when none does) instead of the best one.
     pub within_limits: bool,
+    /// Also solve the constrained problem: the best transition whose path stays inside the
+    /// joint limits at all times, reported in
+    /// [`Transition::constrained`](crate::transition::Transition::constrained) (spline costs;
+    /// docs/splines.md §7).
+    pub constrained: bool,
+    /// Joint limits `[lo, hi]` per joint that replace the system's own (one per shape
+    /// coordinate), for every limit check and the constrained problem.
+    pub joint_limits: Option<Vec<[f64; 2]>>,
     /// Deliberately wrong equations (tests only).
     #[doc(hidden)]
     pub flags: RhsFlags,
@@ -136,6 +144,8 @@ impl TransitionOptions {
             continuation: true,
             search: Search::default(),
             within_limits: false,
+            constrained: false,
+            joint_limits: None,
             flags: RhsFlags::default(),
         }
     }
@@ -221,6 +231,18 @@ impl TransitionOptions {
     #[must_use]
     pub fn with_search(mut self, search: Search) -> Self {
         self.search = search;
+        self
+    }
+    /// Also solve the constrained problem ([`Self::constrained`]).
+    #[must_use]
+    pub fn with_constrained(mut self, yes: bool) -> Self {
+        self.constrained = yes;
+        self
+    }
+    /// Replace the system's joint limits (one `[lo, hi]` per shape coordinate).
+    #[must_use]
+    pub fn with_joint_limits(mut self, limits: Vec<[f64; 2]>) -> Self {
+        self.joint_limits = Some(limits);
         self
     }
     /// Report the best optimum inside the joint limits.

@@ -110,6 +110,14 @@ pub enum FailureReason {
     /// A residual or the Jacobian was not finite.
     #[error("a residual or the Jacobian was not finite")]
     NonFinite,
+    /// A touch point on a joint limit left its order inside the arc.
+    #[error("touch point {index} at tau = {time} is not after the previous one inside (0, 1)")]
+    TouchOrder {
+        /// Which touch.
+        index: usize,
+        /// Its rescaled time.
+        time: f64,
+    },
     /// The geometry failed outside an integration.
     #[error("the geometry failed: {message}")]
     Geometry {
@@ -218,6 +226,57 @@ pub struct Transition {
     pub unknowns: Vec<f64>,
     /// The sampled trajectory.
     pub trajectory: Trajectory,
+    /// The best transition inside the joint limits, when asked for
+    /// ([`TransitionOptions::constrained`](crate::transition::TransitionOptions::constrained);
+    /// spline costs only).
+    pub constrained: Option<ConstrainedOptimum>,
+}
+
+/// Where a constrained optimum touches a joint limit (docs/splines.md §7).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TouchPoint {
+    /// The joint (shape coordinate, from 0).
+    pub joint: usize,
+    /// `"upper"` or `"lower"`.
+    pub bound: &'static str,
+    /// The bound's value (rad).
+    pub limit: f64,
+    /// Time since the transition's start.
+    pub time: f64,
+    /// The multiplier ν ≥ 0 of the bound at the touch (units of J + cT per rad): the value
+    /// would fall by about ν δ if the bound were relaxed by δ.
+    pub multiplier: f64,
+}
+
+/// The best transition that stays inside the joint limits, found from the polished local
+/// optima by touch-point shooting (`shoot::touch`), and what its recomputed shot shows.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ConstrainedOptimum {
+    /// Converged only when the touch system's residual recomputed on the returned unknowns is
+    /// below tolerance, the path is inside the limits at every one of `samples_checked`
+    /// samples (to 1e-8 rad) and every multiplier is non-negative.
+    pub status: Status,
+    /// J + cT.
+    pub value: f64,
+    /// J.
+    pub cost: f64,
+    /// Target phase, wrapped into one period.
+    pub t_f: f64,
+    /// Duration T.
+    pub duration: f64,
+    /// The touch points, in time order (empty: no bound is active, the unconstrained optimum).
+    pub touches: Vec<TouchPoint>,
+    /// Max-norm of the weighted residual of the touch system, recomputed.
+    pub residual_norm: f64,
+    /// The largest excess of a joint angle over its bound at the check samples (rad; ≤ 0:
+    /// inside everywhere).
+    pub max_limit_excess: f64,
+    /// Samples of the check.
+    pub samples_checked: usize,
+    /// The value of the unconstrained local optimum the touch loop started from.
+    pub unconstrained_value: f64,
+    /// How many polished local optima the touch loop started from.
+    pub optima_tried: usize,
 }
 
 /// One distinct local optimum of a transition problem, as data.

@@ -13,6 +13,8 @@ use crate::gait::Gait;
 use crate::geometry::Geometry;
 use crate::shoot::newton::DimensionMismatch;
 use crate::transition::attempts::Attempts;
+use crate::transition::constrain::constrain;
+use crate::transition::finish::limits::joint_limits;
 use crate::transition::finish::rule::Rule;
 use crate::transition::finish::spline::finish_spline;
 use crate::transition::grid::spline_grid;
@@ -89,6 +91,13 @@ pub(crate) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     {
         *v *= scale;
     }
+    // the constrained problem from every polished optimum, before finish consumes them
+    let constrained = if opts.constrained {
+        joint_limits(geom, opts)
+            .and_then(|lim| constrain::<_, N, M>(&sg, &setup, &lim, &att, lambda))
+    } else {
+        None
+    };
     let mut tr = finish_spline(
         geom,
         &sg,
@@ -100,6 +109,7 @@ pub(crate) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
         landscape,
         &Rule::Square,
     )?;
+    tr.constrained = constrained;
     if let Some(res) = tr.landscape.as_mut().and_then(|l| l.resolution.as_mut()) {
         if tr.duration.is_finite() && tr.duration > 0.0 {
             res.chosen_spacing = Some(res.spacing_near(tr.duration));

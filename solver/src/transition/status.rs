@@ -35,6 +35,7 @@ pub(crate) fn failure_of_eval(e: &EvalError) -> FailureReason {
         EvalError::Geometry { message } => FailureReason::Geometry {
             message: message.clone(),
         },
+        &EvalError::TouchOrder { index, time } => FailureReason::TouchOrder { index, time },
     }
 }
 

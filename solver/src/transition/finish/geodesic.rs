@@ -82,7 +82,7 @@ pub(crate) fn finish_geodesic<G: Geometry<N>, const N: usize>(
         let (states, _) = sampled(sys, &f.rep.z, LIMIT_SAMPLES);
         let residual = recomputed_norm(sys, &f.rep.z);
         let length = f.objective * lambda.sqrt();
-        let leaves = leaves_limits(geom, states.iter().map(|(_, y)| y[0]));
+        let leaves = leaves_limits(geom, opts, states.iter().map(|(_, y)| y[0]));
         // the one rule, on this optimum (a geodesic has no torque or acceleration)
         let c = Checked {
             failure: None,
@@ -197,5 +197,6 @@ pub(crate) fn finish_geodesic<G: Geometry<N>, const N: usize>(
         landscape,
         unknowns: z,
         trajectory: traj,
+        constrained: None,
     })
 }

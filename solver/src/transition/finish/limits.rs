@@ -7,13 +7,26 @@ use crate::shoot::newton::max_abs;
 use crate::transition::options::TransitionOptions;
 use crate::transition::report::Trajectory;
 
+/// The joint limits in force: the options' override, else the system's own. An override of
+/// the wrong length is rejected before any solve (`joint_limits_checked`).
+pub(crate) fn joint_limits<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    opts: &TransitionOptions,
+) -> Option<[[f64; 2]; N]> {
+    match &opts.joint_limits {
+        Some(v) if v.len() == N => Some(core::array::from_fn(|j| v[j])),
+        Some(_) => None,
+        None => geom.info().joint_limits,
+    }
+}
+
 /// (joint limits left, torque limit exceeded, acceleration limit exceeded).
 pub(crate) fn limit_flags<G: Geometry<N>, const N: usize>(
     geom: &G,
     traj: &Trajectory,
     opts: &TransitionOptions,
 ) -> (bool, bool, bool) {
-    let joints = geom.info().joint_limits.is_some_and(|lim| {
+    let joints = joint_limits(geom, opts).is_some_and(|lim| {
         traj.r
             .iter()
             .any(|r| r.iter().zip(&lim).any(|(x, b)| outside(*x, *b)))
@@ -42,12 +55,13 @@ fn outside(x: f64, [lo, hi]: [f64; 2]) -> bool {
 /// Samples used to decide whether a local optimum leaves the joint limits.
 pub(crate) const LIMIT_SAMPLES: usize = 101;
 
-/// Whether sampled shapes leave the joint limits of `geom`.
+/// Whether sampled shapes leave the joint limits in force ([`joint_limits`]).
 pub(crate) fn leaves_limits<G: Geometry<N>, const N: usize>(
     geom: &G,
+    opts: &TransitionOptions,
     shapes: impl IntoIterator<Item = [f64; N]>,
 ) -> bool {
-    let Some(lim) = geom.info().joint_limits else {
+    let Some(lim) = joint_limits(geom, opts) else {
         return false;
     };
     shapes

@@ -149,7 +149,7 @@ pub(crate) fn finish_spline<G: Geometry<N>, const N: usize>(
             cost: end.as_ref().map_or(f64::NAN, |e| e.cost * scale),
             t_f: wrap_phase(f.rep.z[0], to.period),
             duration: t_dur,
-            leaves_joint_limits: leaves_limits(geom, states.iter().map(|(_, y)| y[0])),
+            leaves_joint_limits: leaves_limits(geom, opts, states.iter().map(|(_, y)| y[0])),
             converged,
             residual_norm: residual.unwrap_or(f64::NAN),
             chosen: false,
@@ -226,5 +226,6 @@ pub(crate) fn finish_spline<G: Geometry<N>, const N: usize>(
         landscape,
         unknowns: z,
         trajectory: traj,
+        constrained: None,
     })
 }

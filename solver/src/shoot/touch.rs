@@ -1,0 +1,204 @@
+//! The spline shooting system with **touch points** on the joint limits: the optimal transition
+//! under a bound `σ αⱼ ≤ L` that the path reaches at isolated times (docs/splines.md §7).
+//!
+//! A joint angle is a shape coordinate, so the bound is a state constraint of order two for
+//! both splines (the control, the covariant acceleration or the effort, enters its second
+//! derivative). Where the optimal path touches the bound at time `τ` the first variation of
+//! `J + cT + ν (σ αⱼ(γ(τ)) − L)` (docs/splines.md §1.1) leaves `x`, `v` and the first costate
+//! continuous and makes the second costate jump:
+//!
+//! ```text
+//! P⁺ = P⁻ − σ μ dαⱼ      (μ = ν / 2 ≥ 0, P = D_t E; for the cubic j⁺ = j⁻ − σ μ g⁻¹ dαⱼ)
+//! αⱼ(τ) = σ L,  α̇ⱼ(τ) = 0
+//! ```
+//!
+//! The Hamiltonian jumps by `−σ μ α̇ⱼ(τ) = 0`, so the transversality rows of the single shot
+//! hold unchanged. Unknowns and rows, for touches `k = 1 … K` in increasing time:
+//!
+//! ```text
+//! unknowns  z = (t_f, T, p₀, q₀, s₁ … s_K, μ₁ … μ_K)        s_k = τ_k / T ∈ (0, 1)
+//! rows      the 2N + 2 rows of the single shot at the end state
+//!           αⱼ(s_k) − σ L   (weighted like positions),  α̇ⱼ(s_k)   (weighted like velocities)
+//! ```
+//!
+//! Square, `2N + 2 + 2K`; the arc is integrated piece by piece, each piece over its own
+//! duration `T (s_k − s_{k−1})` (the equations are autonomous), so the touch times are
+//! differentiable unknowns like `T`.
+
+use super::systems::{SplineKind, SplineSystem};
+use super::{EvalError, System};
+use crate::geometry::{Geometry, GeometryJet, Level};
+use crate::ode::Step;
+use crate::problem::{cubic, lift};
+use crate::scalar::Scalar;
+
+/// One touch point: joint `joint` reaches its `upper` (or lower) bound `limit`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Touch {
+    /// The joint (shape coordinate).
+    pub joint: usize,
+    /// The upper bound (`σ = +1`) or the lower one (`σ = −1`).
+    pub upper: bool,
+    /// The bound's value (the limit itself, signed: `hi` or `lo`).
+    pub limit: f64,
+}
+
+impl Touch {
+    /// `σ`: `+1` for an upper bound, `−1` for a lower one.
+    pub fn sign(&self) -> f64 {
+        if self.upper {
+            1.0
+        } else {
+            -1.0
+        }
+    }
+}
+
+/// The spline system with touch points (see the module documentation).
+#[derive(Debug)]
+pub struct TouchSystem<'s, 'a, G, const N: usize> {
+    /// The single-shot system: geometry, boundary data, weights, tolerances.
+    pub single: &'s SplineSystem<'a, G, N>,
+    /// The touches, in the order of their times in `z`.
+    pub touches: Vec<Touch>,
+}
+
+/// A piece of a touch shot: its state at the start and its end, and where it lies in τ.
+pub struct Piece<const N: usize> {
+    /// `(s_start, s_end)` in rescaled time τ ∈ [0, 1].
+    pub span: (f64, f64),
+    /// Samples `(τ, state)` in this piece (global τ), when asked for.
+    pub samples: Vec<(f64, cubic::State<f64, N>)>,
+}
+
+impl<G: Geometry<N>, const N: usize> TouchSystem<'_, '_, G, N> {
+    /// The unknowns of a touch shot: the single shot's `z`, the touch times, the multipliers.
+    pub fn unknowns(z_single: &[f64], times: &[f64], mu: &[f64]) -> Vec<f64> {
+        let mut z = z_single.to_vec();
+        z.extend_from_slice(times);
+        z.extend_from_slice(mu);
+        z
+    }
+
+    /// The touch times `s_k` and multipliers `μ_k` of `z`.
+    pub fn touch_data<'z, S>(&self, z: &'z [S]) -> (&'z [S], &'z [S]) {
+        let k = self.touches.len();
+        let base = 2 * N + 2;
+        (&z[base..base + k], &z[base + k..base + 2 * k])
+    }
+
+    /// Integrate the whole arc piece by piece, applying the jumps; `rows` receives the touch
+    /// conditions (`2K` values, unweighted) and `each` every accepted step of every piece
+    /// with the piece's span.
+    ///
+    /// # Errors
+    /// [`EvalError`] when a piece's integration or the geometry fails, or the touch times are
+    /// not increasing inside (0, 1) ([`EvalError::TouchOrder`]).
+    pub fn shoot_pieces<S: Scalar>(
+        &self,
+        z: &[S],
+        rows: &mut [S],
+        mut each: impl FnMut((f64, f64), &Step<'_, cubic::State<S, N>>),
+    ) -> Result<cubic::State<S, N>, EvalError> {
+        let sys = self.single;
+        let (_, t, p0, q0) = SplineSystem::<G, N>::split(z);
+        sys.check_duration(t.re())?;
+        let (times, mu) = self.touch_data(z);
+        let k_touch = self.touches.len();
+        let mut y = [lift(&sys.x0), lift(&sys.v0), p0, q0, [S::zero(); N]];
+        let mut prev = S::zero();
+        let mut jet = GeometryJet::<S, N>::default();
+        for k in 0..=k_touch {
+            let end = if k < k_touch { times[k] } else { S::one() };
+            if !(end.re() > prev.re() && end.re() <= 1.0) || (k < k_touch && end.re() >= 1.0) {
+                return Err(EvalError::TouchOrder {
+                    index: k,
+                    time: end.re(),
+                });
+            }
+            let span = (prev.re(), end.re());
+            let piece_t = t * (end - prev);
+            let (y1, _) = sys.shoot_segment(piece_t, y, (0.0, 1.0), |st| {
+                each(span, st);
+            })?;
+            y = y1;
+            if k == k_touch {
+                break;
+            }
+            let touch = self.touches[k];
+            let j = touch.joint;
+            rows[2 * k] = y[0][j] - S::from_f64(touch.limit);
+            rows[2 * k + 1] = y[1][j];
+            let step = mu[k].scale(touch.sign());
+            match sys.kind {
+                SplineKind::Cubic => {
+                    sys.geom.eval(&y[0], Level::Metric, &mut jet)?;
+                    for i in 0..N {
+                        y[3][i] = y[3][i] - step * jet.g_inv[i][j];
+                    }
+                }
+                SplineKind::Effort => y[3][j] = y[3][j] - step,
+            }
+            prev = end;
+        }
+        Ok(y)
+    }
+
+    /// The pieces of the arc at a real `z`, each with `per_piece + 1` equispaced samples
+    /// (global τ), for reporting and for finding where a path leaves its limits.
+    ///
+    /// # Errors
+    /// As [`Self::shoot_pieces`].
+    pub fn sample(&self, z: &[f64], per_piece: usize) -> Result<Vec<Piece<N>>, EvalError> {
+        let mut rows = vec![0.0; 2 * self.touches.len()];
+        let mut pieces: Vec<Piece<N>> = Vec::new();
+        let per = per_piece.max(1);
+        self.shoot_pieces(z, &mut rows, |span, st| {
+            if pieces.last().is_none_or(|p| p.span != span) {
+                pieces.push(Piece {
+                    span,
+                    samples: Vec::with_capacity(per + 1),
+                });
+            }
+            let piece = pieces.last_mut().expect("pushed above");
+            let next = piece.samples.len();
+            for i in next..=per {
+                let local = i as f64 / per as f64;
+                if local <= st.t1 + 1e-14 {
+                    let tau = span.0 + (span.1 - span.0) * local;
+                    piece.samples.push((tau, st.interpolate(local.min(st.t1))));
+                } else {
+                    break;
+                }
+            }
+        })?;
+        Ok(pieces)
+    }
+}
+
+impl<G: Geometry<N>, const N: usize> System for TouchSystem<'_, '_, G, N> {
+    fn dim(&self) -> usize {
+        2 * N + 2 + 2 * self.touches.len()
+    }
+
+    fn residual<S: Scalar>(&self, z: &[S], out: &mut [S]) -> Result<(), EvalError> {
+        let sys = self.single;
+        let (tf, t, p0, q0) = SplineSystem::<G, N>::split(z);
+        let base = 2 * N + 2;
+        let (head, rows) = out.split_at_mut(base);
+        let y = self.shoot_pieces(z, rows, |_, _| {})?;
+        for (k, r) in rows.iter_mut().enumerate() {
+            *r = r.scale(if k % 2 == 0 { sys.w_x } else { sys.w_v });
+        }
+        sys.last_cost.set(y[4][0].re());
+        sys.end_rows((tf, t), (&p0, &q0), &y, head)?;
+        if out.iter().any(|r| !r.re().is_finite()) {
+            return Err(EvalError::NonFinite);
+        }
+        Ok(())
+    }
+
+    fn rhs_evals(&self) -> usize {
+        self.single.rhs_evals()
+    }
+}

@@ -1,0 +1,262 @@
+//! Phase 3b of the spline search, **constrain**: the best transition that stays inside the
+//! joint limits, from the polished local optima by an active-set loop of touch-point shots
+//! (`shoot::touch`, docs/solver.md §7).
+//!
+//! Every polished optimum (not only the best: a worse one may stay inside, or ride the limit
+//! more cheaply) is checked on a dense sampling; where it leaves a bound, a touch point is
+//! added at the sample that leaves it most, with multiplier 0, and the touch system is solved
+//! by Newton from there. The loop repeats while the solution leaves a bound elsewhere, and
+//! drops a touch whose multiplier comes out negative (the bound pulls instead of pushes: that
+//! touch is not active). The lowest solution that is inside the limits at every check sample,
+//! with non-negative multipliers and residuals below tolerance on the recomputed shot, is the
+//! constrained optimum; its status says so, and otherwise why not.
+//!
+//! Only touch points are modelled: the bound is of second order for both splines, and on the
+//! swimmers measured so far the independent collocation optimum meets it at one point. A
+//! constrained optimum that needs a boundary arc (an interval on the bound) shows up as a
+//! touch loop that does not converge, or as touches that crowd together, and is reported as
+//! not converged, never as an optimum.
+
+use crate::geometry::Geometry;
+use crate::problem::wrap::Scaled;
+use crate::shoot::newton::Outcome;
+use crate::shoot::touch::{Touch, TouchSystem};
+use crate::shoot::System;
+use crate::transition::attempts::Attempts;
+use crate::transition::finish::verify::verifying;
+use crate::transition::newton_lm::newton_then_lm;
+use crate::transition::report::{ConstrainedOptimum, FailureReason, Status, TouchPoint};
+use crate::transition::setup::spline::SplineSetup;
+
+/// Touch points at most per optimum (the loop adds one per round).
+const MAX_TOUCHES: usize = 6;
+/// Samples per piece of the arc when looking for where the path leaves a bound.
+const SEARCH_SAMPLES: usize = 400;
+/// Samples in all of the reported solution's check.
+pub const CHECK_SAMPLES: usize = 10_000;
+/// A sample at most this far (rad) beyond a bound counts as on it: the touch conditions hold
+/// to the residual tolerance, and the samples next to a touch point may lie that far out.
+pub const BOUND_SLACK: f64 = 1e-8;
+
+/// One candidate solution of the touch loop (scaled units).
+struct Solved {
+    z: Vec<f64>,
+    touches: Vec<Touch>,
+    value: f64,
+}
+
+/// The most-violated bound over the samples of `z`: `(excess, touch, s)`, excess > 0 outside.
+fn worst_violation<G: Geometry<N>, const N: usize>(
+    ts: &TouchSystem<'_, '_, G, N>,
+    z: &[f64],
+    limits: &[[f64; 2]; N],
+    per_piece: usize,
+) -> Option<(f64, Touch, f64)> {
+    let pieces = ts.sample(z, per_piece).ok()?;
+    let mut worst: Option<(f64, Touch, f64)> = None;
+    for (tau, y) in pieces.iter().flat_map(|p| p.samples.iter()) {
+        for (j, &[lo, hi]) in limits.iter().enumerate() {
+            let x = y[0][j];
+            let (excess, upper, limit) = if x - hi >= lo - x {
+                (x - hi, true, hi)
+            } else {
+                (lo - x, false, lo)
+            };
+            // a NaN sample is not known to be inside: it is the worst
+            let excess = if excess.is_nan() {
+                f64::INFINITY
+            } else {
+                excess
+            };
+            if worst.as_ref().is_none_or(|w| excess > w.0) {
+                worst = Some((
+                    excess,
+                    Touch {
+                        joint: j,
+                        upper,
+                        limit,
+                    },
+                    *tau,
+                ));
+            }
+        }
+    }
+    worst
+}
+
+/// The touch loop from one polished optimum `z_single`; `None` when it does not reach a
+/// solution inside the limits.
+fn touch_loop<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &Scaled<'_, G>,
+    setup: &SplineSetup<'_, N>,
+    limits: &[[f64; 2]; N],
+    z_single: &[f64],
+) -> Option<Solved> {
+    let sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
+    let mut touches: Vec<Touch> = Vec::new();
+    let mut z = z_single.to_vec();
+    let mut rounds = 0;
+    loop {
+        let ts = TouchSystem {
+            single: &sys,
+            touches: touches.clone(),
+        };
+        let (excess, touch, s) = worst_violation(&ts, &z, limits, SEARCH_SAMPLES)?;
+        if excess <= BOUND_SLACK {
+            let mut out = vec![0.0; ts.dim()];
+            ts.residual(&z, &mut out).ok()?;
+            let value = sys.last_cost.get() + setup.c * z[1];
+            setup.add_evals(sys.rhs_evals());
+            return Some(Solved { z, touches, value });
+        }
+        rounds += 1;
+        if touches.len() >= MAX_TOUCHES || rounds > 2 * MAX_TOUCHES {
+            return None;
+        }
+        // insert the new touch in time order, with multiplier 0
+        let k_old = touches.len();
+        let (times, mu): (Vec<f64>, Vec<f64>) = {
+            let base = 2 * N + 2;
+            (z[base..base + k_old].to_vec(), z[base + k_old..].to_vec())
+        };
+        let at = times.partition_point(|&t| t < s);
+        let mut new_times = times.clone();
+        let mut new_mu = mu.clone();
+        new_times.insert(at, s);
+        new_mu.insert(at, 0.0);
+        touches.insert(at, touch);
+        let mut z0 =
+            TouchSystem::<Scaled<'_, G>, N>::unknowns(&z[..2 * N + 2], &new_times, &new_mu);
+        loop {
+            let ts = TouchSystem {
+                single: &sys,
+                touches: touches.clone(),
+            };
+            let (rep, _) = newton_then_lm::<_, M>(&ts, &z0, &setup.nopts).ok()?;
+            setup.add_evals(sys.rhs_evals());
+            if rep.outcome != Outcome::Converged {
+                return None;
+            }
+            // a touch whose bound pulls (negative multiplier) is not active: drop the worst
+            let k = touches.len();
+            let mu = &rep.z[2 * N + 2 + k..];
+            let most_negative = mu
+                .iter()
+                .enumerate()
+                .filter(|(_, m)| **m < 0.0)
+                .min_by(|a, b| a.1.total_cmp(b.1))
+                .map(|(i, _)| i);
+            match most_negative {
+                None => {
+                    z = rep.z;
+                    break;
+                }
+                Some(i) => {
+                    touches.remove(i);
+                    let (times, mu) = (&rep.z[2 * N + 2..2 * N + 2 + k], &rep.z[2 * N + 2 + k..]);
+                    let keep = |v: &[f64]| -> Vec<f64> {
+                        v.iter()
+                            .enumerate()
+                            .filter(|(j, _)| *j != i)
+                            .map(|(_, x)| *x)
+                            .collect()
+                    };
+                    z0 = TouchSystem::<Scaled<'_, G>, N>::unknowns(
+                        &rep.z[..2 * N + 2],
+                        &keep(times),
+                        &keep(mu),
+                    );
+                    rounds += 1;
+                    if rounds > 2 * MAX_TOUCHES {
+                        return None;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The constrained optimum over every polished optimum in `att`, checked on its own recomputed
+/// shot; `None` when the attempts hold no converged optimum to start from.
+pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &Scaled<'_, G>,
+    setup: &SplineSetup<'_, N>,
+    limits: &[[f64; 2]; N],
+    att: &Attempts,
+    lambda: f64,
+) -> Option<ConstrainedOptimum> {
+    let mut best: Option<(Solved, f64)> = None;
+    let mut tried = 0;
+    for f in att.sorted() {
+        tried += 1;
+        if let Some(sol) = touch_loop::<G, N, M>(sg, setup, limits, &f.rep.z) {
+            if best.as_ref().is_none_or(|b| sol.value < b.0.value) {
+                best = Some((sol, f.objective));
+            }
+        }
+    }
+    let scale = lambda.powf(setup.opts.cost.scale_power());
+    let (sol, from) = best?;
+    // the check on the recomputed shot: residual (default or fine integration), the path
+    // inside the limits at CHECK_SAMPLES samples, multipliers non-negative
+    let systems = setup.systems(sg);
+    let pair = [
+        TouchSystem {
+            single: &systems[0],
+            touches: sol.touches.clone(),
+        },
+        TouchSystem {
+            single: &systems[1],
+            touches: sol.touches.clone(),
+        },
+    ];
+    let (ts, residual) = verifying(&pair, &sol.z, setup.opts.residual_tol);
+    let per_piece = CHECK_SAMPLES / (sol.touches.len() + 1);
+    let excess = worst_violation(ts, &sol.z, limits, per_piece).map_or(f64::NAN, |w| w.0);
+    let (t_dur, k) = (sol.z[1], sol.touches.len());
+    let times = &sol.z[2 * N + 2..2 * N + 2 + k];
+    let mu = &sol.z[2 * N + 2 + k..];
+    let touches: Vec<TouchPoint> = sol
+        .touches
+        .iter()
+        .zip(times.iter().zip(mu))
+        .map(|(t, (s, m))| TouchPoint {
+            joint: t.joint,
+            bound: if t.upper { "upper" } else { "lower" },
+            limit: t.limit,
+            time: s * t_dur,
+            multiplier: 2.0 * m * scale,
+        })
+        .collect();
+    let failure = match &residual {
+        Err(r) => Some(r.clone()),
+        Ok(n) if !(*n < setup.opts.residual_tol) => Some(FailureReason::ResidualAboveTolerance {
+            norm: *n,
+            tol: setup.opts.residual_tol,
+        }),
+        Ok(_) if !(excess <= BOUND_SLACK) => Some(FailureReason::ConstraintViolation {
+            what: format!("a joint angle is {excess:e} rad beyond its limit"),
+        }),
+        Ok(_) if mu.iter().any(|m| !(*m >= 0.0)) => Some(FailureReason::ConstraintViolation {
+            what: "a touch point's multiplier is negative".into(),
+        }),
+        Ok(_) => None,
+    };
+    let cost = sol.value - setup.c * t_dur;
+    Some(ConstrainedOptimum {
+        status: match failure {
+            None => Status::Converged,
+            Some(reason) => Status::NotConverged { reason },
+        },
+        value: sol.value * scale,
+        cost: cost * scale,
+        t_f: sol.z[0].rem_euclid(setup.to.period),
+        duration: t_dur,
+        touches,
+        residual_norm: residual.unwrap_or(f64::NAN),
+        max_limit_excess: excess,
+        samples_checked: CHECK_SAMPLES,
+        unconstrained_value: from * scale,
+        optima_tried: tried,
+    })
+}
