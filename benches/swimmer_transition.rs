@@ -4,7 +4,8 @@
 //! same run; the three-link spline transitions at
 //! all 12 demo start phases with the default search; and the four-link perfect-fluid
 //! transitions with serpenoid gaits (`tests/data/gaits/four_link_serpenoid.toml`, start phase
-//! ¼) with the default search.
+//! ¼) with the default search; and the three-link perfect-fluid transitions from t₀ = P/2 at
+//! joint limits ±2.3 rad, unconstrained and constrained (`constrained_transition`).
 //!
 //! `cargo bench --bench swimmer_transition -- --warm-up-time 1 --measurement-time 2`
 //! (filter with e.g. `-- default` to run one search only).
@@ -126,5 +127,53 @@ fn four_link(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, transitions, sweep, four_link);
+/// The three-link perfect-fluid transitions from t₀ = P/2 with the joint limits at ±2.3 rad
+/// (where the acceleration-optimal one touches +2.3 rad): unconstrained and `constrained`
+/// in the same run.
+fn constrained(c: &mut Criterion) {
+    let lib = GaitLibrary::bundled_three_link();
+    let (from, to) = (
+        lib.get("forward").expect("bundled gait"),
+        lib.get("turning").expect("bundled gait"),
+    );
+    let mut g = c.benchmark_group("constrained_transition");
+    g.sample_size(10);
+    for (name, cost) in [
+        ("acceleration", CostKind::Acceleration),
+        ("torque", CostKind::Torque),
+    ] {
+        for constrained in [false, true] {
+            let opts = TransitionOptions::new(cost)
+                .with_samples(21)
+                .with_joint_limits(vec![[-2.3, 2.3]; 2])
+                .with_constrained(constrained);
+            let t0 = 0.5 * from.period;
+            let id = if constrained {
+                "constrained"
+            } else {
+                "unconstrained"
+            };
+            g.bench_function(format!("{name}/{id}"), |b| {
+                b.iter(|| {
+                    let tr = solve_transition_lanes::<_, 2, 2, 6>(
+                        &ThreeLinkPerfect,
+                        &from,
+                        black_box(t0),
+                        &to,
+                        &opts,
+                    )
+                    .expect("valid options");
+                    assert_eq!(tr.status, Status::Converged);
+                    if constrained {
+                        let c = tr.constrained.expect("a constrained optimum");
+                        assert_eq!(c.status, Status::Converged);
+                    }
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, transitions, sweep, four_link, constrained);
 criterion_main!(benches);

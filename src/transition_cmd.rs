@@ -147,6 +147,23 @@ pub struct ConstrainedReport {
     pub unconstrained_value: f64,
     /// Unconstrained local optima the touch loop started from.
     pub optima_tried: usize,
+    /// Samples along the constrained transition (`--samples`; no body pose).
+    pub samples: ConstrainedSamples,
+}
+
+/// Sampled constrained trajectory.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct ConstrainedSamples {
+    /// Time since the transition's start.
+    pub t: Vec<f64>,
+    /// Shape r.
+    pub r: Vec<Vec<f64>>,
+    /// Shape velocity ṙ.
+    pub rdot: Vec<Vec<f64>>,
+    /// Joint torque (effort) F = M a.
+    pub effort: Vec<Vec<f64>>,
+    /// Cost rate.
+    pub cost_rate: Vec<f64>,
 }
 
 impl From<&ConstrainedOptimum> for ConstrainedReport {
@@ -173,6 +190,13 @@ impl From<&ConstrainedOptimum> for ConstrainedReport {
             samples_checked: c.samples_checked,
             unconstrained_value: c.unconstrained_value,
             optima_tried: c.optima_tried,
+            samples: ConstrainedSamples {
+                t: c.trajectory.t.clone(),
+                r: c.trajectory.r.clone(),
+                rdot: c.trajectory.rdot.clone(),
+                effort: c.trajectory.torque.clone(),
+                cost_rate: c.trajectory.cost_rate.clone(),
+            },
         }
     }
 }

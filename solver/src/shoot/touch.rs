@@ -1,5 +1,5 @@
 //! The spline shooting system with **touch points** on the joint limits: the optimal transition
-//! under a bound `σ αⱼ ≤ L` that the path reaches at isolated times (docs/splines.md §7).
+//! under a bound `σ αⱼ ≤ L` that the path reaches at isolated times (docs/splines.md §6).
 //!
 //! A joint angle is a shape coordinate, so the bound is a state constraint of order two for
 //! both splines (the control, the covariant acceleration or the effort, enters its second
@@ -173,6 +173,34 @@ impl<G: Geometry<N>, const N: usize> TouchSystem<'_, '_, G, N> {
             }
         })?;
         Ok(pieces)
+    }
+}
+
+impl<G: Geometry<N>, const N: usize> TouchSystem<'_, '_, G, N> {
+    /// The states at the rescaled times `taus` (increasing, in [0, 1]) of the arc at a real
+    /// `z`; at a touch time the state before the jump.
+    ///
+    /// # Errors
+    /// As [`Self::shoot_pieces`].
+    pub fn sample_at(
+        &self,
+        z: &[f64],
+        taus: &[f64],
+    ) -> Result<Vec<(f64, cubic::State<f64, N>)>, EvalError> {
+        let mut rows = vec![0.0; 2 * self.touches.len()];
+        let mut out: Vec<(f64, cubic::State<f64, N>)> = Vec::with_capacity(taus.len());
+        self.shoot_pieces(z, &mut rows, |(s0, s1), st| {
+            let width = s1 - s0;
+            for &tau in &taus[out.len()..] {
+                let local = (tau - s0) / width;
+                if local <= st.t1 + 1e-14 {
+                    out.push((tau, st.interpolate(local.clamp(0.0, st.t1))));
+                } else {
+                    break;
+                }
+            }
+        })?;
+        Ok(out)
     }
 }
 

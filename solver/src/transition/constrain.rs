@@ -23,6 +23,7 @@ use crate::shoot::newton::Outcome;
 use crate::shoot::touch::{Touch, TouchSystem};
 use crate::shoot::System;
 use crate::transition::attempts::Attempts;
+use crate::transition::finish::spline::describe;
 use crate::transition::finish::verify::verifying;
 use crate::transition::newton_lm::newton_then_lm;
 use crate::transition::report::{ConstrainedOptimum, FailureReason, Status, TouchPoint};
@@ -243,6 +244,12 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
         Ok(_) => None,
     };
     let cost = sol.value - setup.c * t_dur;
+    let samples = setup.opts.samples.max(2);
+    let taus: Vec<f64> = (0..samples)
+        .map(|i| i as f64 / (samples - 1) as f64)
+        .collect();
+    let states = ts.sample_at(&sol.z, &taus).unwrap_or_default();
+    let (trajectory, _) = describe(sg, setup, lambda, t_dur, &states);
     Some(ConstrainedOptimum {
         status: match failure {
             None => Status::Converged,
@@ -258,5 +265,6 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
         samples_checked: CHECK_SAMPLES,
         unconstrained_value: from * scale,
         optima_tried: tried,
+        trajectory,
     })
 }

@@ -88,7 +88,7 @@ pub struct TransitionOptions {
     /// Also solve the constrained problem: the best transition whose path stays inside the
     /// joint limits at all times, reported in
     /// [`Transition::constrained`](crate::transition::Transition::constrained) (spline costs;
-    /// docs/splines.md §7).
+    /// docs/splines.md §6).
     pub constrained: bool,
     /// Joint limits `[lo, hi]` per joint that replace the system's own (one per shape
     /// coordinate), for every limit check and the constrained problem.

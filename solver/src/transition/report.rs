@@ -232,7 +232,7 @@ pub struct Transition {
     pub constrained: Option<ConstrainedOptimum>,
 }
 
-/// Where a constrained optimum touches a joint limit (docs/splines.md §7).
+/// Where a constrained optimum touches a joint limit (docs/splines.md §6).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TouchPoint {
     /// The joint (shape coordinate, from 0).
@@ -277,6 +277,8 @@ pub struct ConstrainedOptimum {
     pub unconstrained_value: f64,
     /// How many polished local optima the touch loop started from.
     pub optima_tried: usize,
+    /// The sampled trajectory (the options' `samples`, equispaced in time).
+    pub trajectory: Trajectory,
 }
 
 /// One distinct local optimum of a transition problem, as data.

@@ -25,7 +25,7 @@ use crate::transition::status::{decide_status, enforced_violation, Checked, Reco
 
 /// The sampled trajectory of a spline solution in physical units and its Hamiltonian at each
 /// sample (NaN where the geometry cannot be evaluated).
-fn describe<G: Geometry<N>, const N: usize>(
+pub(crate) fn describe<G: Geometry<N>, const N: usize>(
     sg: &Scaled<'_, G>,
     setup: &SplineSetup<'_, N>,
     lambda: f64,

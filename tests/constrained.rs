@@ -1,0 +1,231 @@
+//! Constrained transitions (`transition --constrained`): the best transition whose joint
+//! angles stay inside the limits at all times, against the joint-limited reference cases of
+//! `tests/data/constrained/three_link.json`, computed independently of gaitspline by direct
+//! collocation with the limits as bounds at every node (`tools/reference/constrained.py`).
+//!
+//! A case passes when the constrained result converges, its value (J + cT) is within the
+//! reference's own mesh-refinement error of the reference optimum (relative; at least 1e-7),
+//! its touch points are the reference's active sets (joint, bound, time inside the arc within
+//! 2 % of T, multiplier within 3 % of the sum of the node multipliers), and its own samples,
+//! read back here at 10 001 times, stay inside the limits.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+/// Floor of the value tolerance (the reference's refinement error is smaller where no bound
+/// is active).
+const VALUE_FLOOR: f64 = 1e-7;
+/// A sampled joint angle may lie this far beyond the limit (the touch conditions hold to the
+/// residual tolerance).
+const SAMPLE_SLACK: f64 = 1e-9;
+
+fn run(args: &[String]) -> (Value, String, Option<i32>) {
+    let out = Command::new(env!("CARGO_BIN_EXE_gaitspline"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .expect("run the binary");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let v = serde_json::from_slice(&out.stdout).unwrap_or(Value::Null);
+    (v, stderr, out.status.code())
+}
+
+fn num(v: &Value, k: &str) -> f64 {
+    v[k].as_f64().unwrap_or(f64::NAN)
+}
+
+/// The largest |r_j| over a JSON sample list.
+fn max_abs_angle(samples: &Value) -> f64 {
+    samples["r"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .flat_map(|r| r.as_array().into_iter().flatten())
+        .map(|x| x.as_f64().unwrap_or(f64::NAN).abs())
+        .fold(
+            f64::NEG_INFINITY,
+            |m, x| if x.is_nan() || x > m { x } else { m },
+        )
+}
+
+fn check(case: &Value) -> Result<(), String> {
+    let s = |k: &str| case[k].as_str().unwrap_or_default().to_owned();
+    let limit = num(case, "joint_limit");
+    let args: Vec<String> = [
+        "transition",
+        "--system",
+        &s("system"),
+        "--gaits",
+        &s("gaits"),
+        "--from",
+        &s("from"),
+        "--to",
+        &s("to"),
+        "--cost",
+        &s("cost"),
+        "--start-phase",
+        &format!("{:?}", num(case, "t0")),
+        "--time-penalty",
+        &format!("{:?}", num(case, "time_penalty")),
+        "--constrained",
+        &format!("--joint-limits={:?},{:?}", -limit, limit),
+        "--samples",
+        "10001",
+        "--json",
+    ]
+    .iter()
+    .map(|x| x.to_string())
+    .collect();
+    let (got, stderr, code) = run(&args);
+    let c = &got["constrained"];
+    if c["status"] != "converged" {
+        return Err(format!(
+            "constrained status {} ({}); exit {code:?}: {stderr}",
+            c["status"], c["reason"]
+        ));
+    }
+    let best = &case["best"];
+    let v_ref = num(best, "value");
+    let tol = num(case, "refinement_error").max(VALUE_FLOOR);
+    let rel = (num(c, "value") - v_ref) / v_ref;
+    if rel.is_nan() || rel.abs() > tol {
+        return Err(format!(
+            "value {} vs the reference {v_ref}: {rel:+.3e}, beyond its refinement error {tol:.1e}",
+            num(c, "value")
+        ));
+    }
+    // the unconstrained optimum is the constrained one where the limit does not bind
+    let unconstrained = num(&got, "cost_value") + num(&got, "time_penalty") * num(&got, "duration");
+    let binding = case["binding"].as_bool().unwrap_or(false);
+    if !binding && ((num(c, "value") - unconstrained) / unconstrained).abs() > 1e-10 {
+        return Err(format!(
+            "the limit does not bind but the constrained value {} differs from the unconstrained {unconstrained}",
+            num(c, "value")
+        ));
+    }
+    // the active sets
+    let arcs = best["active_arcs"].as_array().cloned().unwrap_or_default();
+    let touches = c["touches"].as_array().cloned().unwrap_or_default();
+    if arcs.len() != touches.len() {
+        return Err(format!(
+            "{} touch points, the reference has {} active arcs",
+            touches.len(),
+            arcs.len()
+        ));
+    }
+    let t_dur = num(c, "duration");
+    for (t, a) in touches.iter().zip(&arcs) {
+        if t["joint"] != a["joint"] || t["bound"] != a["bound"] {
+            return Err(format!(
+                "touch {t} on another bound than the reference's {a}"
+            ));
+        }
+        let (t0, t1) = (num(a, "t_entry"), num(a, "t_exit"));
+        let time = num(t, "time");
+        if !(time >= t0 - 0.02 * t_dur && time <= t1 + 0.02 * t_dur) {
+            return Err(format!(
+                "touch at t = {time}, the reference's arc [{t0}, {t1}]"
+            ));
+        }
+        let (m, m_ref) = (num(t, "multiplier"), num(a, "multiplier_sum"));
+        if !(m > 0.0 && ((m - m_ref) / m_ref).abs() < 0.03) {
+            return Err(format!("multiplier {m}, the reference's {m_ref}"));
+        }
+    }
+    // inside the limits at every sample of its own trajectory
+    let samples = &c["samples"];
+    let n = samples["t"].as_array().map_or(0, Vec::len);
+    let worst = max_abs_angle(samples);
+    if n != 10_001 || worst.is_nan() || worst > limit + SAMPLE_SLACK {
+        return Err(format!(
+            "{n} samples, max |α| {worst} against the limit {limit}"
+        ));
+    }
+    Ok(())
+}
+
+#[test]
+fn constrained_cases_reach_the_reference() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/constrained/three_link.json");
+    let doc: Value = serde_json::from_str(&std::fs::read_to_string(&path).expect("reference file"))
+        .expect("reference JSON");
+    let cases = doc["cases"].as_array().expect("cases");
+    assert!(cases.len() >= 14);
+    let binding = cases.iter().filter(|c| c["binding"] == true).count();
+    assert!(binding >= 4, "the reference must include binding cases");
+    let failures: Vec<String> = cases
+        .iter()
+        .filter_map(|c| check(c).err().map(|e| format!("{}: {e}", c["id"])))
+        .collect();
+    println!(
+        "constrained: {} of {} reference cases reached ({binding} with an active limit)",
+        cases.len() - failures.len(),
+        cases.len()
+    );
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// With the spec's own limits (±2.5 rad) no three-link demo transition leaves them, so the
+/// constrained optimum is the unconstrained one, to 1e-10, with no touch point.
+#[test]
+fn inactive_limits_return_the_unconstrained_optimum() {
+    let mut checked = 0;
+    for system in ["three_link_perfect"] {
+        for cost in ["acceleration", "torque"] {
+            for k in 0..12 {
+                let args: Vec<String> = [
+                    "transition",
+                    "--system",
+                    system,
+                    "--cost",
+                    cost,
+                    "--start-phase",
+                    &format!("{:?}", k as f64 / 12.0),
+                    "--constrained",
+                    "--samples",
+                    "3",
+                    "--json",
+                ]
+                .iter()
+                .map(|x| x.to_string())
+                .collect();
+                let (got, stderr, code) = run(&args);
+                let c = &got["constrained"];
+                let what = format!("{cost} t0 = {k}/12 (exit {code:?}: {stderr})");
+                assert_eq!(got["status"], "converged", "{what}");
+                assert_eq!(got["leaves_joint_limits"], false, "{what}");
+                assert_eq!(c["status"], "converged", "{what}: {}", c["reason"]);
+                let v = num(&got, "cost_value") + num(&got, "time_penalty") * num(&got, "duration");
+                let vc = num(c, "value");
+                assert!(((vc - v) / v).abs() < 1e-10, "{what}: {vc} vs {v}");
+                assert!((num(c, "t_f") - num(&got, "t_f")).abs() < 1e-10, "{what}");
+                assert_eq!(c["touches"].as_array().map(Vec::len), Some(0), "{what}");
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 24);
+}
+
+/// Limits that cannot be limits are bad input, named as such.
+#[test]
+fn malformed_joint_limits_are_rejected() {
+    for bad in ["2.3,-2.3", "1", "a,b", "-1,NaN"] {
+        let args: Vec<String> = [
+            "transition",
+            "--system",
+            "three_link_perfect",
+            "--cost",
+            "acceleration",
+            "--constrained",
+            &format!("--joint-limits={bad}"),
+        ]
+        .iter()
+        .map(|x| x.to_string())
+        .collect();
+        let (_, stderr, code) = run(&args);
+        assert_eq!(code, Some(2), "{bad}: {stderr}");
+        assert!(stderr.contains("joint-limits"), "{bad}: {stderr}");
+    }
+}
