@@ -290,6 +290,47 @@ fn transition_json_matches_its_schema() {
     assert!(failed["failure"].is_object(), "{}", failed["failure"]);
     assert_valid(&s, &failed, "a transition over its duration limit");
 
+    // A constrained transition whose limit binds: the `constrained` object with a touch point.
+    let cons = run_json(
+        &[
+            "transition",
+            "--system",
+            "three_link_perfect",
+            "--cost",
+            "acceleration",
+            "--start-phase",
+            "0.5",
+            "--constrained",
+            "--joint-limits=-2.3,2.3",
+            "--samples",
+            "5",
+            "--json",
+        ],
+        0,
+    );
+    assert_eq!(cons["constrained"]["status"], "converged");
+    assert_eq!(cons["constrained"]["touches"][0]["bound"], "upper");
+    assert_valid(&s, &cons, "a constrained transition");
+    assert_rejected(
+        &s,
+        &cons,
+        "an unknown bound of a touch point",
+        |d| d["constrained"]["touches"][0]["bound"] = json!("Upper"),
+        |v| v.instance.starts_with("/constrained"),
+    );
+    assert_rejected(
+        &s,
+        &cons,
+        "a constrained optimum without its touches",
+        |d| {
+            d["constrained"]
+                .as_object_mut()
+                .expect("object")
+                .remove("touches");
+        },
+        |v| v.instance.starts_with("/constrained"),
+    );
+
     common_rejections(&s, &ok, "transition", "boundary_error");
     common_rejections(&s, &failed, "failed transition", "failure");
     assert_rejected(
