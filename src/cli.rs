@@ -242,6 +242,25 @@ pub struct CodegenStatsArgs {
     pub json: bool,
 }
 
+/// `LO,HI` as two finite numbers with `LO < HI`.
+fn parse_limits(s: &str) -> Result<[f64; 2], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let [lo, hi] = parts[..] else {
+        return Err(format!("expected LO,HI (two numbers), got {s:?}"));
+    };
+    let num = |x: &str| {
+        x.parse::<f64>()
+            .map_err(|e| format!("{x:?} is not a number: {e}"))
+    };
+    let (lo, hi) = (num(lo)?, num(hi)?);
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(format!(
+            "the limits must be finite with LO < HI, got {lo}, {hi}"
+        ));
+    }
+    Ok([lo, hi])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -308,23 +327,4 @@ mod tests {
             PathBuf::from("x")
         );
     }
-}
-
-/// `LO,HI` as two finite numbers with `LO < HI`.
-fn parse_limits(s: &str) -> Result<[f64; 2], String> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let [lo, hi] = parts[..] else {
-        return Err(format!("expected LO,HI (two numbers), got {s:?}"));
-    };
-    let num = |x: &str| {
-        x.parse::<f64>()
-            .map_err(|e| format!("{x:?} is not a number: {e}"))
-    };
-    let (lo, hi) = (num(lo)?, num(hi)?);
-    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-        return Err(format!(
-            "the limits must be finite with LO < HI, got {lo}, {hi}"
-        ));
-    }
-    Ok([lo, hi])
 }

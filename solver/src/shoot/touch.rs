@@ -133,11 +133,11 @@ impl<G: Geometry<N>, const N: usize> TouchSystem<'_, '_, G, N> {
             match sys.kind {
                 SplineKind::Cubic => {
                     sys.geom.eval(&y[0], Level::Metric, &mut jet)?;
-                    for i in 0..N {
-                        y[3][i] = y[3][i] - step * jet.g_inv[i][j];
+                    for (i, p) in y[3].iter_mut().enumerate() {
+                        *p -= step * jet.g_inv[i][j];
                     }
                 }
-                SplineKind::Effort => y[3][j] = y[3][j] - step,
+                SplineKind::Effort => y[3][j] -= step,
             }
             prev = end;
         }

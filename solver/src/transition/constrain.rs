@@ -231,16 +231,22 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
         .collect();
     let failure = match &residual {
         Err(r) => Some(r.clone()),
-        Ok(n) if !(*n < setup.opts.residual_tol) => Some(FailureReason::ResidualAboveTolerance {
-            norm: *n,
-            tol: setup.opts.residual_tol,
-        }),
-        Ok(_) if !(excess <= BOUND_SLACK) => Some(FailureReason::ConstraintViolation {
-            what: format!("a joint angle is {excess:e} rad beyond its limit"),
-        }),
-        Ok(_) if mu.iter().any(|m| !(*m >= 0.0)) => Some(FailureReason::ConstraintViolation {
-            what: "a touch point's multiplier is negative".into(),
-        }),
+        Ok(n) if n.is_nan() || *n >= setup.opts.residual_tol => {
+            Some(FailureReason::ResidualAboveTolerance {
+                norm: *n,
+                tol: setup.opts.residual_tol,
+            })
+        }
+        Ok(_) if excess.is_nan() || excess > BOUND_SLACK => {
+            Some(FailureReason::ConstraintViolation {
+                what: format!("a joint angle is {excess:e} rad beyond its limit"),
+            })
+        }
+        Ok(_) if mu.iter().any(|m| m.is_nan() || *m < 0.0) => {
+            Some(FailureReason::ConstraintViolation {
+                what: "a touch point's multiplier is negative".into(),
+            })
+        }
         Ok(_) => None,
     };
     let cost = sol.value - setup.c * t_dur;

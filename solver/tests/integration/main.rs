@@ -8,6 +8,7 @@
 #[path = "../support/reference_gaits.rs"]
 mod reference_gaits;
 
+mod constrained_flat;
 mod core_gait;
 mod core_gait_errors;
 mod core_gait_fuzz;
