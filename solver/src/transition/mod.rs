@@ -60,7 +60,6 @@
 
 mod attempts;
 mod candidate;
-mod constrain;
 mod continuation;
 mod finish;
 mod geodesic;
@@ -86,7 +85,7 @@ use geodesic::solve_geodesic;
 use paper::solve_paper;
 use spline::solve_spline;
 
-pub use constrain::{BOUND_SLACK, CHECK_SAMPLES};
+pub use finish::constrained::{BOUND_SLACK, CHECK_SAMPLES};
 pub use landscape::{BandRow, Landscape, Resolution};
 pub use options::{
     CostKind, Formulation, LandscapeOptions, RitzOptions, Search, TransitionOptions,

@@ -13,7 +13,7 @@ use crate::gait::Gait;
 use crate::geometry::Geometry;
 use crate::shoot::newton::DimensionMismatch;
 use crate::transition::attempts::Attempts;
-use crate::transition::constrain::constrain;
+use crate::transition::finish::constrained::constrain;
 use crate::transition::finish::limits::joint_limits;
 use crate::transition::finish::rule::Rule;
 use crate::transition::finish::spline::finish_spline;

@@ -9,6 +9,7 @@
 //! trajectory is checked against and how it is sampled.
 
 pub(crate) mod choose;
+pub(crate) mod constrained;
 pub(crate) mod geodesic;
 pub(crate) mod limits;
 pub(crate) mod rule;

@@ -1,4 +1,4 @@
-//! Phase 3b of the spline search, **constrain**: the best transition that stays inside the
+//! Part of phase 4, **finish**, with `--constrained`: the best transition that stays inside the
 //! joint limits, from the polished local optima by an active-set loop of touch-point shots
 //! (`shoot::touch`, docs/solver.md §7).
 //!
