@@ -6,9 +6,9 @@ use crate::json::{write_json, JsonOut};
 use crate::systems::{visit_selected, Bundled, SystemMeta, SystemVisitor};
 use gaitspline_solver::scenario::transition_poses;
 use gaitspline_solver::transition::{
-    solve_transition_lanes, ConstrainedOptimum, CostKind as SolverCost, FailureReason, Formulation,
-    Landscape, LandscapeOptions, LocalOptimum, Search, SolveMethod, Status, TouchPoint, Transition,
-    TransitionError, TransitionOptions, MAX_SAMPLES, MAX_TF_STARTS,
+    solve_transition_lanes, ConstrainedOptimum, ConstrainedStart, CostKind as SolverCost,
+    FailureReason, Formulation, Landscape, LandscapeOptions, LocalOptimum, Search, SolveMethod,
+    Status, TouchPoint, Transition, TransitionError, TransitionOptions, MAX_SAMPLES, MAX_TF_STARTS,
 };
 use gaitspline_solver::{Gait, GaitLibrary, Geometry};
 use serde::Serialize;
@@ -147,6 +147,8 @@ pub struct ConstrainedReport {
     pub unconstrained_value: f64,
     /// Unconstrained local optima the touch loop started from.
     pub optima_tried: usize,
+    /// What the touch loop reached from each of them.
+    pub starts: Vec<ConstrainedStart>,
     /// Samples along the constrained transition (`--samples`; no body pose).
     pub samples: ConstrainedSamples,
 }
@@ -190,6 +192,7 @@ impl From<&ConstrainedOptimum> for ConstrainedReport {
             samples_checked: c.samples_checked,
             unconstrained_value: c.unconstrained_value,
             optima_tried: c.optima_tried,
+            starts: c.starts.clone(),
             samples: ConstrainedSamples {
                 t: c.trajectory.t.clone(),
                 r: c.trajectory.r.clone(),

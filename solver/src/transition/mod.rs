@@ -92,8 +92,8 @@ pub use options::{
     FALLBACK_RHS_BUDGET, MAX_SAMPLES, MAX_TF_STARTS,
 };
 pub use report::{
-    ConstrainedOptimum, FailureReason, LocalOptimum, SolveMethod, Status, Strategy, TouchPoint,
-    Trajectory, Transition, TransitionError,
+    ConstrainedOptimum, ConstrainedStart, FailureReason, LocalOptimum, SolveMethod, Status,
+    Strategy, TouchPoint, Trajectory, Transition, TransitionError,
 };
 pub use setup::mean_cost_rate;
 

@@ -248,6 +248,18 @@ pub struct TouchPoint {
     pub multiplier: f64,
 }
 
+/// What the touch loop reached from one unconstrained local optimum.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ConstrainedStart {
+    /// J + cT of the unconstrained optimum.
+    pub unconstrained_value: f64,
+    /// J + cT of the solution inside the limits it reached (`None`: the loop did not
+    /// converge from there).
+    pub value: Option<f64>,
+    /// Its touch points.
+    pub touches: usize,
+}
+
 /// The best transition that stays inside the joint limits, found from the polished local
 /// optima by touch-point shooting (`shoot::touch`), and what its recomputed shot shows.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -277,6 +289,8 @@ pub struct ConstrainedOptimum {
     pub unconstrained_value: f64,
     /// How many polished local optima the touch loop started from.
     pub optima_tried: usize,
+    /// What the touch loop reached from each of them, best unconstrained first.
+    pub starts: Vec<ConstrainedStart>,
     /// The sampled trajectory (the options' `samples`, equispaced in time).
     pub trajectory: Trajectory,
 }

@@ -20,13 +20,16 @@
 use crate::geometry::Geometry;
 use crate::problem::wrap::Scaled;
 use crate::shoot::newton::Outcome;
+use crate::shoot::systems::SplineSystem;
 use crate::shoot::touch::{Touch, TouchSystem};
 use crate::shoot::System;
 use crate::transition::attempts::Attempts;
 use crate::transition::finish::spline::describe;
 use crate::transition::finish::verify::verifying;
 use crate::transition::newton_lm::newton_then_lm;
-use crate::transition::report::{ConstrainedOptimum, FailureReason, Status, TouchPoint};
+use crate::transition::report::{
+    ConstrainedOptimum, ConstrainedStart, FailureReason, Status, TouchPoint,
+};
 use crate::transition::setup::spline::SplineSetup;
 
 /// Touch points at most per optimum (the loop adds one per round).
@@ -94,12 +97,60 @@ fn touch_loop<G: Geometry<N>, const N: usize, const M: usize>(
     z_single: &[f64],
 ) -> Option<Solved> {
     let sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
+    let out = touch_loop_on::<G, N, M>(&sys, setup, limits, z_single);
+    setup.add_evals(sys.rhs_evals());
+    out
+}
+
+/// Solve the touch system with touch `at` on its limit, from `z0` where that touch sits at the
+/// path's `peak` with multiplier 0: the touch's bound moves from the peak to the limit in
+/// adaptive steps (one step when Newton takes it at once), each solve starting from the last.
+fn tighten<G: Geometry<N>, const N: usize, const M: usize>(
+    sys: &SplineSystem<'_, Scaled<'_, G>, N>,
+    setup: &SplineSetup<'_, N>,
+    touches: &[Touch],
+    at: usize,
+    peak: f64,
+    z0: Vec<f64>,
+) -> Option<Vec<f64>> {
+    let target = touches[at].limit;
+    let (mut done, mut step, mut z) = (0.0_f64, 1.0_f64, z0);
+    while done < 1.0 {
+        let theta = (done + step).min(1.0);
+        let mut moved = touches.to_vec();
+        moved[at].limit = peak + (target - peak) * theta;
+        let ts = TouchSystem {
+            single: sys,
+            touches: moved,
+        };
+        let (rep, _) = newton_then_lm::<_, M>(&ts, &z, &setup.nopts).ok()?;
+        if rep.outcome == Outcome::Converged {
+            z = rep.z;
+            done = theta;
+            step *= 2.0;
+        } else {
+            step *= 0.5;
+            if step < 1.0 / 64.0 {
+                return None;
+            }
+        }
+    }
+    Some(z)
+}
+
+/// [`touch_loop`] on one system (its right-hand sides are counted once, by the caller).
+fn touch_loop_on<G: Geometry<N>, const N: usize, const M: usize>(
+    sys: &SplineSystem<'_, Scaled<'_, G>, N>,
+    setup: &SplineSetup<'_, N>,
+    limits: &[[f64; 2]; N],
+    z_single: &[f64],
+) -> Option<Solved> {
     let mut touches: Vec<Touch> = Vec::new();
     let mut z = z_single.to_vec();
     let mut rounds = 0;
     loop {
         let ts = TouchSystem {
-            single: &sys,
+            single: sys,
             touches: touches.clone(),
         };
         let (excess, touch, s) = worst_violation(&ts, &z, limits, SEARCH_SAMPLES)?;
@@ -107,7 +158,6 @@ fn touch_loop<G: Geometry<N>, const N: usize, const M: usize>(
             let mut out = vec![0.0; ts.dim()];
             ts.residual(&z, &mut out).ok()?;
             let value = sys.last_cost.get() + setup.c * z[1];
-            setup.add_evals(sys.rhs_evals());
             return Some(Solved { z, touches, value });
         }
         rounds += 1;
@@ -126,15 +176,15 @@ fn touch_loop<G: Geometry<N>, const N: usize, const M: usize>(
         new_times.insert(at, s);
         new_mu.insert(at, 0.0);
         touches.insert(at, touch);
-        let mut z0 =
-            TouchSystem::<Scaled<'_, G>, N>::unknowns(&z[..2 * N + 2], &new_times, &new_mu);
+        let start = TouchSystem::<Scaled<'_, G>, N>::unknowns(&z[..2 * N + 2], &new_times, &new_mu);
+        let peak = touch.limit + touch.sign() * excess;
+        let mut z0 = tighten::<G, N, M>(sys, setup, &touches, at, peak, start)?;
         loop {
             let ts = TouchSystem {
-                single: &sys,
+                single: sys,
                 touches: touches.clone(),
             };
             let (rep, _) = newton_then_lm::<_, M>(&ts, &z0, &setup.nopts).ok()?;
-            setup.add_evals(sys.rhs_evals());
             if rep.outcome != Outcome::Converged {
                 return None;
             }
@@ -186,17 +236,24 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
     att: &Attempts,
     lambda: f64,
 ) -> Option<ConstrainedOptimum> {
+    let scale = lambda.powf(setup.opts.cost.scale_power());
     let mut best: Option<(Solved, f64)> = None;
     let mut tried = 0;
+    let mut starts = Vec::new();
     for f in att.sorted() {
         tried += 1;
-        if let Some(sol) = touch_loop::<G, N, M>(sg, setup, limits, &f.rep.z) {
+        let sol = touch_loop::<G, N, M>(sg, setup, limits, &f.rep.z);
+        starts.push(ConstrainedStart {
+            unconstrained_value: f.objective * scale,
+            value: sol.as_ref().map(|s| s.value * scale),
+            touches: sol.as_ref().map_or(0, |s| s.touches.len()),
+        });
+        if let Some(sol) = sol {
             if best.as_ref().is_none_or(|b| sol.value < b.0.value) {
                 best = Some((sol, f.objective));
             }
         }
     }
-    let scale = lambda.powf(setup.opts.cost.scale_power());
     let (sol, from) = best?;
     // the check on the recomputed shot: residual (default or fine integration), the path
     // inside the limits at CHECK_SAMPLES samples, multipliers non-negative
@@ -271,6 +328,7 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
         samples_checked: CHECK_SAMPLES,
         unconstrained_value: from * scale,
         optima_tried: tried,
+        starts,
         trajectory,
     })
 }
