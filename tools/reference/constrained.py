@@ -3,6 +3,7 @@
     python tools/reference/constrained.py run [--max-cases N]   # solve, cache per case
     python tools/reference/constrained.py assemble              # write the JSON file
     python tools/reference/constrained.py table                 # print a summary table
+    python tools/reference/constrained.py refine --K 40 80 160  # binding cases on finer meshes, in the JSON
 
 Each case is solved twice with atlas.py's machinery (same transcriptions, default time penalty,
 multistart, K = 10 -> 20 refinement): once unconstrained and once with the joint limits imposed as
@@ -10,6 +11,9 @@ bounds on the position states at every node (ocp.Transcription.limited).  The co
 multistart gets, besides the usual starts, the unconstrained optima of the same case and the
 constrained optima of the nearest solved t0 as seeds.  Per-case results are cached as JSON in
 $GSREF_CONSTRAINED_CACHE (default /work/scratch-ref/cache-constrained), never in atlas.py's cache.
+
+`refine` re-solves the binding cases of the written JSON file on finer meshes (see refine_cases) and
+updates them in place; it needs only the JSON file, not the cache.
 """
 import argparse
 import json
@@ -17,11 +21,14 @@ import os
 import sys
 import time
 
+import numpy as np
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import atlas  # noqa: E402
 import gaits as gaitmod  # noqa: E402
 import multistart  # noqa: E402
+import ocp  # noqa: E402
 
 ROOT = atlas.ROOT
 CACHE = os.environ.get("GSREF_CONSTRAINED_CACHE", "/work/scratch-ref/cache-constrained")
@@ -170,6 +177,29 @@ ABOUT = ("Reference optima of gait transitions of gaitspline's three-link perfec
          "measure of the node's share of the arc). time_penalty: the default c (c_factor 1).")
 
 
+def refine_note(Ks):
+    ks = ", ".join(str(k) for k in Ks)
+    return (" The binding cases (binding: true) were then refined on finer meshes by "
+            f"'constrained.py refine --K {' '.join(str(k) for k in Ks)}', which needs only this file: each is re-solved "
+            "at K = 10 (Hermite guess at the case's K = 20 optimum t_f, T, phase 1 with t_f, T fixed, phase 2 free with "
+            "the monotone small-mu options above), at K = 20 (warm start from the interpolated K = 10 optimum; it "
+            f"reproduces the multistart's K = 20 value) and at K = {ks}, each warm-started from the previous mesh's "
+            "optimum interpolated onto the finer mesh, with the same degree 5, tolerances, IPOPT options and the "
+            "limits at every node as the K = 20 re-solve. For those cases best, active_arcs and relative_increase are "
+            f"from the finest mesh (K = {Ks[-1]}), refinement_error is the relative change of the value between the "
+            "two finest meshes, and meshes lists every mesh: K, value, t_f, T, J, max_abs_joint_angle(_nodes), "
+            "active_arcs, IPOPT status, iterations, gmax, the wall time of the solve (seconds) and of building "
+            "that mesh's transcription (build_seconds, shared by the cases of the same cost); optima (with their active arcs) "
+            "remain the K = 20 multistart's. The non-binding cases are the K = 20 results unchanged.")
+
+
+def command(refine_Ks=None):
+    cmd = "python tools/reference/constrained.py run && python tools/reference/constrained.py assemble"
+    if refine_Ks:
+        cmd += " && python tools/reference/constrained.py refine --K " + " ".join(str(k) for k in refine_Ks)
+    return cmd
+
+
 def cmd_assemble(args):
     cases = []
     for case in case_list():
@@ -195,13 +225,144 @@ def cmd_assemble(args):
             "seconds": {"unconstrained": u["seconds"], "constrained": k["seconds"]},
         })
     doc = {"about": ABOUT, "generator": "tools/reference/constrained.py",
-           "command": "python tools/reference/constrained.py run && python tools/reference/constrained.py assemble",
+           "command": command(),
            "versions": atlas.versions(), "cases": cases}
     os.makedirs(os.path.dirname(OUT), exist_ok=True)
     with open(OUT, "w") as f:
         json.dump(doc, f, indent=1)
         f.write("\n")
     print(OUT, len(cases))
+
+
+# ---- refinement of the binding cases on finer meshes -------------------------------------------------
+def fine_mesh(case, K):
+    """The K = 20 re-solve's transcription (degree, tolerances, FINE_OPTIONS, the limit at every node) at
+    mesh K, not cached: at K = 160 one expanded IPOPT solver of the torque problem takes ~5 GB, so the
+    unconstrained solver is dropped before the limited one is built and each mesh is freed after use."""
+    g = gaitmod.load_gaits(os.path.join(ROOT, case["gaits"]))[case["to"]]
+    tr = ocp.Transcription(atlas.geom(case["system"]), case["cost"], g, K=K, d=atlas.DEGREE, tol=1e-11,
+                           max_iter=300)
+    tr.solver = None
+    return tr.limited(case["joint_limit"], FINE_OPTIONS)
+
+
+def refine_cases(cases, Ks, log=print):
+    """Re-solve cases of the JSON file (same cost) at K = 10, 20 and each K in Ks (increasing, > 20).
+
+    K = 10: the multistart's coarse solve (phase 1 with t_f, T fixed, default options; phase 2 free,
+    FINE_OPTIONS) from the Hermite guess at the case's K = 20 optimum (t_f, T) (meshes[K=20] if the case
+    was refined before, else best); K = 20: the multistart's fine re-solve (FINE_OPTIONS), warm-started
+    from the interpolated K = 10 optimum, which must reproduce the file's K = 20 value; each further K:
+    the same transcription at K (fine_mesh), warm-started from the previous mesh's optimum interpolated
+    onto the new mesh.  Mesh by mesh over all the cases, so that one transcription per K is built.
+    Returns the list of meshes per case."""
+    cost = cases[0]["cost"]
+    assert all(cs["cost"] == cost and cs["joint_limit"] == cases[0]["joint_limit"] for cs in cases)
+    L = cases[0]["joint_limit"]
+    st = []
+    for case in cases:
+        gs = gaitmod.load_gaits(os.path.join(ROOT, case["gaits"]))
+        cur = gs[case["from"]]
+        c = atlas.default_c(case["system"], cost, case["gaits"], case["to"]) * case["c_factor"]
+        if abs(c - case["time_penalty"]) > 1e-12 * abs(c):
+            raise RuntimeError(f"{case['id']}: time penalty {c} != file's {case['time_penalty']}")
+        t0 = case["t0"] * cur.period
+        st.append({"case": case, "c": c, "P": gs[case["to"]].period,
+                   "x0": np.asarray(cur.eval(t0)).ravel(), "v0": np.asarray(cur.eval(t0, 1)).ravel(),
+                   "old20": next((m for m in case.get("meshes", []) if m["K"] == 2 * atlas.K_COARSE), None)
+                   or case["best"], "meshes": [], "z": None})
+
+    def record(s, tr, r, seconds, build):
+        case, meshes, P = s["case"], s["meshes"], s["P"]
+        arcs = tr.active_arcs(r["z"], r["lam_x"], tol=ACTIVE_TOL)
+        ok = r["status"] in multistart.CONVERGED and r["gmax"] < 1e-7
+        m = {"K": tr.K, "value": r["value"], "t_f": r["t_f"], "T": r["T"], "J": r["J"],
+             "max_abs_joint_angle": r["max_abs_joint_angle"],
+             "max_abs_joint_angle_nodes": r["max_abs_joint_angle_nodes"],
+             "active_arcs": arcs, "status": r["status"], "iters": r["iters"], "gmax": r["gmax"],
+             "seconds": seconds, "build_seconds": build}
+        arc_s = "; ".join(f"j{a['joint']} {a['bound']} s=[{a['s_entry']:.6f}, {a['s_exit']:.6f}] "
+                          f"nodes {len(a['node_s'])} sum lam {a.get('multiplier_sum', 0):.8g}" for a in arcs)
+        log(f"{case['id']}\n  K={tr.K:3d} value {r['value']:.13g} t_f {r['t_f']:.10f} T {r['T']:.10f} "
+            f"{r['status']} it {r['iters']} gmax {r['gmax']:.1e} max|a| {r['max_abs_joint_angle']:.8f} "
+            f"(nodes {r['max_abs_joint_angle_nodes']:.10f}) {seconds:.1f}s (build {build:.0f}s)  {arc_s}")
+        if not ok:
+            raise RuntimeError(f"{case['id']}: K = {tr.K} did not converge ({r['status']}, gmax {r['gmax']:.1e})")
+        if meshes:
+            prev = meshes[-1]
+            dtf = abs((r["t_f"] - prev["t_f"] + P / 2) % P - P / 2)
+            if dtf > 1e-3 or abs(r["T"] - prev["T"]) > 1e-3:
+                raise RuntimeError(f"{case['id']}: K = {tr.K} moved away from the K = {prev['K']} optimum")
+        meshes.append(m)
+        s["z"] = r["z"]
+
+    # K = 10, as the multistart's coarse solve
+    case0 = cases[0]
+    t = time.time()
+    base = atlas.transcription(case0["system"], cost, case0["gaits"], case0["to"], atlas.K_COARSE)
+    co, cof = base.limited(L), fine_limited(base, L)
+    build = time.time() - t
+    for s in st:
+        x0, v0, c = s["x0"], s["v0"], s["c"]
+        t = time.time()
+        z0 = co.hermite_guess(x0, v0, s["old20"]["t_f"], s["old20"]["T"])
+        r0 = co.solve(z0, x0, v0, c, c, fix=True)
+        if r0["status"] in multistart.CONVERGED:
+            z0 = r0["z"]
+        record(s, co, cof.solve(z0, x0, v0, c, c), time.time() - t, build)
+    prev_tr = co
+    for K in [2 * atlas.K_COARSE] + sorted(set(Ks)):
+        t = time.time()
+        if K == 2 * atlas.K_COARSE:
+            tr = fine_limited(atlas.transcription(case0["system"], cost, case0["gaits"], case0["to"], K), L)
+        else:
+            tr = fine_mesh(case0, K)
+        build = time.time() - t
+        for s in st:
+            x0, v0, c = s["x0"], s["v0"], s["c"]
+            t = time.time()
+            r = tr.solve(tr.interpolate_from(prev_tr, s["z"]), x0, v0, c, c)
+            record(s, tr, r, time.time() - t, build)
+            if K == 2 * atlas.K_COARSE:
+                dv = abs(r["value"] - s["old20"]["value"]) / abs(s["old20"]["value"])
+                log(f"  K = 20 reproduces the file's K = 20 value to {dv:.1e} (relative)")
+                if dv > 1e-8:
+                    raise RuntimeError(f"{s['case']['id']}: K = 20 value {r['value']} != file's "
+                                       f"{s['old20']['value']}")
+        if prev_tr.K > 2 * atlas.K_COARSE:
+            prev_tr.solver = None       # free the finished mesh before the next is built
+        prev_tr = tr
+    prev_tr.solver = None
+    return [s["meshes"] for s in st]
+
+
+def cmd_refine(args):
+    Ks = sorted(set(args.K))
+    if not Ks or Ks[0] <= 2 * atlas.K_COARSE:
+        raise SystemExit("refine: --K must list meshes finer than K = 20")
+    doc = json.load(open(OUT))
+    todo = [cs for cs in doc["cases"] if cs["binding"] and (not args.only or cs["id"] in args.only)]
+    for cost in sorted({cs["cost"] for cs in todo}):
+        group = [cs for cs in todo if cs["cost"] == cost]
+        for case, meshes in zip(group, refine_cases(group, Ks, log=lambda s: print(s, flush=True))):
+            fin, prev = meshes[-1], meshes[-2]
+            case["best"] = {k: fin[k] for k in ("t_f", "T", "value", "J", "max_abs_joint_angle",
+                                                 "max_abs_joint_angle_nodes", "active_arcs")}
+            case["active_arcs"] = fin["active_arcs"]
+            case["refinement_error"] = abs(fin["value"] - prev["value"]) / abs(fin["value"])
+            case["meshes"] = meshes
+            u = case["unconstrained"]["best"]["value"]
+            case["relative_increase"] = (fin["value"] - u) / abs(u)
+            print(f"{case['id']}: refinement_error (K = {prev['K']} -> {fin['K']}) "
+                  f"{case['refinement_error']:.2e}", flush=True)
+    doc["about"] = ABOUT + refine_note(Ks)
+    doc["command"] = command(Ks)
+    doc["versions"] = atlas.versions()
+    with open(OUT + ".tmp", "w") as f:
+        json.dump(doc, f, indent=1)
+        f.write("\n")
+    os.replace(OUT + ".tmp", OUT)
+    print(OUT)
 
 
 def cmd_table(args):
@@ -218,5 +379,8 @@ if __name__ == "__main__":
     r.add_argument("--max-cases", type=int, default=0)
     sub.add_parser("assemble")
     sub.add_parser("table")
+    r = sub.add_parser("refine", help="re-solve the binding cases of the JSON file on finer meshes, in place")
+    r.add_argument("--K", type=int, nargs="+", required=True, help="meshes finer than K = 20, e.g. 40 80")
+    r.add_argument("--only", nargs="*", default=None, help="case ids (default: all binding cases)")
     a = ap.parse_args()
-    {"run": cmd_run, "assemble": cmd_assemble, "table": cmd_table}[a.cmd](a)
+    {"run": cmd_run, "assemble": cmd_assemble, "table": cmd_table, "refine": cmd_refine}[a.cmd](a)
