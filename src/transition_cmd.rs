@@ -147,6 +147,9 @@ pub struct ConstrainedReport {
     pub unconstrained_value: f64,
     /// Unconstrained local optima the touch loop started from.
     pub optima_tried: usize,
+    /// Whether the touch loop converged from every unconstrained optimum cheaper than this one
+    /// (`false`: a better transition inside the limits may exist).
+    pub every_cheaper_start_solved: bool,
     /// What the touch loop reached from each of them.
     pub starts: Vec<ConstrainedStart>,
     /// Samples along the constrained transition (`--samples`; no body pose).
@@ -192,6 +195,7 @@ impl From<&ConstrainedOptimum> for ConstrainedReport {
             samples_checked: c.samples_checked,
             unconstrained_value: c.unconstrained_value,
             optima_tried: c.optima_tried,
+            every_cheaper_start_solved: c.every_cheaper_start_solved,
             starts: c.starts.clone(),
             samples: ConstrainedSamples {
                 t: c.trajectory.t.clone(),
@@ -530,6 +534,30 @@ pub fn run<B: Bundled>(args: &TransitionArgs) -> Result<(), CliError> {
                 },
                 if o.converged { "" } else { ", not converged" }
             );
+        }
+        if let Some(c) = &rep.constrained {
+            println!(
+                "  inside the joint limits: {} value {:.10e}  t_f {:.6}  T {:.6}{}",
+                c.status,
+                c.value,
+                c.t_f,
+                c.duration,
+                c.reason
+                    .as_ref()
+                    .map(|r| format!(" ({r})"))
+                    .unwrap_or_default()
+            );
+            for t in &c.touches {
+                println!(
+                    "    touches joint {} at its {} limit {} at t = {:.6}, multiplier {:.6e}",
+                    t.joint, t.bound, t.limit, t.time, t.multiplier
+                );
+            }
+            if !c.every_cheaper_start_solved {
+                println!(
+                    "    not known to be the best: the touch loop did not converge from a cheaper unconstrained optimum"
+                );
+            }
         }
     }
     if rep.status != "converged" {

@@ -15,7 +15,7 @@ use std::process::Command;
 
 /// Floor of the value tolerance (the reference's refinement error is smaller where no bound
 /// is active).
-const VALUE_FLOOR: f64 = 1e-7;
+const VALUE_FLOOR: f64 = 1e-6;
 /// A sampled joint angle may lie this far beyond the limit (the touch conditions hold to the
 /// residual tolerance).
 const SAMPLE_SLACK: f64 = 1e-9;

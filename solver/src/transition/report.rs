@@ -289,6 +289,12 @@ pub struct ConstrainedOptimum {
     pub unconstrained_value: f64,
     /// How many polished local optima the touch loop started from.
     pub optima_tried: usize,
+    /// Whether the touch loop converged from every unconstrained optimum cheaper than this
+    /// one. `false`: from one of them it did not (for example where the optimum would ride the
+    /// limit along an arc, which touch points do not model), so a better transition inside the
+    /// limits may exist; this one is then the best found, a verified local optimum, not known
+    /// to be the best.
+    pub every_cheaper_start_solved: bool,
     /// What the touch loop reached from each of them, best unconstrained first.
     pub starts: Vec<ConstrainedStart>,
     /// The sampled trajectory (the options' `samples`, equispaced in time).

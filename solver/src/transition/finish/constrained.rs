@@ -255,6 +255,11 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
         }
     }
     let (sol, from) = best?;
+    // the reported solution is the best one found; it is the best there is only if the loop
+    // converged from every start that could lead lower (every cheaper unconstrained optimum)
+    let every_cheaper_start_solved = starts
+        .iter()
+        .all(|s| s.value.is_some() || s.unconstrained_value >= sol.value * scale);
     // the check on the recomputed shot: residual (default or fine integration), the path
     // inside the limits at CHECK_SAMPLES samples, multipliers non-negative
     let systems = setup.systems(sg);
@@ -328,6 +333,7 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
         samples_checked: CHECK_SAMPLES,
         unconstrained_value: from * scale,
         optima_tried: tried,
+        every_cheaper_start_solved,
         starts,
         trajectory,
     })
