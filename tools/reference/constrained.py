@@ -5,6 +5,12 @@
     python tools/reference/constrained.py table                 # print a summary table
     python tools/reference/constrained.py refine --K 40 80 160  # binding cases on finer meshes, in the JSON
 
+Every subcommand takes --limits L... --t0 T0... [--out FILE] to work on another set of cases (acceleration
+cost, c_factor 1, every limit x every t0; cached under their own ids), e.g. the tighter limits of
+tests/data/constrained/three_link_tight.json:
+
+    python tools/reference/constrained.py run --limits 2.2 2.0 --t0 0.5 0.4 --out tests/data/constrained/three_link_tight.json
+
 Each case is solved twice with atlas.py's machinery (same transcriptions, default time penalty,
 multistart, K = 10 -> 20 refinement): once unconstrained and once with the joint limits imposed as
 bounds on the position states at every node (ocp.Transcription.limited).  The constrained
@@ -35,21 +41,28 @@ CACHE = os.environ.get("GSREF_CONSTRAINED_CACHE", "/work/scratch-ref/cache-const
 OUT = os.path.join(ROOT, "tests", "data", "constrained", "three_link.json")
 LIMIT = 2.3
 ACTIVE_TOL = 1e-6
+# another set of cases (--limits, --t0, --out): None = the default file's 14 cases at LIMIT
+CUSTOM = None
 
 
 def case_list():
     """The cases, in priority order."""
     cases = []
 
-    def add(cost, t0):
+    def add(cost, t0, L=LIMIT):
         cases.append(dict(family="constrained_three_link", system="three_link_perfect",
                           gaits="specs/gaits/three_link.toml", **{"from": "forward", "to": "turning"},
-                          cost=cost, c_factor=1, t0=t0, joint_limit=LIMIT))
-    for cost, t0 in [("acceleration", 0.5), ("acceleration", 0.45), ("acceleration", 0.55), ("torque", 0.5),
-                     ("acceleration", 0.05), ("torque", 0.05), ("acceleration", 0.4), ("acceleration", 0.6),
-                     ("torque", 0.45), ("torque", 0.55), ("torque", 0.4), ("torque", 0.6),
-                     ("acceleration", 0.9), ("torque", 0.9)]:
-        add(cost, t0)
+                          cost=cost, c_factor=1, t0=t0, joint_limit=L))
+    if CUSTOM is not None:
+        for L in CUSTOM["limits"]:
+            for t0 in CUSTOM["t0"]:
+                add(CUSTOM["cost"], t0, L)
+    else:
+        for cost, t0 in [("acceleration", 0.5), ("acceleration", 0.45), ("acceleration", 0.55), ("torque", 0.5),
+                         ("acceleration", 0.05), ("torque", 0.05), ("acceleration", 0.4), ("acceleration", 0.6),
+                         ("torque", 0.45), ("torque", 0.55), ("torque", 0.4), ("torque", 0.6),
+                         ("acceleration", 0.9), ("torque", 0.9)]:
+            add(cost, t0)
     for c in cases:
         c["id"] = (f"{c['system']}:{c['from']}->{c['to']}:{c['cost']}:c{c['c_factor']:g}:t0={c['t0']:.4f}"
                    f":limit={c['joint_limit']:g}")
@@ -63,7 +76,9 @@ def cache_path(case):
 
 def nearest(case, key):
     """optima (t_f, T) of `key` ("unconstrained" or "constrained") of the nearest cached case of the
-    same cost at another t0 (up to 3)."""
+    same cost at another t0 (up to 3).  With several limits (--limits) the distance is |dt0| (on the
+    circle) + 0.01 |dL|: the same t0 at the nearest other limit comes first (for "unconstrained" it is
+    the identical problem)."""
     best_d, seeds = None, []
     for other in case_list():
         if other["id"] == case["id"] or other["cost"] != case["cost"]:
@@ -72,7 +87,7 @@ def nearest(case, key):
         if not os.path.exists(p):
             continue
         d = abs(other["t0"] - case["t0"])
-        d = min(d, 1 - d)
+        d = min(d, 1 - d) + 0.01 * abs(other["joint_limit"] - case["joint_limit"])
         if best_d is None or d < best_d:
             best_d = d
             seeds = [(o["t_f"], o["T"]) for o in json.load(open(p))[key]["optima"]][:3]
@@ -134,7 +149,9 @@ def cmd_run(args):
         p = cache_path(case)
         if os.path.exists(p):
             continue
+        t = time.time()
         r = run_case(case)
+        print(f"  ({time.time() - t:.0f} s)", flush=True)
         with open(p + ".tmp", "w") as f:
             json.dump(r, f)
         os.replace(p + ".tmp", p)
@@ -193,10 +210,18 @@ def refine_note(Ks):
             "remain the K = 20 multistart's. The non-binding cases are the K = 20 results unchanged.")
 
 
+def custom_flags():
+    if CUSTOM is None:
+        return ""
+    return (" --limits " + " ".join(f"{L:g}" for L in CUSTOM["limits"]) + " --t0 "
+            + " ".join(f"{t:g}" for t in CUSTOM["t0"]) + " --out " + os.path.relpath(OUT, ROOT))
+
+
 def command(refine_Ks=None):
-    cmd = "python tools/reference/constrained.py run && python tools/reference/constrained.py assemble"
+    fl = custom_flags()
+    cmd = f"python tools/reference/constrained.py run{fl} && python tools/reference/constrained.py assemble{fl}"
     if refine_Ks:
-        cmd += " && python tools/reference/constrained.py refine --K " + " ".join(str(k) for k in refine_Ks)
+        cmd += f" && python tools/reference/constrained.py refine{fl} --K " + " ".join(str(k) for k in refine_Ks)
     return cmd
 
 
@@ -342,8 +367,8 @@ def cmd_refine(args):
         raise SystemExit("refine: --K must list meshes finer than K = 20")
     doc = json.load(open(OUT))
     todo = [cs for cs in doc["cases"] if cs["binding"] and (not args.only or cs["id"] in args.only)]
-    for cost in sorted({cs["cost"] for cs in todo}):
-        group = [cs for cs in todo if cs["cost"] == cost]
+    for cost, L in sorted({(cs["cost"], cs["joint_limit"]) for cs in todo}, key=lambda x: (x[0], -x[1])):
+        group = [cs for cs in todo if cs["cost"] == cost and cs["joint_limit"] == L]
         for case, meshes in zip(group, refine_cases(group, Ks, log=lambda s: print(s, flush=True))):
             fin, prev = meshes[-1], meshes[-2]
             case["best"] = {k: fin[k] for k in ("t_f", "T", "value", "J", "max_abs_joint_angle",
@@ -375,12 +400,26 @@ def cmd_table(args):
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
     sub = ap.add_subparsers(dest="cmd", required=True)
-    r = sub.add_parser("run")
+    cs = argparse.ArgumentParser(add_help=False)
+    cs.add_argument("--limits", type=float, nargs="+", default=None,
+                    help="joint limits (rad) of another case set (with --t0, --out), e.g. 2.2 2.0")
+    cs.add_argument("--t0", type=float, nargs="+", default=None, help="start phases of that set, e.g. 0.5 0.4")
+    cs.add_argument("--cost", default="acceleration", help="cost of that set (default acceleration)")
+    cs.add_argument("--out", default=None, help="its JSON file (required with --limits)")
+    r = sub.add_parser("run", parents=[cs])
     r.add_argument("--max-cases", type=int, default=0)
-    sub.add_parser("assemble")
-    sub.add_parser("table")
-    r = sub.add_parser("refine", help="re-solve the binding cases of the JSON file on finer meshes, in place")
+    sub.add_parser("assemble", parents=[cs])
+    sub.add_parser("table", parents=[cs])
+    r = sub.add_parser("refine", parents=[cs],
+                       help="re-solve the binding cases of the JSON file on finer meshes, in place")
     r.add_argument("--K", type=int, nargs="+", required=True, help="meshes finer than K = 20, e.g. 40 80")
     r.add_argument("--only", nargs="*", default=None, help="case ids (default: all binding cases)")
     a = ap.parse_args()
+    if a.limits is not None or a.t0 is not None:
+        if a.limits is None or a.t0 is None or a.out is None:
+            raise SystemExit("--limits, --t0 and --out go together")
+        CUSTOM = {"limits": a.limits, "t0": a.t0, "cost": a.cost}
+        OUT = os.path.abspath(a.out)
+    elif a.out is not None:
+        raise SystemExit("--out needs --limits and --t0")
     {"run": cmd_run, "assemble": cmd_assemble, "table": cmd_table, "refine": cmd_refine}[a.cmd](a)
