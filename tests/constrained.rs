@@ -3,8 +3,8 @@
 //! `tests/data/constrained/three_link.json`, computed independently of gaitspline by direct
 //! collocation with the limits as bounds at every node (`tools/reference/constrained.py`).
 //!
-//! A case passes when the constrained result converges, its value (J + cT) is within the
-//! reference's own mesh-refinement error of the reference optimum (relative; at least 1e-7),
+//! A case passes when the constrained result converges, its value (J + cT) is within 1e-6 of
+//! the reference optimum, relatively, or within the reference's own refinement error if larger,
 //! its touch points are the reference's active sets (joint, bound, time inside the arc within
 //! 2 % of T, multiplier within 3 % of the sum of the node multipliers), and its own samples,
 //! read back here at 10 001 times, stay inside the limits.
@@ -13,8 +13,9 @@ use serde_json::Value;
 use std::path::Path;
 use std::process::Command;
 
-/// Floor of the value tolerance (the reference's refinement error is smaller where no bound
-/// is active).
+/// The value tolerance (the atlas's), unless the reference's refinement error is larger. The
+/// reference imposes the bounds at its nodes only: where one binds its value is a slight
+/// relaxation, a few 1e-7 below the exact touch-point optimum even at K = 160.
 const VALUE_FLOOR: f64 = 1e-6;
 /// A sampled joint angle may lie this far beyond the limit (the touch conditions hold to the
 /// residual tolerance).
@@ -145,13 +146,24 @@ fn check(case: &Value) -> Result<(), String> {
     Ok(())
 }
 
-#[test]
-fn constrained_cases_reach_the_reference() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/constrained/three_link.json");
+fn reference_cases(file: &str) -> Vec<Value> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data/constrained")
+        .join(file);
     let doc: Value = serde_json::from_str(&std::fs::read_to_string(&path).expect("reference file"))
         .expect("reference JSON");
-    let cases = doc["cases"].as_array().expect("cases");
+    doc["cases"].as_array().expect("cases").clone()
+}
+
+#[test]
+fn constrained_cases_reach_the_reference() {
+    let mut cases = reference_cases("three_link.json");
     assert!(cases.len() >= 14);
+    // tighter limits, where the best inside the limits is another basin that touches nothing
+    // (the branch that rides the limit costs 23–90 % more there)
+    let tight = reference_cases("three_link_tight.json");
+    assert!(tight.len() >= 4);
+    cases.extend(tight);
     let binding = cases.iter().filter(|c| c["binding"] == true).count();
     assert!(binding >= 4, "the reference must include binding cases");
     let failures: Vec<String> = cases
