@@ -11,32 +11,13 @@
 //! (t_f, T) below shares no code with the solver. A solver that ignored the limit would fail:
 //! the unconstrained optimum is checked to leave the limits and to cost less.
 
-use crate::flat_oracle::state;
+use crate::flat_oracle::{state, two_basin_gaits as gaits};
 use gaitspline_solver::testgeom::FlatCartesian;
 use gaitspline_solver::transition::{solve_transition, CostKind, Status, TransitionOptions};
 use gaitspline_solver::Erased;
-use gaitspline_solver::Gait;
 
 const C: f64 = 49.962;
 const LIMITS: [[f64; 2]; 2] = [[-2.0, 2.0], [-0.4, 0.5]];
-
-fn gaits() -> (Gait<2>, Gait<2>) {
-    let from = Gait {
-        name: "small_circle".into(),
-        period: 1.0,
-        offset: [0.5, 0.11],
-        cos: vec![[0.029, 0.0]],
-        sin: vec![[0.0, 0.029]],
-    };
-    let to = Gait {
-        name: "ellipse".into(),
-        period: 1.0,
-        offset: [0.0, 0.0],
-        cos: vec![[1.0, 0.0]],
-        sin: vec![[0.0, 0.46]],
-    };
-    (from, to)
-}
 
 /// `∫ ẍ²` of the 1-D cubic Hermite curve from (x0, v0) to (x1, v1) in time t.
 fn hermite_1d(x0: f64, v0: f64, x1: f64, v1: f64, t: f64) -> f64 {

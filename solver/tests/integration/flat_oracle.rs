@@ -28,3 +28,23 @@ pub(crate) fn hermite_value(
         + 12.0 / (t * t * t) * dot(d, d)
         + c * t
 }
+
+/// The two-basin problem of `landscape_two_basins.rs` (and `constrained_flat.rs`): a small
+/// circle off-centre to an ellipse (semi-axes 1 and 0.46), both of period 1.
+pub(crate) fn two_basin_gaits() -> (Gait<2>, Gait<2>) {
+    let from = Gait {
+        name: "small_circle".into(),
+        period: 1.0,
+        offset: [0.5, 0.11],
+        cos: vec![[0.029, 0.0]],
+        sin: vec![[0.0, 0.029]],
+    };
+    let to = Gait {
+        name: "ellipse".into(),
+        period: 1.0,
+        offset: [0.0, 0.0],
+        cos: vec![[1.0, 0.0]],
+        sin: vec![[0.0, 0.46]],
+    };
+    (from, to)
+}

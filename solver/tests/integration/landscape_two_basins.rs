@@ -9,37 +9,14 @@
 //! one, that the landscape shows both basins, and that a deliberately coarse grid misses the
 //! deep basin (so the test can fail) unless its short rows are resolved.
 
-use crate::flat_oracle::{hermite_value, state};
+use crate::flat_oracle::{hermite_value, state, two_basin_gaits as gaits};
 use gaitspline_solver::testgeom::FlatCartesian;
 use gaitspline_solver::transition::{
     solve_transition, CostKind, LandscapeOptions, RitzOptions, Search, Status, TransitionOptions,
 };
 use gaitspline_solver::Erased;
-use gaitspline_solver::Gait;
 
 const C: f64 = 49.962;
-const CENTRE: [f64; 2] = [0.5, 0.11];
-const R0: f64 = 0.029;
-const B: f64 = 0.46;
-
-fn gaits() -> (Gait<2>, Gait<2>) {
-    let from = Gait {
-        name: "small_circle".into(),
-        period: 1.0,
-        offset: CENTRE,
-        cos: vec![[R0, 0.0]],
-        sin: vec![[0.0, R0]],
-    };
-    let to = Gait {
-        name: "ellipse".into(),
-        period: 1.0,
-        offset: [0.0, 0.0],
-        cos: vec![[1.0, 0.0]],
-        sin: vec![[0.0, B]],
-    };
-    (from, to)
-}
-
 /// Brute force: a dense (t_f, T) scan, then a shrinking pattern search from the best node.
 fn brute_force_spline(t0: f64) -> (f64, f64, f64) {
     let (from, to) = gaits();

@@ -28,7 +28,7 @@ use crate::transition::finish::spline::describe;
 use crate::transition::finish::verify::verifying;
 use crate::transition::newton_lm::newton_then_lm;
 use crate::transition::report::{
-    ConstrainedOptimum, ConstrainedStart, FailureReason, Status, TouchPoint,
+    ConstrainedOptimum, ConstrainedStart, FailureReason, Status, TouchPoint, Trajectory,
 };
 use crate::transition::setup::spline::SplineSetup;
 
@@ -228,7 +228,8 @@ fn touch_loop_on<G: Geometry<N>, const N: usize, const M: usize>(
 }
 
 /// The constrained optimum over every polished optimum in `att`, checked on its own recomputed
-/// shot; `None` when the attempts hold no converged optimum to start from.
+/// shot (not converged, with NaN values, when the loop converged from none of them); `None`
+/// when the attempts hold no converged optimum to start from.
 pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &Scaled<'_, G>,
     setup: &SplineSetup<'_, N>,
@@ -254,7 +255,31 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
             }
         }
     }
-    let (sol, from) = best?;
+    let Some((sol, from)) = best else {
+        // nothing to report as a solution, but the question was asked: say why not
+        return (tried > 0).then(|| ConstrainedOptimum {
+            status: Status::NotConverged {
+                reason: FailureReason::ConstraintViolation {
+                    what: format!(
+                        "the touch loop converged from none of the {tried} unconstrained optima"
+                    ),
+                },
+            },
+            value: f64::NAN,
+            cost: f64::NAN,
+            t_f: f64::NAN,
+            duration: f64::NAN,
+            touches: Vec::new(),
+            residual_norm: f64::NAN,
+            max_limit_excess: f64::NAN,
+            samples_checked: 0,
+            unconstrained_value: f64::NAN,
+            optima_tried: tried,
+            every_cheaper_start_solved: false,
+            starts,
+            trajectory: Trajectory::default(),
+        });
+    };
     // the reported solution is the best one found; it is the best there is only if the loop
     // converged from every start that could lead lower (every cheaper unconstrained optimum)
     let every_cheaper_start_solved = starts
