@@ -21,6 +21,11 @@ const VALUE_FLOOR: f64 = 1e-6;
 /// residual tolerance).
 const SAMPLE_SLACK: f64 = 1e-9;
 
+/// Owned command-line arguments.
+fn args(a: &[&str]) -> Vec<String> {
+    a.iter().map(|x| x.to_string()).collect()
+}
+
 fn run(args: &[String]) -> (Value, String, Option<i32>) {
     let out = Command::new(env!("CARGO_BIN_EXE_gaitspline"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -53,7 +58,7 @@ fn max_abs_angle(samples: &Value) -> f64 {
 fn check(case: &Value) -> Result<(), String> {
     let s = |k: &str| case[k].as_str().unwrap_or_default().to_owned();
     let limit = num(case, "joint_limit");
-    let args: Vec<String> = [
+    let args = args(&[
         "transition",
         "--system",
         &s("system"),
@@ -74,10 +79,7 @@ fn check(case: &Value) -> Result<(), String> {
         "--samples",
         "10001",
         "--json",
-    ]
-    .iter()
-    .map(|x| x.to_string())
-    .collect();
+    ]);
     let (got, stderr, code) = run(&args);
     let c = &got["constrained"];
     if c["status"] != "converged" {
@@ -186,7 +188,7 @@ fn inactive_limits_return_the_unconstrained_optimum() {
     for system in ["three_link_perfect"] {
         for cost in ["acceleration", "torque"] {
             for k in 0..12 {
-                let args: Vec<String> = [
+                let args = args(&[
                     "transition",
                     "--system",
                     system,
@@ -198,10 +200,7 @@ fn inactive_limits_return_the_unconstrained_optimum() {
                     "--samples",
                     "3",
                     "--json",
-                ]
-                .iter()
-                .map(|x| x.to_string())
-                .collect();
+                ]);
                 let (got, stderr, code) = run(&args);
                 let c = &got["constrained"];
                 let what = format!("{cost} t0 = {k}/12 (exit {code:?}: {stderr})");
@@ -224,7 +223,7 @@ fn inactive_limits_return_the_unconstrained_optimum() {
 #[test]
 fn malformed_joint_limits_are_rejected() {
     for bad in ["2.3,-2.3", "1", "a,b", "-1,NaN"] {
-        let args: Vec<String> = [
+        let args = args(&[
             "transition",
             "--system",
             "three_link_perfect",
@@ -232,10 +231,7 @@ fn malformed_joint_limits_are_rejected() {
             "acceleration",
             "--constrained",
             &format!("--joint-limits={bad}"),
-        ]
-        .iter()
-        .map(|x| x.to_string())
-        .collect();
+        ]);
         let (_, stderr, code) = run(&args);
         assert_eq!(code, Some(2), "{bad}: {stderr}");
         assert!(stderr.contains("joint-limits"), "{bad}: {stderr}");

@@ -63,14 +63,6 @@ pub struct TouchSystem<'s, 'a, G, const N: usize> {
     pub touches: Vec<Touch>,
 }
 
-/// A piece of a touch shot: its state at the start and its end, and where it lies in τ.
-pub struct Piece<const N: usize> {
-    /// `(s_start, s_end)` in rescaled time τ ∈ [0, 1].
-    pub span: (f64, f64),
-    /// Samples `(τ, state)` in this piece (global τ), when asked for.
-    pub samples: Vec<(f64, cubic::State<f64, N>)>,
-}
-
 impl<G: Geometry<N>, const N: usize> TouchSystem<'_, '_, G, N> {
     /// The unknowns of a touch shot: the single shot's `z`, the touch times, the multipliers.
     pub fn unknowns(z_single: &[f64], times: &[f64], mu: &[f64]) -> Vec<f64> {
@@ -143,40 +135,23 @@ impl<G: Geometry<N>, const N: usize> TouchSystem<'_, '_, G, N> {
         }
         Ok(y)
     }
-
-    /// The pieces of the arc at a real `z`, each with `per_piece + 1` equispaced samples
-    /// (global τ), for reporting and for finding where a path leaves its limits.
-    ///
-    /// # Errors
-    /// As [`Self::shoot_pieces`].
-    pub fn sample(&self, z: &[f64], per_piece: usize) -> Result<Vec<Piece<N>>, EvalError> {
-        let mut rows = vec![0.0; 2 * self.touches.len()];
-        let mut pieces: Vec<Piece<N>> = Vec::new();
-        let per = per_piece.max(1);
-        self.shoot_pieces(z, &mut rows, |span, st| {
-            if pieces.last().is_none_or(|p| p.span != span) {
-                pieces.push(Piece {
-                    span,
-                    samples: Vec::with_capacity(per + 1),
-                });
-            }
-            let piece = pieces.last_mut().expect("pushed above");
-            let next = piece.samples.len();
-            for i in next..=per {
-                let local = i as f64 / per as f64;
-                if local <= st.t1 + 1e-14 {
-                    let tau = span.0 + (span.1 - span.0) * local;
-                    piece.samples.push((tau, st.interpolate(local.min(st.t1))));
-                } else {
-                    break;
-                }
-            }
-        })?;
-        Ok(pieces)
-    }
 }
 
 impl<G: Geometry<N>, const N: usize> TouchSystem<'_, '_, G, N> {
+    /// `per_piece + 1` equispaced rescaled times on each piece of the arc at `z` (both ends of
+    /// each; a touch time twice), for [`Self::sample_at`].
+    pub fn piece_times(&self, z: &[f64], per_piece: usize) -> Vec<f64> {
+        let (times, _) = self.touch_data(z);
+        let per = per_piece.max(1);
+        let ends: Vec<f64> = core::iter::once(0.0)
+            .chain(times.iter().copied())
+            .chain(core::iter::once(1.0))
+            .collect();
+        ends.windows(2)
+            .flat_map(|w| (0..=per).map(move |i| w[0] + (w[1] - w[0]) * i as f64 / per as f64))
+            .collect()
+    }
+
     /// The states at the rescaled times `taus` (increasing, in [0, 1]) of the arc at a real
     /// `z`; at a touch time the state before the jump.
     ///

@@ -9,7 +9,11 @@ use gaitspline_solver::transition::{
     TransitionOptions,
 };
 use gaitspline_solver::Erased;
-use gaitspline_solver::{Gait, Geometry, Scalar};
+use gaitspline_solver::{Geometry, Scalar};
+
+// the two-basin problem of `landscape_two_basins.rs`: a small circle off-centre inside an
+// ellipse; the nearer basin lies toward +x
+use crate::flat_oracle::two_basin_gaits as gaits;
 
 /// The flat plane with joint limits `[lo, hi]` on the first coordinate (the second is free).
 struct Limited([f64; 2]);
@@ -32,26 +36,6 @@ impl Geometry<2> for Limited {
     fn connection<S: Scalar>(&self, r: &[S; 2]) -> [[S; 2]; 3] {
         FlatCartesian::<2>.connection(r)
     }
-}
-
-/// The two-basin problem of `landscape_two_basins.rs`: a small circle off-centre inside an
-/// ellipse; the nearer basin lies toward +x.
-fn gaits() -> (Gait<2>, Gait<2>) {
-    let from = Gait {
-        name: "small_circle".into(),
-        period: 1.0,
-        offset: [0.5, 0.11],
-        cos: vec![[0.029, 0.0]],
-        sin: vec![[0.0, 0.029]],
-    };
-    let to = Gait {
-        name: "ellipse".into(),
-        period: 1.0,
-        offset: [0.0, 0.0],
-        cos: vec![[1.0, 0.0]],
-        sin: vec![[0.0, 0.46]],
-    };
-    (from, to)
 }
 
 #[test]

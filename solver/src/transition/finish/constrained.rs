@@ -56,9 +56,9 @@ fn worst_violation<G: Geometry<N>, const N: usize>(
     limits: &[[f64; 2]; N],
     per_piece: usize,
 ) -> Option<(f64, Touch, f64)> {
-    let pieces = ts.sample(z, per_piece).ok()?;
+    let samples = ts.sample_at(z, &ts.piece_times(z, per_piece)).ok()?;
     let mut worst: Option<(f64, Touch, f64)> = None;
-    for (tau, y) in pieces.iter().flat_map(|p| p.samples.iter()) {
+    for (tau, y) in &samples {
         for (j, &[lo, hi]) in limits.iter().enumerate() {
             let x = y[0][j];
             let (excess, upper, limit) = if x - hi >= lo - x {
