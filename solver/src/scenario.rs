@@ -22,7 +22,7 @@ use crate::se2::{reconstruct, relative, Pose};
 use crate::shoot::systems::{cost_rate, SplineKind};
 use crate::shoot::EvalError;
 use crate::transition::{
-    solve_transition, CostKind, Transition, TransitionError, TransitionOptions,
+    solve_transition, CostKind, Trajectory, Transition, TransitionError, TransitionOptions,
 };
 use serde::{Deserialize, Serialize};
 
@@ -220,8 +220,7 @@ impl<const N: usize> Series<N> {
 /// The transition's samples as fixed-size rows: `(t, r, ṙ, cost rate)`.
 type Rows<const N: usize> = (Vec<f64>, Vec<[f64; N]>, Vec<[f64; N]>, Vec<f64>);
 
-fn rows<const N: usize>(tr: &Transition) -> Result<Rows<N>, ScenarioError> {
-    let traj = &tr.trajectory;
+fn rows<const N: usize>(traj: &Trajectory) -> Result<Rows<N>, ScenarioError> {
     let n = traj
         .t
         .len()
@@ -256,7 +255,7 @@ pub fn transition_poses<G: Geometry<N>, const N: usize>(
     geom: &G,
     tr: &Transition,
 ) -> Result<Vec<Pose>, ScenarioError> {
-    let (t, r, rdot, _) = rows::<N>(tr)?;
+    let (t, r, rdot, _) = rows::<N>(&tr.trajectory)?;
     Ok(reconstruct(geom, &r, &rdot, &t, Pose::IDENTITY))
 }
 
@@ -274,16 +273,65 @@ pub fn play<G: Geometry<N>, const N: usize>(
     tr: &Transition,
     samples_per_cycle: usize,
 ) -> Result<Playback, ScenarioError> {
+    let path = PlayedPath {
+        t_f: tr.t_f,
+        duration: tr.duration,
+        trajectory: &tr.trajectory,
+    };
+    play_path(geom, from, to, tr, &path, samples_per_cycle)
+}
+
+/// Play the constrained optimum of `tr` ([`Transition::constrained`], the best transition
+/// inside the joint limits) back in the protocol, as [`play`] plays the unconstrained one.
+///
+/// # Errors
+/// [`ScenarioError::EmptyTrajectory`] when `tr` has no constrained optimum (or one without
+/// samples: none converged), else as [`play`].
+pub fn play_constrained<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    from: &Gait<N>,
+    to: &Gait<N>,
+    tr: &Transition,
+    samples_per_cycle: usize,
+) -> Result<Playback, ScenarioError> {
+    let c = tr
+        .constrained
+        .as_ref()
+        .ok_or(ScenarioError::EmptyTrajectory)?;
+    let path = PlayedPath {
+        t_f: c.t_f,
+        duration: c.duration,
+        trajectory: &c.trajectory,
+    };
+    play_path(geom, from, to, tr, &path, samples_per_cycle)
+}
+
+/// What [`play_path`] plays between the gaits: where it arrives, after how long, along what.
+struct PlayedPath<'a> {
+    t_f: f64,
+    duration: f64,
+    trajectory: &'a Trajectory,
+}
+
+/// The protocol around `path`, leaving `from` at `tr.t0` with `tr`'s cost.
+fn play_path<G: Geometry<N>, const N: usize>(
+    geom: &G,
+    from: &Gait<N>,
+    to: &Gait<N>,
+    tr: &Transition,
+    path: &PlayedPath<'_>,
+    samples_per_cycle: usize,
+) -> Result<Playback, ScenarioError> {
     let n = samples_per_cycle.max(2);
     let kind = tr.cost_kind.spline();
-    let (t, r, rdot, rate) = rows::<N>(tr)?;
+    let (t, r, rdot, rate) = rows::<N>(path.trajectory)?;
     let mut s = Series::new();
     let start = s.push_lead(geom, from, tr.t0, kind, n)?;
     for k in 0..t.len() {
         s.push(start + t[k], r[k], rdot[k], rate[k], Segment::Transition);
     }
-    let end = start + tr.duration;
-    s.push_gait(geom, to, kind, tr.t_f, to.period, end, n, Segment::After)?;
+    let end = start + path.duration;
+    s.push_gait(geom, to, kind, path.t_f, to.period, end, n, Segment::After)?;
     Ok(s.finish(geom, Some([start, end])))
 }
 

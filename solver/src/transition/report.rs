@@ -208,15 +208,17 @@ pub struct Transition {
     /// computed with: the options' own, or 100× tighter for a spline solution that only meets
     /// the residual tolerance there (a long costate arc amplifies the integration error).
     pub integration_rtol: f64,
-    /// The trajectory leaves the system's joint limits.
+    /// The trajectory leaves the joint limits in force (the options' override, else the
+    /// system's). Decided, like the two flags and maxima below, on the integration itself —
+    /// every step's ends and points between them — not on the `samples` reported.
     pub leaves_joint_limits: bool,
     /// The torque limit is exceeded.
     pub exceeds_torque_limit: bool,
     /// The acceleration limit is exceeded.
     pub exceeds_acceleration_limit: bool,
-    /// Max |Fᵢ| along the trajectory.
+    /// Max |Fᵢ| along the trajectory (on the integration's steps, as above).
     pub max_torque: f64,
-    /// Max |aⁱ| along the trajectory.
+    /// Max |aⁱ| along the trajectory (on the integration's steps, as above).
     pub max_acceleration: f64,
     /// Every distinct local optimum found (best first); the reported one has `chosen` set.
     pub local_optima: Vec<LocalOptimum>,
@@ -312,7 +314,8 @@ pub struct LocalOptimum {
     pub t_f: f64,
     /// Duration.
     pub duration: f64,
-    /// The sampled trajectory leaves the system's joint limits.
+    /// Its trajectory leaves the joint limits in force, decided on the integration's steps
+    /// and points between them, as the transition's own flag.
     pub leaves_joint_limits: bool,
     /// Its status by the same rule as the transition's ([`Transition::status`]): the solver
     /// that found it met its own test, its residual recomputed at the full tolerances is finite

@@ -11,7 +11,7 @@
 //! (t_f, T) below shares no code with the solver. A solver that ignored the limit would fail:
 //! the unconstrained optimum is checked to leave the limits and to cost less.
 
-use crate::flat_oracle::{state, two_basin_gaits as gaits};
+use crate::flat_oracle::{hermite_range, state, two_basin_gaits as gaits};
 use gaitspline_solver::testgeom::FlatCartesian;
 use gaitspline_solver::transition::{solve_transition, CostKind, Status, TransitionOptions};
 use gaitspline_solver::Erased;
@@ -24,39 +24,6 @@ fn hermite_1d(x0: f64, v0: f64, x1: f64, v1: f64, t: f64) -> f64 {
     let d = x1 - x0;
     4.0 / t * (v0 * v0 + v0 * v1 + v1 * v1) - 12.0 / (t * t) * d * (v0 + v1)
         + 12.0 / t.powi(3) * d * d
-}
-
-/// The range `(min, max)` of that Hermite curve over its interval, from the roots of its
-/// derivative.
-fn hermite_range(x0: f64, v0: f64, x1: f64, v1: f64, t: f64) -> (f64, f64) {
-    // p(s) = a s³ + b s² + c s + d on s ∈ [0, 1]
-    let (m0, m1) = (v0 * t, v1 * t);
-    let a = 2.0 * x0 + m0 - 2.0 * x1 + m1;
-    let b = -3.0 * x0 - 2.0 * m0 + 3.0 * x1 - m1;
-    let (c, d) = (m0, x0);
-    let p = |s: f64| ((a * s + b) * s + c) * s + d;
-    let (mut lo, mut hi) = (x0.min(x1), x0.max(x1));
-    let mut visit = |s: f64| {
-        if s > 0.0 && s < 1.0 {
-            let v = p(s);
-            lo = lo.min(v);
-            hi = hi.max(v);
-        }
-    };
-    // p'(s) = 3a s² + 2b s + c
-    if a.abs() < 1e-300 {
-        if b != 0.0 {
-            visit(-c / (2.0 * b));
-        }
-    } else {
-        let disc = 4.0 * b * b - 12.0 * a * c;
-        if disc >= 0.0 {
-            let r = disc.sqrt();
-            visit((-2.0 * b + r) / (6.0 * a));
-            visit((-2.0 * b - r) / (6.0 * a));
-        }
-    }
-    (lo, hi)
 }
 
 /// The constrained fixed-end cost of the y coordinate: the Hermite curve if inside, else the

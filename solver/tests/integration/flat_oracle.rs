@@ -29,6 +29,39 @@ pub(crate) fn hermite_value(
         + c * t
 }
 
+/// The range `(min, max)` of the 1-D cubic Hermite curve from (x0, v0) to (x1, v1) in time t, from the roots of its
+/// derivative.
+pub(crate) fn hermite_range(x0: f64, v0: f64, x1: f64, v1: f64, t: f64) -> (f64, f64) {
+    // p(s) = a s³ + b s² + c s + d on s ∈ [0, 1]
+    let (m0, m1) = (v0 * t, v1 * t);
+    let a = 2.0 * x0 + m0 - 2.0 * x1 + m1;
+    let b = -3.0 * x0 - 2.0 * m0 + 3.0 * x1 - m1;
+    let (c, d) = (m0, x0);
+    let p = |s: f64| ((a * s + b) * s + c) * s + d;
+    let (mut lo, mut hi) = (x0.min(x1), x0.max(x1));
+    let mut visit = |s: f64| {
+        if s > 0.0 && s < 1.0 {
+            let v = p(s);
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    };
+    // p'(s) = 3a s² + 2b s + c
+    if a.abs() < 1e-300 {
+        if b != 0.0 {
+            visit(-c / (2.0 * b));
+        }
+    } else {
+        let disc = 4.0 * b * b - 12.0 * a * c;
+        if disc >= 0.0 {
+            let r = disc.sqrt();
+            visit((-2.0 * b + r) / (6.0 * a));
+            visit((-2.0 * b - r) / (6.0 * a));
+        }
+    }
+    (lo, hi)
+}
+
 /// The two-basin problem of `landscape_two_basins.rs` (and `constrained_flat.rs`): a small
 /// circle off-centre to an ellipse (semi-axes 1 and 0.46), both of period 1.
 pub(crate) fn two_basin_gaits() -> (Gait<2>, Gait<2>) {

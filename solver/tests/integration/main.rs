@@ -19,6 +19,7 @@ mod flat_oracle;
 mod landscape_parallel;
 mod landscape_time_penalty;
 mod landscape_two_basins;
+mod limits_between_samples;
 mod ritz_fixed_ends;
 mod shoot_budget;
 mod shoot_chunked;

@@ -15,8 +15,8 @@ use crate::shoot::systems::GeodesicSystem;
 use crate::shoot::System;
 use crate::transition::attempts::Attempts;
 use crate::transition::finish::choose::choose;
-use crate::transition::finish::limits::{leaves_limits, limit_flags, LIMIT_SAMPLES};
-use crate::transition::finish::sample::{collect_samples, h_drift, row, wrap_phase};
+use crate::transition::finish::limits::{leaves_limits, limit_flags};
+use crate::transition::finish::sample::{collect_dense, collect_samples, h_drift, row, wrap_phase};
 use crate::transition::finish::verify::recomputed_norm;
 use crate::transition::landscape::Landscape;
 use crate::transition::options::{CostKind, TransitionOptions};
@@ -24,10 +24,16 @@ use crate::transition::report::{LocalOptimum, Status, Trajectory, Transition, Tr
 use crate::transition::setup::geodesic::GeodesicSetup;
 use crate::transition::status::{decide_status, enforced_violation, Checked, Recomputed};
 
-/// Samples `(τ, state)` of a shot and its end state (if it could be integrated).
-type Sampled<const N: usize> = (Vec<(f64, ode::State<f64, N>)>, Option<ode::State<f64, N>>);
+/// Samples `(τ, state)` of a shot, its shapes at the dense check points of every step
+/// (`sample::collect_dense`, which the joint-limit flag is decided on), and its end state (if
+/// it could be integrated).
+type Sampled<const N: usize> = (
+    Vec<(f64, ode::State<f64, N>)>,
+    Vec<[f64; N]>,
+    Option<ode::State<f64, N>>,
+);
 
-/// Sample the geodesic from `z` at `samples` points of τ.
+/// Sample the geodesic from `z` at `samples` points of τ (none when `samples` is 0).
 fn sampled<G: Geometry<N>, const N: usize>(
     sys: &GeodesicSystem<'_, G, N>,
     z: &[f64],
@@ -35,16 +41,17 @@ fn sampled<G: Geometry<N>, const N: usize>(
 ) -> Sampled<N> {
     let v0: [f64; N] = core::array::from_fn(|i| z[1 + i]);
     let taus: Vec<f64> = (0..samples)
-        .map(|i| i as f64 / (samples - 1) as f64)
+        .map(|i| i as f64 / (samples.max(2) - 1) as f64)
         .collect();
-    let mut states = Vec::new();
+    let (mut states, mut dense) = (Vec::new(), Vec::new());
     let end = sys
         .shoot(v0, |st: &Step<'_, ode::State<f64, N>>| {
             collect_samples(&taus, st, &mut states);
+            collect_dense(st, &mut dense);
         })
         .ok()
         .map(|(y, _)| y);
-    (states, end)
+    (states, dense.into_iter().map(|(_, y)| y[0]).collect(), end)
 }
 
 /// The geodesic solution of the attempts `att` as a [`Transition`], by the same choice of
@@ -79,10 +86,10 @@ pub(crate) fn finish_geodesic<G: Geometry<N>, const N: usize>(
         }
     };
     let mut choice = choose(&mut att, N + 1, opts, |f| {
-        let (states, _) = sampled(sys, &f.rep.z, LIMIT_SAMPLES);
+        let (_, shapes, _) = sampled(sys, &f.rep.z, 0);
         let residual = recomputed_norm(sys, &f.rep.z);
         let length = f.objective * lambda.sqrt();
-        let leaves = leaves_limits(geom, opts, states.iter().map(|(_, y)| y[0]));
+        let leaves = leaves_limits(geom, opts, shapes);
         // the one rule, on this optimum (a geodesic has no torque or acceleration)
         let c = Checked {
             failure: None,
@@ -111,7 +118,7 @@ pub(crate) fn finish_geodesic<G: Geometry<N>, const N: usize>(
     let (method, solver_failure) = (choice.method, choice.failure.clone());
     let z = choice.rep.z.clone();
     let tf = z[0];
-    let (states, end) = sampled(sys, &z, opts.samples);
+    let (states, shapes, end) = sampled(sys, &z, opts.samples);
     let (y1, length_scaled) = match end {
         Some(y) => (y, y[2][0]),
         None => ([[f64::NAN; N]; 3], f64::NAN),
@@ -152,7 +159,7 @@ pub(crate) fn finish_geodesic<G: Geometry<N>, const N: usize>(
     let boundary_error = max_abs(residual.iter().copied());
     let e0 = es.first().copied().unwrap_or(f64::NAN);
     let drift = h_drift(e0, &es);
-    let (joints, torque_x, acc_x) = limit_flags(geom, &traj, opts);
+    let (joints, torque_x, acc_x) = limit_flags(geom, shapes, &traj, opts);
     let check = Recomputed {
         residual: recomputed_norm(sys, &z),
         tol: opts.residual_tol,

@@ -20,17 +20,16 @@ pub(crate) fn joint_limits<G: Geometry<N>, const N: usize>(
     }
 }
 
-/// (joint limits left, torque limit exceeded, acceleration limit exceeded).
+/// (joint limits left, torque limit exceeded, acceleration limit exceeded): the joints on
+/// `shapes`, the torque and acceleration on `traj` — both the dense check points of the
+/// integration (`sample::collect_dense`), not the reported samples.
 pub(crate) fn limit_flags<G: Geometry<N>, const N: usize>(
     geom: &G,
+    shapes: impl IntoIterator<Item = [f64; N]>,
     traj: &Trajectory,
     opts: &TransitionOptions,
 ) -> (bool, bool, bool) {
-    let joints = joint_limits(geom, opts).is_some_and(|lim| {
-        traj.r
-            .iter()
-            .any(|r| r.iter().zip(&lim).any(|(x, b)| outside(*x, *b)))
-    });
+    let joints = leaves_limits(geom, opts, shapes);
     // a NaN sample is not known to be within a limit: it counts as exceeding it
     let maxabs = |rows: &Vec<Vec<f64>>| max_abs(rows.iter().flatten().copied());
     let torque = opts
@@ -51,9 +50,6 @@ fn above(x: f64, limit: f64) -> bool {
 fn outside(x: f64, [lo, hi]: [f64; 2]) -> bool {
     !(lo <= x && x <= hi)
 }
-
-/// Samples used to decide whether a local optimum leaves the joint limits.
-pub(crate) const LIMIT_SAMPLES: usize = 101;
 
 /// Whether sampled shapes leave the joint limits in force ([`joint_limits`]).
 pub(crate) fn leaves_limits<G: Geometry<N>, const N: usize>(
@@ -88,10 +84,12 @@ mod tests {
             ..Trajectory::default()
         };
         assert_eq!(
-            limit_flags(&FlatCartesian::<2>, &traj(0.5), &opts),
+            limit_flags(&FlatCartesian::<2>, [[0.5, 0.0]], &traj(0.5), &opts),
             (false, false, false)
         );
-        let (_, torque, acc) = limit_flags(&FlatCartesian::<2>, &traj(f64::NAN), &opts);
+        let (joints, torque, acc) =
+            limit_flags(&FlatCartesian::<2>, [[0.5, 0.0]], &traj(f64::NAN), &opts);
+        assert!(!joints, "FlatCartesian has no joint limits");
         assert!(
             torque && acc,
             "a NaN torque or acceleration is not within a limit"

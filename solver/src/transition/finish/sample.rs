@@ -1,5 +1,6 @@
 //! The sampling of a reported trajectory: samples collected from the integrator's steps, the
-//! target phase wrapped into one period, and the drift of the conserved quantity.
+//! dense check points on every step that the limit flags are decided on, the target phase
+//! wrapped into one period, and the drift of the conserved quantity.
 
 use crate::ode::{OdeVector, Step};
 
@@ -31,6 +32,34 @@ pub(crate) fn collect_samples<Y: OdeVector>(
         } else {
             break;
         }
+    }
+}
+
+/// Check points per integration step ([`collect_dense`]).
+pub(crate) const CHECK_POINTS_PER_STEP: usize = 4;
+
+/// Push the dense check points of this step: its start (on the first step only) and
+/// [`CHECK_POINTS_PER_STEP`] points evenly spaced up to its end, from the continuous extension.
+/// The limit flags are decided on these, not on the reported samples: a path that leaves a
+/// limit between two output samples (three samples in a sweep) must still be flagged, and the
+/// integrator's steps resolve the path by construction.
+pub(crate) fn collect_dense<Y: OdeVector>(st: &Step<'_, Y>, out: &mut Vec<(f64, Y)>) {
+    if out.is_empty() {
+        out.push((st.t0, *st.y0));
+    }
+    let h = st.h();
+    for i in 1..=CHECK_POINTS_PER_STEP {
+        let t = if i == CHECK_POINTS_PER_STEP {
+            st.t1
+        } else {
+            st.t0 + h * i as f64 / CHECK_POINTS_PER_STEP as f64
+        };
+        let y = if i == CHECK_POINTS_PER_STEP {
+            *st.y1
+        } else {
+            st.interpolate(t)
+        };
+        out.push((t, y));
     }
 }
 

@@ -14,9 +14,9 @@ use crate::shoot::EvalError;
 use crate::shoot::System;
 use crate::transition::attempts::Attempts;
 use crate::transition::finish::choose::choose;
-use crate::transition::finish::limits::{leaves_limits, limit_flags, LIMIT_SAMPLES};
+use crate::transition::finish::limits::limit_flags;
 use crate::transition::finish::rule::{judged, Rule};
-use crate::transition::finish::sample::{collect_samples, h_drift, row, wrap_phase};
+use crate::transition::finish::sample::{collect_dense, collect_samples, h_drift, row, wrap_phase};
 use crate::transition::finish::verify::verifying;
 use crate::transition::landscape::Landscape;
 use crate::transition::report::{LocalOptimum, Status, Trajectory, Transition, TransitionError};
@@ -77,23 +77,32 @@ fn boundary_of<const N: usize>(end: &Result<SplineEnd<N>, EvalError>) -> (Vec<f6
     (b, err)
 }
 
-/// Shoot `z` at the full tolerances and sample it at `samples` points.
+/// A shot's states: at the output fractions, and at the dense check points of every step
+/// (`sample::collect_dense`) that the limit flags are decided on.
+type Shot<const N: usize> = (
+    Vec<(f64, cubic::State<f64, N>)>,
+    Vec<(f64, cubic::State<f64, N>)>,
+);
+
+/// Shoot `z` at the full tolerances and sample it at `samples` points (none when `samples`
+/// is 0) and at the dense check points.
 fn sampled<G: Geometry<N>, const N: usize>(
     sys: &SplineSystem<'_, G, N>,
     z: &[f64],
     samples: usize,
-) -> Vec<(f64, cubic::State<f64, N>)> {
+) -> Shot<N> {
     let (_, t_dur, p0, q0) = SplineSystem::<G, N>::split(z);
-    let mut states = Vec::new();
+    let (mut states, mut dense) = (Vec::new(), Vec::new());
     let taus: Vec<f64> = (0..samples)
-        .map(|i| i as f64 / (samples - 1) as f64)
+        .map(|i| i as f64 / (samples.max(2) - 1) as f64)
         .collect();
     if t_dur > 0.0 && t_dur.is_finite() {
         let _ = sys.shoot(t_dur, p0, q0, |st: &Step<'_, cubic::State<f64, N>>| {
             collect_samples(&taus, st, &mut states);
+            collect_dense(st, &mut dense);
         });
     }
-    states
+    (states, dense)
 }
 
 /// The spline solution of the attempts `att` as a [`Transition`]: every distinct optimum and
@@ -126,11 +135,12 @@ pub(crate) fn finish_spline<G: Geometry<N>, const N: usize>(
         };
         verified.push((sys, norm.clone()));
         let (_, t_dur, _, _) = SplineSystem::<Scaled<'_, G>, N>::split(&f.rep.z);
-        let states = sampled(sys, &f.rep.z, LIMIT_SAMPLES);
+        let (_, dense) = sampled(sys, &f.rep.z, 0);
         let end = sys.end_report(&f.rep.z);
         let (_, boundary_error) = boundary_of(&end);
-        let (traj, _) = describe(sg, setup, lambda, t_dur, &states);
-        let (joints, torque_x, acc_x) = limit_flags(geom, &traj, opts);
+        let (traj, _) = describe(sg, setup, lambda, t_dur, &dense);
+        let (joints, torque_x, acc_x) =
+            limit_flags(geom, dense.iter().map(|(_, y)| y[0]), &traj, opts);
         let (failure, residual, tol) = judged(rule, norm, boundary_error, opts);
         let c = Checked {
             failure,
@@ -149,7 +159,7 @@ pub(crate) fn finish_spline<G: Geometry<N>, const N: usize>(
             cost: end.as_ref().map_or(f64::NAN, |e| e.cost * scale),
             t_f: wrap_phase(f.rep.z[0], to.period),
             duration: t_dur,
-            leaves_joint_limits: leaves_limits(geom, opts, states.iter().map(|(_, y)| y[0])),
+            leaves_joint_limits: joints,
             converged,
             residual_norm: residual.unwrap_or(f64::NAN),
             chosen: false,
@@ -166,8 +176,9 @@ pub(crate) fn finish_spline<G: Geometry<N>, const N: usize>(
         (Rule::Paper { .. }, _) => (&systems[0], Ok(f64::NAN)),
     };
     let end = sys.end_report(&z);
-    let states = sampled(sys, &z, opts.samples);
+    let (states, dense) = sampled(sys, &z, opts.samples);
     let (traj, hs) = describe(sg, setup, lambda, t_dur, &states);
+    let (checked, _) = describe(sg, setup, lambda, t_dur, &dense);
     let h0 = end.as_ref().map_or(f64::NAN, |e| e.h0);
     let (boundary, boundary_error) = boundary_of(&end);
     let (transv, cost) = match &end {
@@ -177,7 +188,8 @@ pub(crate) fn finish_spline<G: Geometry<N>, const N: usize>(
         ),
         Err(_) => ([f64::NAN; 2], f64::NAN),
     };
-    let (joints, torque_x, acc_x) = limit_flags(geom, &traj, opts);
+    let (joints, torque_x, acc_x) =
+        limit_flags(geom, dense.iter().map(|(_, y)| y[0]), &checked, opts);
     let maxabs = |rows: &Vec<Vec<f64>>| max_abs(rows.iter().flatten().copied());
     let drift = h_drift(h0, &hs);
     let (rule_failure, residual, tol) = judged(rule, residual, boundary_error, opts);
@@ -220,8 +232,8 @@ pub(crate) fn finish_spline<G: Geometry<N>, const N: usize>(
         leaves_joint_limits: joints,
         exceeds_torque_limit: torque_x,
         exceeds_acceleration_limit: acc_x,
-        max_torque: maxabs(&traj.torque),
-        max_acceleration: maxabs(&traj.acceleration),
+        max_torque: maxabs(&checked.torque),
+        max_acceleration: maxabs(&checked.acceleration),
         local_optima: choice.optima,
         landscape,
         unknowns: z,
