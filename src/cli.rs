@@ -120,21 +120,33 @@ pub struct TransitionArgs {
     /// How the free boundary data are searched.
     #[arg(long, value_enum, default_value_t = SearchArg::Ritz)]
     pub search: SearchArg,
-    /// Report the best local optimum that stays inside the spec's joint limits.
+    /// Report the best local optimum that stays inside the joint limits (the default for the
+    /// path cost; the spline costs solve the constrained problem instead).
     #[arg(long)]
     pub within_limits: bool,
-    /// Also solve the constrained problem: the best transition whose joint angles stay inside
-    /// the limits at all times (spline costs; touch points on the limits, reported with their
-    /// times and multipliers under `constrained`).
-    #[arg(long)]
-    pub constrained: bool,
-    /// Joint limits `LO,HI` (rad) for every joint, instead of the spec's.
-    #[arg(long, value_parser = parse_limits, allow_hyphen_values = true, value_name = "LO,HI")]
-    pub joint_limits: Option<[f64; 2]>,
+    #[command(flatten)]
+    pub limits: LimitArgs,
     /// Print JSON (status, t_f, T, cost, residuals, local optima, landscape, samples of t, r,
     /// ṙ, effort, body pose).
     #[arg(long)]
     pub json: bool,
+}
+
+/// The joint limits in force and whether they are respected (`transition`, `demo`).
+///
+/// A spec's joint limits are physical, so by default they are respected: the spline costs
+/// solve the constrained problem (the best transition whose joint angles stay inside the
+/// limits at all times; touch points on the limits, reported with their times and multipliers
+/// under `constrained`), the path cost reports the best local optimum that stays inside.
+#[derive(Clone, Copy, Debug, Default, Args)]
+pub struct LimitArgs {
+    /// Joint limits `LO,HI` (rad) for every joint, instead of the spec's.
+    #[arg(long, value_parser = parse_limits, allow_hyphen_values = true, value_name = "LO,HI")]
+    pub joint_limits: Option<[f64; 2]>,
+    /// Ignore the joint limits: the unconstrained optimum, as the paper solves it, flagged
+    /// (`leaves_joint_limits`, ✕ in the figures) where it leaves them.
+    #[arg(long, conflicts_with = "joint_limits")]
+    pub ignore_limits: bool,
 }
 
 /// How the solver searches the free boundary data.
@@ -219,6 +231,8 @@ pub struct DemoArgs {
     /// instead of solving.
     #[arg(long)]
     pub replot: bool,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 impl DemoArgs {

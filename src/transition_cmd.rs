@@ -1,6 +1,6 @@
 //! `gaitspline transition …`: one optimal gait transition, printed as text or JSON.
 
-use crate::cli::{CostKind, FormulationArg, SearchArg, TransitionArgs};
+use crate::cli::{CostKind, FormulationArg, LimitArgs, SearchArg, TransitionArgs};
 use crate::error::CliError;
 use crate::json::{write_json, JsonOut};
 use crate::systems::{visit_selected, Bundled, SystemMeta, SystemVisitor};
@@ -38,6 +38,62 @@ pub fn solver_search(s: SearchArg) -> Search {
         SearchArg::Landscape => Search::Landscape(LandscapeOptions::default()),
         SearchArg::Multistart => Search::Multistart,
     }
+}
+
+/// How the joint limits entered a solve: the JSON's `limits`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LimitMode {
+    /// No joint limits are in force (the system has none and none were given).
+    None,
+    /// `--ignore-limits`: the unconstrained optimum, flagged where it leaves the limits.
+    Ignored,
+    /// The path cost: the best local optimum that stays inside the limits is the answer.
+    Selected,
+    /// The spline costs: the constrained problem was solved; `constrained` is the answer.
+    Constrained,
+}
+
+impl LimitMode {
+    /// The JSON's word for it.
+    pub fn word(self) -> &'static str {
+        match self {
+            LimitMode::None => "none",
+            LimitMode::Ignored => "ignored",
+            LimitMode::Selected => "selected",
+            LimitMode::Constrained => "constrained",
+        }
+    }
+}
+
+/// The options for the joint limits of `limits` on a system of `N` joints whose own limits are
+/// `own`: the limits in force (the override, else the system's) and how they are respected.
+pub fn limit_options<const N: usize>(
+    limits: &LimitArgs,
+    cost: CostKind,
+    own: Option<[[f64; 2]; N]>,
+    mut opts: TransitionOptions,
+) -> (TransitionOptions, LimitMode, Option<Vec<[f64; 2]>>) {
+    let in_force = match limits.joint_limits {
+        Some(l) => Some(vec![l; N]),
+        None => own.map(|o| o.to_vec()),
+    };
+    if let Some(l) = &limits.joint_limits {
+        opts = opts.with_joint_limits(vec![*l; N]);
+    }
+    let mode = match (&in_force, limits.ignore_limits, cost) {
+        (None, _, _) => LimitMode::None,
+        (Some(_), true, _) => LimitMode::Ignored,
+        (Some(_), false, CostKind::Path) => {
+            opts = opts.with_within_limits(true);
+            LimitMode::Selected
+        }
+        (Some(_), false, _) => {
+            opts = opts.with_constrained(true);
+            LimitMode::Constrained
+        }
+    };
+    (opts, mode, in_force)
 }
 
 /// The version of the JSON formats, kept at this path for code written before it moved to
@@ -101,6 +157,12 @@ pub struct TransitionReport {
     pub transversality: [f64; 2],
     /// Leaves the joint limits.
     pub leaves_joint_limits: bool,
+    /// How the joint limits were respected: `none`, `ignored`, `selected` (path cost: the
+    /// best local optimum inside them is the answer) or `constrained` (spline costs: the
+    /// `constrained` object is the answer).
+    pub limits: LimitMode,
+    /// The joint limits in force, one `[lo, hi]` per joint (null when there are none).
+    pub joint_limits: Option<Vec<[f64; 2]>>,
     /// Newton / LM iterations.
     pub iterations: usize,
     /// RHS evaluations.
@@ -111,14 +173,16 @@ pub struct TransitionReport {
     pub local_optima: Vec<LocalOptimum>,
     /// The value landscape of the global phase.
     pub landscape: Option<Landscape>,
-    /// The best transition inside the joint limits (`--constrained`; null otherwise, for the
-    /// path cost, or when the system has no joint limits).
+    /// The best transition inside the joint limits, the answer when `limits` is
+    /// `constrained` (null for the path cost, with `--ignore-limits`, or when no limits are in
+    /// force).
     pub constrained: Option<ConstrainedReport>,
     /// Samples along the transition.
     pub samples: Samples,
 }
 
-/// The constrained optimum of one transition (`--constrained`), see docs/formats.md.
+/// The constrained optimum of one transition (the answer when the limits are respected), see
+/// docs/formats.md.
 #[derive(Clone, Debug, Serialize)]
 pub struct ConstrainedReport {
     /// `converged` / `not_converged`, by the rule of [`ConstrainedOptimum::status`].
@@ -386,11 +450,9 @@ impl SystemVisitor for Solve<'_> {
         }
         opts = opts
             .with_search(solver_search(a.search))
-            .with_within_limits(a.within_limits)
-            .with_constrained(a.constrained);
-        if let Some(l) = &a.joint_limits {
-            opts = opts.with_joint_limits(vec![*l; N]);
-        }
+            .with_within_limits(a.within_limits);
+        let (opts, limits, joint_limits) =
+            limit_options::<N>(&a.limits, a.cost, geom.info().joint_limits, opts);
         let t0 = a.start_phase * from.period;
         let tr = solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts)
             .map_err(cli_error)?;
@@ -418,6 +480,8 @@ impl SystemVisitor for Solve<'_> {
             integration_rtol: tr.integration_rtol,
             transversality: tr.transversality,
             leaves_joint_limits: tr.leaves_joint_limits,
+            limits,
+            joint_limits,
             iterations: tr.iterations,
             rhs_evals: tr.rhs_evals,
             method: tr.method,
@@ -501,11 +565,17 @@ pub fn run<B: Bundled>(args: &TransitionArgs) -> Result<(), CliError> {
             );
         }
         println!(
-            "  joint limits: {}",
+            "  joint limits: {} ({})",
             if rep.leaves_joint_limits {
-                "LEFT"
+                "LEFT ✕"
             } else {
-                "respected"
+                "inside"
+            },
+            match rep.limits {
+                LimitMode::None => "none in force",
+                LimitMode::Ignored => "ignored",
+                LimitMode::Selected => "the best optimum inside them is chosen",
+                LimitMode::Constrained => "respected: the answer is the constrained optimum below",
             }
         );
         println!(
@@ -564,6 +634,18 @@ pub fn run<B: Bundled>(args: &TransitionArgs) -> Result<(), CliError> {
         return Err(CliError::NotConverged {
             reason: rep.reason.unwrap_or_else(|| "unknown".into()),
         });
+    }
+    // with the limits respected the answer is the constrained optimum: it must converge too
+    if rep.limits == LimitMode::Constrained {
+        let c = rep.constrained.as_ref();
+        if c.is_none_or(|c| c.status != "converged") {
+            return Err(CliError::NotConverged {
+                reason: c
+                    .and_then(|c| c.reason.clone())
+                    .map(|r| format!("the constrained optimum: {r}"))
+                    .unwrap_or_else(|| "no constrained optimum".into()),
+            });
+        }
     }
     Ok(())
 }

@@ -1,4 +1,4 @@
-//! Constrained transitions (`transition --constrained`): the best transition whose joint
+//! Constrained transitions (`transition`, which respects the joint limits by default): the best transition whose joint
 //! angles stay inside the limits at all times, against the joint-limited reference cases of
 //! `tests/data/constrained/three_link.json`, computed independently of gaitspline by direct
 //! collocation with the limits as bounds at every node (`tools/reference/constrained.py`).
@@ -74,7 +74,6 @@ fn check(case: &Value) -> Result<(), String> {
         &format!("{:?}", num(case, "t0")),
         "--time-penalty",
         &format!("{:?}", num(case, "time_penalty")),
-        "--constrained",
         &format!("--joint-limits={:?},{:?}", -limit, limit),
         "--samples",
         "10001",
@@ -196,7 +195,6 @@ fn inactive_limits_return_the_unconstrained_optimum() {
                     cost,
                     "--start-phase",
                     &format!("{:?}", k as f64 / 12.0),
-                    "--constrained",
                     "--samples",
                     "3",
                     "--json",
@@ -205,6 +203,10 @@ fn inactive_limits_return_the_unconstrained_optimum() {
                 let c = &got["constrained"];
                 let what = format!("{cost} t0 = {k}/12 (exit {code:?}: {stderr})");
                 assert_eq!(got["status"], "converged", "{what}");
+                assert_eq!(
+                    got["limits"], "constrained",
+                    "{what}: the default respects them"
+                );
                 assert_eq!(got["leaves_joint_limits"], false, "{what}");
                 assert_eq!(c["status"], "converged", "{what}: {}", c["reason"]);
                 let v = num(&got, "cost_value") + num(&got, "time_penalty") * num(&got, "duration");
@@ -229,11 +231,118 @@ fn malformed_joint_limits_are_rejected() {
             "three_link_perfect",
             "--cost",
             "acceleration",
-            "--constrained",
             &format!("--joint-limits={bad}"),
         ]);
         let (_, stderr, code) = run(&args);
         assert_eq!(code, Some(2), "{bad}: {stderr}");
         assert!(stderr.contains("joint-limits"), "{bad}: {stderr}");
     }
+}
+
+/// `--ignore-limits` gives the paper's answer: the unconstrained optimum, flagged where it
+/// leaves the limits, with no constrained object; it cannot be combined with `--joint-limits`.
+/// Without it the same start (where ±2.3 rad binds) answers inside the limits, and the path
+/// cost chooses the best optimum inside them.
+#[test]
+fn ignore_limits_gives_the_unconstrained_answer() {
+    let base = [
+        "transition",
+        "--system",
+        "three_link_perfect",
+        "--cost",
+        "acceleration",
+        "--start-phase",
+        "0.5",
+        "--samples",
+        "3",
+        "--json",
+    ];
+    let with = |extra: &[&str]| {
+        let mut a = args(&base);
+        a.extend(args(extra));
+        run(&a)
+    };
+    // the spec's ±2.5 rad: ignored, still flagged by them
+    let (free, stderr, code) = with(&["--ignore-limits"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(free["limits"], "ignored");
+    assert!(free["constrained"].is_null());
+    assert_eq!(free["joint_limits"][0], serde_json::json!([-2.5, 2.5]));
+    // ±2.3 rad binds here: respected by default, the answer costs more and stays inside
+    let (tight, stderr, code) = with(&["--joint-limits=-2.3,2.3"]);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(tight["limits"], "constrained");
+    assert_eq!(
+        tight["leaves_joint_limits"], true,
+        "the unconstrained optimum leaves ±2.3"
+    );
+    let c = &tight["constrained"];
+    assert_eq!(c["status"], "converged", "{}", c["reason"]);
+    let v_free = num(&free, "cost_value") + num(&free, "time_penalty") * num(&free, "duration");
+    assert!(num(c, "value") > v_free, "{} vs {v_free}", num(c, "value"));
+    assert!(!c["touches"].as_array().unwrap().is_empty());
+    let (_, stderr, code) = with(&["--ignore-limits", "--joint-limits=-2.3,2.3"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    // the path cost: the best optimum inside the limits
+    let mut a = args(&base);
+    a[4] = "path".into();
+    a[2] = "three_link_viscous".into();
+    let (path, stderr, code) = run(&a);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(path["limits"], "selected");
+    assert!(path["constrained"].is_null());
+}
+
+/// `demo --joint-limits` answers inside the limits where they bind: the record is the
+/// constrained optimum's (touch points counted and listed, samples inside the limits), the
+/// figures are drawn with them; `--ignore-limits` gives the paper's answer, marked as leaving.
+#[test]
+fn the_demo_respects_tightened_limits() {
+    let dir = std::env::temp_dir().join(format!("gaitspline-demo-limits-{}", std::process::id()));
+    let demo = |extra: &str, out: &Path| {
+        let o = Command::new(env!("CARGO_BIN_EXE_gaitspline"))
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .args(["demo", "--points", "2", "--jobs", "2", extra, "--out"])
+            .arg(out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let summary: Value =
+            serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        summary["transitions"].as_array().unwrap().clone()
+    };
+    let tight = demo("--joint-limits=-2.3,2.3", &dir.join("tight"));
+    let free = demo("--ignore-limits", &dir.join("free"));
+    let pick = |v: &[Value]| {
+        v.iter()
+            .find(|r| r["cost_kind"] == "acceleration" && r["point"] == 1)
+            .unwrap()
+            .clone()
+    };
+    let (t, f) = (pick(&tight), pick(&free));
+    assert_eq!(t["limits"], "constrained");
+    assert_eq!(t["status"], "converged", "{}", t["reason"]);
+    assert_eq!(t["leaves_joint_limits"], false);
+    assert!(t["touches"].as_u64().unwrap() >= 1, "{t}");
+    assert_eq!(f["limits"], "ignored");
+    // the spec's ±2.5 rad are not left, so the ignored run's flag is about them: inside
+    assert_eq!(f["leaves_joint_limits"], false);
+    let value = |r: &Value| num(r, "cost") + num(r, "time_penalty") * num(r, "duration");
+    assert!(value(&t) > value(&f), "the constrained answer costs more");
+    assert!((num(&t, "unconstrained_value") - value(&f)).abs() < 1e-9 * value(&f));
+    let file: Value = serde_json::from_slice(
+        &std::fs::read(dir.join("tight/transitions/three_link_perfect_acceleration_01.json"))
+            .unwrap(),
+    )
+    .unwrap();
+    assert_eq!(file["joint_limits"][0], serde_json::json!([-2.3, 2.3]));
+    assert_eq!(file["touch_points"][0]["bound"], "upper");
+    for r in file["transition"]["r"].as_array().unwrap() {
+        for a in r.as_array().unwrap() {
+            let a = a.as_f64().unwrap();
+            assert!(a.abs() <= 2.3 + SAMPLE_SLACK, "sample {a} outside ±2.3");
+        }
+    }
+    assert!(dir.join("tight/fig3_transitions.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
 }

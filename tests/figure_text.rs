@@ -203,6 +203,7 @@ fn the_overview_title_is_rasterized() {
         cost: t.iter().map(|t| 0.3 * t).collect(),
         t,
         transition_window: Some((1.0, 2.0)),
+        touches: Vec::new(),
     };
     let panel = |title: &str| ProblemPanel {
         title: title.into(),

@@ -300,7 +300,6 @@ fn transition_json_matches_its_schema() {
             "acceleration",
             "--start-phase",
             "0.5",
-            "--constrained",
             "--joint-limits=-2.3,2.3",
             "--samples",
             "5",
@@ -661,7 +660,7 @@ fn demo_outputs_match_their_schemas_and_the_documented_columns() {
 
     // summary.csv: the documented columns, one row per record, agreeing with summary.json.
     let columns = documented_csv_columns();
-    assert_eq!(columns.len(), 22, "{columns:?}");
+    assert_eq!(columns.len(), 25, "{columns:?}");
     let csv = std::fs::read_to_string(dir.join("summary.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(

@@ -292,10 +292,8 @@ impl SystemVisitor for ViewVisitor<'_> {
                 }
             }
         }
-        let limit_slice = meta
-            .joint_limits
-            .as_ref()
-            .map(|l| p.limit_slice(l, window))
+        let limit_slice = limits_in_force(meta, &self.files)
+            .map(|l| p.limit_slice(&l, window))
             .unwrap_or_default();
         Ok(ShapeView {
             projection: Some(p),
@@ -391,10 +389,7 @@ pub fn panels(outcomes: &[SystemOutcome]) -> Vec<ProblemPanel> {
             }
             c
         };
-        let limits = o
-            .meta
-            .joint_limits
-            .as_ref()
+        let limits = limits_in_force(&o.meta, &o.files)
             .and_then(|l| l.first().copied())
             .map(|[lo, hi]| (lo, hi));
         let view = &o.view;
@@ -436,6 +431,11 @@ pub fn panels(outcomes: &[SystemOutcome]) -> Vec<ProblemPanel> {
                         theta: s.pose.iter().map(|p| p[2]).collect(),
                         cost: s.cost.clone(),
                         transition_window: f.transition_window.map(|[a, b]| (a, b)),
+                        touches: if converged {
+                            touch_shapes(f).iter().map(flat).collect()
+                        } else {
+                            Vec::new()
+                        },
                     }
                 })
                 .collect();
@@ -463,6 +463,42 @@ pub fn panels(outcomes: &[SystemOutcome]) -> Vec<ProblemPanel> {
         }
     }
     out
+}
+
+/// The joint limits the transitions were solved with (`--joint-limits`, recorded in their
+/// files), else the system's own.
+fn limits_in_force(meta: &SystemMeta, files: &[TransitionFile]) -> Option<Vec<[f64; 2]>> {
+    files
+        .iter()
+        .find_map(|f| f.joint_limits.clone())
+        .or_else(|| meta.joint_limits.clone())
+}
+
+/// The shapes at a transition's touch points, interpolated linearly between its samples.
+fn touch_shapes(f: &TransitionFile) -> Vec<Vec<f64>> {
+    let (t, r) = (&f.transition.t, &f.transition.r);
+    if t.len() < 2 || r.len() != t.len() {
+        return Vec::new();
+    }
+    f.touch_points
+        .iter()
+        .filter_map(|tp| {
+            let k = t.partition_point(|&s| s < tp.time).clamp(1, t.len() - 1);
+            let (t0, t1) = (t[k - 1], t[k]);
+            let w = if t1 > t0 {
+                ((tp.time - t0) / (t1 - t0)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            tp.time.is_finite().then(|| {
+                r[k - 1]
+                    .iter()
+                    .zip(&r[k])
+                    .map(|(a, b)| a + w * (b - a))
+                    .collect()
+            })
+        })
+        .collect()
 }
 
 /// The scenario whose joint angles a panel draws: the one closest to start phase 0.25 that
@@ -603,6 +639,7 @@ pub fn run_demo<B: Bundled>(args: &DemoArgs) -> Result<Summary, CliError> {
         gait_samples: 100,
         tf_starts: args.tf_starts,
         parallel_grid: jobs == 1,
+        limits: args.limits,
     };
     let preloaded = if args.replot {
         Some(load_transitions(&out_dir)?)

@@ -160,7 +160,7 @@ pub fn summary_csv(records: &[Record]) -> String {
     let mut s = String::from(
         "swimmer,cost_kind,point,start_phase,status,reason,t_f,duration,cost,time_penalty,\
          boundary_error,residuals,transversality_T,transversality_tf,leaves_joint_limits,\
-         net_x,net_y,net_theta,iterations,rhs_evals,method,wall_seconds\n",
+         limits,touches,unconstrained_value,net_x,net_y,net_theta,iterations,rhs_evals,method,wall_seconds\n",
     );
     for r in records {
         let residuals = r
@@ -185,6 +185,9 @@ pub fn summary_csv(records: &[Record]) -> String {
             csv_num(r.transversality[0]),
             csv_num(r.transversality[1]),
             r.leaves_joint_limits.to_string(),
+            r.limits.word().to_string(),
+            r.touches.to_string(),
+            csv_num(r.unconstrained_value),
             csv_num(r.net_x),
             csv_num(r.net_y),
             csv_num(r.net_theta),
@@ -246,6 +249,9 @@ mod tests {
             boundary_error: 2e-12,
             transversality: [0.0, 1e-13],
             leaves_joint_limits: false,
+            limits: crate::transition_cmd::LimitMode::Ignored,
+            touches: 0,
+            unconstrained_value: cost,
             net_x: 0.1,
             net_y: f64::NAN,
             net_theta: 0.2,

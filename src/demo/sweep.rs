@@ -3,14 +3,15 @@
 //! from phase 0, on to the start point, the transition, then one cycle of the target gait from
 //! the target phase), played back by the solver's [`gaitspline_solver::scenario`].
 
-use crate::cli::{CostKind, FormulationArg};
+use crate::cli::{CostKind, FormulationArg, LimitArgs};
 use crate::demo::figures::Segment;
 use crate::demo::landscape_fig::{LandscapePicture, OptimumMark};
 use crate::systems::SystemMeta;
-use crate::transition_cmd::{solver_cost, solver_formulation, status_of};
-use gaitspline_solver::scenario::{play, play_lead, Playback};
+use crate::transition_cmd::{limit_options, solver_cost, solver_formulation, status_of, LimitMode};
+use gaitspline_solver::scenario::{play, play_constrained, play_lead, Playback};
 use gaitspline_solver::transition::{
-    solve_transition_lanes, Formulation, RitzOptions, Search, TransitionOptions,
+    solve_transition_lanes, Formulation, RitzOptions, Search, Status, Transition,
+    TransitionOptions, BOUND_SLACK,
 };
 use gaitspline_solver::{Gait, Geometry};
 use rayon::prelude::*;
@@ -28,6 +29,14 @@ pub struct Job {
     pub start_phase: f64,
     /// The cost.
     pub cost: CostKind,
+}
+
+fn ignored() -> LimitMode {
+    LimitMode::Ignored
+}
+
+fn nan() -> f64 {
+    f64::NAN
 }
 
 /// JSON writes non-finite numbers as `null`; read them back as NaN.
@@ -110,8 +119,21 @@ pub struct Record {
     /// Transversality residuals.
     #[serde(deserialize_with = "de_arr")]
     pub transversality: [f64; 2],
-    /// The transition leaves the spec's joint limits.
+    /// The transition leaves the joint limits in force.
     pub leaves_joint_limits: bool,
+    /// How the joint limits were respected (as `transition --json`'s `limits`; files written
+    /// before it was recorded solved the unconstrained problem: `ignored`). With
+    /// `constrained`, this record is the constrained optimum's: its status, t_f, T, cost, and
+    /// as `boundary_error` the touch system's whole residual (`residuals` is then empty and
+    /// `transversality` null: they are rows of that residual).
+    #[serde(default = "ignored")]
+    pub limits: LimitMode,
+    /// Touch points of the constrained optimum on the limits (0 otherwise).
+    #[serde(default)]
+    pub touches: usize,
+    /// J + cT of the best unconstrained optimum (the paper's answer), for comparison.
+    #[serde(default = "nan", deserialize_with = "de_f64")]
+    pub unconstrained_value: f64,
     /// Net displacement of the whole scenario: x (body lengths), y, θ (rad).
     #[serde(deserialize_with = "de_f64")]
     pub net_x: f64,
@@ -213,6 +235,30 @@ pub struct TransitionFile {
     /// The value landscape of the global phase (figure data).
     #[serde(default)]
     pub landscape: Option<LandscapePicture>,
+    /// The joint limits in force, one `[lo, hi]` per joint (None when there are none).
+    #[serde(default)]
+    pub joint_limits: Option<Vec<[f64; 2]>>,
+    /// Where the reported (constrained) transition touches the limits.
+    #[serde(default)]
+    pub touch_points: Vec<TouchMark>,
+}
+
+/// A touch point of a constrained transition on a joint limit (figure data).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TouchMark {
+    /// The joint, from 0.
+    pub joint: usize,
+    /// `upper` or `lower`.
+    pub bound: String,
+    /// The limit (rad).
+    #[serde(deserialize_with = "de_f64")]
+    pub limit: f64,
+    /// Time since the transition's start.
+    #[serde(deserialize_with = "de_f64")]
+    pub time: f64,
+    /// The multiplier ν ≥ 0.
+    #[serde(deserialize_with = "de_f64")]
+    pub multiplier: f64,
 }
 
 /// Solve-level settings shared by all jobs.
@@ -230,6 +276,8 @@ pub struct SweepSettings {
     /// ([`RitzOptions::parallel`]; the same answers either way). Off when
     /// the demo already solves several transitions at once.
     pub parallel_grid: bool,
+    /// The joint limits in force and whether they are respected.
+    pub limits: LimitArgs,
 }
 
 /// The demo's file image of a playback (the shape velocity is in the transition's own
@@ -276,6 +324,8 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
             ..RitzOptions::default()
         }));
     }
+    let (opts, limits, joint_limits) =
+        limit_options::<N>(&settings.limits, job.cost, geom.info().joint_limits, opts);
     let t0 = job.start_phase * from.period;
     let solved = solve_transition_lanes::<G, N, MG, MS>(geom, from, t0, to, &opts);
     let wall_seconds = clock.elapsed().as_secs_f64();
@@ -294,6 +344,9 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
         boundary_error: f64::NAN,
         transversality: [f64::NAN; 2],
         leaves_joint_limits: false,
+        limits,
+        touches: 0,
+        unconstrained_value: f64::NAN,
         net_x: f64::NAN,
         net_y: f64::NAN,
         net_theta: f64::NAN,
@@ -303,6 +356,7 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
         method: None,
         wall_seconds,
     };
+    let mut touch_points = Vec::new();
     let (tr, transition) = match solved {
         Ok(tr) => {
             let (status, reason) = status_of(&tr);
@@ -316,15 +370,47 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
             record.boundary_error = tr.boundary_error;
             record.transversality = tr.transversality;
             record.leaves_joint_limits = tr.leaves_joint_limits;
+            record.unconstrained_value = tr.objective;
             record.iterations = tr.iterations;
             record.rhs_evals = tr.rhs_evals;
             record.method = tr.method;
+            let mut traj = &tr.trajectory;
+            // with the limits respected the constrained optimum is the answer (when the
+            // unconstrained search found something to start it from)
+            if let (LimitMode::Constrained, Some(c)) = (limits, &tr.constrained) {
+                (record.status, record.reason) = match &c.status {
+                    Status::Converged => ("converged".into(), String::new()),
+                    Status::NotConverged { reason } => {
+                        ("not_converged".into(), format!("constrained: {reason}"))
+                    }
+                };
+                record.t_f = c.t_f;
+                record.duration = c.duration;
+                record.cost = c.cost;
+                record.residuals = Vec::new();
+                record.boundary_error = c.residual_norm;
+                record.transversality = [f64::NAN; 2];
+                record.leaves_joint_limits = !(c.max_limit_excess <= BOUND_SLACK);
+                record.touches = c.touches.len();
+                touch_points = c
+                    .touches
+                    .iter()
+                    .map(|t| TouchMark {
+                        joint: t.joint,
+                        bound: t.bound.to_string(),
+                        limit: t.limit,
+                        time: t.time,
+                        multiplier: t.multiplier,
+                    })
+                    .collect();
+                traj = &c.trajectory;
+            }
             let samples = TransitionSamples {
-                t: tr.trajectory.t.clone(),
-                r: tr.trajectory.r.clone(),
-                rdot: tr.trajectory.rdot.clone(),
-                torque: tr.trajectory.torque.clone(),
-                cost_rate: tr.trajectory.cost_rate.clone(),
+                t: traj.t.clone(),
+                r: traj.r.clone(),
+                rdot: traj.rdot.clone(),
+                torque: traj.torque.clone(),
+                cost_rate: traj.cost_rate.clone(),
             };
             (Some(tr), samples)
         }
@@ -335,7 +421,12 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
     };
     // The Fig. 3 protocol, played by the solver: a converged transition between its gaits, else
     // the current gait up to the start point only.
+    let answer_is_constrained =
+        |tr: &Transition| limits == LimitMode::Constrained && tr.constrained.is_some();
     let played = match tr.as_ref().filter(|_| record.status == "converged") {
+        Some(tr) if answer_is_constrained(tr) => {
+            play_constrained(geom, from, to, tr, settings.gait_samples)
+        }
         Some(tr) => play(geom, from, to, tr, settings.gait_samples),
         None => play_lead(geom, from, t0, solver_cost(job.cost), settings.gait_samples),
     };
@@ -386,6 +477,8 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
         scenario: series,
         local_optima,
         landscape,
+        joint_limits,
+        touch_points,
     }
 }
 

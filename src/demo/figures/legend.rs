@@ -7,11 +7,12 @@ pub(super) fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     y: i32,
     projected: bool,
+    touches: bool,
 ) -> DrawResult<()> {
     let font: TextStyle<'_> = (FONT, 17).into_font().into();
     let (w, _) = area.dim_in_pixel();
     type Glyph<'a, DB> = Box<dyn Fn(&DrawingArea<DB, Shift>, i32, i32) -> DrawResult<()> + 'a>;
-    let items: Vec<(Glyph<'_, DB>, &str)> = vec![
+    let mut items: Vec<(Glyph<'_, DB>, &str)> = vec![
         (
             Box::new(|a, x, y| {
                 let pts: Vec<(i32, i32)> = (0..24)
@@ -99,6 +100,21 @@ pub(super) fn draw_legend<DB: DrawingBackend>(
             "transition end",
         ),
     ];
+    if touches {
+        items.push((
+            Box::new(|a, x, y| {
+                a.draw(&Circle::new(
+                    (x + 12, y),
+                    6,
+                    ShapeStyle::from(&TOUCH).filled(),
+                ))
+                .map_err(e2s)?;
+                a.draw(&Circle::new((x + 12, y), 6, BLACK.stroke_width(1)))
+                    .map_err(e2s)
+            }),
+            "touches a joint limit",
+        ));
+    }
     // Measure, then centre the row.
     let widths: Vec<i32> = items
         .iter()
@@ -124,8 +140,9 @@ pub(super) fn draw_legend<DB: DrawingBackend>(
 pub(super) fn draw_colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     projected: bool,
+    touches: bool,
 ) -> DrawResult<()> {
-    draw_legend(area, 22, projected)?;
+    draw_legend(area, 22, projected, touches)?;
     let (w, h) = area.dim_in_pixel();
     let (w, h) = (w as i32, h as i32);
     let x0 = w / 4;

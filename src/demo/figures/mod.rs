@@ -7,7 +7,8 @@
 //! 1. shape space (α₁, α₂) with the metric as a Tissot-style ellipse field (each ellipse is the
 //!    set of shape velocities of unit cost rate, so large ellipses mark cheap shape change), the
 //!    gaits in grey with direction arrows, every transition in red, and start markers (circle:
-//!    converged within limits; cross: failed or violated a joint limit);
+//!    converged within limits; cross: failed or violated a joint limit), and the touch points
+//!    where a constrained transition meets a joint limit (orange discs);
 //! 2. forward displacement x against time, a star where each transition ends;
 //! 3. turning angle θ against time, likewise;
 //! 4. accumulated cost against time.
@@ -92,7 +93,13 @@ pub struct RunTrace {
     pub cost: Vec<f64>,
     /// Scenario times at which the transition starts and ends (None for a failed solve).
     pub transition_window: Option<(f64, f64)>,
+    /// Where the transition touches a joint limit (a constrained optimum's touch points, in
+    /// the panel's coordinates; empty when it does not).
+    pub touches: Vec<[f64; 2]>,
 }
+
+/// Colour of the touch points of constrained transitions on the joint limits.
+pub const TOUCH: RGBColor = RGBColor(245, 165, 0);
 
 /// A metric sample for the ellipse field.
 #[derive(Clone, Copy, Debug)]

@@ -94,7 +94,13 @@ pub(super) fn draw_overview<DB: DrawingBackend>(
         })?;
         draw_series_panel(&rows[2], panel, t_max, &panel.cost_label, |r| &r.cost)?;
     }
-    draw_colour_bar(&bar, panels.iter().any(|p| p.projection.is_some()))?;
+    draw_colour_bar(
+        &bar,
+        panels.iter().any(|p| p.projection.is_some()),
+        panels
+            .iter()
+            .any(|p| p.runs.iter().any(|r| !r.touches.is_empty())),
+    )?;
     Ok(())
 }
 
@@ -324,6 +330,14 @@ pub(super) fn draw_shape_panel<DB: DrawingBackend>(
             .draw_series(LineSeries::new(pts, style))
             .map_err(e2s)?;
     }
+    // the constrained transitions' touch points on the joint limits
+    chart
+        .draw_series(panel.runs.iter().flat_map(|r| &r.touches).map(|p| {
+            EmptyElement::at((p[0], p[1]))
+                + Circle::new((0, 0), 6, ShapeStyle::from(&TOUCH).filled())
+                + Circle::new((0, 0), 6, ShapeStyle::from(&BLACK).stroke_width(1))
+        }))
+        .map_err(e2s)?;
     let ok: Vec<_> = panel.runs.iter().filter(|r| r.ok).collect();
     let bad: Vec<_> = panel.runs.iter().filter(|r| !r.ok).collect();
     chart

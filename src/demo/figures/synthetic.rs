@@ -73,12 +73,18 @@ pub(crate) fn panels() -> Vec<ProblemPanel> {
                     start_phase: t0,
                     ok: k != 5,
                     start,
-                    transition: if k == 5 { vec![] } else { transition },
+                    transition: if k == 5 { vec![] } else { transition.clone() },
                     t,
                     x,
                     theta,
                     cost,
                     transition_window: if k == 5 { None } else { Some((ts, te)) },
+                    // one constrained transition, touching a limit halfway
+                    touches: if k == 3 {
+                        vec![transition[15]]
+                    } else {
+                        Vec::new()
+                    },
                 }
             })
             .collect();
@@ -220,6 +226,7 @@ pub(crate) fn projected_panels(n: usize) -> Vec<ProblemPanel> {
                     cost: t.iter().map(|s| 0.2 * s).collect(),
                     t,
                     transition_window: Some((ts, te)),
+                    touches: Vec::new(),
                 }
             })
             .collect();
