@@ -11,6 +11,12 @@ tests/data/constrained/three_link_tight.json:
 
     python tools/reference/constrained.py run --limits 2.2 2.0 --t0 0.5 0.4 --out tests/data/constrained/three_link_tight.json
 
+With such a set, --cost (default acceleration), --system (default three_link_perfect; "five_link" means
+five_link_perfect, the spec specs/<system>.toml), --gaits (default specs/gaits/three_link.toml) and
+--from/--to (default forward -> turning) choose another problem, e.g. tests/data/constrained/five_link.json:
+
+    python tools/reference/constrained.py run --system five_link --gaits specs/gaits/five_link.toml --cost torque --limits 2.5 --t0 0.16666666666666666 0.25 --out tests/data/constrained/five_link.json
+
 Each case is solved twice with atlas.py's machinery (same transcriptions, default time penalty,
 multistart, K = 10 -> 20 refinement): once unconstrained and once with the joint limits imposed as
 bounds on the position states at every node (ocp.Transcription.limited).  The constrained
@@ -41,17 +47,30 @@ CACHE = os.environ.get("GSREF_CONSTRAINED_CACHE", "/work/scratch-ref/cache-const
 OUT = os.path.join(ROOT, "tests", "data", "constrained", "three_link.json")
 LIMIT = 2.3
 ACTIVE_TOL = 1e-6
-# another set of cases (--limits, --t0, --out): None = the default file's 14 cases at LIMIT
+# another set of cases (--limits, --t0, --out, optionally --cost, --system, --gaits, --from, --to):
+# None = the default file's 14 cases at LIMIT
 CUSTOM = None
+DEFAULT_PROBLEM = {"system": "three_link_perfect", "gaits": "specs/gaits/three_link.toml",
+                   "from": "forward", "to": "turning"}
+
+
+def problem():
+    """system, gaits, from, to of the case set (the default three-link problem unless CUSTOM names another)."""
+    p = dict(DEFAULT_PROBLEM)
+    if CUSTOM is not None:
+        p.update({k: CUSTOM[k] for k in DEFAULT_PROBLEM if CUSTOM.get(k) is not None})
+    return p
 
 
 def case_list():
     """The cases, in priority order."""
     cases = []
 
+    pb = problem()
+
     def add(cost, t0, L=LIMIT):
-        cases.append(dict(family="constrained_three_link", system="three_link_perfect",
-                          gaits="specs/gaits/three_link.toml", **{"from": "forward", "to": "turning"},
+        cases.append(dict(family="constrained_" + pb["system"].replace("_perfect", ""), system=pb["system"],
+                          gaits=pb["gaits"], **{"from": pb["from"], "to": pb["to"]},
                           cost=cost, c_factor=1, t0=t0, joint_limit=L))
     if CUSTOM is not None:
         for L in CUSTOM["limits"]:
@@ -194,6 +213,17 @@ ABOUT = ("Reference optima of gait transitions of gaitspline's three-link perfec
          "measure of the node's share of the arc). time_penalty: the default c (c_factor 1).")
 
 
+def about():
+    """ABOUT, naming the case set's swimmer (unchanged for the three-link files)."""
+    system = problem()["system"]
+    if system == DEFAULT_PROBLEM["system"]:
+        return ABOUT
+    base = system.replace("_perfect", "")
+    name = base.replace("_", "-")
+    return (ABOUT.replace("three-link perfect-fluid swimmer", name + " perfect-fluid swimmer")
+            .replace("tests/data/atlas/three_link.json", f"tests/data/atlas/{base}.json"))
+
+
 def refine_note(Ks):
     ks = ", ".join(str(k) for k in Ks)
     return (" The binding cases (binding: true) were then refined on finer meshes by "
@@ -213,8 +243,18 @@ def refine_note(Ks):
 def custom_flags():
     if CUSTOM is None:
         return ""
-    return (" --limits " + " ".join(f"{L:g}" for L in CUSTOM["limits"]) + " --t0 "
-            + " ".join(f"{t:g}" for t in CUSTOM["t0"]) + " --out " + os.path.relpath(OUT, ROOT))
+    pb, extra = problem(), ""
+    if pb["system"] != DEFAULT_PROBLEM["system"]:
+        extra += " --system " + pb["system"]
+    for k in ("gaits", "from", "to"):
+        if pb[k] != DEFAULT_PROBLEM[k]:
+            extra += f" --{k} " + pb[k]
+    if CUSTOM["cost"] != "acceleration":
+        extra += " --cost " + CUSTOM["cost"]
+    def num(x):     # short when exact (2.2, 0.5), else the full repr (0.16666666666666666)
+        return f"{x:g}" if float(f"{x:g}") == x else repr(x)
+    return (extra + " --limits " + " ".join(num(L) for L in CUSTOM["limits"]) + " --t0 "
+            + " ".join(num(t) for t in CUSTOM["t0"]) + " --out " + os.path.relpath(OUT, ROOT))
 
 
 def command(refine_Ks=None):
@@ -249,7 +289,7 @@ def cmd_assemble(args):
                               "converged_starts": u["converged_starts"]},
             "seconds": {"unconstrained": u["seconds"], "constrained": k["seconds"]},
         })
-    doc = {"about": ABOUT, "generator": "tools/reference/constrained.py",
+    doc = {"about": about(), "generator": "tools/reference/constrained.py",
            "command": command(),
            "versions": atlas.versions(), "cases": cases}
     os.makedirs(os.path.dirname(OUT), exist_ok=True)
@@ -327,6 +367,12 @@ def refine_cases(cases, Ks, log=print):
     base = atlas.transcription(case0["system"], cost, case0["gaits"], case0["to"], atlas.K_COARSE)
     co, cof = base.limited(L), fine_limited(base, L)
     build = time.time() - t
+    def near20(s, r):
+        P = s["P"]
+        return (r["status"] in multistart.CONVERGED and r["gmax"] < 1e-7
+                and abs((r["t_f"] - s["old20"]["t_f"] + P / 2) % P - P / 2) <= 1e-3
+                and abs(r["T"] - s["old20"]["T"]) <= 1e-3)
+
     for s in st:
         x0, v0, c = s["x0"], s["v0"], s["c"]
         t = time.time()
@@ -334,7 +380,30 @@ def refine_cases(cases, Ks, log=print):
         r0 = co.solve(z0, x0, v0, c, c, fix=True)
         if r0["status"] in multistart.CONVERGED:
             z0 = r0["z"]
-        record(s, co, cof.solve(z0, x0, v0, c, c), time.time() - t, build)
+        r = cof.solve(z0, x0, v0, c, c)
+        if not near20(s, r):
+            # the start at the K = 20 optimum's (t_f, T) fell into another basin (seen for the five-link
+            # torque case: the Hermite guess at fixed (t_f, T) finds another path): redo the multistart's
+            # coarse solves (its starts and the case's unconstrained optima as seeds, phase 1 fixed, phase 2
+            # free, both with the default options, as in multistart.solve_case) until one lands within 1e-3
+            # in t_f and T of the K = 20 optimum
+            case = s["case"]
+            log(f"{case['id']}\n  K = 10 from the K = 20 optimum's (t_f, T) went to t_f {r['t_f']:.6f} T {r['T']:.6f} "
+                f"(value {r['value']:.10g}); trying the multistart's starts")
+            starts = (multistart.start_set(cost, s["P"], case["c_factor"])
+                      + [(o["t_f"], o["T"]) for o in case["unconstrained"]["optima"]][:3])
+            for tf, T in starts:
+                z0 = co.hermite_guess(x0, v0, tf, T)
+                r0 = co.solve(z0, x0, v0, c, c, fix=True)
+                if r0["status"] in multistart.CONVERGED:
+                    z0 = r0["z"]
+                r = co.solve(z0, x0, v0, c, c)
+                if near20(s, r):
+                    log(f"  K = 10: the start (t_f, T) = ({tf:.6f}, {T:.6f}) lands there")
+                    break
+            else:
+                raise RuntimeError(f"{case['id']}: no K = 10 start reaches the K = 20 optimum")
+        record(s, co, r, time.time() - t, build)
     prev_tr = co
     for K in [2 * atlas.K_COARSE] + sorted(set(Ks)):
         t = time.time()
@@ -354,10 +423,17 @@ def refine_cases(cases, Ks, log=print):
                 if dv > 1e-8:
                     raise RuntimeError(f"{s['case']['id']}: K = 20 value {r['value']} != file's "
                                        f"{s['old20']['value']}")
-        if prev_tr.K > 2 * atlas.K_COARSE:
-            prev_tr.solver = None       # free the finished mesh before the next is built
+        # free the finished mesh's solvers before the next mesh is built (interpolate_from needs only the
+        # mesh); K = 10 and 20 also drop atlas.py's and fine_limited's cached transcriptions of that mesh
+        # (the five-link torque solvers take ~1.2 and ~2.5 GB there)
+        if K == 2 * atlas.K_COARSE:
+            for t_ in [base, co, cof] + [v for k, v in list(atlas._trans.items()) if k[4] in (atlas.K_COARSE, K)]:
+                t_.solver = None
+            for k in [k for k in atlas._trans if k[4] in (atlas.K_COARSE, K)]:
+                del atlas._trans[k]
+            _fine.clear()
+        tr.solver = None
         prev_tr = tr
-    prev_tr.solver = None
     return [s["meshes"] for s in st]
 
 
@@ -380,7 +456,7 @@ def cmd_refine(args):
             case["relative_increase"] = (fin["value"] - u) / abs(u)
             print(f"{case['id']}: refinement_error (K = {prev['K']} -> {fin['K']}) "
                   f"{case['refinement_error']:.2e}", flush=True)
-    doc["about"] = ABOUT + refine_note(Ks)
+    doc["about"] = about() + refine_note(Ks)
     doc["command"] = command(Ks)
     doc["versions"] = atlas.versions()
     with open(OUT + ".tmp", "w") as f:
@@ -406,6 +482,11 @@ if __name__ == "__main__":
     cs.add_argument("--t0", type=float, nargs="+", default=None, help="start phases of that set, e.g. 0.5 0.4")
     cs.add_argument("--cost", default="acceleration", help="cost of that set (default acceleration)")
     cs.add_argument("--out", default=None, help="its JSON file (required with --limits)")
+    cs.add_argument("--system", default=None,
+                    help="perfect-fluid swimmer of that set, e.g. five_link (= five_link_perfect); default three_link_perfect")
+    cs.add_argument("--gaits", default=None, help="gait file of that set, e.g. specs/gaits/five_link.toml")
+    cs.add_argument("--from", dest="from_", default=None, help="current gait (default forward)")
+    cs.add_argument("--to", default=None, help="target gait (default turning)")
     r = sub.add_parser("run", parents=[cs])
     r.add_argument("--max-cases", type=int, default=0)
     sub.add_parser("assemble", parents=[cs])
@@ -418,8 +499,14 @@ if __name__ == "__main__":
     if a.limits is not None or a.t0 is not None:
         if a.limits is None or a.t0 is None or a.out is None:
             raise SystemExit("--limits, --t0 and --out go together")
-        CUSTOM = {"limits": a.limits, "t0": a.t0, "cost": a.cost}
+        system = a.system
+        if system is not None and not system.endswith("_perfect"):
+            if system.endswith("_viscous"):
+                raise SystemExit("--system: joint-limited transitions are for the perfect fluid only")
+            system += "_perfect"
+        CUSTOM = {"limits": a.limits, "t0": a.t0, "cost": a.cost, "system": system, "gaits": a.gaits,
+                  "from": a.from_, "to": a.to}
         OUT = os.path.abspath(a.out)
-    elif a.out is not None:
-        raise SystemExit("--out needs --limits and --t0")
+    elif a.out is not None or any(x is not None for x in (a.system, a.gaits, a.from_, a.to)):
+        raise SystemExit("--out, --system, --gaits, --from and --to need --limits and --t0")
     {"run": cmd_run, "assemble": cmd_assemble, "table": cmd_table, "refine": cmd_refine}[a.cmd](a)
