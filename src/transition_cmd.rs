@@ -81,7 +81,15 @@ pub fn limit_options<const N: usize>(
     if let Some(l) = &limits.joint_limits {
         opts = opts.with_joint_limits(vec![*l; N]);
     }
+    if let Some(t) = limits.torque_limit {
+        opts = opts.with_torque_limit(t);
+    }
+    let bounded = limits.torque_limit.is_some() && cost == CostKind::Torque;
     let mode = match (&in_force, limits.ignore_limits, cost) {
+        (None, false, _) if bounded => {
+            opts = opts.with_constrained(true);
+            LimitMode::Constrained
+        }
         (None, _, _) => LimitMode::None,
         (Some(_), true, _) => LimitMode::Ignored,
         (Some(_), false, CostKind::Path) => {
@@ -216,6 +224,10 @@ pub struct ConstrainedReport {
     pub every_cheaper_start_solved: bool,
     /// What the touch loop reached from each of them.
     pub starts: Vec<ConstrainedStart>,
+    /// The bound on every joint torque it was solved with (`--torque-limit`, torque cost).
+    pub torque_limit: Option<f64>,
+    /// The largest |Fᵢ| over its samples.
+    pub max_torque: f64,
     /// Samples along the constrained transition (`--samples`; no body pose).
     pub samples: ConstrainedSamples,
 }
@@ -261,6 +273,8 @@ impl From<&ConstrainedOptimum> for ConstrainedReport {
             optima_tried: c.optima_tried,
             every_cheaper_start_solved: c.every_cheaper_start_solved,
             starts: c.starts.clone(),
+            torque_limit: c.torque_limit,
+            max_torque: c.max_torque,
             samples: ConstrainedSamples {
                 t: c.trajectory.t.clone(),
                 r: c.trajectory.r.clone(),
@@ -490,6 +504,30 @@ impl SystemVisitor for Solve<'_> {
     }
 }
 
+/// `--torque-limit`: finite and > 0, and only for the torque cost (the bound is a constraint of
+/// the effort spline; no other cost solves it).
+pub fn check_torque_limit(limits: &LimitArgs, cost: CostKind) -> Result<(), CliError> {
+    let Some(t) = limits.torque_limit else {
+        return Ok(());
+    };
+    if !(t.is_finite() && t > 0.0) {
+        return Err(CliError::InvalidValue {
+            option: "--torque-limit",
+            message: format!("{t} is not a finite number > 0"),
+        });
+    }
+    if cost != CostKind::Torque {
+        return Err(CliError::InvalidValue {
+            option: "--torque-limit",
+            message: format!(
+                "a torque bound is a constraint of the torque cost only, not of {}",
+                cost.name()
+            ),
+        });
+    }
+    Ok(())
+}
+
 fn check_args(a: &TransitionArgs) -> Result<(), CliError> {
     if !(a.start_phase.is_finite() && (0.0..1.0).contains(&a.start_phase)) {
         return Err(CliError::InvalidValue {
@@ -507,6 +545,7 @@ fn check_args(a: &TransitionArgs) -> Result<(), CliError> {
         }
     }
     check_counts(Some(a.samples), a.tf_starts)?;
+    check_torque_limit(&a.limits, a.cost)?;
     if a.cost == CostKind::Path && a.formulation == FormulationArg::Paper {
         return Err(CliError::InvalidValue {
             option: "--formulation",
@@ -621,6 +660,12 @@ pub fn run<B: Bundled>(args: &TransitionArgs) -> Result<(), CliError> {
                 println!(
                     "    touches joint {} at its {} limit {} at t = {:.6}, multiplier {:.6e}",
                     t.joint, t.bound, t.limit, t.time, t.multiplier
+                );
+            }
+            if let Some(t) = c.torque_limit {
+                println!(
+                    "    every joint torque bounded by {t}: max |F| = {:.6e}",
+                    c.max_torque
                 );
             }
             if !c.every_cheaper_start_solved {

@@ -596,6 +596,8 @@ fn check_args(a: &DemoArgs) -> Result<(), CliError> {
         });
     }
     crate::transition_cmd::check_counts(None, a.tf_starts)?;
+    // the torque cost's transitions only are bounded (the others have no such constraint)
+    crate::transition_cmd::check_torque_limit(&a.limits, CostKind::Torque)?;
     if a.jobs == Some(0) {
         return Err(CliError::InvalidValue {
             option: "--jobs",

@@ -324,8 +324,13 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
             ..RitzOptions::default()
         }));
     }
+    // a torque bound constrains the torque cost's transitions only
+    let mut job_limits = settings.limits;
+    if job.cost != CostKind::Torque {
+        job_limits.torque_limit = None;
+    }
     let (opts, limits, joint_limits) =
-        limit_options::<N>(&settings.limits, job.cost, geom.info().joint_limits, opts);
+        limit_options::<N>(&job_limits, job.cost, geom.info().joint_limits, opts);
     let t0 = job.start_phase * from.period;
     let solved = solve_transition_lanes::<G, N, MG, MS>(geom, from, t0, to, &opts);
     let wall_seconds = clock.elapsed().as_secs_f64();

@@ -22,7 +22,36 @@ pub type State<S, const N: usize> = [[S; N]; BLOCKS];
 /// The geometry level the right-hand side needs.
 pub const LEVEL: Level = Level::Effort;
 
+/// The torques of a bounded effort spline (docs/splines.md §7): the unbounded optimal torque
+/// `f = g⁻¹E` and `f_c`, each component clamped to `[−b, b]`. Valid for the identity actuator
+/// cometric only (`h = g g`), which the caller checks; a component exactly on the bound is
+/// clamped (its derivative is then 0, one of the two one-sided derivatives).
+#[inline]
+pub fn bounded_torques<S: Scalar, const N: usize>(
+    jet: &GeometryJet<S, N>,
+    e: &[S; N],
+    b: f64,
+) -> ([S; N], [S; N]) {
+    let f = mat_vec(&jet.g_inv, e);
+    let mut fc = f;
+    for x in fc.iter_mut() {
+        let r = x.re();
+        if r > b {
+            *x = S::from_f64(b);
+        } else if r < -b {
+            *x = S::from_f64(-b);
+        }
+    }
+    (f, fc)
+}
+
 /// `dy/dτ = T f(y)`; `flags` selects a deliberately wrong equation (tests only).
+///
+/// With `bound = Some(b)` each joint torque is bounded, `|Fᵢ| ≤ b` (identity actuator cometric,
+/// docs/splines.md §7): the control is the clamped torque `f_c` of [`bounded_torques`], so
+/// `a = g⁻¹ f_c`, `J̇ = |f_c|²`, and `Ṗ` gains `−Γᵐₖc f^c (f_c − f)ₘ`, the envelope term of the
+/// clamped control (zero where no component is clamped, so the unbounded equations are
+/// recovered exactly). `None` is the unbounded spline, on today's code path.
 ///
 /// # Errors
 /// Whatever the geometry reports at the current shape.
@@ -31,6 +60,7 @@ pub fn rhs<G: Geometry<N>, S: Scalar, const N: usize>(
     geom: &G,
     t_scale: S,
     flags: RhsFlags,
+    bound: Option<f64>,
     y: &State<S, N>,
     dy: &mut State<S, N>,
     jet: &mut GeometryJet<S, N>,
@@ -38,7 +68,25 @@ pub fn rhs<G: Geometry<N>, S: Scalar, const N: usize>(
     let [x, v, e, p, _] = y;
     geom.eval(x, LEVEL, jet)?;
     let gvv = christoffel_contract(&jet.christoffel, v, v);
-    let a = mat_vec(&jet.h_inv, e);
+    let (a, envelope, rate) = match bound {
+        None => {
+            let a = mat_vec(&jet.h_inv, e);
+            (a, None, pair(e, &a))
+        }
+        Some(b) => {
+            let (f, fc) = bounded_torques(jet, e, b);
+            let mut delta = fc;
+            for (d, fi) in delta.iter_mut().zip(&f) {
+                *d -= *fi;
+            }
+            let rate = fc.iter().fold(S::zero(), |s, x| s + *x * *x);
+            (
+                mat_vec(&jet.g_inv, &fc),
+                Some(christoffel_covector(&jet.christoffel, &f, &delta)),
+                rate,
+            )
+        }
+    };
     let ge = christoffel_covector(&jet.christoffel, v, e);
     let gp = christoffel_covector(&jet.christoffel, v, p);
     let sign = if flags.flip_curvature { 1.0 } else { -1.0 };
@@ -61,11 +109,15 @@ pub fn rhs<G: Geometry<N>, S: Scalar, const N: usize>(
         dy[0][k] = t_scale * v[k];
         dy[1][k] = t_scale * (a[k] - gvv[k]);
         dy[2][k] = t_scale * (p[k] + ge[k]);
-        dy[3][k] = t_scale * (rho.scale(sign) + dh.scale(nabla) + gp[k]);
+        let env = match &envelope {
+            Some(g) if !flags.drop_envelope => g[k],
+            _ => S::zero(),
+        };
+        dy[3][k] = t_scale * (rho.scale(sign) + dh.scale(nabla) + gp[k] - env);
         dy[4][k] = S::zero();
     }
     if N > 0 {
-        dy[4][0] = t_scale * pair(e, &a);
+        dy[4][0] = t_scale * rate;
     }
     Ok(())
 }
@@ -80,6 +132,24 @@ pub fn hamiltonian<S: Scalar, const N: usize>(
 ) -> S {
     let a = mat_vec(&jet.h_inv, e);
     pair(p, v) - pair(e, &a).scale(0.5)
+}
+
+/// The conserved quantity of the bounded effort spline ([`rhs`] with `bound = Some(b)`):
+/// `H = ⟨P, v⟩ + ½ |f_c|² − f·f_c`, which is [`hamiltonian`] where nothing is clamped
+/// (`f_c = f`, identity cometric).
+pub fn bounded_hamiltonian<S: Scalar, const N: usize>(
+    jet: &GeometryJet<S, N>,
+    v: &[S; N],
+    e: &[S; N],
+    p: &[S; N],
+    b: f64,
+) -> S {
+    let (f, fc) = bounded_torques(jet, e, b);
+    let mut s = pair(p, v);
+    for (fi, ci) in f.iter().zip(&fc) {
+        s += (*ci * *ci).scale(0.5) - *fi * *ci;
+    }
+    s
 }
 
 /// The t_f transversality quantity `⟨E(T), a_d⟩ − ⟨P(T), v(T)⟩` (`docs/splines.md` §4.2).
@@ -121,4 +191,127 @@ pub fn initial_data<G: Geometry<N>, const N: usize, const M: usize>(
         *pk -= gk;
     }
     Ok((e, p))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testgeom::ClosedForm;
+
+    /// One classical RK4 step of the effort spline in physical time (t_scale 1), independent
+    /// of the solver's integrator.
+    fn rk4(y: &State<f64, 2>, h: f64, bound: Option<f64>, flags: RhsFlags) -> State<f64, 2> {
+        let mut jet = GeometryJet::<f64, 2>::default();
+        let f = |y: &State<f64, 2>, jet: &mut GeometryJet<f64, 2>| {
+            let mut dy = [[0.0; 2]; BLOCKS];
+            rhs(&ClosedForm, 1.0, flags, bound, y, &mut dy, jet).unwrap();
+            dy
+        };
+        let add = |y: &State<f64, 2>, k: &State<f64, 2>, c: f64| {
+            let mut o = *y;
+            for (ob, kb) in o.iter_mut().zip(k) {
+                for (x, d) in ob.iter_mut().zip(kb) {
+                    *x += c * d;
+                }
+            }
+            o
+        };
+        let k1 = f(y, &mut jet);
+        let k2 = f(&add(y, &k1, h / 2.0), &mut jet);
+        let k3 = f(&add(y, &k2, h / 2.0), &mut jet);
+        let k4 = f(&add(y, &k3, h), &mut jet);
+        let mut o = *y;
+        for b in 0..BLOCKS {
+            for i in 0..2 {
+                o[b][i] += h / 6.0 * (k1[b][i] + 2.0 * k2[b][i] + 2.0 * k3[b][i] + k4[b][i]);
+            }
+        }
+        o
+    }
+
+    fn start() -> State<f64, 2> {
+        [[0.3, -0.4], [0.8, 0.5], [1.9, -1.3], [0.7, 0.9], [0.0; 2]]
+    }
+
+    /// H of the bounded spline at `y`, and the largest |f| of the unbounded torque there.
+    fn h_and_torque(y: &State<f64, 2>, b: f64) -> (f64, f64) {
+        let mut jet = GeometryJet::<f64, 2>::default();
+        ClosedForm.eval(&y[0], LEVEL, &mut jet).unwrap();
+        let (f, _) = bounded_torques(&jet, &y[2], b);
+        (
+            bounded_hamiltonian(&jet, &y[1], &y[2], &y[3], b),
+            f[0].abs().max(f[1].abs()),
+        )
+    }
+
+    #[test]
+    fn a_slack_bound_is_the_unbounded_spline() {
+        let y = start();
+        let mut jet = GeometryJet::<f64, 2>::default();
+        let (mut free, mut slack) = ([[0.0; 2]; BLOCKS], [[0.0; 2]; BLOCKS]);
+        rhs(
+            &ClosedForm,
+            1.0,
+            RhsFlags::default(),
+            None,
+            &y,
+            &mut free,
+            &mut jet,
+        )
+        .unwrap();
+        let h_free = hamiltonian(&jet, &y[1], &y[2], &y[3]);
+        rhs(
+            &ClosedForm,
+            1.0,
+            RhsFlags::default(),
+            Some(1e6),
+            &y,
+            &mut slack,
+            &mut jet,
+        )
+        .unwrap();
+        for (a, b) in free.iter().flatten().zip(slack.iter().flatten()) {
+            assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0), "{a} vs {b}");
+        }
+        let h_slack = bounded_hamiltonian(&jet, &y[1], &y[2], &y[3], 1e6);
+        assert!((h_free - h_slack).abs() < 1e-12 * h_free.abs().max(1.0));
+    }
+
+    /// The clamped flow conserves its own H while the clamp switches on and off, and only with
+    /// the envelope term: the unbounded H, or the flow without that term, drift.
+    #[test]
+    fn the_bounded_flow_conserves_its_hamiltonian() {
+        let b = 0.86;
+        let run = |flags: RhsFlags| {
+            let (mut y, h) = (start(), 1e-4);
+            let (h0, _) = h_and_torque(&y, b);
+            let (mut drift, mut clamped, mut free) = (0.0_f64, 0, 0);
+            for _ in 0..10_000 {
+                y = rk4(&y, h, Some(b), flags);
+                let (hy, fmax) = h_and_torque(&y, b);
+                drift = drift.max((hy - h0).abs() / h0.abs().max(1.0));
+                if fmax > b {
+                    clamped += 1;
+                } else {
+                    free += 1;
+                }
+            }
+            (drift, clamped, free)
+        };
+        let (drift, clamped, free) = run(RhsFlags::default());
+        assert!(
+            clamped > 500 && free > 500,
+            "clamped {clamped}, free {free} steps"
+        );
+        assert!(drift < 1e-8, "H drifts by {drift:e}");
+        let wrong = RhsFlags {
+            drop_envelope: true,
+            ..RhsFlags::default()
+        };
+        let (bad, _, _) = run(wrong);
+        assert!(
+            bad > 1e3 * drift.max(1e-10),
+            "without the envelope term H drifts only {bad:e}"
+        );
+    }
 }

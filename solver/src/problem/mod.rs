@@ -35,6 +35,8 @@ pub struct RhsFlags {
     pub flip_curvature: bool,
     /// Drop the ½ ∇h*(E, E) term of the effort spline.
     pub drop_nabla_h: bool,
+    /// Drop the envelope term of a bounded effort spline's clamped torque.
+    pub drop_envelope: bool,
 }
 
 /// `g(u, w) = gᵢⱼ uⁱ wʲ`.

@@ -299,6 +299,11 @@ pub struct ConstrainedOptimum {
     pub every_cheaper_start_solved: bool,
     /// What the touch loop reached from each of them, best unconstrained first.
     pub starts: Vec<ConstrainedStart>,
+    /// The bound on every joint torque this problem was solved with (torque cost with
+    /// `torque_limit`; `None` when the joint limits alone constrain it).
+    pub torque_limit: Option<f64>,
+    /// The largest |Fᵢ| over the reported samples (physical units).
+    pub max_torque: f64,
     /// The sampled trajectory (the options' `samples`, equispaced in time).
     pub trajectory: Trajectory,
 }

@@ -17,7 +17,8 @@
 //! touch loop that does not converge, or as touches that crowd together, and is reported as
 //! not converged, never as an optimum.
 
-use crate::geometry::Geometry;
+use crate::geometry::{Geometry, GeometryJet, Level};
+use crate::problem::mat_vec;
 use crate::problem::wrap::Scaled;
 use crate::shoot::newton::Outcome;
 use crate::shoot::systems::SplineSystem;
@@ -27,10 +28,12 @@ use crate::transition::attempts::Attempts;
 use crate::transition::finish::spline::describe;
 use crate::transition::finish::verify::verifying;
 use crate::transition::newton_lm::newton_then_lm;
+use crate::transition::options::CostKind;
 use crate::transition::report::{
     ConstrainedOptimum, ConstrainedStart, FailureReason, Status, TouchPoint, Trajectory,
 };
 use crate::transition::setup::spline::SplineSetup;
+use std::cell::Cell;
 
 /// Touch points at most per optimum (the loop adds one per round).
 const MAX_TOUCHES: usize = 6;
@@ -88,16 +91,128 @@ fn worst_violation<G: Geometry<N>, const N: usize>(
     worst
 }
 
-/// The touch loop from one polished optimum `z_single`; `None` when it does not reach a
-/// solution inside the limits.
+/// The torque bound of the constrained problem in the geometry's units (`torque_limit / λ`:
+/// the physical torque is λ times the scaled one), for the torque cost only.
+fn scaled_torque_bound<const N: usize>(setup: &SplineSetup<'_, N>, lambda: f64) -> Option<f64> {
+    (setup.opts.cost == CostKind::Torque)
+        .then_some(setup.opts.torque_limit)
+        .flatten()
+        .map(|t| t / lambda)
+}
+
+/// Whether the actuator cometric is the identity at the start shape, `h* = g⁻¹ g⁻¹` (the
+/// clamped torque of `effort::bounded_torques` needs it).
+fn identity_cometric<G: Geometry<N>, const N: usize>(sg: &Scaled<'_, G>, x: &[f64; N]) -> bool {
+    let mut jet = GeometryJet::<f64, N>::default();
+    if sg.eval(x, Level::Effort, &mut jet).is_err() {
+        return false;
+    }
+    let (mut diff, mut size) = (0.0_f64, 0.0_f64);
+    for i in 0..N {
+        for j in 0..N {
+            let gg: f64 = (0..N).map(|k| jet.g_inv[i][k] * jet.g_inv[k][j]).sum();
+            diff = diff.max((gg - jet.h_inv[i][j]).abs());
+            size = size.max(jet.h_inv[i][j].abs());
+        }
+    }
+    diff <= 1e-10 * size
+}
+
+/// The largest |fᵢ| (scaled units) of the unbounded optimal torque `g⁻¹E` over the samples
+/// of the single shot `z` (NaN when it cannot be sampled).
+fn peak_torque<G: Geometry<N>, const N: usize>(
+    sys: &SplineSystem<'_, Scaled<'_, G>, N>,
+    z: &[f64],
+) -> f64 {
+    let ts = TouchSystem {
+        single: sys,
+        touches: Vec::new(),
+    };
+    let Ok(states) = ts.sample_at(z, &ts.piece_times(z, SEARCH_SAMPLES)) else {
+        return f64::NAN;
+    };
+    let mut jet = GeometryJet::<f64, N>::default();
+    let mut peak = 0.0_f64;
+    for (_, y) in &states {
+        if sys.geom.eval(&y[0], Level::Metric, &mut jet).is_err() {
+            return f64::NAN;
+        }
+        for f in mat_vec(&jet.g_inv, &y[2]) {
+            peak = if f.is_nan() {
+                f64::NAN
+            } else {
+                peak.max(f.abs())
+            };
+        }
+    }
+    peak
+}
+
+/// Move the torque bound from above the path's peak torque down to `bound` in adaptive steps
+/// (one when Newton takes it at once), each solve of the bounded single shot starting from the
+/// last; `None` when a step below 1/64 of the way fails.
+fn lower_torque_bound<G: Geometry<N>, const N: usize, const M: usize>(
+    sys: &SplineSystem<'_, Scaled<'_, G>, N>,
+    setup: &SplineSetup<'_, N>,
+    bound: f64,
+    z0: &[f64],
+) -> Option<Vec<f64>> {
+    let peak = peak_torque(sys, z0);
+    if !peak.is_finite() {
+        return None;
+    }
+    if peak <= bound {
+        return Some(z0.to_vec());
+    }
+    let (mut done, mut step, mut z) = (0.0_f64, 1.0_f64, z0.to_vec());
+    while done < 1.0 {
+        let theta = (done + step).min(1.0);
+        let at = SplineSystem {
+            torque_bound: Some(peak + (bound - peak) * theta),
+            evals: Cell::new(0),
+            last_cost: Cell::new(f64::NAN),
+            ..*sys
+        };
+        let solved = newton_then_lm::<_, M>(&at, &z, &setup.nopts).ok();
+        sys.evals.set(sys.evals.get() + at.rhs_evals());
+        match solved {
+            Some((rep, _)) if rep.outcome == Outcome::Converged => {
+                z = rep.z;
+                done = theta;
+                step *= 2.0;
+            }
+            _ => {
+                step *= 0.5;
+                if step < 1.0 / 64.0 {
+                    return None;
+                }
+            }
+        }
+    }
+    Some(z)
+}
+
+/// The touch loop from one polished optimum `z_single`, on the system with the torque bound
+/// `bound` (reached first by [`lower_torque_bound`]); `None` when it does not reach a solution
+/// inside the limits.
 fn touch_loop<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &Scaled<'_, G>,
     setup: &SplineSetup<'_, N>,
     limits: &[[f64; 2]; N],
+    bound: Option<f64>,
     z_single: &[f64],
 ) -> Option<Solved> {
-    let sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
-    let out = touch_loop_on::<G, N, M>(&sys, setup, limits, z_single);
+    let free = setup.system(sg, setup.c, setup.opts.fixed_duration);
+    let z = match bound {
+        Some(b) => lower_torque_bound::<G, N, M>(&free, setup, b, z_single),
+        None => Some(z_single.to_vec()),
+    };
+    setup.add_evals(free.rhs_evals());
+    let sys = SplineSystem {
+        torque_bound: bound,
+        ..setup.system(sg, setup.c, setup.opts.fixed_duration)
+    };
+    let out = z.and_then(|z| touch_loop_on::<G, N, M>(&sys, setup, limits, &z));
     setup.add_evals(sys.rhs_evals());
     out
 }
@@ -238,12 +353,22 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
     lambda: f64,
 ) -> Option<ConstrainedOptimum> {
     let scale = lambda.powf(setup.opts.cost.scale_power());
+    let bound = scaled_torque_bound(setup, lambda);
+    if bound.is_some() && !identity_cometric(sg, &setup.x0) {
+        return Some(ConstrainedOptimum::failed(
+            FailureReason::ConstraintViolation {
+                what: "a torque bound is solved for the identity actuator cometric only".into(),
+            },
+            0,
+            Vec::new(),
+        ));
+    }
     let mut best: Option<(Solved, f64)> = None;
     let mut tried = 0;
     let mut starts = Vec::new();
     for f in att.sorted() {
         tried += 1;
-        let sol = touch_loop::<G, N, M>(sg, setup, limits, &f.rep.z);
+        let sol = touch_loop::<G, N, M>(sg, setup, limits, bound, &f.rep.z);
         starts.push(ConstrainedStart {
             unconstrained_value: f.objective * scale,
             value: sol.as_ref().map(|s| s.value * scale),
@@ -257,27 +382,16 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
     }
     let Some((sol, from)) = best else {
         // nothing to report as a solution, but the question was asked: say why not
-        return (tried > 0).then(|| ConstrainedOptimum {
-            status: Status::NotConverged {
-                reason: FailureReason::ConstraintViolation {
+        return (tried > 0).then(|| {
+            ConstrainedOptimum::failed(
+                FailureReason::ConstraintViolation {
                     what: format!(
                         "the touch loop converged from none of the {tried} unconstrained optima"
                     ),
                 },
-            },
-            value: f64::NAN,
-            cost: f64::NAN,
-            t_f: f64::NAN,
-            duration: f64::NAN,
-            touches: Vec::new(),
-            residual_norm: f64::NAN,
-            max_limit_excess: f64::NAN,
-            samples_checked: 0,
-            unconstrained_value: f64::NAN,
-            optima_tried: tried,
-            every_cheaper_start_solved: false,
-            starts,
-            trajectory: Trajectory::default(),
+                tried,
+                starts,
+            )
         });
     };
     // the reported solution is the best one found; it is the best there is only if the loop
@@ -287,7 +401,10 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
         .all(|s| s.value.is_some() || s.unconstrained_value >= sol.value * scale);
     // the check on the recomputed shot: residual (default or fine integration), the path
     // inside the limits at CHECK_SAMPLES samples, multipliers non-negative
-    let systems = setup.systems(sg);
+    let systems = setup.systems(sg).map(|s| SplineSystem {
+        torque_bound: bound,
+        ..s
+    });
     let pair = [
         TouchSystem {
             single: &systems[0],
@@ -342,7 +459,7 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
         .map(|i| i as f64 / (samples - 1) as f64)
         .collect();
     let states = ts.sample_at(&sol.z, &taus).unwrap_or_default();
-    let (trajectory, _) = describe(sg, setup, lambda, t_dur, &states);
+    let (trajectory, _) = describe(sg, setup, lambda, t_dur, &states, bound);
     Some(ConstrainedOptimum {
         status: match failure {
             None => Status::Converged,
@@ -356,10 +473,36 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
         residual_norm: residual.unwrap_or(f64::NAN),
         max_limit_excess: excess,
         samples_checked: CHECK_SAMPLES,
+        torque_limit: bound.map(|b| b * lambda),
+        max_torque: crate::shoot::newton::max_abs(trajectory.torque.iter().flatten().copied()),
         unconstrained_value: from * scale,
         optima_tried: tried,
         every_cheaper_start_solved,
         starts,
         trajectory,
     })
+}
+
+impl ConstrainedOptimum {
+    /// A constrained problem that produced no solution: `reason`, NaN values, the starts tried.
+    fn failed(reason: FailureReason, tried: usize, starts: Vec<ConstrainedStart>) -> Self {
+        ConstrainedOptimum {
+            status: Status::NotConverged { reason },
+            value: f64::NAN,
+            cost: f64::NAN,
+            t_f: f64::NAN,
+            duration: f64::NAN,
+            touches: Vec::new(),
+            residual_norm: f64::NAN,
+            max_limit_excess: f64::NAN,
+            samples_checked: 0,
+            unconstrained_value: f64::NAN,
+            optima_tried: tried,
+            every_cheaper_start_solved: false,
+            starts,
+            torque_limit: None,
+            max_torque: f64::NAN,
+            trajectory: Trajectory::default(),
+        }
+    }
 }

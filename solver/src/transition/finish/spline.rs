@@ -31,6 +31,7 @@ pub(crate) fn describe<G: Geometry<N>, const N: usize>(
     lambda: f64,
     t_dur: f64,
     states: &[(f64, cubic::State<f64, N>)],
+    bound: Option<f64>,
 ) -> (Trajectory, Vec<f64>) {
     let scale = lambda.powf(setup.opts.cost.scale_power());
     let mut traj = Trajectory::default();
@@ -42,19 +43,25 @@ pub(crate) fn describe<G: Geometry<N>, const N: usize>(
             hs.push(f64::NAN);
             continue;
         }
-        let a = match setup.kind {
-            SplineKind::Cubic => y[2],
-            SplineKind::Effort => mat_vec(&jet.h_inv, &y[2]),
+        let (a, h) = match (setup.kind, bound) {
+            (SplineKind::Cubic, _) => (y[2], cubic::hamiltonian(&jet, &y[1], &y[2], &y[3])),
+            (SplineKind::Effort, None) => (
+                mat_vec(&jet.h_inv, &y[2]),
+                effort::hamiltonian(&jet, &y[1], &y[2], &y[3]),
+            ),
+            (SplineKind::Effort, Some(b)) => (
+                mat_vec(&jet.g_inv, &effort::bounded_torques(&jet, &y[2], b).1),
+                effort::bounded_hamiltonian(&jet, &y[1], &y[2], &y[3], b),
+            ),
         };
-        hs.push(match setup.kind {
-            SplineKind::Cubic => cubic::hamiltonian(&jet, &y[1], &y[2], &y[3]),
-            SplineKind::Effort => effort::hamiltonian(&jet, &y[1], &y[2], &y[3]),
-        });
+        hs.push(h);
         // F = M a with the physical metric M = λ g_scaled.
         let f: Vec<f64> = mat_vec(&jet.g, &a).iter().map(|x| x * lambda).collect();
-        let rate = match setup.kind {
-            SplineKind::Cubic => inner(&jet.g, &a, &a),
-            SplineKind::Effort => pair(&y[2], &a),
+        let rate = match (setup.kind, bound) {
+            (SplineKind::Cubic, _) => inner(&jet.g, &a, &a),
+            (SplineKind::Effort, None) => pair(&y[2], &a),
+            // |f_c|² = |g a|² (identity cometric)
+            (SplineKind::Effort, Some(_)) => mat_vec(&jet.g, &a).iter().map(|x| x * x).sum(),
         } * scale;
         traj.t.push(tau * t_dur);
         traj.r.push(row(&y[0]));
@@ -138,7 +145,7 @@ pub(crate) fn finish_spline<G: Geometry<N>, const N: usize>(
         let (_, dense) = sampled(sys, &f.rep.z, 0);
         let end = sys.end_report(&f.rep.z);
         let (_, boundary_error) = boundary_of(&end);
-        let (traj, _) = describe(sg, setup, lambda, t_dur, &dense);
+        let (traj, _) = describe(sg, setup, lambda, t_dur, &dense, None);
         let (joints, torque_x, acc_x) =
             limit_flags(geom, dense.iter().map(|(_, y)| y[0]), &traj, opts);
         let (failure, residual, tol) = judged(rule, norm, boundary_error, opts);
@@ -177,8 +184,8 @@ pub(crate) fn finish_spline<G: Geometry<N>, const N: usize>(
     };
     let end = sys.end_report(&z);
     let (states, dense) = sampled(sys, &z, opts.samples);
-    let (traj, hs) = describe(sg, setup, lambda, t_dur, &states);
-    let (checked, _) = describe(sg, setup, lambda, t_dur, &dense);
+    let (traj, hs) = describe(sg, setup, lambda, t_dur, &states, None);
+    let (checked, _) = describe(sg, setup, lambda, t_dur, &dense, None);
     let h0 = end.as_ref().map_or(f64::NAN, |e| e.h0);
     let (boundary, boundary_error) = boundary_of(&end);
     let (transv, cost) = match &end {
