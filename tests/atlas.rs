@@ -114,6 +114,8 @@ fn check(case: &Value) -> Result<(usize, usize), String> {
         format!("{:?}", case["t0"].as_f64().expect("t0")),
         "--samples".to_owned(),
         "3".to_owned(),
+        // the reference solves the unconstrained problem
+        "--ignore-limits".to_owned(),
         "--json".to_owned(),
     ];
     if let Some(c) = case["time_penalty"].as_f64() {

@@ -179,6 +179,20 @@ fn constrained_cases_reach_the_reference() {
     assert!(failures.is_empty(), "{failures:#?}");
 }
 
+/// The five-link demo's one transition that leaves the spec's ±2.5 rad (torque-optimal from
+/// t₀ = 1/6: it touches joint 0 once), and a start where they do not bind, out of sample: the
+/// touch loop was built on the three-link cases.
+#[test]
+fn five_link_constrained_cases_reach_the_reference() {
+    let cases = reference_cases("five_link.json");
+    assert!(cases.iter().any(|c| c["binding"] == true));
+    let failures: Vec<String> = cases
+        .iter()
+        .filter_map(|c| check(c).err().map(|e| format!("{}: {e}", c["id"])))
+        .collect();
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
 /// With the spec's own limits (±2.5 rad) no three-link demo transition leaves them, so the
 /// constrained optimum is the unconstrained one, to 1e-10, with no touch point.
 #[test]
