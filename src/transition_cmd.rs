@@ -8,7 +8,8 @@ use gaitspline_solver::scenario::transition_poses;
 use gaitspline_solver::transition::{
     solve_transition_lanes, ConstrainedOptimum, ConstrainedStart, CostKind as SolverCost,
     FailureReason, Formulation, Landscape, LandscapeOptions, LocalOptimum, Search, SolveMethod,
-    Status, TouchPoint, Transition, TransitionError, TransitionOptions, MAX_SAMPLES, MAX_TF_STARTS,
+    Status, TorqueArc, TouchPoint, Transition, TransitionError, TransitionOptions, MAX_SAMPLES,
+    MAX_TF_STARTS,
 };
 use gaitspline_solver::{Gait, GaitLibrary, Geometry};
 use serde::Serialize;
@@ -226,6 +227,8 @@ pub struct ConstrainedReport {
     pub starts: Vec<ConstrainedStart>,
     /// The bound on every joint torque it was solved with (`--torque-limit`, torque cost).
     pub torque_limit: Option<f64>,
+    /// The intervals on which a joint torque rides the bound.
+    pub torque_arcs: Vec<TorqueArc>,
     /// The largest |Fᵢ| over its samples.
     pub max_torque: f64,
     /// Samples along the constrained transition (`--samples`; no body pose).
@@ -274,6 +277,7 @@ impl From<&ConstrainedOptimum> for ConstrainedReport {
             every_cheaper_start_solved: c.every_cheaper_start_solved,
             starts: c.starts.clone(),
             torque_limit: c.torque_limit,
+            torque_arcs: c.torque_arcs.clone(),
             max_torque: c.max_torque,
             samples: ConstrainedSamples {
                 t: c.trajectory.t.clone(),
@@ -667,6 +671,12 @@ pub fn run<B: Bundled>(args: &TransitionArgs) -> Result<(), CliError> {
                     "    every joint torque bounded by {t}: max |F| = {:.6e}",
                     c.max_torque
                 );
+                for a in &c.torque_arcs {
+                    println!(
+                        "    joint {} torque on its {} bound from t = {:.6} to {:.6}",
+                        a.joint, a.bound, a.entry, a.exit
+                    );
+                }
             }
             if !c.every_cheaper_start_solved {
                 println!(

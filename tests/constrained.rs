@@ -360,3 +360,155 @@ fn the_demo_respects_tightened_limits() {
     assert!(dir.join("tight/fig3_transitions.png").exists());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The reference's active torque intervals merged per joint and bound where they are less
+/// than `gap` apart (it reports them node by node): `(joint, bound, entry, exit)`.
+fn merged_arcs(arcs: &[Value], gap: f64) -> Vec<(u64, String, f64, f64)> {
+    let mut v: Vec<(u64, String, f64, f64)> = arcs
+        .iter()
+        .map(|a| {
+            (
+                a["joint"].as_u64().unwrap(),
+                a["bound"].as_str().unwrap().to_owned(),
+                num(a, "t_first"),
+                num(a, "t_last"),
+            )
+        })
+        .collect();
+    v.sort_by(|a, b| (a.0, &a.1).cmp(&(b.0, &b.1)).then(a.2.total_cmp(&b.2)));
+    let mut out: Vec<(u64, String, f64, f64)> = Vec::new();
+    for a in v {
+        match out.last_mut() {
+            Some(l) if l.0 == a.0 && l.1 == a.1 && a.2 - l.3 < gap => l.3 = l.3.max(a.3),
+            _ => out.push(a),
+        }
+    }
+    out
+}
+
+/// Torque-bounded transitions (`--torque-limit`, every |Fᵢ| ≤ τ) against the reference with
+/// the bound as NLP constraints at every collocation node and interval end
+/// (`tests/data/constrained/three_link_torque_bounded.json`): the value within the reference's
+/// refinement error (at least 1e-6), the same clamped intervals (joint, bound, entry and exit
+/// within 2 % of T), every sampled torque within the bound.
+#[test]
+fn torque_bounded_cases_reach_the_reference() {
+    let cases = reference_cases("three_link_torque_bounded.json");
+    assert!(cases.len() >= 3);
+    let mut failures = Vec::new();
+    for case in &cases {
+        let s = |k: &str| case[k].as_str().unwrap().to_owned();
+        let tau = num(case, "torque_limit");
+        let args = args(&[
+            "transition",
+            "--system",
+            &s("system"),
+            "--gaits",
+            &s("gaits"),
+            "--from",
+            &s("from"),
+            "--to",
+            &s("to"),
+            "--cost",
+            &s("cost"),
+            "--start-phase",
+            &format!("{:?}", num(case, "t0")),
+            "--time-penalty",
+            &format!("{:?}", num(case, "time_penalty")),
+            &format!("--torque-limit={tau:?}"),
+            "--samples",
+            "2001",
+            "--json",
+        ]);
+        let (got, stderr, code) = run(&args);
+        let c = &got["constrained"];
+        let id = case["id"].as_str().unwrap_or("?");
+        if c["status"] != "converged" || code != Some(0) {
+            failures.push(format!(
+                "{id}: {} ({}), exit {code:?}: {stderr}",
+                c["status"], c["reason"]
+            ));
+            continue;
+        }
+        let v_ref = num(&case["best"], "value");
+        let tol = num(case, "refinement_error").max(VALUE_FLOOR);
+        let rel = (num(c, "value") - v_ref) / v_ref;
+        if rel.is_nan() || rel.abs() > tol {
+            failures.push(format!(
+                "{id}: value {} vs {v_ref}: {rel:+.3e}",
+                num(c, "value")
+            ));
+        }
+        let t_dur = num(c, "duration");
+        let want = merged_arcs(
+            case["best"]["torque_arcs"].as_array().unwrap(),
+            0.02 * t_dur,
+        );
+        let mut have: Vec<(u64, String, f64, f64)> = c["torque_arcs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| {
+                (
+                    a["joint"].as_u64().unwrap(),
+                    a["bound"].as_str().unwrap().to_owned(),
+                    num(a, "entry"),
+                    num(a, "exit"),
+                )
+            })
+            .collect();
+        have.sort_by(|a, b| (a.0, &a.1).cmp(&(b.0, &b.1)).then(a.2.total_cmp(&b.2)));
+        let same = want.len() == have.len()
+            && want.iter().zip(&have).all(|(w, h)| {
+                w.0 == h.0
+                    && w.1 == h.1
+                    && (w.2 - h.2).abs() < 0.02 * t_dur
+                    && (w.3 - h.3).abs() < 0.02 * t_dur
+            });
+        if !same {
+            failures.push(format!(
+                "{id}: clamped intervals {have:?}, the reference's {want:?}"
+            ));
+        }
+        let peak = c["samples"]["effort"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|x| x.as_f64().unwrap_or(f64::NAN).abs())
+            })
+            .fold(0.0_f64, |m, x| if x.is_nan() { f64::NAN } else { m.max(x) });
+        if peak.is_nan() || peak > tau * (1.0 + 1e-12) {
+            failures.push(format!(
+                "{id}: a sampled torque {peak} above the bound {tau}"
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// A torque bound is a constraint of the torque cost only, and must be a number > 0.
+#[test]
+fn torque_limits_are_checked() {
+    for (cost, bad) in [
+        ("torque", "0"),
+        ("torque", "-1"),
+        ("torque", "NaN"),
+        ("acceleration", "0.02"),
+    ] {
+        let args = args(&[
+            "transition",
+            "--system",
+            "three_link_perfect",
+            "--cost",
+            cost,
+            &format!("--torque-limit={bad}"),
+        ]);
+        let (_, stderr, code) = run(&args);
+        assert_eq!(code, Some(2), "{cost} {bad}: {stderr}");
+        assert!(stderr.contains("torque-limit"), "{cost} {bad}: {stderr}");
+    }
+}

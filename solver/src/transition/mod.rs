@@ -93,7 +93,7 @@ pub use options::{
 };
 pub use report::{
     ConstrainedOptimum, ConstrainedStart, FailureReason, LocalOptimum, SolveMethod, Status,
-    Strategy, TouchPoint, Trajectory, Transition, TransitionError,
+    Strategy, TorqueArc, TouchPoint, Trajectory, Transition, TransitionError,
 };
 pub use setup::mean_cost_rate;
 

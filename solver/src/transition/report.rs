@@ -250,6 +250,20 @@ pub struct TouchPoint {
     pub multiplier: f64,
 }
 
+/// An interval on which a joint torque of a torque-bounded constrained optimum rides its bound
+/// (docs/splines.md §6.1).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TorqueArc {
+    /// The joint, from 0.
+    pub joint: usize,
+    /// `"upper"` (Fⱼ = +limit) or `"lower"` (Fⱼ = −limit).
+    pub bound: &'static str,
+    /// Entry time, since the transition's start.
+    pub entry: f64,
+    /// Exit time.
+    pub exit: f64,
+}
+
 /// What the touch loop reached from one unconstrained local optimum.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ConstrainedStart {
@@ -302,6 +316,9 @@ pub struct ConstrainedOptimum {
     /// The bound on every joint torque this problem was solved with (torque cost with
     /// `torque_limit`; `None` when the joint limits alone constrain it).
     pub torque_limit: Option<f64>,
+    /// The intervals on which a joint torque rides the bound, in time order (empty without a
+    /// torque bound).
+    pub torque_arcs: Vec<TorqueArc>,
     /// The largest |Fᵢ| over the reported samples (physical units).
     pub max_torque: f64,
     /// The sampled trajectory (the options' `samples`, equispaced in time).

@@ -30,7 +30,7 @@ use crate::transition::finish::verify::verifying;
 use crate::transition::newton_lm::newton_then_lm;
 use crate::transition::options::CostKind;
 use crate::transition::report::{
-    ConstrainedOptimum, ConstrainedStart, FailureReason, Status, TouchPoint, Trajectory,
+    ConstrainedOptimum, ConstrainedStart, FailureReason, Status, TorqueArc, TouchPoint, Trajectory,
 };
 use crate::transition::setup::spline::SplineSetup;
 use std::cell::Cell;
@@ -192,6 +192,66 @@ fn lower_torque_bound<G: Geometry<N>, const N: usize, const M: usize>(
     Some(z)
 }
 
+/// The intervals on which the bounded torque is clamped (`|fᵢ| > b` for the unbounded optimal
+/// torque f), from the samples of `z`: per joint and sign, entry and exit in rescaled time, the
+/// crossings interpolated linearly between samples.
+fn torque_arcs<G: Geometry<N>, const N: usize>(
+    ts: &TouchSystem<'_, '_, G, N>,
+    z: &[f64],
+    b: f64,
+    per_piece: usize,
+) -> Vec<TorqueArc> {
+    let Ok(samples) = ts.sample_at(z, &ts.piece_times(z, per_piece)) else {
+        return Vec::new();
+    };
+    let mut jet = GeometryJet::<f64, N>::default();
+    let mut f = Vec::with_capacity(samples.len());
+    for (tau, y) in &samples {
+        if ts.single.geom.eval(&y[0], Level::Metric, &mut jet).is_err() {
+            return Vec::new();
+        }
+        f.push((*tau, mat_vec(&jet.g_inv, &y[2])));
+    }
+    let mut arcs = Vec::new();
+    for j in 0..N {
+        for sign in [1.0, -1.0] {
+            let over = |k: usize| sign * f[k].1[j] - b;
+            let cross = |k: usize| {
+                let (a, c) = (over(k - 1), over(k));
+                let w = if a != c { a / (a - c) } else { 0.0 };
+                f[k - 1].0 + w * (f[k].0 - f[k - 1].0)
+            };
+            let mut entry = None;
+            for k in 0..f.len() {
+                let inside = over(k) > 0.0;
+                match (inside, entry) {
+                    (true, None) => entry = Some(if k == 0 { f[0].0 } else { cross(k) }),
+                    (false, Some(e)) => {
+                        arcs.push(TorqueArc {
+                            joint: j,
+                            bound: if sign > 0.0 { "upper" } else { "lower" },
+                            entry: e,
+                            exit: cross(k),
+                        });
+                        entry = None;
+                    }
+                    _ => {}
+                }
+            }
+            if let (Some(e), Some(last)) = (entry, f.last()) {
+                arcs.push(TorqueArc {
+                    joint: j,
+                    bound: if sign > 0.0 { "upper" } else { "lower" },
+                    entry: e,
+                    exit: last.0,
+                });
+            }
+        }
+    }
+    arcs.sort_by(|a, c| a.entry.total_cmp(&c.entry));
+    arcs
+}
+
 /// The touch loop from one polished optimum `z_single`, on the system with the torque bound
 /// `bound` (reached first by [`lower_torque_bound`]); `None` when it does not reach a solution
 /// inside the limits.
@@ -202,7 +262,10 @@ fn touch_loop<G: Geometry<N>, const N: usize, const M: usize>(
     bound: Option<f64>,
     z_single: &[f64],
 ) -> Option<Solved> {
-    let free = setup.system(sg, setup.c, setup.opts.fixed_duration);
+    // the homotopy on the fine integration: the clamp's kinks make the default one's residual
+    // too noisy for the line search near a change of the clamped set (measured: the branch of
+    // the three-link t0 = P/4 case stalls at 7/8 of the way at the default tolerances)
+    let free = setup.fine_system(sg, setup.c, setup.opts.fixed_duration);
     let z = match bound {
         Some(b) => lower_torque_bound::<G, N, M>(&free, setup, b, z_single),
         None => Some(z_single.to_vec()),
@@ -367,6 +430,12 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
     let mut tried = 0;
     let mut starts = Vec::new();
     for f in att.sorted() {
+        // the starts come best first: one at least as costly as the best constrained
+        // solution found cannot lead lower (constraints only raise a basin's value), so the
+        // rest are not tried
+        if best.as_ref().is_some_and(|b| f.objective >= b.0.value) {
+            break;
+        }
         tried += 1;
         let sol = touch_loop::<G, N, M>(sg, setup, limits, bound, &f.rep.z);
         starts.push(ConstrainedStart {
@@ -419,6 +488,16 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
     let per_piece = CHECK_SAMPLES / (sol.touches.len() + 1);
     let excess = worst_violation(ts, &sol.z, limits, per_piece).map_or(f64::NAN, |w| w.0);
     let (t_dur, k) = (sol.z[1], sol.touches.len());
+    let clamped: Vec<TorqueArc> = bound
+        .map(|b| torque_arcs(ts, &sol.z, b, per_piece))
+        .unwrap_or_default()
+        .into_iter()
+        .map(|a| TorqueArc {
+            entry: a.entry * t_dur,
+            exit: a.exit * t_dur,
+            ..a
+        })
+        .collect();
     let times = &sol.z[2 * N + 2..2 * N + 2 + k];
     let mu = &sol.z[2 * N + 2 + k..];
     let touches: Vec<TouchPoint> = sol
@@ -474,6 +553,7 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
         max_limit_excess: excess,
         samples_checked: CHECK_SAMPLES,
         torque_limit: bound.map(|b| b * lambda),
+        torque_arcs: clamped,
         max_torque: crate::shoot::newton::max_abs(trajectory.torque.iter().flatten().copied()),
         unconstrained_value: from * scale,
         optima_tried: tried,
@@ -501,6 +581,7 @@ impl ConstrainedOptimum {
             every_cheaper_start_solved: false,
             starts,
             torque_limit: None,
+            torque_arcs: Vec::new(),
             max_torque: f64::NAN,
             trajectory: Trajectory::default(),
         }

@@ -166,7 +166,7 @@ impl<const N: usize> SplineSetup<'_, N> {
 
     /// [`Self::system`] at the tighter integration tolerances of a polish that stalled at the
     /// options' own ([`Stage::Fine`]).
-    fn fine_system<'g, Gm: Geometry<N>>(
+    pub(crate) fn fine_system<'g, Gm: Geometry<N>>(
         &'g self,
         geom: &'g Gm,
         c: f64,
