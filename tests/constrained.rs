@@ -194,7 +194,8 @@ fn five_link_constrained_cases_reach_the_reference() {
 }
 
 /// With the spec's own limits (±2.5 rad) no three-link demo transition leaves them, so the
-/// constrained optimum is the unconstrained one, to 1e-10, with no touch point.
+/// constrained optimum is the unconstrained one, to 1e-10, with no touch point (24 spline
+/// transitions), and the path cost's choice inside the limits is the unconstrained optimum (12).
 #[test]
 fn inactive_limits_return_the_unconstrained_optimum() {
     let mut checked = 0;
@@ -233,6 +234,30 @@ fn inactive_limits_return_the_unconstrained_optimum() {
         }
     }
     assert_eq!(checked, 24);
+    // the path cost chooses the best optimum inside the limits: the unconstrained one here
+    for k in 0..12 {
+        let base = [
+            "transition",
+            "--system",
+            "three_link_viscous",
+            "--cost",
+            "path",
+            "--start-phase",
+            &format!("{:?}", k as f64 / 12.0),
+            "--samples",
+            "3",
+            "--json",
+        ];
+        let (inside, _, _) = run(&args(&base));
+        let mut free = args(&base);
+        free.push("--ignore-limits".into());
+        let (free, stderr, code) = run(&free);
+        let what = format!("path t0 = {k}/12 (exit {code:?}: {stderr})");
+        assert_eq!(inside["limits"], "selected", "{what}");
+        assert_eq!(inside["status"], "converged", "{what}");
+        let (a, b) = (num(&inside, "cost_value"), num(&free, "cost_value"));
+        assert!(((a - b) / b).abs() < 1e-10, "{what}: {a} vs {b}");
+    }
 }
 
 /// Limits that cannot be limits are bad input, named as such.
