@@ -5,7 +5,8 @@
 //! all 12 demo start phases with the default search; and the four-link perfect-fluid
 //! transitions with serpenoid gaits (`tests/data/gaits/four_link_serpenoid.toml`, start phase
 //! ¼) with the default search; and the three-link perfect-fluid transitions from t₀ = P/2 at
-//! joint limits ±2.3 rad, unconstrained and constrained (`constrained_transition`).
+//! joint limits ±2.3 rad, unconstrained and constrained, and torque-bounded
+//! (`constrained_transition`).
 //!
 //! `cargo bench --bench swimmer_transition -- --warm-up-time 1 --measurement-time 2`
 //! (filter with e.g. `-- default` to run one search only).
@@ -172,6 +173,27 @@ fn constrained(c: &mut Criterion) {
             });
         }
     }
+    // the torque bound |Fᵢ| ≤ 0.02 (the unconstrained optimum peaks at 0.0267) with the
+    // spec's joint limits, which do not bind here
+    let opts = TransitionOptions::new(CostKind::Torque)
+        .with_samples(21)
+        .with_torque_limit(0.02)
+        .with_constrained(true);
+    g.bench_function("torque/torque_bounded", |b| {
+        b.iter(|| {
+            let tr = solve_transition_lanes::<_, 2, 2, 6>(
+                &ThreeLinkPerfect,
+                &from,
+                black_box(0.5 * from.period),
+                &to,
+                &opts,
+            )
+            .expect("valid options");
+            let c = tr.constrained.expect("a constrained optimum");
+            assert_eq!(c.status, Status::Converged);
+            assert!(!c.torque_arcs.is_empty());
+        })
+    });
     g.finish();
 }
 
