@@ -39,6 +39,8 @@ fn demo_sweep(c: &mut Criterion) {
                 no_figures: true,
                 strict: false,
                 replot: false,
+                // the default: the spec's joint limits respected
+                limits: Default::default(),
             };
             let summary = run_demo::<gaitspline::systems::Generated>(&args).expect("demo runs");
             assert_eq!(summary.transitions.len(), 3 * points);

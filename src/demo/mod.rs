@@ -292,7 +292,7 @@ impl SystemVisitor for ViewVisitor<'_> {
                 }
             }
         }
-        let limit_slice = limits_in_force(meta, &self.files)
+        let limit_slice = limits_in_force(meta, self.files)
             .map(|l| p.limit_slice(&l, window))
             .unwrap_or_default();
         Ok(ShapeView {

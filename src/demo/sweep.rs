@@ -395,7 +395,8 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
                 record.residuals = Vec::new();
                 record.boundary_error = c.residual_norm;
                 record.transversality = [f64::NAN; 2];
-                record.leaves_joint_limits = !(c.max_limit_excess <= BOUND_SLACK);
+                record.leaves_joint_limits =
+                    c.max_limit_excess.is_nan() || c.max_limit_excess > BOUND_SLACK;
                 record.touches = c.touches.len();
                 touch_points = c
                     .touches

@@ -158,6 +158,7 @@ fn wrong_equations_are_not_stationary() {
             RhsFlags {
                 flip_curvature: true,
                 drop_nabla_h: false,
+                drop_envelope: false,
             },
         ),
         (
@@ -165,6 +166,7 @@ fn wrong_equations_are_not_stationary() {
             RhsFlags {
                 flip_curvature: true,
                 drop_nabla_h: false,
+                drop_envelope: false,
             },
         ),
         (
@@ -172,6 +174,7 @@ fn wrong_equations_are_not_stationary() {
             RhsFlags {
                 flip_curvature: false,
                 drop_nabla_h: true,
+                drop_envelope: false,
             },
         ),
     ];
