@@ -145,12 +145,17 @@ pub struct LimitArgs {
     pub joint_limits: Option<[f64; 2]>,
     /// Ignore the joint limits: the unconstrained optimum, as the paper solves it, flagged
     /// (`leaves_joint_limits`, ✕ in the figures) where it leaves them.
-    #[arg(long, conflicts_with_all = ["joint_limits", "torque_limit"])]
+    #[arg(long, conflicts_with_all = ["joint_limits", "torque_limit", "acceleration_limit"])]
     pub ignore_limits: bool,
     /// A bound on every joint torque, |Fᵢ| ≤ LIMIT (torque cost, identity actuator cometric):
     /// a constraint of the constrained problem, solved with the joint limits.
     #[arg(long, value_name = "LIMIT")]
     pub torque_limit: Option<f64>,
+    /// A bound on the covariant acceleration's metric norm, |a|_g ≤ LIMIT (the square root of
+    /// the acceleration cost's rate; acceleration cost): a constraint of the constrained
+    /// problem, solved with the joint limits.
+    #[arg(long, value_name = "LIMIT")]
+    pub acceleration_limit: Option<f64>,
 }
 
 /// How the solver searches the free boundary data.

@@ -85,7 +85,11 @@ pub fn limit_options<const N: usize>(
     if let Some(t) = limits.torque_limit {
         opts = opts.with_torque_limit(t);
     }
-    let bounded = limits.torque_limit.is_some() && cost == CostKind::Torque;
+    if let Some(a) = limits.acceleration_limit {
+        opts = opts.with_acceleration_norm_limit(a);
+    }
+    let bounded = (limits.torque_limit.is_some() && cost == CostKind::Torque)
+        || (limits.acceleration_limit.is_some() && cost == CostKind::Acceleration);
     let mode = match (&in_force, limits.ignore_limits, cost) {
         (None, false, _) if bounded => {
             opts = opts.with_constrained(true);
@@ -229,6 +233,10 @@ pub struct ConstrainedReport {
     pub torque_limit: Option<f64>,
     /// The intervals on which a joint torque rides the bound.
     pub torque_arcs: Vec<TorqueArc>,
+    /// The bound on |a|_g it was solved with (`--acceleration-limit`, acceleration cost).
+    pub acceleration_norm_limit: Option<f64>,
+    /// The intervals `[entry, exit]` on which |a|_g rides that bound.
+    pub acceleration_arcs: Vec<[f64; 2]>,
     /// The largest |Fᵢ| over its samples.
     pub max_torque: f64,
     /// Samples along the constrained transition (`--samples`; no body pose).
@@ -278,6 +286,8 @@ impl From<&ConstrainedOptimum> for ConstrainedReport {
             starts: c.starts.clone(),
             torque_limit: c.torque_limit,
             torque_arcs: c.torque_arcs.clone(),
+            acceleration_norm_limit: c.acceleration_norm_limit,
+            acceleration_arcs: c.acceleration_arcs.clone(),
             max_torque: c.max_torque,
             samples: ConstrainedSamples {
                 t: c.trajectory.t.clone(),
@@ -508,26 +518,36 @@ impl SystemVisitor for Solve<'_> {
     }
 }
 
-/// `--torque-limit`: finite and > 0, and only for the torque cost (the bound is a constraint of
-/// the effort spline; no other cost solves it).
+/// `--torque-limit` and `--acceleration-limit`: finite and > 0, each only for its own cost (the
+/// bound is a constraint of that spline; no other cost solves it).
 pub fn check_torque_limit(limits: &LimitArgs, cost: CostKind) -> Result<(), CliError> {
-    let Some(t) = limits.torque_limit else {
-        return Ok(());
-    };
-    if !(t.is_finite() && t > 0.0) {
-        return Err(CliError::InvalidValue {
-            option: "--torque-limit",
-            message: format!("{t} is not a finite number > 0"),
-        });
-    }
-    if cost != CostKind::Torque {
-        return Err(CliError::InvalidValue {
-            option: "--torque-limit",
-            message: format!(
-                "a torque bound is a constraint of the torque cost only, not of {}",
-                cost.name()
-            ),
-        });
+    for (option, value, own) in [
+        ("--torque-limit", limits.torque_limit, CostKind::Torque),
+        (
+            "--acceleration-limit",
+            limits.acceleration_limit,
+            CostKind::Acceleration,
+        ),
+    ] {
+        let Some(t) = value else {
+            continue;
+        };
+        if !(t.is_finite() && t > 0.0) {
+            return Err(CliError::InvalidValue {
+                option,
+                message: format!("{t} is not a finite number > 0"),
+            });
+        }
+        if cost != own {
+            return Err(CliError::InvalidValue {
+                option,
+                message: format!(
+                    "the bound is a constraint of the {} cost only, not of {}",
+                    own.name(),
+                    cost.name()
+                ),
+            });
+        }
     }
     Ok(())
 }
@@ -665,6 +685,12 @@ pub fn run<B: Bundled>(args: &TransitionArgs) -> Result<(), CliError> {
                     "    touches joint {} at its {} limit {} at t = {:.6}, multiplier {:.6e}",
                     t.joint, t.bound, t.limit, t.time, t.multiplier
                 );
+            }
+            if let Some(l) = c.acceleration_norm_limit {
+                println!("    covariant acceleration bounded by |a|_g ≤ {l}");
+                for [e, x] in &c.acceleration_arcs {
+                    println!("    on the bound from t = {e:.6} to {x:.6}");
+                }
             }
             if let Some(t) = c.torque_limit {
                 println!(

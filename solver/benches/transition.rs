@@ -76,6 +76,7 @@ fn rhs_bench<S: Scalar>(c: &mut Criterion, label: &str) {
                 &ClosedForm,
                 t,
                 RhsFlags::default(),
+                None,
                 black_box(&y5),
                 &mut d5,
                 &mut jet,

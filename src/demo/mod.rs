@@ -596,8 +596,17 @@ fn check_args(a: &DemoArgs) -> Result<(), CliError> {
         });
     }
     crate::transition_cmd::check_counts(None, a.tf_starts)?;
-    // the torque cost's transitions only are bounded (the others have no such constraint)
-    crate::transition_cmd::check_torque_limit(&a.limits, CostKind::Torque)?;
+    // each bound constrains its own cost's transitions only (checked per cost)
+    let torque_only = crate::cli::LimitArgs {
+        acceleration_limit: None,
+        ..a.limits
+    };
+    crate::transition_cmd::check_torque_limit(&torque_only, CostKind::Torque)?;
+    let acceleration_only = crate::cli::LimitArgs {
+        torque_limit: None,
+        ..a.limits
+    };
+    crate::transition_cmd::check_torque_limit(&acceleration_only, CostKind::Acceleration)?;
     if a.jobs == Some(0) {
         return Err(CliError::InvalidValue {
             option: "--jobs",

@@ -324,10 +324,14 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
             ..RitzOptions::default()
         }));
     }
-    // a torque bound constrains the torque cost's transitions only
+    // a torque bound constrains the torque cost's transitions only, an acceleration bound the
+    // acceleration cost's
     let mut job_limits = settings.limits;
     if job.cost != CostKind::Torque {
         job_limits.torque_limit = None;
+    }
+    if job.cost != CostKind::Acceleration {
+        job_limits.acceleration_limit = None;
     }
     let (opts, limits, joint_limits) =
         limit_options::<N>(&job_limits, job.cost, geom.info().joint_limits, opts);

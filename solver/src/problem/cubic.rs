@@ -19,7 +19,31 @@ pub type State<S, const N: usize> = [[S; N]; BLOCKS];
 /// The geometry level the right-hand side needs.
 pub const LEVEL: Level = Level::Curvature;
 
+/// The control of a bounded cubic (docs/splines.md §6.2): the state's `a` (the unbounded
+/// optimal covariant acceleration) projected onto the metric ball `g(u, u) ≤ A²`,
+/// `u = a · min(1, A/|a|_g)`.
+#[inline]
+pub fn bounded_acceleration<S: Scalar, const N: usize>(
+    jet: &GeometryJet<S, N>,
+    a: &[S; N],
+    limit: f64,
+) -> [S; N] {
+    let n2 = inner(&jet.g, a, a);
+    if n2.re() <= limit * limit {
+        return *a;
+    }
+    // A / |a|_g
+    let shrink = n2.sqrt().f64_div(limit);
+    a.map(|x| x * shrink)
+}
+
 /// `dy/dτ = T f(y)`; `flags` selects a deliberately wrong equation (tests only).
+///
+/// With `bound = Some(A)` the covariant acceleration is bounded in the metric's norm,
+/// `g(u, u) ≤ A²` (docs/splines.md §6.2): the control is `u` of [`bounded_acceleration`], so
+/// `v̇ = u − Γ(v, v)` and `J̇ = g(u, u)`, while `a` and `j` follow the unbounded equations (the
+/// constraint's multiplier cancels the envelope term of the radial projection). `None` is the
+/// unbounded cubic, on today's code path.
 ///
 /// # Errors
 /// Whatever the geometry reports at the current shape.
@@ -28,6 +52,7 @@ pub fn rhs<G: Geometry<N>, S: Scalar, const N: usize>(
     geom: &G,
     t_scale: S,
     flags: RhsFlags,
+    bound: Option<f64>,
     y: &State<S, N>,
     dy: &mut State<S, N>,
     jet: &mut GeometryJet<S, N>,
@@ -58,8 +83,21 @@ pub fn rhs<G: Geometry<N>, S: Scalar, const N: usize>(
         dy[3][k] = t_scale * (rav.scale(sign) - gvj[k]);
         dy[4][k] = S::zero();
     }
+    let Some(limit) = bound else {
+        if N > 0 {
+            dy[4][0] = t_scale * inner(&jet.g, a, a);
+        }
+        return Ok(());
+    };
+    // the state's a is the unbounded optimal acceleration; only the shape's acceleration and
+    // the cost see the projected control u (the costate equations are unchanged: docs/splines.md
+    // §6.2, the constraint's multiplier cancels the envelope term of the radial projection)
+    let u = bounded_acceleration(jet, a, limit);
+    for k in 0..N {
+        dy[1][k] += t_scale * (u[k] - a[k]);
+    }
     if N > 0 {
-        dy[4][0] = t_scale * inner(&jet.g, a, a);
+        dy[4][0] = t_scale * inner(&jet.g, &u, &u);
     }
     Ok(())
 }
@@ -72,6 +110,19 @@ pub fn hamiltonian<S: Scalar, const N: usize>(
     j: &[S; N],
 ) -> S {
     inner(&jet.g, j, v) - inner(&jet.g, a, a).scale(0.5)
+}
+
+/// The conserved quantity of the bounded cubic ([`rhs`] with `bound = Some(A)`):
+/// `H = g(j, v) + ½ g(u, u) − g(a, u)`, which is [`hamiltonian`] where the bound is slack.
+pub fn bounded_hamiltonian<S: Scalar, const N: usize>(
+    jet: &GeometryJet<S, N>,
+    v: &[S; N],
+    a: &[S; N],
+    j: &[S; N],
+    limit: f64,
+) -> S {
+    let u = bounded_acceleration(jet, a, limit);
+    inner(&jet.g, j, v) + inner(&jet.g, &u, &u).scale(0.5) - inner(&jet.g, a, &u)
 }
 
 /// The target gait's covariant acceleration `a_d = φ̈_d + Γ(φ̇_d, φ̇_d)` with Γ from `jet`.
@@ -129,4 +180,129 @@ pub fn initial_data<G: Geometry<N>, const N: usize, const M: usize>(
         *jk += gk;
     }
     Ok((a, j))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testgeom::ClosedForm;
+
+    /// One classical RK4 step of the cubic in physical time, independent of the solver's
+    /// integrator.
+    fn rk4(y: &State<f64, 2>, h: f64, bound: Option<f64>, flags: RhsFlags) -> State<f64, 2> {
+        let mut jet = GeometryJet::<f64, 2>::default();
+        let f = |y: &State<f64, 2>, jet: &mut GeometryJet<f64, 2>| {
+            let mut dy = [[0.0; 2]; BLOCKS];
+            rhs(&ClosedForm, 1.0, flags, bound, y, &mut dy, jet).unwrap();
+            dy
+        };
+        let add = |y: &State<f64, 2>, k: &State<f64, 2>, c: f64| {
+            let mut o = *y;
+            for (ob, kb) in o.iter_mut().zip(k) {
+                for (x, d) in ob.iter_mut().zip(kb) {
+                    *x += c * d;
+                }
+            }
+            o
+        };
+        let k1 = f(y, &mut jet);
+        let k2 = f(&add(y, &k1, h / 2.0), &mut jet);
+        let k3 = f(&add(y, &k2, h / 2.0), &mut jet);
+        let k4 = f(&add(y, &k3, h), &mut jet);
+        let mut o = *y;
+        for b in 0..BLOCKS {
+            for i in 0..2 {
+                o[b][i] += h / 6.0 * (k1[b][i] + 2.0 * k2[b][i] + 2.0 * k3[b][i] + k4[b][i]);
+            }
+        }
+        o
+    }
+
+    fn start() -> State<f64, 2> {
+        [[0.3, -0.4], [0.8, 0.5], [0.9, -0.6], [0.7, 0.9], [0.0; 2]]
+    }
+
+    /// H of the bounded cubic at `y`, and |a|_g there.
+    fn h_and_norm(y: &State<f64, 2>, b: f64) -> (f64, f64) {
+        let mut jet = GeometryJet::<f64, 2>::default();
+        ClosedForm.eval(&y[0], LEVEL, &mut jet).unwrap();
+        (
+            bounded_hamiltonian(&jet, &y[1], &y[2], &y[3], b),
+            inner(&jet.g, &y[2], &y[2]).sqrt(),
+        )
+    }
+
+    #[test]
+    fn a_slack_bound_is_the_unbounded_cubic() {
+        let y = start();
+        let mut jet = GeometryJet::<f64, 2>::default();
+        let (mut free, mut slack) = ([[0.0; 2]; BLOCKS], [[0.0; 2]; BLOCKS]);
+        rhs(
+            &ClosedForm,
+            1.0,
+            RhsFlags::default(),
+            None,
+            &y,
+            &mut free,
+            &mut jet,
+        )
+        .unwrap();
+        let h_free = hamiltonian(&jet, &y[1], &y[2], &y[3]);
+        rhs(
+            &ClosedForm,
+            1.0,
+            RhsFlags::default(),
+            Some(1e6),
+            &y,
+            &mut slack,
+            &mut jet,
+        )
+        .unwrap();
+        assert_eq!(free, slack);
+        let h_slack = bounded_hamiltonian(&jet, &y[1], &y[2], &y[3], 1e6);
+        assert!((h_free - h_slack).abs() < 1e-14 * h_free.abs().max(1.0));
+    }
+
+    /// The projected flow conserves its own H while the bound switches on and off, and only
+    /// with the envelope term.
+    #[test]
+    fn the_bounded_flow_conserves_its_hamiltonian() {
+        let b = BOUND;
+        let run = |flags: RhsFlags| {
+            let (mut y, h) = (start(), 1e-4);
+            let (h0, _) = h_and_norm(&y, b);
+            let (mut drift, mut on, mut off) = (0.0_f64, 0, 0);
+            for _ in 0..10_000 {
+                y = rk4(&y, h, Some(b), flags);
+                let (hy, n) = h_and_norm(&y, b);
+                drift = drift.max((hy - h0).abs() / h0.abs().max(1.0));
+                if n > b {
+                    on += 1;
+                } else {
+                    off += 1;
+                }
+            }
+            (drift, on, off)
+        };
+        let (drift, on, off) = run(RhsFlags::default());
+        assert!(on > 500 && off > 500, "bound on {on}, off {off} steps");
+        assert!(drift < 1e-8, "H drifts by {drift:e}");
+        // the unbounded H is not conserved by this flow: the check can tell them apart
+        let mut y = start();
+        let mut jet = GeometryJet::<f64, 2>::default();
+        ClosedForm.eval(&y[0], LEVEL, &mut jet).unwrap();
+        let h0 = hamiltonian(&jet, &y[1], &y[2], &y[3]);
+        let mut bad = 0.0_f64;
+        for _ in 0..10_000 {
+            y = rk4(&y, 1e-4, Some(b), RhsFlags::default());
+            ClosedForm.eval(&y[0], LEVEL, &mut jet).unwrap();
+            bad = bad.max((hamiltonian(&jet, &y[1], &y[2], &y[3]) - h0).abs() / h0.abs().max(1.0));
+        }
+        assert!(
+            bad > 1e3 * drift.max(1e-10),
+            "the unbounded H drifts only {bad:e}"
+        );
+    }
+
+    const BOUND: f64 = 2.0;
 }

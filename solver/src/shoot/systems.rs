@@ -152,9 +152,10 @@ pub struct SplineSystem<'a, G, const N: usize> {
     pub kind: SplineKind,
     /// Deliberately wrong equations (tests only).
     pub flags: RhsFlags,
-    /// A bound `|Fᵢ| ≤ b` on every joint torque of an effort spline, in the geometry's units
-    /// (`effort::rhs`; identity actuator cometric); `None` unbounded, and always for a cubic.
-    pub torque_bound: Option<f64>,
+    /// A bound on the control, in the geometry's units: for an effort spline `|Fᵢ| ≤ b` on
+    /// every joint torque (`effort::rhs`; identity actuator cometric), for a cubic
+    /// `|a|_g ≤ b` on the covariant acceleration (`cubic::rhs`); `None` unbounded.
+    pub control_bound: Option<f64>,
     /// The start shape φ₀(t₀).
     pub x0: [f64; N],
     /// The start velocity φ̇₀(t₀).
@@ -233,12 +234,14 @@ impl<G: Geometry<N>, const N: usize> SplineSystem<'_, G, N> {
         observer: O,
     ) -> Result<(cubic::State<S, N>, OdeStats), EvalError> {
         let mut jet = GeometryJet::<S, N>::default();
-        let (kind, flags, bound) = (self.kind, self.flags, self.torque_bound);
+        let (kind, flags, bound) = (self.kind, self.flags, self.control_bound);
         let out = integrate(
             |_t, y: &cubic::State<S, N>, dy: &mut cubic::State<S, N>| {
                 in_box(&self.x_box, &y[0])?;
                 match kind {
-                    SplineKind::Cubic => cubic::rhs(self.geom, t_scale, flags, y, dy, &mut jet),
+                    SplineKind::Cubic => {
+                        cubic::rhs(self.geom, t_scale, flags, bound, y, dy, &mut jet)
+                    }
                     SplineKind::Effort => {
                         effort::rhs(self.geom, t_scale, flags, bound, y, dy, &mut jet)
                     }
@@ -269,8 +272,9 @@ impl<G: Geometry<N>, const N: usize> SplineSystem<'_, G, N> {
     ) -> Result<S, EvalError> {
         let mut jet = GeometryJet::<S, N>::default();
         self.geom.eval(x, self.kind.level(), &mut jet)?;
-        Ok(match (self.kind, self.torque_bound) {
-            (SplineKind::Cubic, _) => cubic::hamiltonian(&jet, v, p, q),
+        Ok(match (self.kind, self.control_bound) {
+            (SplineKind::Cubic, None) => cubic::hamiltonian(&jet, v, p, q),
+            (SplineKind::Cubic, Some(b)) => cubic::bounded_hamiltonian(&jet, v, p, q, b),
             (SplineKind::Effort, None) => effort::hamiltonian(&jet, v, p, q),
             (SplineKind::Effort, Some(b)) => effort::bounded_hamiltonian(&jet, v, p, q, b),
         })

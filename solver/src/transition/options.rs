@@ -71,10 +71,16 @@ pub struct TransitionOptions {
     pub samples: usize,
     /// Metric scale λ (None: tr g(φ₀(t₀)) / n).
     pub metric_scale: Option<f64>,
-    /// Flag (and, with `enforce_limits`, reject) solutions whose max |torque component| exceeds this.
+    /// Flag (and, with `enforce_limits`, reject) solutions whose max |torque component| exceeds
+    /// this; with `constrained` and the torque cost, also a constraint |Fᵢ| ≤ limit of the
+    /// constrained problem (docs/splines.md §6.1).
     pub torque_limit: Option<f64>,
     /// Flag solutions whose max |covariant acceleration component| exceeds this.
     pub acceleration_limit: Option<f64>,
+    /// With `constrained` and the acceleration cost: a bound on the covariant acceleration's
+    /// metric norm, |a|_g ≤ limit (the square root of the cost rate g(a, a)), a constraint of
+    /// the constrained problem (docs/splines.md §6.2).
+    pub acceleration_norm_limit: Option<f64>,
     /// Treat a limit violation as
     /// [`FailureReason::ConstraintViolation`](crate::transition::FailureReason::ConstraintViolation).
     pub enforce_limits: bool,
@@ -140,6 +146,7 @@ impl TransitionOptions {
             metric_scale: None,
             torque_limit: None,
             acceleration_limit: None,
+            acceleration_norm_limit: None,
             enforce_limits: false,
             continuation: true,
             search: Search::default(),
@@ -213,6 +220,12 @@ impl TransitionOptions {
     #[must_use]
     pub fn with_acceleration_limit(mut self, limit: f64) -> Self {
         self.acceleration_limit = Some(limit);
+        self
+    }
+    /// Bound the covariant acceleration's metric norm ([`Self::acceleration_norm_limit`]).
+    #[must_use]
+    pub fn with_acceleration_norm_limit(mut self, limit: f64) -> Self {
+        self.acceleration_norm_limit = Some(limit);
         self
     }
     /// Reject limit violations.

@@ -319,6 +319,11 @@ pub struct ConstrainedOptimum {
     /// The intervals on which a joint torque rides the bound, in time order (empty without a
     /// torque bound).
     pub torque_arcs: Vec<TorqueArc>,
+    /// The bound on the covariant acceleration's metric norm |a|_g this problem was solved with
+    /// (acceleration cost with `acceleration_norm_limit`).
+    pub acceleration_norm_limit: Option<f64>,
+    /// The intervals `[entry, exit]` on which |a|_g rides that bound, in time order.
+    pub acceleration_arcs: Vec<[f64; 2]>,
     /// The largest |Fᵢ| over the reported samples (physical units).
     pub max_torque: f64,
     /// The sampled trajectory (the options' `samples`, equispaced in time).

@@ -94,8 +94,7 @@ pub(crate) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     // the constrained problem from every polished optimum, before finish consumes them
     let constrained = if opts.constrained {
         // no joint limits in force: unbounded joints, the torque bound (if any) alone
-        let bounded = opts.torque_limit.is_some()
-            && opts.cost == crate::transition::options::CostKind::Torque;
+        let bounded = crate::transition::finish::constrained::has_control_bound(opts);
         joint_limits(geom, opts)
             .or_else(|| bounded.then_some([[f64::NEG_INFINITY, f64::INFINITY]; N]))
             .and_then(|lim| constrain::<_, N, M>(&sg, &setup, &lim, &att, lambda))

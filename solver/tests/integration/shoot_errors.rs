@@ -163,7 +163,7 @@ fn dual_dimension_must_match_the_unknowns() {
     let to = gait("b", 0.85, 0.3);
     let sys = SplineSystem {
         geom: &ClosedForm,
-        torque_bound: None,
+        control_bound: None,
         kind: SplineKind::Cubic,
         flags: Default::default(),
         x0: [0.0; 2],

@@ -21,7 +21,7 @@ fn system<'a>(
 ) -> SplineSystem<'a, ClosedForm, 2> {
     SplineSystem {
         geom: &ClosedForm,
-        torque_bound: None,
+        control_bound: None,
         kind,
         flags: RhsFlags::default(),
         x0: [0.4, -0.3],

@@ -28,7 +28,7 @@ fn fixed(kind: SplineKind, t0: f64, t: f64, tf: f64, z0: Option<&[f64]>) -> Fixe
     let (x0, v0) = (from.eval(t0, 0), from.eval(t0, 1));
     let sys = SplineSystem {
         geom: &ClosedForm,
-        torque_bound: None,
+        control_bound: None,
         kind,
         flags: Default::default(),
         x0,

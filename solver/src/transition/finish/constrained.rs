@@ -18,17 +18,17 @@
 //! not converged, never as an optimum.
 
 use crate::geometry::{Geometry, GeometryJet, Level};
-use crate::problem::mat_vec;
 use crate::problem::wrap::Scaled;
+use crate::problem::{inner, mat_vec};
 use crate::shoot::newton::Outcome;
-use crate::shoot::systems::SplineSystem;
+use crate::shoot::systems::{SplineKind, SplineSystem};
 use crate::shoot::touch::{Touch, TouchSystem};
 use crate::shoot::System;
 use crate::transition::attempts::Attempts;
 use crate::transition::finish::spline::describe;
 use crate::transition::finish::verify::verifying;
 use crate::transition::newton_lm::newton_then_lm;
-use crate::transition::options::CostKind;
+use crate::transition::options::{CostKind, TransitionOptions};
 use crate::transition::report::{
     ConstrainedOptimum, ConstrainedStart, FailureReason, Status, TorqueArc, TouchPoint, Trajectory,
 };
@@ -91,13 +91,26 @@ fn worst_violation<G: Geometry<N>, const N: usize>(
     worst
 }
 
-/// The torque bound of the constrained problem in the geometry's units (`torque_limit / λ`:
-/// the physical torque is λ times the scaled one), for the torque cost only.
-fn scaled_torque_bound<const N: usize>(setup: &SplineSetup<'_, N>, lambda: f64) -> Option<f64> {
-    (setup.opts.cost == CostKind::Torque)
-        .then_some(setup.opts.torque_limit)
-        .flatten()
-        .map(|t| t / lambda)
+/// Whether the constrained problem of `opts` bounds its control: the torque cost with a
+/// `torque_limit`, or the acceleration cost with an `acceleration_norm_limit`.
+pub(crate) fn has_control_bound(opts: &TransitionOptions) -> bool {
+    match opts.cost {
+        CostKind::Torque => opts.torque_limit.is_some(),
+        CostKind::Acceleration => opts.acceleration_norm_limit.is_some(),
+        CostKind::Path => false,
+    }
+}
+
+/// The control bound of the constrained problem in the geometry's units: `torque_limit / λ`
+/// (the physical torque is λ times the scaled one), or `acceleration_norm_limit / √λ` (the
+/// physical metric is λ times the scaled one).
+fn scaled_control_bound<const N: usize>(setup: &SplineSetup<'_, N>, lambda: f64) -> Option<f64> {
+    let o = setup.opts;
+    match o.cost {
+        CostKind::Torque => o.torque_limit.map(|t| t / lambda),
+        CostKind::Acceleration => o.acceleration_norm_limit.map(|a| a / lambda.sqrt()),
+        CostKind::Path => None,
+    }
 }
 
 /// Whether the actuator cometric is the identity at the start shape, `h* = g⁻¹ g⁻¹` (the
@@ -118,9 +131,10 @@ fn identity_cometric<G: Geometry<N>, const N: usize>(sg: &Scaled<'_, G>, x: &[f6
     diff <= 1e-10 * size
 }
 
-/// The largest |fᵢ| (scaled units) of the unbounded optimal torque `g⁻¹E` over the samples
-/// of the single shot `z` (NaN when it cannot be sampled).
-fn peak_torque<G: Geometry<N>, const N: usize>(
+/// The largest value of the bounded quantity of the unbounded optimal control over the samples
+/// of the single shot `z` (scaled units; NaN when it cannot be sampled): |fᵢ| of the torque
+/// `g⁻¹E` for an effort spline, |a|_g for a cubic.
+fn peak_control<G: Geometry<N>, const N: usize>(
     sys: &SplineSystem<'_, Scaled<'_, G>, N>,
     z: &[f64],
 ) -> f64 {
@@ -137,7 +151,11 @@ fn peak_torque<G: Geometry<N>, const N: usize>(
         if sys.geom.eval(&y[0], Level::Metric, &mut jet).is_err() {
             return f64::NAN;
         }
-        for f in mat_vec(&jet.g_inv, &y[2]) {
+        let values: Vec<f64> = match sys.kind {
+            SplineKind::Effort => mat_vec(&jet.g_inv, &y[2]).to_vec(),
+            SplineKind::Cubic => vec![inner(&jet.g, &y[2], &y[2]).sqrt()],
+        };
+        for f in values {
             peak = if f.is_nan() {
                 f64::NAN
             } else {
@@ -148,16 +166,16 @@ fn peak_torque<G: Geometry<N>, const N: usize>(
     peak
 }
 
-/// Move the torque bound from above the path's peak torque down to `bound` in adaptive steps
+/// Move the control bound from above the path's peak down to `bound` in adaptive steps
 /// (one when Newton takes it at once), each solve of the bounded single shot starting from the
 /// last; `None` when a step below 1/64 of the way fails.
-fn lower_torque_bound<G: Geometry<N>, const N: usize, const M: usize>(
+fn lower_control_bound<G: Geometry<N>, const N: usize, const M: usize>(
     sys: &SplineSystem<'_, Scaled<'_, G>, N>,
     setup: &SplineSetup<'_, N>,
     bound: f64,
     z0: &[f64],
 ) -> Option<Vec<f64>> {
-    let peak = peak_torque(sys, z0);
+    let peak = peak_control(sys, z0);
     if !peak.is_finite() {
         return None;
     }
@@ -168,7 +186,7 @@ fn lower_torque_bound<G: Geometry<N>, const N: usize, const M: usize>(
     while done < 1.0 {
         let theta = (done + step).min(1.0);
         let at = SplineSystem {
-            torque_bound: Some(peak + (bound - peak) * theta),
+            control_bound: Some(peak + (bound - peak) * theta),
             evals: Cell::new(0),
             last_cost: Cell::new(f64::NAN),
             ..*sys
@@ -252,8 +270,50 @@ fn torque_arcs<G: Geometry<N>, const N: usize>(
     arcs
 }
 
-/// The touch loop from one polished optimum `z_single`, on the system with the torque bound
-/// `bound` (reached first by [`lower_torque_bound`]); `None` when it does not reach a solution
+/// The intervals (rescaled time) on which a bounded cubic's acceleration rides its bound,
+/// `|a|_g > b` for the state's unbounded a, from the samples of `z`.
+fn norm_arcs<G: Geometry<N>, const N: usize>(
+    ts: &TouchSystem<'_, '_, G, N>,
+    z: &[f64],
+    b: f64,
+    per_piece: usize,
+) -> Vec<[f64; 2]> {
+    let Ok(samples) = ts.sample_at(z, &ts.piece_times(z, per_piece)) else {
+        return Vec::new();
+    };
+    let mut jet = GeometryJet::<f64, N>::default();
+    let mut over = Vec::with_capacity(samples.len());
+    for (tau, y) in &samples {
+        if ts.single.geom.eval(&y[0], Level::Metric, &mut jet).is_err() {
+            return Vec::new();
+        }
+        over.push((*tau, inner(&jet.g, &y[2], &y[2]).sqrt() - b));
+    }
+    let cross = |k: usize| {
+        let ((t0, a), (t1, c)) = (over[k - 1], over[k]);
+        let w = if a != c { a / (a - c) } else { 0.0 };
+        t0 + w * (t1 - t0)
+    };
+    let mut arcs = Vec::new();
+    let mut entry = None;
+    for k in 0..over.len() {
+        match (over[k].1 > 0.0, entry) {
+            (true, None) => entry = Some(if k == 0 { over[0].0 } else { cross(k) }),
+            (false, Some(e)) => {
+                arcs.push([e, cross(k)]);
+                entry = None;
+            }
+            _ => {}
+        }
+    }
+    if let (Some(e), Some(last)) = (entry, over.last()) {
+        arcs.push([e, last.0]);
+    }
+    arcs
+}
+
+/// The touch loop from one polished optimum `z_single`, on the system with the control bound
+/// `bound` (reached first by [`lower_control_bound`]); `None` when it does not reach a solution
 /// inside the limits.
 fn touch_loop<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &Scaled<'_, G>,
@@ -267,12 +327,12 @@ fn touch_loop<G: Geometry<N>, const N: usize, const M: usize>(
     // the three-link t0 = P/4 case stalls at 7/8 of the way at the default tolerances)
     let free = setup.fine_system(sg, setup.c, setup.opts.fixed_duration);
     let z = match bound {
-        Some(b) => lower_torque_bound::<G, N, M>(&free, setup, b, z_single),
+        Some(b) => lower_control_bound::<G, N, M>(&free, setup, b, z_single),
         None => Some(z_single.to_vec()),
     };
     setup.add_evals(free.rhs_evals());
     let sys = SplineSystem {
-        torque_bound: bound,
+        control_bound: bound,
         ..setup.system(sg, setup.c, setup.opts.fixed_duration)
     };
     let out = z.and_then(|z| touch_loop_on::<G, N, M>(&sys, setup, limits, &z));
@@ -416,8 +476,18 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
     lambda: f64,
 ) -> Option<ConstrainedOptimum> {
     let scale = lambda.powf(setup.opts.cost.scale_power());
-    let bound = scaled_torque_bound(setup, lambda);
-    if bound.is_some() && !identity_cometric(sg, &setup.x0) {
+    let bound = scaled_control_bound(setup, lambda);
+    if bound.is_some_and(|b| !(b.is_finite() && b > 0.0)) {
+        return Some(ConstrainedOptimum::failed(
+            FailureReason::ConstraintViolation {
+                what: "a control bound must be a finite number > 0".into(),
+            },
+            0,
+            Vec::new(),
+        ));
+    }
+    let torque = setup.opts.cost == CostKind::Torque;
+    if torque && bound.is_some() && !identity_cometric(sg, &setup.x0) {
         return Some(ConstrainedOptimum::failed(
             FailureReason::ConstraintViolation {
                 what: "a torque bound is solved for the identity actuator cometric only".into(),
@@ -471,7 +541,7 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
     // the check on the recomputed shot: residual (default or fine integration), the path
     // inside the limits at CHECK_SAMPLES samples, multipliers non-negative
     let systems = setup.systems(sg).map(|s| SplineSystem {
-        torque_bound: bound,
+        control_bound: bound,
         ..s
     });
     let pair = [
@@ -489,6 +559,7 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
     let excess = worst_violation(ts, &sol.z, limits, per_piece).map_or(f64::NAN, |w| w.0);
     let (t_dur, k) = (sol.z[1], sol.touches.len());
     let clamped: Vec<TorqueArc> = bound
+        .filter(|_| torque)
         .map(|b| torque_arcs(ts, &sol.z, b, per_piece))
         .unwrap_or_default()
         .into_iter()
@@ -552,7 +623,15 @@ pub(crate) fn constrain<G: Geometry<N>, const N: usize, const M: usize>(
         residual_norm: residual.unwrap_or(f64::NAN),
         max_limit_excess: excess,
         samples_checked: CHECK_SAMPLES,
-        torque_limit: bound.map(|b| b * lambda),
+        torque_limit: bound.filter(|_| torque).map(|b| b * lambda),
+        acceleration_norm_limit: bound.filter(|_| !torque).map(|b| b * lambda.sqrt()),
+        acceleration_arcs: match bound {
+            Some(b) if !torque => norm_arcs(ts, &sol.z, b, per_piece)
+                .into_iter()
+                .map(|[e, x]| [e * t_dur, x * t_dur])
+                .collect(),
+            _ => Vec::new(),
+        },
         torque_arcs: clamped,
         max_torque: crate::shoot::newton::max_abs(trajectory.torque.iter().flatten().copied()),
         unconstrained_value: from * scale,
@@ -581,6 +660,8 @@ impl ConstrainedOptimum {
             every_cheaper_start_solved: false,
             starts,
             torque_limit: None,
+            acceleration_norm_limit: None,
+            acceleration_arcs: Vec::new(),
             torque_arcs: Vec::new(),
             max_torque: f64::NAN,
             trajectory: Trajectory::default(),

@@ -44,7 +44,11 @@ pub(crate) fn describe<G: Geometry<N>, const N: usize>(
             continue;
         }
         let (a, h) = match (setup.kind, bound) {
-            (SplineKind::Cubic, _) => (y[2], cubic::hamiltonian(&jet, &y[1], &y[2], &y[3])),
+            (SplineKind::Cubic, None) => (y[2], cubic::hamiltonian(&jet, &y[1], &y[2], &y[3])),
+            (SplineKind::Cubic, Some(b)) => (
+                cubic::bounded_acceleration(&jet, &y[2], b),
+                cubic::bounded_hamiltonian(&jet, &y[1], &y[2], &y[3], b),
+            ),
             (SplineKind::Effort, None) => (
                 mat_vec(&jet.h_inv, &y[2]),
                 effort::hamiltonian(&jet, &y[1], &y[2], &y[3]),

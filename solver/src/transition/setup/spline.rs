@@ -85,7 +85,7 @@ impl<const N: usize> SplineSetup<'_, N> {
     ) -> SplineSystem<'g, Gm, N> {
         SplineSystem {
             geom,
-            torque_bound: None,
+            control_bound: None,
             kind: self.kind,
             flags: self.opts.flags,
             x0: self.x0,
