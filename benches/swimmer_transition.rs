@@ -5,7 +5,7 @@
 //! all 12 demo start phases with the default search; and the four-link perfect-fluid
 //! transitions with serpenoid gaits (`tests/data/gaits/four_link_serpenoid.toml`, start phase
 //! ¼) with the default search; and the three-link perfect-fluid transitions from t₀ = P/2 at
-//! joint limits ±2.3 rad, unconstrained and constrained, and torque-bounded
+//! joint limits ±2.3 rad, unconstrained and constrained, and torque- and acceleration-bounded
 //! (`constrained_transition`).
 //!
 //! `cargo bench --bench swimmer_transition -- --warm-up-time 1 --measurement-time 2`
@@ -179,7 +179,7 @@ fn constrained(c: &mut Criterion) {
         .with_samples(21)
         .with_torque_limit(0.02)
         .with_constrained(true);
-    g.bench_function("torque/torque_bounded", |b| {
+    g.bench_function("torque/control_bounded", |b| {
         b.iter(|| {
             let tr = solve_transition_lanes::<_, 2, 2, 6>(
                 &ThreeLinkPerfect,
@@ -192,6 +192,26 @@ fn constrained(c: &mut Criterion) {
             let c = tr.constrained.expect("a constrained optimum");
             assert_eq!(c.status, Status::Converged);
             assert!(!c.torque_arcs.is_empty());
+        })
+    });
+    // the acceleration bound |a|_g ≤ 0.7 (the unconstrained optimum peaks at 0.83)
+    let opts = TransitionOptions::new(CostKind::Acceleration)
+        .with_samples(21)
+        .with_acceleration_norm_limit(0.7)
+        .with_constrained(true);
+    g.bench_function("acceleration/acceleration_bounded", |b| {
+        b.iter(|| {
+            let tr = solve_transition_lanes::<_, 2, 2, 6>(
+                &ThreeLinkPerfect,
+                &from,
+                black_box(0.5 * from.period),
+                &to,
+                &opts,
+            )
+            .expect("valid options");
+            let c = tr.constrained.expect("a constrained optimum");
+            assert_eq!(c.status, Status::Converged);
+            assert!(!c.acceleration_arcs.is_empty());
         })
     });
     g.finish();
