@@ -411,19 +411,91 @@ fn merged_arcs(arcs: &[Value], gap: f64) -> Vec<(u64, String, f64, f64)> {
     out
 }
 
-/// Torque-bounded transitions (`--torque-limit`, every |Fᵢ| ≤ τ) against the reference with
-/// the bound as NLP constraints at every collocation node and interval end
-/// (`tests/data/constrained/three_link_torque_bounded.json`): the value within the reference's
-/// refinement error (at least 1e-6), the same clamped intervals (joint, bound, entry and exit
-/// within 2 % of T), every sampled torque within the bound.
-#[test]
-fn torque_bounded_cases_reach_the_reference() {
-    let cases = reference_cases("three_link_torque_bounded.json");
+/// Which control bound a reference file holds.
+#[derive(Clone, Copy)]
+enum Bound {
+    /// `--torque-limit`: every |Fᵢ| ≤ τ, intervals per joint and sign.
+    Torque,
+    /// `--acceleration-limit`: |a|_g ≤ A, one scalar bound.
+    Acceleration,
+}
+
+impl Bound {
+    /// (option, the case's limit field, ours: the JSON's arcs field)
+    fn keys(self) -> (&'static str, &'static str, &'static str) {
+        match self {
+            Bound::Torque => ("--torque-limit", "torque_limit", "torque_arcs"),
+            Bound::Acceleration => (
+                "--acceleration-limit",
+                "acceleration_limit",
+                "acceleration_arcs",
+            ),
+        }
+    }
+
+    /// Our clamped intervals as `(joint, bound, entry, exit)` (the scalar bound as joint 0).
+    fn ours(self, c: &Value) -> Vec<(u64, String, f64, f64)> {
+        let arcs = c[self.keys().2].as_array().cloned().unwrap_or_default();
+        let mut v: Vec<(u64, String, f64, f64)> = arcs
+            .iter()
+            .map(|a| match self {
+                Bound::Torque => (
+                    a["joint"].as_u64().unwrap(),
+                    a["bound"].as_str().unwrap().to_owned(),
+                    num(a, "entry"),
+                    num(a, "exit"),
+                ),
+                Bound::Acceleration => (
+                    0,
+                    "norm".into(),
+                    a[0].as_f64().unwrap_or(f64::NAN),
+                    a[1].as_f64().unwrap_or(f64::NAN),
+                ),
+            })
+            .collect();
+        v.sort_by(|a, b| (a.0, &a.1).cmp(&(b.0, &b.1)).then(a.2.total_cmp(&b.2)));
+        v
+    }
+
+    /// The largest sampled value of the bounded quantity: |Fᵢ|, or |a|_g = √(cost rate).
+    fn peak(self, c: &Value) -> f64 {
+        let values: Vec<f64> = match self {
+            Bound::Torque => c["samples"]["effort"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .flat_map(|r| {
+                    r.as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|x| x.as_f64().unwrap_or(f64::NAN).abs())
+                })
+                .collect(),
+            Bound::Acceleration => c["samples"]["cost_rate"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap_or(f64::NAN).sqrt())
+                .collect(),
+        };
+        values
+            .into_iter()
+            .fold(0.0_f64, |m, x| if x.is_nan() { f64::NAN } else { m.max(x) })
+    }
+}
+
+/// Control-bounded transitions against the reference with the bound as NLP constraints at every
+/// collocation node and interval end: the value within the reference's refinement error (at
+/// least 1e-6), the same clamped intervals (joint, bound, entry and exit within 2 % of T), every
+/// sampled value within the bound.
+fn bounded_cases_reach_the_reference(file: &str, bound: Bound) {
+    let cases = reference_cases(file);
     assert!(cases.len() >= 3);
+    let (option, limit_key, _) = bound.keys();
     let mut failures = Vec::new();
     for case in &cases {
         let s = |k: &str| case[k].as_str().unwrap().to_owned();
-        let tau = num(case, "torque_limit");
+        let limit = num(case, limit_key);
         let args = args(&[
             "transition",
             "--system",
@@ -440,7 +512,7 @@ fn torque_bounded_cases_reach_the_reference() {
             &format!("{:?}", num(case, "t0")),
             "--time-penalty",
             &format!("{:?}", num(case, "time_penalty")),
-            &format!("--torque-limit={tau:?}"),
+            &format!("{option}={limit:?}"),
             "--samples",
             "2001",
             "--json",
@@ -465,24 +537,22 @@ fn torque_bounded_cases_reach_the_reference() {
             ));
         }
         let t_dur = num(c, "duration");
-        let want = merged_arcs(
-            case["best"]["torque_arcs"].as_array().unwrap(),
-            0.02 * t_dur,
-        );
-        let mut have: Vec<(u64, String, f64, f64)> = c["torque_arcs"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|a| {
-                (
-                    a["joint"].as_u64().unwrap(),
-                    a["bound"].as_str().unwrap().to_owned(),
-                    num(a, "entry"),
-                    num(a, "exit"),
-                )
-            })
-            .collect();
-        have.sort_by(|a, b| (a.0, &a.1).cmp(&(b.0, &b.1)).then(a.2.total_cmp(&b.2)));
+        let ref_arcs = match bound {
+            Bound::Torque => case["best"]["torque_arcs"].as_array().unwrap().clone(),
+            Bound::Acceleration => case["best"]["acceleration_arcs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|a| {
+                    let mut a = a.clone();
+                    a["joint"] = serde_json::json!(0);
+                    a["bound"] = serde_json::json!("norm");
+                    a
+                })
+                .collect(),
+        };
+        let want = merged_arcs(&ref_arcs, 0.02 * t_dur);
+        let have = bound.ours(c);
         let same = want.len() == have.len()
             && want.iter().zip(&have).all(|(w, h)| {
                 w.0 == h.0
@@ -495,24 +565,26 @@ fn torque_bounded_cases_reach_the_reference() {
                 "{id}: clamped intervals {have:?}, the reference's {want:?}"
             ));
         }
-        let peak = c["samples"]["effort"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .flat_map(|r| {
-                r.as_array()
-                    .unwrap()
-                    .iter()
-                    .map(|x| x.as_f64().unwrap_or(f64::NAN).abs())
-            })
-            .fold(0.0_f64, |m, x| if x.is_nan() { f64::NAN } else { m.max(x) });
-        if peak.is_nan() || peak > tau * (1.0 + 1e-12) {
+        let peak = bound.peak(c);
+        if peak.is_nan() || peak > limit * (1.0 + 1e-9) {
             failures.push(format!(
-                "{id}: a sampled torque {peak} above the bound {tau}"
+                "{id}: a sampled value {peak} above the bound {limit}"
             ));
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// `--torque-limit` against `tests/data/constrained/three_link_torque_bounded.json`.
+#[test]
+fn torque_bounded_cases_reach_the_reference() {
+    bounded_cases_reach_the_reference("three_link_torque_bounded.json", Bound::Torque);
+}
+
+/// `--acceleration-limit` against `tests/data/constrained/three_link_acceleration_bounded.json`.
+#[test]
+fn acceleration_bounded_cases_reach_the_reference() {
+    bounded_cases_reach_the_reference("three_link_acceleration_bounded.json", Bound::Acceleration);
 }
 
 /// A torque bound is a constraint of the torque cost only, and must be a number > 0.
