@@ -587,14 +587,17 @@ fn acceleration_bounded_cases_reach_the_reference() {
     bounded_cases_reach_the_reference("three_link_acceleration_bounded.json", Bound::Acceleration);
 }
 
-/// A torque bound is a constraint of the torque cost only, and must be a number > 0.
+/// A control bound is a constraint of its own cost only, and must be a number > 0.
 #[test]
-fn torque_limits_are_checked() {
-    for (cost, bad) in [
-        ("torque", "0"),
-        ("torque", "-1"),
-        ("torque", "NaN"),
-        ("acceleration", "0.02"),
+fn control_limits_are_checked() {
+    for (option, cost, bad) in [
+        ("torque-limit", "torque", "0"),
+        ("torque-limit", "torque", "-1"),
+        ("torque-limit", "torque", "NaN"),
+        ("torque-limit", "acceleration", "0.02"),
+        ("acceleration-limit", "acceleration", "0"),
+        ("acceleration-limit", "acceleration", "inf"),
+        ("acceleration-limit", "torque", "0.7"),
     ] {
         let args = args(&[
             "transition",
@@ -602,10 +605,10 @@ fn torque_limits_are_checked() {
             "three_link_perfect",
             "--cost",
             cost,
-            &format!("--torque-limit={bad}"),
+            &format!("--{option}={bad}"),
         ]);
         let (_, stderr, code) = run(&args);
-        assert_eq!(code, Some(2), "{cost} {bad}: {stderr}");
-        assert!(stderr.contains("torque-limit"), "{cost} {bad}: {stderr}");
+        assert_eq!(code, Some(2), "{option} {cost} {bad}: {stderr}");
+        assert!(stderr.contains(option), "{option} {cost} {bad}: {stderr}");
     }
 }
