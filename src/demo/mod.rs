@@ -12,6 +12,7 @@
 pub mod body;
 pub mod figures;
 pub mod landscape_fig;
+pub mod limits;
 pub mod output;
 pub mod sweep;
 
@@ -25,6 +26,7 @@ use figures::{
 };
 use gaitspline_solver::{GaitLibrary, Geometry, GeometryJet, Level};
 use indicatif::{ProgressBar, ProgressStyle};
+use limits::{limits_in_force, touch_shapes};
 use output::Summary;
 use std::io::IsTerminal;
 use std::path::Path;
@@ -463,42 +465,6 @@ pub fn panels(outcomes: &[SystemOutcome]) -> Vec<ProblemPanel> {
         }
     }
     out
-}
-
-/// The joint limits the transitions were solved with (`--joint-limits`, recorded in their
-/// files), else the system's own.
-fn limits_in_force(meta: &SystemMeta, files: &[TransitionFile]) -> Option<Vec<[f64; 2]>> {
-    files
-        .iter()
-        .find_map(|f| f.joint_limits.clone())
-        .or_else(|| meta.joint_limits.clone())
-}
-
-/// The shapes at a transition's touch points, interpolated linearly between its samples.
-fn touch_shapes(f: &TransitionFile) -> Vec<Vec<f64>> {
-    let (t, r) = (&f.transition.t, &f.transition.r);
-    if t.len() < 2 || r.len() != t.len() {
-        return Vec::new();
-    }
-    f.touch_points
-        .iter()
-        .filter_map(|tp| {
-            let k = t.partition_point(|&s| s < tp.time).clamp(1, t.len() - 1);
-            let (t0, t1) = (t[k - 1], t[k]);
-            let w = if t1 > t0 {
-                ((tp.time - t0) / (t1 - t0)).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            tp.time.is_finite().then(|| {
-                r[k - 1]
-                    .iter()
-                    .zip(&r[k])
-                    .map(|(a, b)| a + w * (b - a))
-                    .collect()
-            })
-        })
-        .collect()
 }
 
 /// The scenario whose joint angles a panel draws: the one closest to start phase 0.25 that

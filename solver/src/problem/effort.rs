@@ -202,31 +202,11 @@ mod tests {
     /// of the solver's integrator.
     fn rk4(y: &State<f64, 2>, h: f64, bound: Option<f64>, flags: RhsFlags) -> State<f64, 2> {
         let mut jet = GeometryJet::<f64, 2>::default();
-        let f = |y: &State<f64, 2>, jet: &mut GeometryJet<f64, 2>| {
+        super::super::rk4::step(y, h, |y| {
             let mut dy = [[0.0; 2]; BLOCKS];
-            rhs(&ClosedForm, 1.0, flags, bound, y, &mut dy, jet).unwrap();
+            rhs(&ClosedForm, 1.0, flags, bound, y, &mut dy, &mut jet).unwrap();
             dy
-        };
-        let add = |y: &State<f64, 2>, k: &State<f64, 2>, c: f64| {
-            let mut o = *y;
-            for (ob, kb) in o.iter_mut().zip(k) {
-                for (x, d) in ob.iter_mut().zip(kb) {
-                    *x += c * d;
-                }
-            }
-            o
-        };
-        let k1 = f(y, &mut jet);
-        let k2 = f(&add(y, &k1, h / 2.0), &mut jet);
-        let k3 = f(&add(y, &k2, h / 2.0), &mut jet);
-        let k4 = f(&add(y, &k3, h), &mut jet);
-        let mut o = *y;
-        for b in 0..BLOCKS {
-            for i in 0..2 {
-                o[b][i] += h / 6.0 * (k1[b][i] + 2.0 * k2[b][i] + 2.0 * k3[b][i] + k4[b][i]);
-            }
-        }
-        o
+        })
     }
 
     fn start() -> State<f64, 2> {

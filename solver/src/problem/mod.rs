@@ -20,6 +20,8 @@
 pub mod cubic;
 pub mod effort;
 pub mod geodesic;
+#[cfg(test)]
+mod rk4;
 pub mod wrap;
 
 use crate::dual::Dual;
