@@ -173,47 +173,40 @@ fn constrained(c: &mut Criterion) {
             });
         }
     }
-    // the torque bound |Fᵢ| ≤ 0.02 (the unconstrained optimum peaks at 0.0267) with the
-    // spec's joint limits, which do not bind here
-    let opts = TransitionOptions::new(CostKind::Torque)
-        .with_samples(21)
-        .with_torque_limit(0.02)
-        .with_constrained(true);
-    g.bench_function("torque/control_bounded", |b| {
-        b.iter(|| {
-            let tr = solve_transition_lanes::<_, 2, 2, 6>(
-                &ThreeLinkPerfect,
-                &from,
-                black_box(0.5 * from.period),
-                &to,
-                &opts,
-            )
-            .expect("valid options");
-            let c = tr.constrained.expect("a constrained optimum");
-            assert_eq!(c.status, Status::Converged);
-            assert!(!c.torque_arcs.is_empty());
-        })
-    });
-    // the acceleration bound |a|_g ≤ 0.7 (the unconstrained optimum peaks at 0.83)
-    let opts = TransitionOptions::new(CostKind::Acceleration)
-        .with_samples(21)
-        .with_acceleration_norm_limit(0.7)
-        .with_constrained(true);
-    g.bench_function("acceleration/acceleration_bounded", |b| {
-        b.iter(|| {
-            let tr = solve_transition_lanes::<_, 2, 2, 6>(
-                &ThreeLinkPerfect,
-                &from,
-                black_box(0.5 * from.period),
-                &to,
-                &opts,
-            )
-            .expect("valid options");
-            let c = tr.constrained.expect("a constrained optimum");
-            assert_eq!(c.status, Status::Converged);
-            assert!(!c.acceleration_arcs.is_empty());
-        })
-    });
+    // the control bounds with the spec's joint limits, which do not bind here: |Fᵢ| ≤ 0.02
+    // (the unconstrained optimum peaks at 0.0267), |a|_g ≤ 0.7 (it peaks at 0.83)
+    let bounded = [
+        (
+            "torque/torque_bounded",
+            TransitionOptions::new(CostKind::Torque).with_torque_limit(0.02),
+        ),
+        (
+            "acceleration/acceleration_bounded",
+            TransitionOptions::new(CostKind::Acceleration).with_acceleration_norm_limit(0.7),
+        ),
+    ];
+    for (id, opts) in bounded {
+        let opts = opts.with_samples(21).with_constrained(true);
+        g.bench_function(id, |b| {
+            b.iter(|| {
+                let tr = solve_transition_lanes::<_, 2, 2, 6>(
+                    &ThreeLinkPerfect,
+                    &from,
+                    black_box(0.5 * from.period),
+                    &to,
+                    &opts,
+                )
+                .expect("valid options");
+                let c = tr.constrained.expect("a constrained optimum");
+                assert_eq!(c.status, Status::Converged);
+                let arcs = match opts.cost {
+                    CostKind::Torque => c.torque_arcs.len(),
+                    _ => c.acceleration_arcs.len(),
+                };
+                assert!(arcs > 0, "{id}: the bound must bind");
+            })
+        });
+    }
     g.finish();
 }
 

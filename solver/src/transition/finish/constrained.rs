@@ -210,60 +210,77 @@ fn lower_control_bound<G: Geometry<N>, const N: usize, const M: usize>(
     Some(z)
 }
 
-/// The intervals on which the bounded torque is clamped (`|fᵢ| > b` for the unbounded optimal
-/// torque f), from the samples of `z`: per joint and sign, entry and exit in rescaled time, the
-/// crossings interpolated linearly between samples.
+/// The intervals `[entry, exit]` on which `excess > 0` over samples `(τ, excess)` in time
+/// order, the crossings interpolated linearly between samples.
+fn runs_above(samples: &[(f64, f64)]) -> Vec<[f64; 2]> {
+    let cross = |k: usize| {
+        let ((t0, a), (t1, c)) = (samples[k - 1], samples[k]);
+        let w = if a != c { a / (a - c) } else { 0.0 };
+        t0 + w * (t1 - t0)
+    };
+    let mut runs = Vec::new();
+    let mut entry = None;
+    for (k, &(tau, over)) in samples.iter().enumerate() {
+        match (over > 0.0, entry) {
+            (true, None) => entry = Some(if k == 0 { tau } else { cross(k) }),
+            (false, Some(e)) => {
+                runs.push([e, cross(k)]);
+                entry = None;
+            }
+            _ => {}
+        }
+    }
+    if let (Some(e), Some(last)) = (entry, samples.last()) {
+        runs.push([e, last.0]);
+    }
+    runs
+}
+
+/// The shape jet at every sample of `z` (`None` when it cannot be sampled or evaluated), with
+/// `value(jet, y)` evaluated there.
+fn sampled_values<G: Geometry<N>, const N: usize, T>(
+    ts: &TouchSystem<'_, '_, G, N>,
+    z: &[f64],
+    per_piece: usize,
+    value: impl Fn(&GeometryJet<f64, N>, &crate::problem::cubic::State<f64, N>) -> T,
+) -> Option<Vec<(f64, T)>> {
+    let samples = ts.sample_at(z, &ts.piece_times(z, per_piece)).ok()?;
+    let mut jet = GeometryJet::<f64, N>::default();
+    samples
+        .iter()
+        .map(|(tau, y)| {
+            ts.single.geom.eval(&y[0], Level::Metric, &mut jet).ok()?;
+            Some((*tau, value(&jet, y)))
+        })
+        .collect()
+}
+
+/// The intervals (rescaled time) on which the bounded torque is clamped (`|fᵢ| > b` for the
+/// unbounded optimal torque f = g⁻¹E), from the samples of `z`, per joint and sign, in time
+/// order.
 fn torque_arcs<G: Geometry<N>, const N: usize>(
     ts: &TouchSystem<'_, '_, G, N>,
     z: &[f64],
     b: f64,
     per_piece: usize,
 ) -> Vec<TorqueArc> {
-    let Ok(samples) = ts.sample_at(z, &ts.piece_times(z, per_piece)) else {
+    let Some(f) = sampled_values(ts, z, per_piece, |jet, y| mat_vec(&jet.g_inv, &y[2])) else {
         return Vec::new();
     };
-    let mut jet = GeometryJet::<f64, N>::default();
-    let mut f = Vec::with_capacity(samples.len());
-    for (tau, y) in &samples {
-        if ts.single.geom.eval(&y[0], Level::Metric, &mut jet).is_err() {
-            return Vec::new();
-        }
-        f.push((*tau, mat_vec(&jet.g_inv, &y[2])));
-    }
     let mut arcs = Vec::new();
     for j in 0..N {
-        for sign in [1.0, -1.0] {
-            let over = |k: usize| sign * f[k].1[j] - b;
-            let cross = |k: usize| {
-                let (a, c) = (over(k - 1), over(k));
-                let w = if a != c { a / (a - c) } else { 0.0 };
-                f[k - 1].0 + w * (f[k].0 - f[k - 1].0)
-            };
-            let mut entry = None;
-            for k in 0..f.len() {
-                let inside = over(k) > 0.0;
-                match (inside, entry) {
-                    (true, None) => entry = Some(if k == 0 { f[0].0 } else { cross(k) }),
-                    (false, Some(e)) => {
-                        arcs.push(TorqueArc {
-                            joint: j,
-                            bound: if sign > 0.0 { "upper" } else { "lower" },
-                            entry: e,
-                            exit: cross(k),
-                        });
-                        entry = None;
-                    }
-                    _ => {}
-                }
-            }
-            if let (Some(e), Some(last)) = (entry, f.last()) {
-                arcs.push(TorqueArc {
-                    joint: j,
-                    bound: if sign > 0.0 { "upper" } else { "lower" },
-                    entry: e,
-                    exit: last.0,
-                });
-            }
+        for (sign, bound) in [(1.0, "upper"), (-1.0, "lower")] {
+            let over: Vec<(f64, f64)> = f.iter().map(|(t, fi)| (*t, sign * fi[j] - b)).collect();
+            arcs.extend(
+                runs_above(&over)
+                    .into_iter()
+                    .map(|[entry, exit]| TorqueArc {
+                        joint: j,
+                        bound,
+                        entry,
+                        exit,
+                    }),
+            );
         }
     }
     arcs.sort_by(|a, c| a.entry.total_cmp(&c.entry));
@@ -278,38 +295,11 @@ fn norm_arcs<G: Geometry<N>, const N: usize>(
     b: f64,
     per_piece: usize,
 ) -> Vec<[f64; 2]> {
-    let Ok(samples) = ts.sample_at(z, &ts.piece_times(z, per_piece)) else {
-        return Vec::new();
-    };
-    let mut jet = GeometryJet::<f64, N>::default();
-    let mut over = Vec::with_capacity(samples.len());
-    for (tau, y) in &samples {
-        if ts.single.geom.eval(&y[0], Level::Metric, &mut jet).is_err() {
-            return Vec::new();
-        }
-        over.push((*tau, inner(&jet.g, &y[2], &y[2]).sqrt() - b));
-    }
-    let cross = |k: usize| {
-        let ((t0, a), (t1, c)) = (over[k - 1], over[k]);
-        let w = if a != c { a / (a - c) } else { 0.0 };
-        t0 + w * (t1 - t0)
-    };
-    let mut arcs = Vec::new();
-    let mut entry = None;
-    for k in 0..over.len() {
-        match (over[k].1 > 0.0, entry) {
-            (true, None) => entry = Some(if k == 0 { over[0].0 } else { cross(k) }),
-            (false, Some(e)) => {
-                arcs.push([e, cross(k)]);
-                entry = None;
-            }
-            _ => {}
-        }
-    }
-    if let (Some(e), Some(last)) = (entry, over.last()) {
-        arcs.push([e, last.0]);
-    }
-    arcs
+    sampled_values(ts, z, per_piece, |jet, y| {
+        inner(&jet.g, &y[2], &y[2]).sqrt() - b
+    })
+    .map(|over| runs_above(&over))
+    .unwrap_or_default()
 }
 
 /// The touch loop from one polished optimum `z_single`, on the system with the control bound
