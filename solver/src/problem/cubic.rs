@@ -249,20 +249,14 @@ mod tests {
     fn the_bounded_flow_conserves_its_hamiltonian() {
         let b = BOUND;
         let run = |flags: RhsFlags| {
-            let (mut y, h) = (start(), 1e-4);
-            let (h0, _) = h_and_norm(&y, b);
-            let (mut drift, mut on, mut off) = (0.0_f64, 0, 0);
-            for _ in 0..10_000 {
-                y = rk4(&y, h, Some(b), flags);
-                let (hy, n) = h_and_norm(&y, b);
-                drift = drift.max((hy - h0).abs() / h0.abs().max(1.0));
-                if n > b {
-                    on += 1;
-                } else {
-                    off += 1;
-                }
-            }
-            (drift, on, off)
+            super::super::rk4::drift_and_bound(
+                start(),
+                1e-4,
+                10_000,
+                b,
+                |y, h| rk4(y, h, Some(b), flags),
+                |y| h_and_norm(y, b),
+            )
         };
         let (drift, on, off) = run(RhsFlags::default());
         assert!(on > 500 && off > 500, "bound on {on}, off {off} steps");

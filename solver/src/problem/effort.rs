@@ -263,20 +263,14 @@ mod tests {
     fn the_bounded_flow_conserves_its_hamiltonian() {
         let b = 0.86;
         let run = |flags: RhsFlags| {
-            let (mut y, h) = (start(), 1e-4);
-            let (h0, _) = h_and_torque(&y, b);
-            let (mut drift, mut clamped, mut free) = (0.0_f64, 0, 0);
-            for _ in 0..10_000 {
-                y = rk4(&y, h, Some(b), flags);
-                let (hy, fmax) = h_and_torque(&y, b);
-                drift = drift.max((hy - h0).abs() / h0.abs().max(1.0));
-                if fmax > b {
-                    clamped += 1;
-                } else {
-                    free += 1;
-                }
-            }
-            (drift, clamped, free)
+            super::super::rk4::drift_and_bound(
+                start(),
+                1e-4,
+                10_000,
+                b,
+                |y, h| rk4(y, h, Some(b), flags),
+                |y| h_and_torque(y, b),
+            )
         };
         let (drift, clamped, free) = run(RhsFlags::default());
         assert!(

@@ -28,3 +28,30 @@ pub(crate) fn step<const B: usize, const N: usize>(
     }
     o
 }
+
+/// Follow `steps` RK4 steps of size `h` from `y0`, where `observe(y) = (H, bound value)`:
+/// the largest relative drift of H, and how many steps ended with the bounded value above and
+/// at or below `bound`.
+pub(crate) fn drift_and_bound<const B: usize, const N: usize>(
+    y0: [[f64; N]; B],
+    h: f64,
+    steps: usize,
+    bound: f64,
+    mut step: impl FnMut(&[[f64; N]; B], f64) -> [[f64; N]; B],
+    observe: impl Fn(&[[f64; N]; B]) -> (f64, f64),
+) -> (f64, usize, usize) {
+    let mut y = y0;
+    let (h0, _) = observe(&y);
+    let (mut drift, mut above, mut below) = (0.0_f64, 0, 0);
+    for _ in 0..steps {
+        y = step(&y, h);
+        let (hy, value) = observe(&y);
+        drift = drift.max((hy - h0).abs() / h0.abs().max(1.0));
+        if value > bound {
+            above += 1;
+        } else {
+            below += 1;
+        }
+    }
+    (drift, above, below)
+}
