@@ -132,7 +132,7 @@ pub struct TransitionArgs {
     pub json: bool,
 }
 
-/// The joint limits in force and whether they are respected (`transition`, `demo`).
+/// The joint limits in force and whether they are respected (`transition`, `landscape`, `demo`).
 ///
 /// A spec's joint limits are physical, so by default they are respected: the spline costs
 /// solve the constrained problem (the best transition whose joint angles stay inside the
@@ -205,6 +205,8 @@ pub struct LandscapeArgs {
     /// Mark every solved node of the grid on the figure.
     #[arg(long)]
     pub show_nodes: bool,
+    #[command(flatten)]
+    pub limits: LimitArgs,
 }
 
 /// `gaitspline demo [--links 3] [--out DIR] [--points 12] [--formulation …] [--jobs N]`.

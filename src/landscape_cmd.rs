@@ -7,8 +7,9 @@ use crate::error::CliError;
 use crate::json::{write_json, JsonOut, SCHEMA_VERSION};
 use crate::systems::{visit_selected, Bundled, SystemMeta, SystemVisitor};
 use crate::transition_cmd::{gait, gaits_for, load_gaits, solver_cost};
+use crate::transition_cmd::{limit_options, ConstrainedReport, LimitMode};
 use gaitspline_solver::transition::{
-    solve_transition_lanes, Landscape, LocalOptimum, Transition, TransitionOptions,
+    solve_transition_lanes, Landscape, LocalOptimum, Status, Transition, TransitionOptions,
 };
 use gaitspline_solver::{GaitLibrary, Geometry};
 use serde::Serialize;
@@ -30,6 +31,13 @@ pub struct LandscapeReport {
     pub landscape: Landscape,
     /// The distinct local optima, best first.
     pub local_optima: Vec<LocalOptimum>,
+    /// How the joint limits were treated: `none`, `ignored`, `selected` (path cost) or
+    /// `constrained` (spline costs: `constrained` is the answer), as in `transition`.
+    pub limits: LimitMode,
+    /// The joint limits in force (rad, one `[lo, hi]` per joint; null when there are none).
+    pub joint_limits: Option<Vec<[f64; 2]>>,
+    /// The constrained optimum, as in `transition` (null unless `limits` is `constrained`).
+    pub constrained: Option<ConstrainedReport>,
 }
 
 /// The figure's data of a solved transition (None when it has no landscape).
@@ -77,6 +85,17 @@ pub fn picture_of(
             })
             .collect(),
         show_nodes: false,
+        constrained: tr
+            .constrained
+            .as_ref()
+            .filter(|c| c.status == Status::Converged)
+            .map(|c| OptimumMark {
+                t_f: c.t_f,
+                duration: c.duration,
+                value: c.value,
+                chosen: true,
+                leaves_joint_limits: false,
+            }),
     })
 }
 
@@ -100,6 +119,8 @@ impl SystemVisitor for Draw<'_> {
         if let Some(c) = a.time_penalty {
             opts = opts.with_time_penalty(c);
         }
+        let (opts, limits, joint_limits) =
+            limit_options::<N>(&a.limits, a.cost, geom.info().joint_limits, opts);
         let t0 = a.start_phase * from.period;
         let tr = solve_transition_lanes::<G, N, MG, MS>(geom, &from, t0, &to, &opts)
             .map_err(crate::transition_cmd::cli_error)?;
@@ -120,6 +141,9 @@ impl SystemVisitor for Draw<'_> {
             time_penalty: tr.time_penalty,
             landscape: tr.landscape.clone().unwrap_or_default(),
             local_optima: tr.local_optima.clone(),
+            limits,
+            joint_limits,
+            constrained: tr.constrained.as_ref().map(ConstrainedReport::from),
         };
         let json_path = a.out.join(format!("{stem}.json"));
         write_json(JsonOut::File(&json_path), "landscape", &report)?;
@@ -144,6 +168,20 @@ impl SystemVisitor for Draw<'_> {
                     "inside joint limits"
                 }
             );
+        }
+        if let Some(c) = &tr.constrained {
+            match &c.status {
+                Status::Converged => println!(
+                    "  constrained optimum (the answer): value {:.10e}  t_f {:.6}  T {:.6}  {} touch points",
+                    c.value,
+                    c.t_f,
+                    c.duration,
+                    c.touches.len()
+                ),
+                Status::NotConverged { reason } => {
+                    println!("  constrained optimum: not converged ({reason})")
+                }
+            }
         }
         Ok(())
     }

@@ -332,6 +332,74 @@ fn ignore_limits_gives_the_unconstrained_answer() {
     assert!(path["constrained"].is_null());
 }
 
+/// `landscape` respects the limits as `transition` does: with ±2.3 rad binding, its JSON
+/// carries the same constrained optimum (the answer, costlier than every unconstrained optimum
+/// it started from) and the figure is drawn with it; `--ignore-limits` drops it.
+#[test]
+fn the_landscape_shows_the_constrained_optimum() {
+    let dir = std::env::temp_dir().join(format!("gaitspline-land-limits-{}", std::process::id()));
+    let common = [
+        "--system",
+        "three_link_perfect",
+        "--cost",
+        "acceleration",
+        "--start-phase",
+        "0.25",
+    ];
+    let land = |extra: &str, out: &Path| {
+        let mut a = args(&["landscape"]);
+        a.extend(args(&common));
+        a.extend(args(&[extra, "--out", out.to_str().unwrap()]));
+        let o = Command::new(env!("CARGO_BIN_EXE_gaitspline"))
+            .args(&a)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let stem = "landscape_three_link_perfect_acceleration_0.2500";
+        assert!(out.join(format!("{stem}.png")).exists());
+        let json = std::fs::read(out.join(format!("{stem}.json"))).unwrap();
+        serde_json::from_slice::<Value>(&json).unwrap()
+    };
+    let tight = land("--joint-limits=-2.3,2.3", &dir.join("tight"));
+    assert_eq!(tight["limits"], "constrained");
+    assert_eq!(tight["joint_limits"][1], serde_json::json!([-2.3, 2.3]));
+    let c = &tight["constrained"];
+    assert_eq!(c["status"], "converged", "{}", c["reason"]);
+    assert!(!c["touches"].as_array().unwrap().is_empty(), "{c}");
+    let best_free = tight["local_optima"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| num(o, "value"))
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        num(c, "value") > best_free,
+        "{} vs {best_free}",
+        num(c, "value")
+    );
+    // the same problem through `transition`: the same constrained optimum
+    let mut a = args(&["transition"]);
+    a.extend(args(&common));
+    a.extend(args(&[
+        "--joint-limits=-2.3,2.3",
+        "--samples",
+        "3",
+        "--json",
+    ]));
+    let (tr, stderr, code) = run(&a);
+    assert_eq!(code, Some(0), "{stderr}");
+    let v = num(&tr["constrained"], "value");
+    assert!(
+        (num(c, "value") - v).abs() <= 1e-9 * v,
+        "{} vs {v}",
+        num(c, "value")
+    );
+    let free = land("--ignore-limits", &dir.join("free"));
+    assert_eq!(free["limits"], "ignored");
+    assert!(free["constrained"].is_null());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// `demo --joint-limits` answers inside the limits where they bind: the record is the
 /// constrained optimum's (touch points counted and listed, samples inside the limits), the
 /// figures are drawn with them; `--ignore-limits` gives the paper's answer, marked as leaving.

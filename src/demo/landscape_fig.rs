@@ -8,13 +8,15 @@
 //! cut is saturated. Regions with no solved node are hatched grey. Contours are drawn at levels
 //! evenly spaced on the same scale, the grid's nodes on request ([`LandscapePicture::show_nodes`]),
 //! and a legend names the markers: the reported optimum (a filled triangle), the other local
-//! optima (circles) and those that leave the joint limits (crossed). Geodesics have one free
+//! optima (circles), those that leave the joint limits (crossed) and, when the limits are
+//! respected, the constrained optimum (an orange disc, its value in the legend: the shading is
+//! the unconstrained fixed-end problems' value). Geodesics have one free
 //! datum: their figure is the curve `L(t_f)` with the same markers.
 //!
 //! Works on plain data ([`LandscapePicture`]), so it can be drawn and tested without a solve.
 
 use crate::atomic::produce_atomic;
-use crate::demo::figures::FigureFiles;
+use crate::demo::figures::{FigureFiles, TOUCH};
 use crate::error::CliError;
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -58,6 +60,11 @@ pub struct LandscapePicture {
     /// Mark every solved node of the grid with a dot.
     #[serde(default)]
     pub show_nodes: bool,
+    /// The constrained optimum (the answer when the joint limits or a control bound are
+    /// respected), when it converged: its value is that of the constrained problem, which the
+    /// shaded landscape of unconstrained fixed-end problems does not show.
+    #[serde(default)]
+    pub constrained: Option<OptimumMark>,
 }
 
 /// JSON writes NaN as `null`: read a grid's nulls back as NaN (for `demo --replot`).
@@ -213,10 +220,10 @@ fn draw<DB: DrawingBackend>(
 
 /// The optima's markers, each kind with its legend entry (drawn by the caller's
 /// `configure_series_labels`): the reported optimum, the other local optima, and a cross over
-/// those that leave the joint limits.
-fn draw_markers<DB: DrawingBackend>(
+/// those that leave the joint limits, and the constrained optimum.
+fn draw_markers<'a, DB: DrawingBackend + 'a>(
     chart: &mut ChartContext<
-        '_,
+        'a,
         DB,
         Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
     >,
@@ -224,6 +231,23 @@ fn draw_markers<DB: DrawingBackend>(
     y_of: &dyn Fn(&OptimumMark) -> f64,
 ) -> Result<(), String> {
     let at = |o: &OptimumMark| (o.t_f, y_of(o));
+    // under the triangle: where the limits do not bind the two optima coincide, and the disc
+    // shows as a ring around the triangle
+    if let Some(c) = &pic.constrained {
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at(at(c))
+                    + Circle::new((0, 0), 12, ShapeStyle::from(&TOUCH).filled())
+                    + Circle::new((0, 0), 12, BLACK.stroke_width(2)),
+            ))
+            .map_err(e2s)?
+            .label(format!("constrained optimum {:.6e} (the answer)", c.value))
+            .legend(|(x, y)| {
+                EmptyElement::at((x, y))
+                    + Circle::new((0, 0), 7, ShapeStyle::from(&TOUCH).filled())
+                    + Circle::new((0, 0), 7, BLACK.stroke_width(1))
+            });
+    }
     let others: Vec<_> = pic
         .optima
         .iter()
@@ -244,7 +268,11 @@ fn draw_markers<DB: DrawingBackend>(
     chart
         .draw_series(chosen)
         .map_err(e2s)?
-        .label("reported optimum")
+        .label(if pic.constrained.is_some() {
+            "best unconstrained optimum"
+        } else {
+            "reported optimum"
+        })
         .legend(|(x, y)| TriangleMarker::new((x, y), 9, RED.filled()));
     let outside: Vec<_> = pic
         .optima
