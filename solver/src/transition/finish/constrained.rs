@@ -20,7 +20,7 @@
 use crate::geometry::{Geometry, GeometryJet, Level};
 use crate::problem::wrap::Scaled;
 use crate::problem::{inner, mat_vec};
-use crate::shoot::newton::Outcome;
+use crate::shoot::newton::{self, Method, Outcome};
 use crate::shoot::systems::{SplineKind, SplineSystem};
 use crate::shoot::touch::{Touch, TouchSystem};
 use crate::shoot::System;
@@ -37,6 +37,11 @@ use std::cell::Cell;
 
 /// Touch points at most per optimum (the loop adds one per round).
 const MAX_TOUCHES: usize = 6;
+/// Newton iterations allowed to one step of a homotopy (a bound moved by a fraction of the way
+/// from a converged neighbour). A small enough step converges quadratically in a few; one that
+/// does not is halved rather than handed to Levenberg–Marquardt, whose 60 further iterations
+/// per failed step made most of the six-link constrained demo's time.
+const STEP_ITERATIONS: usize = 12;
 /// Samples per piece of the arc when looking for where the path leaves a bound.
 const SEARCH_SAMPLES: usize = 400;
 /// Samples in all of the reported solution's check.
@@ -166,6 +171,20 @@ fn peak_control<G: Geometry<N>, const N: usize>(
     peak
 }
 
+/// One step of a homotopy: Newton from `z` on `sys`, at most [`STEP_ITERATIONS`] iterations;
+/// the solution when it converged.
+fn homotopy_step<Sys: System, const N: usize, const M: usize>(
+    sys: &Sys,
+    z: &[f64],
+    setup: &SplineSetup<'_, N>,
+) -> Option<Vec<f64>> {
+    let mut o = setup.nopts.clone();
+    o.method = Method::Newton;
+    o.max_iterations = o.max_iterations.min(STEP_ITERATIONS);
+    let rep = newton::solve::<Sys, M>(sys, z, &o).ok()?;
+    (rep.outcome == Outcome::Converged).then_some(rep.z)
+}
+
 /// Move the control bound from above the path's peak down to `bound` in adaptive steps
 /// (one when Newton takes it at once), each solve of the bounded single shot starting from the
 /// last; `None` when a step below 1/64 of the way fails.
@@ -191,15 +210,15 @@ fn lower_control_bound<G: Geometry<N>, const N: usize, const M: usize>(
             last_cost: Cell::new(f64::NAN),
             ..*sys
         };
-        let solved = newton_then_lm::<_, M>(&at, &z, &setup.nopts).ok();
+        let solved = homotopy_step::<_, N, M>(&at, &z, setup);
         sys.evals.set(sys.evals.get() + at.rhs_evals());
         match solved {
-            Some((rep, _)) if rep.outcome == Outcome::Converged => {
-                z = rep.z;
+            Some(next) => {
+                z = next;
                 done = theta;
                 step *= 2.0;
             }
-            _ => {
+            None => {
                 step *= 0.5;
                 if step < 1.0 / 64.0 {
                     return None;
@@ -351,9 +370,8 @@ fn tighten<G: Geometry<N>, const N: usize, const M: usize>(
             single: sys,
             touches: moved,
         };
-        let (rep, _) = newton_then_lm::<_, M>(&ts, &z, &setup.nopts).ok()?;
-        if rep.outcome == Outcome::Converged {
-            z = rep.z;
+        if let Some(next) = homotopy_step::<_, N, M>(&ts, &z, setup) {
+            z = next;
             done = theta;
             step *= 2.0;
         } else {
