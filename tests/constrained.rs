@@ -454,6 +454,55 @@ fn the_demo_respects_tightened_limits() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// `demo --torque-limit` solves the torque-bounded problem: the records converge, and each
+/// transition file lists the arcs on which the torque rides its bound, inside the transition
+/// (the Fig. 3 sheet draws them); the other costs are not bounded.
+#[test]
+fn the_demo_reports_its_control_arcs() {
+    let dir = std::env::temp_dir().join(format!("gaitspline-demo-arcs-{}", std::process::id()));
+    let o = Command::new(env!("CARGO_BIN_EXE_gaitspline"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "demo",
+            "--points",
+            "2",
+            "--jobs",
+            "2",
+            "--torque-limit",
+            "0.03",
+        ])
+        .arg("--out")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |name: &str| -> Value {
+        serde_json::from_slice(&std::fs::read(dir.join("transitions").join(name)).unwrap()).unwrap()
+    };
+    let mut arcs_seen = 0;
+    for k in ["00", "01"] {
+        let torque = read(&format!("three_link_perfect_torque_{k}.json"));
+        assert_eq!(torque["record"]["status"], "converged");
+        let duration = num(&torque["record"], "duration");
+        for arc in torque["control_arcs"].as_array().unwrap() {
+            let (entry, exit) = (arc[0].as_f64().unwrap(), arc[1].as_f64().unwrap());
+            assert!(
+                0.0 <= entry && entry <= exit && exit <= duration + 1e-12,
+                "{arc}"
+            );
+            arcs_seen += 1;
+        }
+        let accel = read(&format!("three_link_perfect_acceleration_{k}.json"));
+        assert!(accel["control_arcs"].as_array().unwrap().is_empty());
+    }
+    assert!(
+        arcs_seen >= 1,
+        "τ = 0.03 binds on the demo's torque transitions"
+    );
+    assert!(dir.join("fig3_transitions.png").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// The reference's active torque intervals merged per joint and bound where they are less
 /// than `gap` apart (it reports them node by node): `(joint, bound, entry, exit)`.
 fn merged_arcs(arcs: &[Value], gap: f64) -> Vec<(u64, String, f64, f64)> {

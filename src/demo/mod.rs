@@ -26,7 +26,7 @@ use figures::{
 };
 use gaitspline_solver::{GaitLibrary, Geometry, GeometryJet, Level};
 use indicatif::{ProgressBar, ProgressStyle};
-use limits::{limits_in_force, touch_shapes};
+use limits::{arc_shapes, limits_in_force, touch_shapes};
 use output::Summary;
 use std::io::IsTerminal;
 use std::path::Path;
@@ -433,11 +433,16 @@ pub fn panels(outcomes: &[SystemOutcome]) -> Vec<ProblemPanel> {
                         theta: s.pose.iter().map(|p| p[2]).collect(),
                         cost: s.cost.clone(),
                         transition_window: f.transition_window.map(|[a, b]| (a, b)),
-                        touches: if converged {
-                            touch_shapes(f).iter().map(flat).collect()
-                        } else {
-                            Vec::new()
-                        },
+                        touches: touch_shapes(f)
+                            .iter()
+                            .filter(|_| converged)
+                            .map(flat)
+                            .collect(),
+                        bounded: arc_shapes(f)
+                            .iter()
+                            .filter(|_| converged)
+                            .map(|a| a.iter().map(flat).collect())
+                            .collect(),
                     }
                 })
                 .collect();

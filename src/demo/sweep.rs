@@ -241,6 +241,11 @@ pub struct TransitionFile {
     /// Where the reported (constrained) transition touches the limits.
     #[serde(default)]
     pub touch_points: Vec<TouchMark>,
+    /// The intervals `[entry, exit]` (time since the transition's start, merged over the
+    /// joints) on which the constrained transition's control rides its bound (`--torque-limit`
+    /// or `--acceleration-limit`).
+    #[serde(default)]
+    pub control_arcs: Vec<[f64; 2]>,
 }
 
 /// A touch point of a constrained transition on a joint limit (figure data).
@@ -366,6 +371,7 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
         wall_seconds,
     };
     let mut touch_points = Vec::new();
+    let mut control_arcs = Vec::new();
     let (tr, transition) = match solved {
         Ok(tr) => {
             let (status, reason) = status_of(&tr);
@@ -413,6 +419,12 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
                         multiplier: t.multiplier,
                     })
                     .collect();
+                control_arcs = crate::demo::limits::merged_arcs(
+                    c.torque_arcs
+                        .iter()
+                        .map(|a| [a.entry, a.exit])
+                        .chain(c.acceleration_arcs.iter().copied()),
+                );
                 traj = &c.trajectory;
             }
             let samples = TransitionSamples {
@@ -489,6 +501,7 @@ pub fn run_job<const N: usize, const MG: usize, const MS: usize, G: Geometry<N>>
         landscape,
         joint_limits,
         touch_points,
+        control_arcs,
     }
 }
 

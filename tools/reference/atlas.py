@@ -27,6 +27,10 @@ import ocp  # noqa: E402
 CACHE = os.environ.get("GSREF_CACHE", "/work/scratch-ref/cache")
 K_COARSE, DEGREE = 10, 5
 CFS = [1, 4, 0.25, 10, 0.1, 2, 0.5]
+# None: every transcription's NLP is expanded to SX (fast, memory-hungry); an integer: only meshes with
+# K <= EXPAND_MAX_K are, finer ones keep the MX graph (ocp.Transcription(expand=False); constrained.py
+# --expand-max-K, for the six-link torque cases whose expanded K = 20 solvers do not fit in memory)
+EXPAND_MAX_K = None
 
 
 def t0_set(n, shift=0.37):
@@ -116,8 +120,13 @@ def transcription(system, cost, gfile, to, K):
     if key not in _trans:
         g = gaitmod.load_gaits(os.path.join(ROOT, gfile))[to]
         _trans[key] = ocp.Transcription(geom(system), cost, g, K=K, d=DEGREE, tol=1e-11,
-                                        max_iter=100 if K == K_COARSE else 300)
+                                        max_iter=100 if K == K_COARSE else 300, expand=expand(K))
     return _trans[key]
+
+
+def expand(K):
+    """whether the transcription at mesh K is expanded to SX (see EXPAND_MAX_K)"""
+    return EXPAND_MAX_K is None or K <= EXPAND_MAX_K
 
 
 def default_c(system, cost, gfile, to):

@@ -50,6 +50,11 @@ ACTIVE_TOL = 1e-6
 # another set of cases (--limits, --t0, --out, optionally --cost, --system, --gaits, --from, --to):
 # None = the default file's 14 cases at LIMIT
 CUSTOM = None
+# --warm-unconstrained: the constrained multistart also starts from the unconstrained optima's whole K = 10
+# solutions with the joint angles clipped to +-L (not only from Hermite guesses at their (t_f, T), which can
+# fall into other basins: seen for the six-link torque cases), solved with FINE_OPTIONS (with the default
+# adaptive barrier the clipped warm start of the six-link t0 = 1/3 case left for another basin)
+WARM = False
 DEFAULT_PROBLEM = {"system": "three_link_perfect", "gaits": "specs/gaits/three_link.toml",
                    "from": "forward", "to": "turning"}
 
@@ -143,7 +148,13 @@ def run_case(case):
     # unconstrained, exactly as atlas.py does (seeds: nearest unconstrained case of this file)
     t = time.time()
     free = multistart.solve_case(co, fi, cur, t0, c, scale, cost, case["c_factor"],
-                                 seeds=nearest(case, "unconstrained"))
+                                 seeds=nearest(case, "unconstrained"), keep_z=WARM)
+    warm = []
+    for z in free.pop("optima_z", []):
+        z = np.array(z, dtype=float)
+        idx = co.position_bound_indices()
+        z[idx] = np.clip(z[idx], -case["joint_limit"], case["joint_limit"])
+        warm.append(z)
     free["seconds"] = time.time() - t
     out["unconstrained"] = free
     # constrained: same starts plus the unconstrained optima and the nearest constrained optima
@@ -155,7 +166,9 @@ def run_case(case):
         return {"max_abs_joint_angle_nodes": q["max_abs_joint_angle_nodes"],
                 "active_arcs": fil.active_arcs(q["z"], q["lam_x"], tol=ACTIVE_TOL)}
     t = time.time()
-    res = multistart.solve_case(col, fil, cur, t0, c, scale, cost, case["c_factor"], seeds=seeds, detail=detail)
+    res = multistart.solve_case(col, fil, cur, t0, c, scale, cost, case["c_factor"], seeds=seeds, detail=detail,
+                                warm=warm, warm_solver=fine_limited(co, case["joint_limit"]) if warm else None)
+    res["warm_starts"] = len(warm)
     res["seconds"] = time.time() - t
     out["constrained"] = res
     return out
@@ -220,8 +233,19 @@ def about():
         return ABOUT
     base = system.replace("_perfect", "")
     name = base.replace("_", "-")
-    return (ABOUT.replace("three-link perfect-fluid swimmer", name + " perfect-fluid swimmer")
+    text = (ABOUT.replace("three-link perfect-fluid swimmer", name + " perfect-fluid swimmer")
             .replace("tests/data/atlas/three_link.json", f"tests/data/atlas/{base}.json"))
+    if WARM:
+        text += (" Warm starts (--warm-unconstrained): the constrained multistart also starts from each "
+                 "unconstrained optimum's whole K = 10 solution with the joint angles clipped to +-joint_limit at "
+                 "every node, (t_f, T) free, solved with the monotone small-mu options of the K = 20 re-solve "
+                 "(counted in starts; warm_starts says how many).")
+    if atlas.EXPAND_MAX_K is not None:
+        text += (f" Memory (--expand-max-K {atlas.EXPAND_MAX_K}): the NLPs of the meshes K <= {atlas.EXPAND_MAX_K} "
+                 "were expanded to CasADi SX as usual, those of the finer meshes were kept as MX graphs (the same "
+                 "NLP, exact Hessian and IPOPT options; the iterates agree with the expanded solver's up to "
+                 "round-off), because the expanded solvers of the finer meshes do not fit in memory.")
+    return text
 
 
 def refine_note(Ks):
@@ -253,6 +277,10 @@ def custom_flags():
         extra += " --cost " + CUSTOM["cost"]
     def num(x):     # short when exact (2.2, 0.5), else the full repr (0.16666666666666666)
         return f"{x:g}" if float(f"{x:g}") == x else repr(x)
+    if atlas.EXPAND_MAX_K is not None:
+        extra += f" --expand-max-K {atlas.EXPAND_MAX_K}"
+    if WARM:
+        extra += " --warm-unconstrained"
     return (extra + " --limits " + " ".join(num(L) for L in CUSTOM["limits"]) + " --t0 "
             + " ".join(num(t) for t in CUSTOM["t0"]) + " --out " + os.path.relpath(OUT, ROOT))
 
@@ -282,6 +310,7 @@ def cmd_assemble(args):
             "best": k["best"], "refinement_error": k["refinement_error"], "optima": k["optima"],
             "active_arcs": k["best"]["active_arcs"],
             "starts": k["starts"], "converged_starts": k["converged_starts"],
+            **({"warm_starts": k["warm_starts"]} if k.get("warm_starts") else {}),
             "binding": u["best"]["max_abs_joint_angle"] > r["joint_limit"],
             "relative_increase": (k["best"]["value"] - u["best"]["value"]) / abs(u["best"]["value"]),
             "unconstrained": {"best": u["best"], "refinement_error": u["refinement_error"],
@@ -306,7 +335,7 @@ def fine_mesh(case, K):
     unconstrained solver is dropped before the limited one is built and each mesh is freed after use."""
     g = gaitmod.load_gaits(os.path.join(ROOT, case["gaits"]))[case["to"]]
     tr = ocp.Transcription(atlas.geom(case["system"]), case["cost"], g, K=K, d=atlas.DEGREE, tol=1e-11,
-                           max_iter=300)
+                           max_iter=300, expand=atlas.expand(K))
     tr.solver = None
     return tr.limited(case["joint_limit"], FINE_OPTIONS)
 
@@ -373,6 +402,35 @@ def refine_cases(cases, Ks, log=print):
                 and abs((r["t_f"] - s["old20"]["t_f"] + P / 2) % P - P / 2) <= 1e-3
                 and abs(r["T"] - s["old20"]["T"]) <= 1e-3)
 
+    def warm_from_unconstrained(s, starts):
+        # --warm-unconstrained, as the run's warm starts: solve the case unconstrained at K = 10 from the same
+        # starts (phase 1 fixed, phase 2 free, default options); each unconstrained optimum reached (within 1e-3
+        # in t_f and T of one of the file's unconstrained optima) is clipped to +-L at every node and re-solved
+        # with the limits and FINE_OPTIONS, until that lands at the K = 20 optimum
+        x0, v0, c, P = s["x0"], s["v0"], s["c"], s["P"]
+        targets = [(o["t_f"], o["T"]) for o in s["case"]["unconstrained"]["optima"]]
+        tried = set()
+        for tf, T in starts:
+            z0 = base.hermite_guess(x0, v0, tf, T)
+            r0 = base.solve(z0, x0, v0, c, c, fix=True)
+            ru = base.solve(r0["z"] if r0["status"] in multistart.CONVERGED else z0, x0, v0, c, c)
+            if ru["status"] not in multistart.CONVERGED or ru["gmax"] >= 1e-7:
+                continue
+            hit = [i for i, (tf_, T_) in enumerate(targets)
+                   if abs((ru["t_f"] - tf_ + P / 2) % P - P / 2) <= 1e-3 and abs(ru["T"] - T_) <= 1e-3]
+            if not hit or hit[0] in tried:
+                continue
+            tried.add(hit[0])
+            z = np.array(ru["z"], dtype=float)
+            idx = base.position_bound_indices()
+            z[idx] = np.clip(z[idx], -L, L)
+            r = cof.solve(z, x0, v0, c, c)
+            if near20(s, r):
+                log(f"  K = 10: the unconstrained optimum {hit[0]} (reached from the start ({tf:.6f}, {T:.6f})), "
+                    "clipped to the limits, lands there")
+                return r
+        return None
+
     for s in st:
         x0, v0, c = s["x0"], s["v0"], s["c"]
         t = time.time()
@@ -392,7 +450,9 @@ def refine_cases(cases, Ks, log=print):
                 f"(value {r['value']:.10g}); trying the multistart's starts")
             starts = (multistart.start_set(cost, s["P"], case["c_factor"])
                       + [(o["t_f"], o["T"]) for o in case["unconstrained"]["optima"]][:3])
-            for tf, T in starts:
+            # with --warm-unconstrained the run's warm starts are tried first (its optima may come from them)
+            r = warm_from_unconstrained(s, starts) if WARM else None
+            for tf, T in (starts if r is None else []):
                 z0 = co.hermite_guess(x0, v0, tf, T)
                 r0 = co.solve(z0, x0, v0, c, c, fix=True)
                 if r0["status"] in multistart.CONVERGED:
@@ -402,7 +462,8 @@ def refine_cases(cases, Ks, log=print):
                     log(f"  K = 10: the start (t_f, T) = ({tf:.6f}, {T:.6f}) lands there")
                     break
             else:
-                raise RuntimeError(f"{case['id']}: no K = 10 start reaches the K = 20 optimum")
+                if r is None or not near20(s, r):
+                    raise RuntimeError(f"{case['id']}: no K = 10 start reaches the K = 20 optimum")
         record(s, co, r, time.time() - t, build)
     prev_tr = co
     for K in [2 * atlas.K_COARSE] + sorted(set(Ks)):
@@ -487,6 +548,12 @@ if __name__ == "__main__":
     cs.add_argument("--gaits", default=None, help="gait file of that set, e.g. specs/gaits/five_link.toml")
     cs.add_argument("--from", dest="from_", default=None, help="current gait (default forward)")
     cs.add_argument("--to", default=None, help="target gait (default turning)")
+    cs.add_argument("--expand-max-K", dest="expand_max_K", type=int, default=None,
+                    help="expand the NLP to SX only for meshes K <= this; finer meshes keep the MX graph (same NLP, "
+                         "far less memory, ~2.5x slower per iteration); default: expand every mesh")
+    cs.add_argument("--warm-unconstrained", dest="warm_unconstrained", action="store_true",
+                    help="the constrained multistart also starts from the unconstrained optima's K = 10 solutions, "
+                         "joint angles clipped to the limits")
     r = sub.add_parser("run", parents=[cs])
     r.add_argument("--max-cases", type=int, default=0)
     sub.add_parser("assemble", parents=[cs])
@@ -496,6 +563,8 @@ if __name__ == "__main__":
     r.add_argument("--K", type=int, nargs="+", required=True, help="meshes finer than K = 20, e.g. 40 80")
     r.add_argument("--only", nargs="*", default=None, help="case ids (default: all binding cases)")
     a = ap.parse_args()
+    atlas.EXPAND_MAX_K = a.expand_max_K
+    WARM = a.warm_unconstrained
     if a.limits is not None or a.t0 is not None:
         if a.limits is None or a.t0 is None or a.out is None:
             raise SystemExit("--limits, --t0 and --out go together")

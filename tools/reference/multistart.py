@@ -26,11 +26,16 @@ def same(a, b, period):
     return abs(a["value"] - b["value"]) <= 1e-6 * max(abs(a["value"]), abs(b["value"]), 1e-300)
 
 
-def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10, seeds=(), detail=None):
+def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10, seeds=(), detail=None, warm=(),
+               warm_solver=None, keep_z=False):
     """coarse/fine: ocp.Transcription at K and 2K.  t0 in time units of the current gait.
     seeds: extra (t_f, T) starts, e.g. the optima of a neighbouring case.
     detail: optional function of a fine solve result (with its "z"), returning a dict of extra fields
-    for `best` and each entry of `optima` (e.g. the active set of joint limits)."""
+    for `best` and each entry of `optima` (e.g. the active set of joint limits).
+    warm: extra starts given as whole coarse-mesh solution vectors z (e.g. another problem's optima), solved
+    with (t_f, T) free from z directly (no phase 1), by warm_solver (a transcription of the coarse mesh, e.g.
+    with other IPOPT options; default coarse); they count as starts.
+    keep_z: also return optima_z, the coarse (K) solution vectors of the optima (numpy; not JSON)."""
     P = coarse.target.period
     x0 = np.asarray(current.eval(t0)).ravel()
     v0 = np.asarray(current.eval(t0, 1)).ravel()
@@ -47,6 +52,11 @@ def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10,
         ok = r["status"] in CONVERGED and r["gmax"] < 1e-7 and math.isfinite(r["value"])
         if ok:
             found.append(r)
+    for z0 in warm:
+        r = (warm_solver or coarse).solve(np.asarray(z0, dtype=float), x0, v0, c, scale)
+        if r["status"] in CONVERGED and r["gmax"] < 1e-7 and math.isfinite(r["value"]):
+            found.append(r)
+    nstarts = len(starts) + len(warm)
     nconv = len(found)
     found.sort(key=lambda r: r["value"])
     distinct = []
@@ -54,7 +64,7 @@ def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10,
         if not any(same(r, q, P) for q in distinct):
             distinct.append(r)
     if not distinct:
-        return {"starts": len(starts), "converged_starts": 0, "best": None, "optima": []}
+        return {"starts": nstarts, "converged_starts": 0, "best": None, "optima": []}
     vbest = distinct[0]["value"]
     kept = [r for r in distinct if r["value"] <= vbest + window * abs(vbest)]
     refined = []
@@ -62,6 +72,7 @@ def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10,
         z1 = fine.interpolate_from(coarse, r["z"])
         q = fine.solve(z1, x0, v0, c, scale)
         q["coarse_value"] = r["value"]
+        q["coarse_z"] = r["z"]
         q["refined_ok"] = q["status"] in CONVERGED and q["gmax"] < 1e-7
         # the re-solve must stay at the same optimum (else the coarse optimum was a mesh artefact
         # or the warm start fell into another basin): then it is dropped
@@ -78,12 +89,12 @@ def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10,
         if not any(same(q, u, P) for u in uniq):
             uniq.append(q)
     if not uniq:
-        return {"starts": len(starts), "converged_starts": nconv, "best": None, "optima": []}
+        return {"starts": nstarts, "converged_starts": nconv, "best": None, "optima": []}
     vb = uniq[0]["value"]
     uniq = [q for q in uniq if q["value"] <= vb + window * abs(vb)]
     b = uniq[0]
     out = {
-        "starts": len(starts), "converged_starts": nconv,
+        "starts": nstarts, "converged_starts": nconv,
         "best": {"t_f": b["t_f"], "T": b["T"], "value": b["value"], "J": b["J"],
                  "max_abs_joint_angle": b["max_abs_joint_angle"]},
         "refinement_error": b["refinement_error"],
@@ -92,6 +103,8 @@ def solve_case(coarse, fine, current, t0, c, scale, cost, c_factor, window=0.10,
         "optima": [{"t_f": q["t_f"], "T": q["T"], "value": q["value"]} for q in uniq],
         "distinct_optima_all": len(distinct),
     }
+    if keep_z:
+        out["optima_z"] = [q["coarse_z"] for q in uniq]
     if detail is not None:
         out["best"].update(detail(b))
         for o, q in zip(out["optima"], uniq):

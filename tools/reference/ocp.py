@@ -13,6 +13,9 @@ Optional joint limits |alpha_j| <= L_j (Transcription(joint_limit=...), or .limi
 variable bounds on the position rows of X at every node (interval starts, collocation points, end);
 exact at the nodes, between nodes the degree-d polynomial may exceed L by the interpolation error
 (check with max_abs_angle).  Without a limit the NLP and its bounds are exactly the unconstrained ones.
+expand=False keeps CasADi's MX graph instead of expanding the NLP to SX: the same NLP and derivatives (same
+iterates up to round-off), much less memory (the expanded Hessian holds one copy of the per-point graph per
+collocation point), about 2.5 times slower per iteration.
 """
 import copy
 import math
@@ -122,7 +125,7 @@ class Transcription:
     """One IPOPT solver per (geometry, cost, target gait, mesh); t0 data and c are parameters."""
 
     def __init__(self, geom, cost, target, K=20, d=5, tol=1e-11, max_iter=300, Tmax=20.0, jit=False, lift=False,
-                 joint_limit=None):
+                 joint_limit=None, expand=True):
         self.geom, self.cost, self.target, self.K, self.d = geom, cost, target, K, d
         self.joint_limit = None
         n = geom.n
@@ -197,7 +200,7 @@ class Transcription:
         self.J_fun = ca.Function("J", [z, p], [J])
         opts = {"ipopt.tol": tol, "ipopt.acceptable_tol": 1e-8, "ipopt.max_iter": max_iter,
                 "ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
-                "ipopt.mu_strategy": "adaptive", "expand": True}
+                "ipopt.mu_strategy": "adaptive", "expand": bool(expand)}
         if jit:
             opts.update({"jit": True, "compiler": "shell",
                          "jit_options": {"flags": ["-O1"], "verbose": False}})

@@ -2,12 +2,21 @@
 
 use super::*;
 
+/// Which marks of constrained transitions the figure shows (each gets a legend entry).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Marks {
+    /// Touch points on a joint limit.
+    pub touches: bool,
+    /// Arcs where the control rides its bound.
+    pub bounded: bool,
+}
+
 /// The shared legend: one row of glyphs with their meaning.
 pub(super) fn draw_legend<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     y: i32,
     projected: bool,
-    touches: bool,
+    marks: Marks,
 ) -> DrawResult<()> {
     let font: TextStyle<'_> = (FONT, 17).into_font().into();
     let (w, _) = area.dim_in_pixel();
@@ -100,7 +109,24 @@ pub(super) fn draw_legend<DB: DrawingBackend>(
             "transition end",
         ),
     ];
-    if touches {
+    if marks.bounded {
+        items.push((
+            Box::new(|a, x, y| {
+                a.draw(&PathElement::new(
+                    vec![(x, y), (x + 24, y)],
+                    ShapeStyle::from(&TOUCH).stroke_width(7),
+                ))
+                .map_err(e2s)?;
+                a.draw(&PathElement::new(
+                    vec![(x, y), (x + 24, y)],
+                    ShapeStyle::from(&TRANSITION).stroke_width(2),
+                ))
+                .map_err(e2s)
+            }),
+            "control on its bound",
+        ));
+    }
+    if marks.touches {
         items.push((
             Box::new(|a, x, y| {
                 a.draw(&Circle::new(
@@ -140,9 +166,9 @@ pub(super) fn draw_legend<DB: DrawingBackend>(
 pub(super) fn draw_colour_bar<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     projected: bool,
-    touches: bool,
+    marks: Marks,
 ) -> DrawResult<()> {
-    draw_legend(area, 22, projected, touches)?;
+    draw_legend(area, 22, projected, marks)?;
     let (w, h) = area.dim_in_pixel();
     let (w, h) = (w as i32, h as i32);
     let x0 = w / 4;

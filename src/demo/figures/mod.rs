@@ -96,6 +96,9 @@ pub struct RunTrace {
     /// Where the transition touches a joint limit (a constrained optimum's touch points, in
     /// the panel's coordinates; empty when it does not).
     pub touches: Vec<[f64; 2]>,
+    /// The transition's shape path on each arc where its control rides its bound (a torque or
+    /// acceleration limit; panel coordinates).
+    pub bounded: Vec<Vec<[f64; 2]>>,
 }
 
 /// Colour of the touch points of constrained transitions on the joint limits.

@@ -97,9 +97,14 @@ pub(super) fn draw_overview<DB: DrawingBackend>(
     draw_colour_bar(
         &bar,
         panels.iter().any(|p| p.projection.is_some()),
-        panels
-            .iter()
-            .any(|p| p.runs.iter().any(|r| !r.touches.is_empty())),
+        Marks {
+            touches: panels
+                .iter()
+                .any(|p| p.runs.iter().any(|r| !r.touches.is_empty())),
+            bounded: panels
+                .iter()
+                .any(|p| p.runs.iter().any(|r| !r.bounded.is_empty())),
+        },
     )?;
     Ok(())
 }
@@ -315,6 +320,16 @@ pub(super) fn draw_shape_panel<DB: DrawingBackend>(
         }
     }
 
+    // under the transitions: an orange halo where a control rides its bound
+    for arc in panel.runs.iter().flat_map(|r| &r.bounded) {
+        let pts: Vec<(f64, f64)> = arc.iter().map(|p| (p[0], p[1])).collect();
+        chart
+            .draw_series(LineSeries::new(
+                pts,
+                ShapeStyle::from(&TOUCH).stroke_width(7),
+            ))
+            .map_err(e2s)?;
+    }
     let tr_style = ShapeStyle::from(&TRANSITION).stroke_width(2);
     for run in &panel.runs {
         if run.transition.len() < 2 {

@@ -85,6 +85,12 @@ pub(crate) fn panels() -> Vec<ProblemPanel> {
                     } else {
                         Vec::new()
                     },
+                    // and one whose control rides its bound for a while
+                    bounded: if k == 1 {
+                        vec![transition[4..12].to_vec()]
+                    } else {
+                        Vec::new()
+                    },
                 }
             })
             .collect();
@@ -227,6 +233,7 @@ pub(crate) fn projected_panels(n: usize) -> Vec<ProblemPanel> {
                     t,
                     transition_window: Some((ts, te)),
                     touches: Vec::new(),
+                    bounded: Vec::new(),
                 }
             })
             .collect();
