@@ -204,6 +204,7 @@ fn the_overview_title_is_rasterized() {
         t,
         transition_window: Some((1.0, 2.0)),
         touches: Vec::new(),
+        bounded: Vec::new(),
     };
     let panel = |title: &str| ProblemPanel {
         title: title.into(),
