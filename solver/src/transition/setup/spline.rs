@@ -130,19 +130,15 @@ impl<const N: usize> SplineSetup<'_, N> {
             return Ok((rep, Method::Newton));
         }
         // Phase 1: loose integration tolerance to a loose residual; phase 2: polish.
-        let mut sys = self.system(geom, c, fixed);
-        sys.tol = Stage::Loose.integration(&self.opts.ode);
-        let mut loose = self.nopts.clone();
-        loose.tol = self.nopts.tol.max(LOOSE_RESIDUAL);
-        loose.max_iterations = loose.max_iterations.min(LOOSE_ITERATIONS);
+        let sys = self.loose_system(geom, c, fixed);
+        let loose = self.loose_options();
         let (first, method) = newton_then_lm::<_, M>(&sys, z0, &loose)?;
         self.add_evals(sys.rhs_evals());
         if !polish || first.outcome != Outcome::Converged || loose.tol <= self.nopts.tol {
             return Ok((first, method));
         }
         let sys = self.system(geom, c, fixed);
-        let mut polish = self.nopts.clone();
-        polish.max_iterations = POLISH_ITERATIONS;
+        let polish = self.polish_options();
         let (mut rep, mut m2) = newton_then_lm::<_, M>(&sys, &first.z, &polish)?;
         self.add_evals(sys.rhs_evals());
         if rep.outcome != Outcome::Converged {
@@ -162,6 +158,37 @@ impl<const N: usize> SplineSetup<'_, N> {
         }
         rep.iterations += first.iterations;
         Ok((rep, if m2 == Method::Newton { method } else { m2 }))
+    }
+
+    /// The Newton options of the loose first phase: the residual to [`LOOSE_RESIDUAL`], at most
+    /// `LOOSE_ITERATIONS` iterations.
+    pub(crate) fn loose_options(&self) -> NewtonOptions {
+        let mut o = self.nopts.clone();
+        o.tol = self.nopts.tol.max(LOOSE_RESIDUAL);
+        o.max_iterations = o.max_iterations.min(LOOSE_ITERATIONS);
+        o
+    }
+
+    /// The Newton options of the polish from a loose solution: the options' residual, at most
+    /// `POLISH_ITERATIONS` iterations.
+    pub(crate) fn polish_options(&self) -> NewtonOptions {
+        let mut o = self.nopts.clone();
+        o.max_iterations = POLISH_ITERATIONS;
+        o
+    }
+
+    /// [`Self::system`] at the loose integration tolerances of the first phase
+    /// ([`Stage::Loose`]: run-away shots are abandoned after a few thousand steps).
+    pub(crate) fn loose_system<'g, Gm: Geometry<N>>(
+        &'g self,
+        geom: &'g Gm,
+        c: f64,
+        fixed: Option<f64>,
+    ) -> SplineSystem<'g, Gm, N> {
+        SplineSystem {
+            tol: Stage::Loose.integration(&self.opts.ode),
+            ..self.system(geom, c, fixed)
+        }
     }
 
     /// [`Self::system`] at the tighter integration tolerances of a polish that stalled at the
@@ -210,8 +237,7 @@ impl<const N: usize> SplineSetup<'_, N> {
         if self.spent().is_some() {
             return None;
         }
-        let mut sys = self.system(geom, self.c, self.opts.fixed_duration);
-        sys.tol = Stage::Loose.integration(&self.opts.ode);
+        let sys = self.loose_system(geom, self.c, self.opts.fixed_duration);
         let mut r = vec![0.0; 2 * N + 2];
         let mut t = t;
         let mut out = None;
