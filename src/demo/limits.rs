@@ -36,17 +36,28 @@ fn shape_at(f: &TransitionFile, time: f64) -> Option<Vec<f64>> {
     )
 }
 
-/// The shapes at a transition's touch points.
+/// Whether a transition's marks are drawn: only a converged one's.
+fn drawn(f: &TransitionFile) -> bool {
+    f.record.status == "converged"
+}
+
+/// The shapes at a converged transition's touch points.
 pub fn touch_shapes(f: &TransitionFile) -> Vec<Vec<f64>> {
+    if !drawn(f) {
+        return Vec::new();
+    }
     f.touch_points
         .iter()
         .filter_map(|tp| shape_at(f, tp.time))
         .collect()
 }
 
-/// The shape path on each of a transition's control arcs: the arc's ends (interpolated) and
-/// every sample between them.
+/// The shape path on each of a converged transition's control arcs: the arc's ends
+/// (interpolated) and every sample between them.
 pub fn arc_shapes(f: &TransitionFile) -> Vec<Vec<Vec<f64>>> {
+    if !drawn(f) {
+        return Vec::new();
+    }
     f.control_arcs
         .iter()
         .filter_map(|&[entry, exit]| {

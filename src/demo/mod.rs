@@ -433,14 +433,9 @@ pub fn panels(outcomes: &[SystemOutcome]) -> Vec<ProblemPanel> {
                         theta: s.pose.iter().map(|p| p[2]).collect(),
                         cost: s.cost.clone(),
                         transition_window: f.transition_window.map(|[a, b]| (a, b)),
-                        touches: touch_shapes(f)
-                            .iter()
-                            .filter(|_| converged)
-                            .map(flat)
-                            .collect(),
+                        touches: touch_shapes(f).iter().map(flat).collect(),
                         bounded: arc_shapes(f)
                             .iter()
-                            .filter(|_| converged)
                             .map(|a| a.iter().map(flat).collect())
                             .collect(),
                     }
