@@ -177,6 +177,20 @@ impl<const N: usize> SplineSetup<'_, N> {
         o
     }
 
+    /// [`Self::system`] at the integration tolerances of `stage`.
+    fn system_at<'g, Gm: Geometry<N>>(
+        &'g self,
+        stage: Stage,
+        geom: &'g Gm,
+        c: f64,
+        fixed: Option<f64>,
+    ) -> SplineSystem<'g, Gm, N> {
+        SplineSystem {
+            tol: stage.integration(&self.opts.ode),
+            ..self.system(geom, c, fixed)
+        }
+    }
+
     /// [`Self::system`] at the loose integration tolerances of the first phase
     /// ([`Stage::Loose`]: run-away shots are abandoned after a few thousand steps).
     pub(crate) fn loose_system<'g, Gm: Geometry<N>>(
@@ -185,10 +199,7 @@ impl<const N: usize> SplineSetup<'_, N> {
         c: f64,
         fixed: Option<f64>,
     ) -> SplineSystem<'g, Gm, N> {
-        SplineSystem {
-            tol: Stage::Loose.integration(&self.opts.ode),
-            ..self.system(geom, c, fixed)
-        }
+        self.system_at(Stage::Loose, geom, c, fixed)
     }
 
     /// [`Self::system`] at the tighter integration tolerances of a polish that stalled at the
@@ -199,10 +210,7 @@ impl<const N: usize> SplineSetup<'_, N> {
         c: f64,
         fixed: Option<f64>,
     ) -> SplineSystem<'g, Gm, N> {
-        SplineSystem {
-            tol: Stage::Fine.integration(&self.opts.ode),
-            ..self.system(geom, c, fixed)
-        }
+        self.system_at(Stage::Fine, geom, c, fixed)
     }
 
     /// The spline system of the set-up's own penalty and duration at the options' integration
