@@ -91,11 +91,21 @@ fn check(case: &Value) -> Result<(), String> {
     let v_ref = num(best, "value");
     let tol = num(case, "refinement_error").max(VALUE_FLOOR);
     let rel = (num(c, "value") - v_ref) / v_ref;
-    if rel.is_nan() || rel.abs() > tol {
+    if rel.is_nan() || rel > tol {
         return Err(format!(
             "value {} vs the reference {v_ref}: {rel:+.3e}, beyond its refinement error {tol:.1e}",
             num(c, "value")
         ));
+    }
+    // lower than the reference (a basin its multistart missed): it counts only verified, that
+    // is converged (the recomputed residual below tolerance, every multiplier ≥ 0) and inside
+    // the limits at every one of its 10 001 samples; the active sets then need not agree
+    let lower = rel < -tol;
+    if lower {
+        println!(
+            "{}: {rel:+.3e} below the reference, verified feasible and stationary below",
+            case["id"]
+        );
     }
     // the unconstrained optimum is the constrained one where the limit does not bind
     let unconstrained = num(&got, "cost_value") + num(&got, "time_penalty") * num(&got, "duration");
@@ -107,9 +117,13 @@ fn check(case: &Value) -> Result<(), String> {
         ));
     }
     // the active sets
-    let arcs = best["active_arcs"].as_array().cloned().unwrap_or_default();
+    let arcs = if lower {
+        Vec::new()
+    } else {
+        best["active_arcs"].as_array().cloned().unwrap_or_default()
+    };
     let touches = c["touches"].as_array().cloned().unwrap_or_default();
-    if arcs.len() != touches.len() {
+    if !lower && arcs.len() != touches.len() {
         return Err(format!(
             "{} touch points, the reference has {} active arcs",
             touches.len(),
@@ -186,6 +200,24 @@ fn constrained_cases_reach_the_reference() {
 fn five_link_constrained_cases_reach_the_reference() {
     let cases = reference_cases("five_link.json");
     assert!(cases.iter().any(|c| c["binding"] == true));
+    let failures: Vec<String> = cases
+        .iter()
+        .filter_map(|c| check(c).err().map(|e| format!("{}: {e}", c["id"])))
+        .collect();
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The six-link demo's torque-optimal transitions whose unconstrained optimum leaves the spec's
+/// ±2.5 rad, out of sample: t₀ = 1/3 and 5/12 (one touch of joint 0 each, in the reference as in
+/// the solver) and 2/12, where the solver's answer is an unconstrained optimum inside the limits,
+/// 0.28 % below the reference's best (one touch): a basin its multistart did not find, so it
+/// counts only verified (see `check`). Several minutes each at six links, so not in CI:
+/// `cargo test --release --test constrained -- --ignored six_link`.
+#[test]
+#[ignore = "six-link constrained transitions take minutes each"]
+fn six_link_constrained_cases_reach_the_reference() {
+    let cases = reference_cases("six_link.json");
+    assert!(cases.iter().all(|c| c["binding"] == true));
     let failures: Vec<String> = cases
         .iter()
         .filter_map(|c| check(c).err().map(|e| format!("{}: {e}", c["id"])))

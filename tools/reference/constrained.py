@@ -244,7 +244,7 @@ def about():
         text += (f" Memory (--expand-max-K {atlas.EXPAND_MAX_K}): the NLPs of the meshes K <= {atlas.EXPAND_MAX_K} "
                  "were expanded to CasADi SX as usual, those of the finer meshes were kept as MX graphs (the same "
                  "NLP, exact Hessian and IPOPT options; the iterates agree with the expanded solver's up to "
-                 "round-off), because the expanded solvers of the finer meshes do not fit in memory.")
+                 "round-off), because the expanded solvers of the finer meshes would not fit in memory.")
     return text
 
 
