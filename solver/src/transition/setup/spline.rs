@@ -130,7 +130,7 @@ impl<const N: usize> SplineSetup<'_, N> {
             return Ok((rep, Method::Newton));
         }
         // Phase 1: loose integration tolerance to a loose residual; phase 2: polish.
-        let sys = self.loose_system(geom, c, fixed);
+        let sys = self.system_at(Stage::Loose, geom, c, fixed);
         let loose = self.loose_options();
         let (first, method) = newton_then_lm::<_, M>(&sys, z0, &loose)?;
         self.add_evals(sys.rhs_evals());
@@ -177,7 +177,8 @@ impl<const N: usize> SplineSetup<'_, N> {
         o
     }
 
-    /// [`Self::system`] at the integration tolerances of `stage`.
+    /// [`Self::system`] at the integration tolerances of `stage` (the loose first phase's
+    /// abandons run-away shots after a few thousand steps).
     fn system_at<'g, Gm: Geometry<N>>(
         &'g self,
         stage: Stage,
@@ -189,17 +190,6 @@ impl<const N: usize> SplineSetup<'_, N> {
             tol: stage.integration(&self.opts.ode),
             ..self.system(geom, c, fixed)
         }
-    }
-
-    /// [`Self::system`] at the loose integration tolerances of the first phase
-    /// ([`Stage::Loose`]: run-away shots are abandoned after a few thousand steps).
-    pub(crate) fn loose_system<'g, Gm: Geometry<N>>(
-        &'g self,
-        geom: &'g Gm,
-        c: f64,
-        fixed: Option<f64>,
-    ) -> SplineSystem<'g, Gm, N> {
-        self.system_at(Stage::Loose, geom, c, fixed)
     }
 
     /// [`Self::system`] at the tighter integration tolerances of a polish that stalled at the
@@ -245,7 +235,7 @@ impl<const N: usize> SplineSetup<'_, N> {
         if self.spent().is_some() {
             return None;
         }
-        let sys = self.loose_system(geom, self.c, self.opts.fixed_duration);
+        let sys = self.system_at(Stage::Loose, geom, self.c, self.opts.fixed_duration);
         let mut r = vec![0.0; 2 * N + 2];
         let mut t = t;
         let mut out = None;
