@@ -1,14 +1,19 @@
-//! Grid search behind the bundled serpenoid gaits of the 4- to 10-link swimmers
-//! (`specs/gaits/{four,five,six,seven,eight,nine,ten}_link.toml`; the method is described in
-//! `docs/gaits.md`).
+//! Grid search behind the bundled serpenoid gaits of the 4- to 12-link swimmers
+//! (`specs/gaits/{four,five,six,seven,eight,nine,ten,eleven,twelve}_link.toml`; the method is
+//! described in `docs/gaits.md`).
 //!
 //! ```text
 //! cargo run --release --example serpenoid_search [-- four_link five_link … ten_link]
+//! cargo run --release --features large-gait-search --example serpenoid_search -- eleven_link twelve_link
 //! ```
 //!
+//! The eleven- and twelve-link searches are behind the feature `large-gait-search`: their
+//! instantiations take about an hour of compile time, which the test suite (it builds the
+//! examples) must not pay.
+//!
 //! For each swimmer the perfect-fluid spec (`specs/<n>_link_perfect.toml` for four to six links,
-//! `specs/large/<n>_link_perfect.toml` for seven to ten) is derived at run time into the command
-//! line's tape geometry. The forward gait is the travelling wave
+//! `specs/large/<n>_link_perfect.toml` for seven to twelve) is derived at run time into the
+//! command line's tape geometry. The forward gait is the travelling wave
 //! `αⱼ(t) = A sin(ωt + φ − j·lag)`, `j = 0 … N−2` from the tail joint, period 1. Each candidate
 //! `(A, lag)` is played for one period from phase 0 (φ = 0), the body pose is integrated with
 //! [`reconstruct`], and the score is the length of the net displacement (signed by its x
@@ -446,6 +451,10 @@ fn main() {
         "eight_link",
         "nine_link",
         "ten_link",
+        #[cfg(feature = "large-gait-search")]
+        "eleven_link",
+        #[cfg(feature = "large-gait-search")]
+        "twelve_link",
     ];
     let chosen: Vec<&str> = if args.is_empty() {
         all.to_vec()
@@ -464,6 +473,12 @@ fn main() {
             "eight_link" => run::<7>(root, "specs/large", stem),
             "nine_link" => run::<8>(root, "specs/large", stem),
             "ten_link" => run::<9>(root, "specs/large", stem),
+            // ten and eleven joints take about an hour to compile (LLVM's stack-move pass over
+            // the fixed-size jets), so they are built only on request
+            #[cfg(feature = "large-gait-search")]
+            "eleven_link" => run::<10>(root, "specs/large", stem),
+            #[cfg(feature = "large-gait-search")]
+            "twelve_link" => run::<11>(root, "specs/large", stem),
             other => {
                 eprintln!("unknown swimmer {other:?}: expected one of {all:?}");
                 continue;

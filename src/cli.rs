@@ -19,7 +19,7 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Solve one optimal gait transition and print the result.
     Transition(TransitionArgs),
-    /// Run the paper's Fig. 3 scenario (three-link swimmers; `--links N` for 4 to 6) and write
+    /// Run the paper's Fig. 3 scenario (three-link swimmers; `--links N` for 4 to 8) and write
     /// results + figures.
     Demo(DemoArgs),
     /// Print the instruction counts of every derived quantity of a spec.
@@ -87,7 +87,7 @@ pub struct TransitionArgs {
     #[arg(long)]
     pub spec: Option<PathBuf>,
     /// A gaits file (TOML); default: the bundled gaits (`forward`, `turning`) for the system's
-    /// number of links, `specs/gaits/<n>_link.toml` (3 to 10 links).
+    /// number of links, `specs/gaits/<n>_link.toml` (3 to 12 links).
     #[arg(long)]
     pub gaits: Option<PathBuf>,
     /// The cost to minimize.
@@ -212,7 +212,7 @@ pub struct LandscapeArgs {
 /// `gaitspline demo [--links 3] [--out DIR] [--points 12] [--formulation …] [--jobs N]`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Number of links of the swimmers (3 to 6): the bundled `<n>_link_viscous` and
+    /// Number of links of the swimmers (3 to 8): the `<n>_link_viscous` and
     /// `<n>_link_perfect` systems with the bundled gaits for that link count. 3 is the paper's
     /// scenario.
     #[arg(long, default_value_t = 3)]

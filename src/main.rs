@@ -2,14 +2,28 @@
 
 use clap::Parser;
 use gaitspline::cli::Cli;
+use gaitspline::systems::MAX_DIM;
 
 fn main() {
     let cli = Cli::parse();
-    match gaitspline::run::<gaitspline::systems::Generated>(cli) {
-        Ok(()) => {}
+    // The solver keeps its geometry in fixed-size arrays, which at twelve links outgrow the
+    // main thread's stack: the command runs on a thread with a solver thread's stack.
+    let worker = std::thread::Builder::new()
+        .name("gaitspline".into())
+        .stack_size(gaitspline::solver::worker_stack_bytes(MAX_DIM))
+        .spawn(move || gaitspline::run::<gaitspline::systems::Generated>(cli));
+    let outcome = match worker {
+        Ok(handle) => match handle.join() {
+            Ok(outcome) => outcome,
+            Err(panic) => std::panic::resume_unwind(panic),
+        },
         Err(e) => {
-            eprintln!("error: {e}");
-            std::process::exit(e.exit_code());
+            eprintln!("error: cannot start the command's thread: {e}");
+            std::process::exit(1);
         }
+    };
+    if let Err(e) = outcome {
+        eprintln!("error: {e}");
+        std::process::exit(e.exit_code());
     }
 }

@@ -16,9 +16,13 @@ use std::path::Path;
 
 pub use gaitspline_solver::{BaseFrame, SystemMeta};
 
-/// Largest shape dimension the run-time dispatch instantiates (six links; the solver itself
-/// supports up to 6).
-pub const MAX_DIM: usize = 5;
+/// Largest shape dimension the run-time dispatch instantiates: eight links. The solver is
+/// generic over any dimension, and the command line compiles it once per dimension up to this
+/// one. Above it the build stops paying its way: with dimensions up to 11 the binary did not
+/// finish compiling in 25 minutes of CPU, nearly all of it in LLVM's stack-move optimization
+/// (`MemCpyOpt`) over the solver's fixed-size jets, which hold ~N⁴ dual numbers of 2N + 3
+/// lanes (BENCHMARKS.md, "Seven and more links").
+pub const MAX_DIM: usize = 7;
 
 /// A typed callback receiving a system's geometry with its dimension as a constant.
 ///
@@ -127,7 +131,7 @@ pub fn visit_spec<V: SystemVisitor>(spec: &Spec, visitor: V) -> Result<V::Output
             }
         };
     }
-    go!(1, 2, 3, 4, 5)
+    go!(1, 2, 3, 4, 5, 6, 7)
 }
 
 /// The names of the bundled systems, from the generated registry (one per spec in `specs/`).
@@ -135,10 +139,49 @@ pub fn bundled_names() -> Vec<&'static str> {
     registry::NAMES.to_vec()
 }
 
+/// The specs of `specs/large/` (seven to twelve links) as (name, path, text): not emitted into
+/// `gaitspline-generated`, compiled into the command line as text, and derived at run time
+/// when named (`--system`, `demo --links`).
+pub const LARGE_SPECS: [(&str, &str, &str); 12] = {
+    macro_rules! large {
+        ($($name:literal),*) => {
+            [$(($name, concat!("specs/large/", $name, ".toml"),
+                include_str!(concat!("../specs/large/", $name, ".toml")))),*]
+        };
+    }
+    large!(
+        "seven_link_perfect",
+        "seven_link_viscous",
+        "eight_link_perfect",
+        "eight_link_viscous",
+        "nine_link_perfect",
+        "nine_link_viscous",
+        "ten_link_perfect",
+        "ten_link_viscous",
+        "eleven_link_perfect",
+        "eleven_link_viscous",
+        "twelve_link_perfect",
+        "twelve_link_viscous"
+    )
+};
+
+/// Every system a command can name: the bundled ones, then those of [`LARGE_SPECS`].
+pub fn known_names() -> Vec<&'static str> {
+    let mut v = bundled_names();
+    v.extend(LARGE_SPECS.iter().map(|(n, _, _)| *n));
+    v
+}
+
+/// The validated spec of a system of [`LARGE_SPECS`]; `None` for another name.
+fn large_spec(name: &str) -> Option<Result<Spec, CliError>> {
+    let (_, path, text) = LARGE_SPECS.iter().find(|(n, _, _)| *n == name)?;
+    Some(frontend::parse(text, path).map_err(spec_error))
+}
+
 fn unknown_system(name: &str) -> CliError {
     CliError::UnknownSystem {
         name: name.to_string(),
-        known: bundled_names().join(", "),
+        known: known_names().join(", "),
     }
 }
 
@@ -233,15 +276,18 @@ pub fn visit_selected<B: Bundled, T, V: SystemVisitor<Output = Result<T, CliErro
     }
 }
 
-/// Visit a bundled system of `B` by name.
+/// Visit a system by name: one of `B`, or one of [`LARGE_SPECS`] (derived at run time).
 ///
 /// # Errors
-/// [`CliError::UnknownSystem`] for a name not in `B`; a bundled spec that does not derive
-/// (run on its tapes) as [`CliError::Spec`].
+/// [`CliError::UnknownSystem`] for a name in neither; a spec that does not derive (run on its
+/// tapes) as [`CliError::Spec`].
 pub fn visit_bundled<B: Bundled, V: SystemVisitor>(
     name: &str,
     visitor: V,
 ) -> Result<V::Output, CliError> {
+    if let Some(spec) = large_spec(name) {
+        return visit_spec(&spec?, visitor);
+    }
     B::visit(name, visitor).ok_or_else(|| unknown_system(name))?
 }
 
@@ -291,6 +337,45 @@ mod tests {
         }
     }
 
+    /// Every spec of `specs/large/` is compiled in, visited at its own dimension, and named
+    /// with its file.
+    #[test]
+    fn every_large_spec_is_compiled_in_and_visited_at_its_dimension() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("specs/large");
+        let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
+            .expect("specs/large")
+            .map(|e| e.expect("entry").path())
+            .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+            .map(|p| p.file_stem().expect("stem").to_string_lossy().into_owned())
+            .collect();
+        on_disk.sort();
+        let mut listed: Vec<String> = LARGE_SPECS.iter().map(|(n, _, _)| n.to_string()).collect();
+        listed.sort();
+        assert_eq!(listed, on_disk);
+        for (name, path, text) in LARGE_SPECS {
+            assert_eq!(
+                std::fs::read_to_string(dir.join(format!("{name}.toml"))).expect(path),
+                text
+            );
+            let spec = large_spec(name).expect("listed").expect("valid");
+            if spec.shape_dim() > MAX_DIM {
+                let e = visit_bundled::<Generated, _>(name, Probe).unwrap_err();
+                let CliError::Unsupported { message } = &e else {
+                    panic!("{name}: {e}");
+                };
+                assert!(
+                    message.contains("above the supported maximum 7"),
+                    "{message}"
+                );
+                continue;
+            }
+            let (seen, describes, n) = visit_bundled::<Generated, _>(name, Probe).expect(name);
+            assert_eq!(seen.name, name);
+            assert!(describes, "{name}");
+            assert_eq!((n, n + 1), (spec.shape_dim(), seen.links), "{name}");
+        }
+    }
+
     #[test]
     fn unknown_systems_name_the_registered_ones() {
         for e in [
@@ -301,7 +386,8 @@ mod tests {
                 panic!("{e}");
             };
             assert_eq!(name, "no_such_system");
-            assert_eq!(known, &registry::NAMES.join(", "));
+            assert!(known.starts_with(&registry::NAMES.join(", ")), "{known}");
+            assert!(known.ends_with("twelve_link_viscous"), "{known}");
         }
     }
 

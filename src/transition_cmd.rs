@@ -364,7 +364,7 @@ pub fn gaits_for(
             .map(Cow::Owned)
             .ok_or_else(|| CliError::Gaits {
                 message: format!(
-                    "no bundled gaits for a swimmer of {links} links (there are for 3 to 10); give --gaits FILE"
+                    "no bundled gaits for a swimmer of {links} links (there are for 3 to 12); give --gaits FILE"
                 ),
             }),
     }

@@ -152,3 +152,55 @@ fn transition_json_path_optimal() {
     assert_eq!(code, Some(0), "{err}");
     assert!(text.contains("converged") && text.contains("t_f"), "{text}");
 }
+
+/// Seven joints: `--system eight_link_viscous` (a spec of `specs/large/`, derived at run time)
+/// solves a path-optimal transition whose ends lie on the bundled eight-link gaits, recomputed
+/// here from the gaits file; a nine-link swimmer is refused with its dimension named.
+#[test]
+fn transition_eight_links_and_the_dimension_limit() {
+    let (out, err, code) = run(&[
+        "transition",
+        "--system",
+        "eight_link_viscous",
+        "--cost",
+        "path",
+        "--start-phase",
+        "0.3",
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["status"], "converged");
+    let lib = gaitspline_solver::GaitLibrary::bundled(8).expect("eight-link gaits");
+    let (from, to) = (
+        lib.get::<7>("forward").unwrap(),
+        lib.get::<7>("turning").unwrap(),
+    );
+    let r = v["samples"]["r"].as_array().unwrap();
+    let shape = |s: &Value| -> Vec<f64> {
+        s.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (first, last) = (shape(&r[0]), shape(r.last().unwrap()));
+    assert_eq!(first.len(), 7);
+    let t_f = v["t_f"].as_f64().unwrap();
+    let gap = |a: &[f64], b: [f64; 7]| max_abs(a.iter().zip(b).map(|(x, y)| x - y));
+    assert!(gap(&first, from.eval(0.3, 0)) < 1e-9, "start {first:?}");
+    assert!(gap(&last, to.eval(t_f, 0)) < 1e-9, "end {last:?}");
+
+    let (_, err, code) = run(&[
+        "transition",
+        "--system",
+        "nine_link_viscous",
+        "--cost",
+        "path",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("shape dimension 8 is above the supported maximum 7"),
+        "{err}"
+    );
+}

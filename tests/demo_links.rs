@@ -203,7 +203,7 @@ fn four_link_demo_converges_and_writes_valid_outputs_and_figures() {
 
 #[test]
 fn links_outside_the_bundled_range_are_rejected() {
-    for links in ["2", "7"] {
+    for links in ["2", "9"] {
         let out = Command::new(env!("CARGO_BIN_EXE_gaitspline"))
             .args(["demo", "--links", links, "--out"])
             .arg(std::env::temp_dir().join("gaitspline-demo-links-never-written"))

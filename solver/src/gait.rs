@@ -38,7 +38,7 @@ use crate::scalar::Scalar;
 use std::path::Path;
 
 /// The bundled scenario gaits per number of links: (links, file name, text).
-const BUNDLED: [(usize, &str, &str); 8] = [
+const BUNDLED: [(usize, &str, &str); 10] = [
     (
         3,
         "specs/gaits/three_link.toml",
@@ -78,6 +78,16 @@ const BUNDLED: [(usize, &str, &str); 8] = [
         10,
         "specs/gaits/ten_link.toml",
         include_str!("../../specs/gaits/ten_link.toml"),
+    ),
+    (
+        11,
+        "specs/gaits/eleven_link.toml",
+        include_str!("../../specs/gaits/eleven_link.toml"),
+    ),
+    (
+        12,
+        "specs/gaits/twelve_link.toml",
+        include_str!("../../specs/gaits/twelve_link.toml"),
     ),
 ];
 
@@ -241,8 +251,8 @@ impl GaitLibrary {
     }
 
     /// The bundled gaits `forward` and `turning` (period 1) of a swimmer with `links` links,
-    /// from `specs/gaits/{three,four,…,ten}_link.toml` (3 to 10 links); `None` for other link
-    /// counts.
+    /// from `specs/gaits/{three,four,…,twelve}_link.toml` (3 to 12 links); `None` for other
+    /// link counts.
     pub fn bundled(links: usize) -> Option<Self> {
         let (_, origin, text) = BUNDLED.iter().find(|(n, _, _)| *n == links)?;
         // The bundled files are fixed at compile time and parsed by the tests.

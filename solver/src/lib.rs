@@ -16,6 +16,7 @@ pub mod scalar;
 pub mod scenario;
 pub mod se2;
 pub mod shoot;
+pub mod stack;
 pub mod system;
 pub mod testgeom;
 pub mod transition;
@@ -31,6 +32,7 @@ pub use jet::{jet_from_metric_derivatives, sym_inverse};
 pub use ode::{integrate, OdeError, OdeStats, OdeVector, Step, Tolerances};
 pub use scalar::Scalar;
 pub use se2::{compose, exp_twist, inverse, reconstruct, relative, Pose};
+pub use stack::worker_stack_bytes;
 pub use system::{BaseFrame, SystemMeta};
 pub use transition::{
     solve_transition, solve_transition_lanes, CostKind, Formulation, Status, Transition,

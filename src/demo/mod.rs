@@ -14,6 +14,7 @@ pub mod figures;
 pub mod landscape_fig;
 pub mod limits;
 pub mod output;
+pub mod scenario;
 pub mod sweep;
 
 use crate::cli::{CostKind, DemoArgs};
@@ -28,40 +29,13 @@ use gaitspline_solver::{GaitLibrary, Geometry, GeometryJet, Level};
 use indicatif::{ProgressBar, ProgressStyle};
 use limits::{arc_shapes, limits_in_force, touch_shapes};
 use output::Summary;
+pub use scenario::{problems, LINKS, PROBLEMS};
 use std::io::IsTerminal;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 use sweep::{Job, SweepSettings, TransitionFile};
-
-/// The scenario's problems for each link count: (fluid of the system, costs). The systems are
-/// the bundled `<links>_link_<fluid>` ones.
-pub const PROBLEMS: [(&str, &[CostKind]); 2] = [
-    ("viscous", &[CostKind::Path]),
-    ("perfect", &[CostKind::Acceleration, CostKind::Torque]),
-];
-
-/// The link counts the demo runs: those with bundled systems and gaits.
-pub const LINKS: std::ops::RangeInclusive<usize> = 3..=6;
-
-/// The bundled systems of the scenario for `links` links with their costs (None outside
-/// [`LINKS`]).
-pub fn problems(links: usize) -> Option<Vec<(String, &'static [CostKind])>> {
-    let word = match links {
-        3 => "three",
-        4 => "four",
-        5 => "five",
-        6 => "six",
-        _ => return None,
-    };
-    Some(
-        PROBLEMS
-            .iter()
-            .map(|(fluid, costs)| (format!("{word}_link_{fluid}"), *costs))
-            .collect(),
-    )
-}
 
 /// The shape-space window of the figures (rad): a margin around the specs' ±2.5 rad joint limits.
 pub const WINDOW: (f64, f64) = (-2.75, 2.75);
@@ -548,7 +522,7 @@ fn check_args(a: &DemoArgs) -> Result<(), CliError> {
         return Err(CliError::InvalidValue {
             option: "--links",
             message: format!(
-                "{} is not in {}..={} (the link counts with bundled swimmers and gaits)",
+                "{} is not in {}..={} (the link counts with bundled gaits)",
                 a.links,
                 LINKS.start(),
                 LINKS.end()
@@ -600,6 +574,9 @@ pub fn run_demo<B: Bundled>(args: &DemoArgs) -> Result<Summary, CliError> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
+        .stack_size(gaitspline_solver::worker_stack_bytes(
+            args.links.saturating_sub(1),
+        ))
         .build()
         .map_err(|e| CliError::InvalidValue {
             option: "--jobs",

@@ -104,7 +104,9 @@ pub use setup::mean_cost_rate;
 /// This convenience entry picks the dual-number widths from `N` at run time, which makes the
 /// compiler instantiate the solver for every supported width (N = 1…6). Code that is itself
 /// generic over many geometries should call [`solve_transition_lanes`] with the widths spelled
-/// out, so that each geometry is compiled once per problem kind only.
+/// out, so that each geometry is compiled once per problem kind only. Above N = 6 (seven links)
+/// this entry returns [`TransitionError::UnsupportedDimension`]; [`solve_transition_lanes`]
+/// solves any N (the command line runs it up to N = 7, eight links).
 ///
 /// # Errors
 /// [`TransitionError`] for invalid options, an unsupported dimension (N > 6) or a geometry that

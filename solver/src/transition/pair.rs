@@ -3,9 +3,11 @@
 //! returned in index order, so that what is done with them does not depend on which thread
 //! computed what.
 
-/// `[f(0), …, f(n − 1)]`, on two threads if `parallel` and `n > 1`.
+/// `[f(0), …, f(n − 1)]`, on two threads if `parallel` and `n > 1`; the second thread gets
+/// the stack of a solver thread at shape dimension `dim` ([`crate::worker_stack_bytes`]).
 pub(crate) fn map_in_order<R: Send>(
     parallel: bool,
+    dim: usize,
     n: usize,
     f: impl Fn(usize) -> R + Sync,
 ) -> Vec<R> {
@@ -14,7 +16,9 @@ pub(crate) fn map_in_order<R: Send>(
     }
     let f = &f;
     let (even, odd) = std::thread::scope(|s| {
-        let other = s.spawn(move || (1..n).step_by(2).map(f).collect::<Vec<_>>());
+        let other = crate::stack::spawn_scoped(s, dim, move || {
+            (1..n).step_by(2).map(f).collect::<Vec<_>>()
+        });
         let even: Vec<R> = (0..n).step_by(2).map(f).collect();
         match other.join() {
             Ok(odd) => (even, odd),
@@ -38,8 +42,8 @@ mod tests {
     fn results_come_back_in_index_order() {
         for n in 0..6 {
             let want: Vec<usize> = (0..n).map(|k| k * k).collect();
-            assert_eq!(map_in_order(true, n, |k| k * k), want, "n = {n}");
-            assert_eq!(map_in_order(false, n, |k| k * k), want, "n = {n}");
+            assert_eq!(map_in_order(true, 2, n, |k| k * k), want, "n = {n}");
+            assert_eq!(map_in_order(false, 2, n, |k| k * k), want, "n = {n}");
         }
     }
 }

@@ -339,3 +339,28 @@ fn gaits_file_errors_carry_file_line_key_and_data() {
         other => panic!("expected an I/O error, got {other:?}"),
     }
 }
+
+/// Every bundled gaits file, three to twelve links, parses with `forward` and `turning` of
+/// `links − 1` joints (and of no other dimension); thirteen links have none.
+#[test]
+fn bundled_gaits_cover_three_to_twelve_links() {
+    fn check<const N: usize>() {
+        let lib = GaitLibrary::bundled(N + 1).unwrap_or_else(|| panic!("{} links", N + 1));
+        for name in ["forward", "turning"] {
+            let g = lib.get::<N>(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!((g.period, g.offset.len()), (1.0, N), "{name}");
+            assert!(lib.get::<1>(name).is_err(), "{name} read as one joint");
+        }
+    }
+    check::<2>();
+    check::<3>();
+    check::<4>();
+    check::<5>();
+    check::<6>();
+    check::<7>();
+    check::<8>();
+    check::<9>();
+    check::<10>();
+    check::<11>();
+    assert!(GaitLibrary::bundled(13).is_none());
+}

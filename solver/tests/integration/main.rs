@@ -16,6 +16,7 @@ mod core_jet;
 mod core_ode;
 mod core_se2;
 mod flat_oracle;
+mod high_dim_flat;
 mod landscape_parallel;
 mod landscape_time_penalty;
 mod landscape_two_basins;

@@ -62,7 +62,7 @@ pub(crate) fn sweep<G: Geometry<N>, const N: usize, const M: usize>(
         let (to_b, from_a) = mpsc::channel();
         let (to_a, from_b) = mpsc::channel();
         std::thread::scope(|s| {
-            let other = s.spawn(|| {
+            let other = crate::stack::spawn_scoped(s, N, || {
                 b.run::<M>(
                     rows,
                     &stop,

@@ -39,7 +39,7 @@ pub(crate) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
         }
         return Ok(());
     }
-    for polished in map_in_order(true, todo.len(), one) {
+    for polished in map_in_order(true, N, todo.len(), one) {
         polished?.record(att);
     }
     Ok(())

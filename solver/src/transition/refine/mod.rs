@@ -72,7 +72,7 @@ pub(crate) fn refine<G: Geometry<N>, const N: usize, const M: usize>(
     let seeds = &grid.band.seeds;
     let mut refined = Vec::new();
     let jobs = chosen.len() + seeds.len();
-    for (got, job_evals) in map_in_order(ro.parallel, jobs, |k| {
+    for (got, job_evals) in map_in_order(ro.parallel, N, jobs, |k| {
         let mut ws = Workspace::default();
         let mut got = Vec::new();
         match chosen.get(k) {
