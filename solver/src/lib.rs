@@ -35,6 +35,6 @@ pub use se2::{compose, exp_twist, inverse, reconstruct, relative, Pose};
 pub use stack::worker_stack_bytes;
 pub use system::{BaseFrame, SystemMeta};
 pub use transition::{
-    solve_transition, solve_transition_lanes, CostKind, Formulation, Status, Transition,
-    TransitionError, TransitionOptions,
+    solve_transition, solve_transition_lanes, CostKind, Formulation, FullWidths, ShootingWidths,
+    Status, Transition, TransitionError, TransitionOptions,
 };

@@ -364,7 +364,10 @@ pub fn run_scenario<G: Geometry<N>, const N: usize>(
     to: &Gait<N>,
     opts: &TransitionOptions,
     samples_per_cycle: usize,
-) -> Result<Scenario, ScenarioError> {
+) -> Result<Scenario, ScenarioError>
+where
+    crate::transition::FullWidths: crate::transition::ShootingWidths<N>,
+{
     let transition = solve_transition(geom, from, t0, to, opts)?;
     let playback = play(geom, from, to, &transition, samples_per_cycle)?;
     Ok(Scenario {

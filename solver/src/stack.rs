@@ -4,7 +4,7 @@
 //! dual numbers at shape dimension `n` holds about `n⁴` Riemann entries of `2n + 3` numbers
 //! each: 2.9 MB at `n = 11` (twelve links), far beyond a spawned thread's default 2 MiB. Every
 //! thread the solver or the command line starts for it is given [`worker_stack_bytes`], and
-//! [`spawn_scoped`] is the one way the solver starts one.
+//! `spawn_scoped` is the one way the solver starts one.
 
 use std::thread::{Scope, ScopedJoinHandle};
 
@@ -17,7 +17,7 @@ const FLOOR: usize = 8 << 20;
 const JETS: usize = 40;
 
 /// A stack size, in bytes, for a thread that runs the solver at shape dimension `n`: room for
-/// [`JETS`] jets of `Dual<2n + 2>` numbers, at least 8 MiB.
+/// 40 jets of `Dual<2n + 2>` numbers, at least 8 MiB.
 pub fn worker_stack_bytes(n: usize) -> usize {
     let entries = n.pow(4) + 2 * n.pow(3) + 3 * n * n;
     let per_number = (2 * n + 3) * core::mem::size_of::<f64>();

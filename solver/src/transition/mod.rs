@@ -101,35 +101,64 @@ pub use setup::mean_cost_rate;
 ///
 /// Non-convergence is data ([`Status::NotConverged`]); errors are invalid input.
 ///
-/// This convenience entry picks the dual-number widths from `N` at run time, which makes the
-/// compiler instantiate the solver for every supported width (N = 1…6). Code that is itself
-/// generic over many geometries should call [`solve_transition_lanes`] with the widths spelled
-/// out, so that each geometry is compiled once per problem kind only. Above N = 6 (seven links)
-/// this entry returns [`TransitionError::UnsupportedDimension`]; [`solve_transition_lanes`]
-/// solves any N (the command line runs it up to N = 7, eight links).
+/// This convenience entry solves with the full dual-number widths of `N` ([`FullWidths`]): each
+/// call instantiates the solver once, for those widths only. Code that is itself generic over
+/// many geometries, or wants narrower widths, calls [`solve_transition_lanes`] with the widths
+/// spelled out.
 ///
 /// # Errors
-/// [`TransitionError`] for invalid options, an unsupported dimension (N > 6) or a geometry that
-/// fails at the start shape.
+/// [`TransitionError`] for invalid options or a geometry that fails at the start shape.
 pub fn solve_transition<G: Geometry<N>, const N: usize>(
     geom: &G,
     from: &Gait<N>,
     t0: f64,
     to: &Gait<N>,
     opts: &TransitionOptions,
-) -> Result<Transition, TransitionError> {
-    macro_rules! dispatch {
-        ($($n:literal),*) => {
-            match N {
-                $($n => solve_transition_lanes::<G, N, { $n + 1 }, { 2 * $n + 2 }>(
-                    geom, from, t0, to, opts,
-                ),)*
-                n => Err(TransitionError::UnsupportedDimension(n)),
-            }
-        };
-    }
-    dispatch!(1, 2, 3, 4, 5, 6)
+) -> Result<Transition, TransitionError>
+where
+    FullWidths: ShootingWidths<N>,
+{
+    FullWidths::solve(geom, from, t0, to, opts)
 }
+
+/// The shooting widths of [`solve_transition`]: `N + 1` lanes for the geodesic's unknowns and
+/// `2N + 2` for the splines', for every shape dimension `N` from 1 to 16 (the spec format's
+/// largest swimmer). Stable Rust cannot write `{ N + 1 }` as a const argument, so each
+/// dimension's widths are an impl of [`ShootingWidths`]; an impl costs nothing until it is used.
+#[derive(Clone, Copy, Debug)]
+pub enum FullWidths {}
+
+/// Solving at the shooting widths chosen for shape dimension `N` ([`FullWidths`]).
+pub trait ShootingWidths<const N: usize> {
+    /// [`solve_transition_lanes`] at these widths.
+    ///
+    /// # Errors
+    /// As [`solve_transition_lanes`].
+    fn solve<G: Geometry<N>>(
+        geom: &G,
+        from: &Gait<N>,
+        t0: f64,
+        to: &Gait<N>,
+        opts: &TransitionOptions,
+    ) -> Result<Transition, TransitionError>;
+}
+
+macro_rules! full_widths {
+    ($($n:literal),*) => {
+        $(impl ShootingWidths<$n> for FullWidths {
+            fn solve<G: Geometry<$n>>(
+                geom: &G,
+                from: &Gait<$n>,
+                t0: f64,
+                to: &Gait<$n>,
+                opts: &TransitionOptions,
+            ) -> Result<Transition, TransitionError> {
+                solve_transition_lanes::<G, $n, { $n + 1 }, { 2 * $n + 2 }>(geom, from, t0, to, opts)
+            }
+        })*
+    };
+}
+full_widths!(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
 
 /// [`solve_transition`] with the dual-number widths given: `MG` derivative lanes for the
 /// geodesic's `N + 1` unknowns `(t_f, v₀)` and `MS` for the splines' `2N + 2` unknowns

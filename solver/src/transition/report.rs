@@ -378,8 +378,9 @@ pub enum TransitionError {
         /// The formulation asked for.
         formulation: Formulation,
     },
-    /// The shape dimension is not supported by the dispatcher.
-    #[error("shape dimension {0} is not supported (1..=6)")]
+    /// Shooting widths that shape dimension `N` (the value) cannot take
+    /// ([`crate::transition::solve_transition_lanes`]: each from 1 to its full width).
+    #[error("shooting widths out of range for shape dimension {0}: each must be from 1 to its full width (N + 1 for the geodesic, 2N + 2 for the splines)")]
     UnsupportedDimension(usize),
     /// Internal dual dimension mismatch.
     #[error(transparent)]
