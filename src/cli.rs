@@ -19,8 +19,8 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Solve one optimal gait transition and print the result.
     Transition(TransitionArgs),
-    /// Run the paper's Fig. 3 scenario (three-link swimmers; `--links N` for 4 to 8) and write
-    /// results + figures.
+    /// Run the paper's Fig. 3 scenario (three-link swimmers; `--links N` for 4 to 6, to 8 with
+    /// the feature `large-systems`) and write results + figures.
     Demo(DemoArgs),
     /// Print the instruction counts of every derived quantity of a spec.
     CodegenStats(CodegenStatsArgs),
@@ -212,9 +212,9 @@ pub struct LandscapeArgs {
 /// `gaitspline demo [--links 3] [--out DIR] [--points 12] [--formulation …] [--jobs N]`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Number of links of the swimmers (3 to 8): the `<n>_link_viscous` and
-    /// `<n>_link_perfect` systems with the bundled gaits for that link count. 3 is the paper's
-    /// scenario.
+    /// Number of links of the swimmers (3 to 6; 7 and 8 with the feature `large-systems`): the
+    /// `<n>_link_viscous` and `<n>_link_perfect` systems with the gaits for that link count. 3 is
+    /// the paper's scenario.
     #[arg(long, default_value_t = 3)]
     pub links: usize,
     /// Output directory (default: `out/demo` for three links, `out/demo-<links>-link` otherwise).

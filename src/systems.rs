@@ -16,13 +16,44 @@ use std::path::Path;
 
 pub use gaitspline_solver::{BaseFrame, SystemMeta};
 
-/// Largest shape dimension the run-time dispatch instantiates: eight links. The solver is
-/// generic over any dimension, and the command line compiles it once per dimension up to this
-/// one. Above it the build stops paying its way: with dimensions up to 11 the binary did not
-/// finish compiling in 25 minutes of CPU, nearly all of it in LLVM's stack-move optimization
-/// (`MemCpyOpt`) over the solver's fixed-size jets, which hold ~N⁴ dual numbers of 2N + 3
-/// lanes (BENCHMARKS.md, "Seven and more links").
+/// Largest shape dimension the run-time dispatch instantiates: six links, or eight with the
+/// feature `large-systems`. The solver is generic over any dimension, and the command line
+/// compiles it once per dimension up to this one. Dimensions 6 and 7 are opt-in because they
+/// cost more build than all of 1 to 5: the binary alone took 70 s wall (130 s CPU) at 1 to 5 and
+/// 194 s (324 s) at 1 to 7. Past 7 the build stops paying its way: with dimensions up to 11 the
+/// binary did not finish compiling in 25 minutes of CPU, nearly all of it in LLVM's stack-move
+/// optimization (`MemCpyOpt`) over the solver's fixed-size jets, which hold ~N⁴ dual numbers of
+/// 2N + 3 lanes (BENCHMARKS.md, "Seven and more links").
+#[cfg(feature = "large-systems")]
 pub const MAX_DIM: usize = 7;
+/// Largest shape dimension the run-time dispatch instantiates: six links, or eight with the
+/// feature `large-systems` (see that build's documentation).
+#[cfg(not(feature = "large-systems"))]
+pub const MAX_DIM: usize = 5;
+
+/// Invoke the macro `$m` with the dimensions `1 ..= MAX_DIM` as literals.
+#[cfg(feature = "large-systems")]
+macro_rules! dimensions {
+    ($m:ident) => {
+        $m!(1, 2, 3, 4, 5, 6, 7)
+    };
+}
+/// Invoke the macro `$m` with the dimensions `1 ..= MAX_DIM` as literals.
+#[cfg(not(feature = "large-systems"))]
+macro_rules! dimensions {
+    ($m:ident) => {
+        $m!(1, 2, 3, 4, 5)
+    };
+}
+
+/// What an error says about a dimension above [`MAX_DIM`]: how to get it, if a build can.
+fn dimension_hint(n: usize) -> &'static str {
+    if n <= 7 && MAX_DIM < 7 {
+        "; rebuild with `--features large-systems` for seven and eight links"
+    } else {
+        ""
+    }
+}
 
 /// A typed callback receiving a system's geometry with its dimension as a constant.
 ///
@@ -124,14 +155,15 @@ pub fn visit_spec<V: SystemVisitor>(spec: &Spec, visitor: V) -> Result<V::Output
                 })*
                 n => Err(CliError::Unsupported {
                     message: format!(
-                        "{}: shape dimension {n} is above the supported maximum {MAX_DIM}",
-                        meta.name
+                        "{}: shape dimension {n} is above the supported maximum {MAX_DIM}{}",
+                        meta.name,
+                        dimension_hint(n)
                     ),
                 }),
             }
         };
     }
-    go!(1, 2, 3, 4, 5, 6, 7)
+    dimensions!(go)
 }
 
 /// The names of the bundled systems, from the generated registry (one per spec in `specs/`).
@@ -363,10 +395,8 @@ mod tests {
                 let CliError::Unsupported { message } = &e else {
                     panic!("{name}: {e}");
                 };
-                assert!(
-                    message.contains("above the supported maximum 7"),
-                    "{message}"
-                );
+                let want = format!("above the supported maximum {MAX_DIM}");
+                assert!(message.contains(&want), "{message}");
                 continue;
             }
             let (seen, describes, n) = visit_bundled::<Generated, _>(name, Probe).expect(name);

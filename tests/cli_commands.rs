@@ -153,9 +153,31 @@ fn transition_json_path_optimal() {
     assert!(text.contains("converged") && text.contains("t_f"), "{text}");
 }
 
-/// Seven joints: `--system eight_link_viscous` (a spec of `specs/large/`, derived at run time)
-/// solves a path-optimal transition whose ends lie on the bundled eight-link gaits, recomputed
-/// here from the gaits file; a nine-link swimmer is refused with its dimension named.
+/// Without the feature `large-systems` a seven-link swimmer is refused with its dimension and
+/// the feature named.
+#[cfg(not(feature = "large-systems"))]
+#[test]
+fn seven_links_need_the_large_systems_feature() {
+    let (_, err, code) = run(&[
+        "transition",
+        "--system",
+        "seven_link_viscous",
+        "--cost",
+        "path",
+    ]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("shape dimension 6 is above the supported maximum 5")
+            && err.contains("--features large-systems"),
+        "{err}"
+    );
+}
+
+/// Seven joints (feature `large-systems`; `.ci/run` runs this file with it):
+/// `--system eight_link_viscous` (a spec of `specs/large/`, derived at run time) solves a
+/// path-optimal transition whose ends lie on the bundled eight-link gaits, recomputed here from
+/// the gaits file; a nine-link swimmer is refused with its dimension named.
+#[cfg(feature = "large-systems")]
 #[test]
 fn transition_eight_links_and_the_dimension_limit() {
     let (out, err, code) = run(&[

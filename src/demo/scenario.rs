@@ -9,10 +9,10 @@ pub const PROBLEMS: [(&str, &[CostKind]); 2] = [
     ("perfect", &[CostKind::Acceleration, CostKind::Torque]),
 ];
 
-/// The link counts the demo runs: three to six links on the bundled systems, seven and eight on
-/// the specs of `specs/large/`, derived at run time (the command line solves up to eight links,
-/// [`crate::systems::MAX_DIM`]).
-pub const LINKS: std::ops::RangeInclusive<usize> = 3..=8;
+/// The link counts the demo runs: three to six links on the bundled systems; with the feature
+/// `large-systems` also seven and eight, on the specs of `specs/large/` derived at run time
+/// ([`crate::systems::MAX_DIM`]).
+pub const LINKS: std::ops::RangeInclusive<usize> = 3..=crate::systems::MAX_DIM + 1;
 
 /// The systems of the scenario for `links` links with their costs (None outside [`LINKS`]):
 /// `<links>_link_<fluid>`, bundled or of `specs/large/`.
