@@ -6,8 +6,9 @@ use gaitspline::systems::MAX_DIM;
 
 fn main() {
     let cli = Cli::parse();
-    // The solver keeps its geometry in fixed-size arrays, which at twelve links outgrow the
-    // main thread's stack: the command runs on a thread with a solver thread's stack.
+    // The solver keeps its geometry in fixed-size arrays that grow like N⁴ dual numbers of
+    // 2N + 3 lanes: the command runs on a thread with the stack the solver's own threads get at
+    // the largest dimension this build dispatches, rather than on whatever the main thread has.
     let worker = std::thread::Builder::new()
         .name("gaitspline".into())
         .stack_size(gaitspline::solver::worker_stack_bytes(MAX_DIM))

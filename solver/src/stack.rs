@@ -12,8 +12,9 @@ use std::thread::{Scope, ScopedJoinHandle};
 const FLOOR: usize = 8 << 20;
 
 /// How many geometry jets of the widest dual type a thread's stack holds at once, with room
-/// for the frames around them (measured at twelve links; a generous bound, since stack pages
-/// are committed only when touched).
+/// for the frames around them. An estimate, not a measurement: a few jets are live at once in
+/// the right-hand sides and the chain rule, and the bound is generous because stack pages are
+/// committed only when touched.
 const JETS: usize = 40;
 
 /// A stack size, in bytes, for a thread that runs the solver at shape dimension `n`: room for
