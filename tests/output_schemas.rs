@@ -9,6 +9,7 @@
 
 mod support;
 
+use gaitspline_solver::transition::FailureReason;
 use serde_json::{json, Value};
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -64,6 +65,69 @@ fn temp_dir(what: &str) -> PathBuf {
     ));
     let _ = std::fs::remove_dir_all(&d);
     d
+}
+
+/// One value of every `FailureReason` case (with finite fields). The `match` makes a new case a
+/// compile error here until it is listed, and so checked against the schemas.
+fn every_failure_reason() -> Vec<FailureReason> {
+    use gaitspline_solver::shoot::IntegratorFailure;
+    let all = vec![
+        FailureReason::IterationLimit,
+        FailureReason::ResidualAboveTolerance {
+            norm: 1e-3,
+            tol: 1e-9,
+        },
+        FailureReason::NonPositiveDuration { duration: -0.5 },
+        FailureReason::DurationTooLong {
+            duration: 200.0,
+            limit: 8.0,
+        },
+        FailureReason::NoOptimumWithinLimits,
+        FailureReason::BoundaryError {
+            error: 1e-3,
+            tol: 1e-6,
+        },
+        FailureReason::MinimizerStopped {
+            why: "the iteration limit".into(),
+        },
+        FailureReason::SingularJacobian,
+        FailureReason::LineSearchFailed,
+        FailureReason::Stalled { window: 4 },
+        FailureReason::BudgetExhausted { budget: 2_000_000 },
+        FailureReason::Integrator(IntegratorFailure::StepSizeTooSmall { t: 0.5, h: 1e-14 }),
+        FailureReason::ConstraintViolation {
+            what: "joint limits".into(),
+        },
+        FailureReason::NonFinite,
+        FailureReason::TouchOrder {
+            index: 1,
+            time: 0.4,
+        },
+        FailureReason::Geometry {
+            message: "metric is not positive definite".into(),
+        },
+    ];
+    for r in &all {
+        match r {
+            FailureReason::IterationLimit
+            | FailureReason::ResidualAboveTolerance { .. }
+            | FailureReason::NonPositiveDuration { .. }
+            | FailureReason::DurationTooLong { .. }
+            | FailureReason::NoOptimumWithinLimits
+            | FailureReason::BoundaryError { .. }
+            | FailureReason::MinimizerStopped { .. }
+            | FailureReason::SingularJacobian
+            | FailureReason::LineSearchFailed
+            | FailureReason::Stalled { .. }
+            | FailureReason::BudgetExhausted { .. }
+            | FailureReason::Integrator(_)
+            | FailureReason::ConstraintViolation { .. }
+            | FailureReason::NonFinite
+            | FailureReason::TouchOrder { .. }
+            | FailureReason::Geometry { .. } => {}
+        }
+    }
+    all
 }
 
 fn show(v: &[Violation]) -> Vec<String> {
@@ -415,6 +479,13 @@ fn transition_json_matches_its_schema() {
     ] {
         assert_still_valid(&s, &failed, &format!("failure {reason}"), |d| {
             d["failure"] = reason.clone()
+        });
+    }
+    // Every failure reason the solver can give, serialized as the command line writes it.
+    for reason in every_failure_reason() {
+        let value = serde_json::to_value(&reason).expect("a failure reason serializes");
+        assert_still_valid(&s, &failed, &format!("failure {reason:?}"), |d| {
+            d["failure"] = value
         });
     }
     assert_rejected(

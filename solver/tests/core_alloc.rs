@@ -10,7 +10,7 @@
 use gaitspline_solver::gait::{Gait, GaitLibrary};
 use gaitspline_solver::geometry::{Geometry, GeometryError, GeometryJet, Level};
 use gaitspline_solver::ode::{integrate, OdeError, Tolerances};
-use gaitspline_solver::ritz::{Basis, FixedEnds, Workspace};
+use gaitspline_solver::ritz::{Basis, ConstantCometric, FixedEnds, Workspace};
 use gaitspline_solver::shoot::systems::SplineKind;
 use gaitspline_solver::testgeom::{ClosedForm, Sphere};
 use gaitspline_solver::{Dual, Scalar};
@@ -145,24 +145,34 @@ fn main() {
     failed |= n != 0 || !sum.is_finite();
     // The direct (Ritz) fixed-end solve with a warm workspace: cost, exact Jacobians in
     // Dual<6>, the damped Gauss–Newton iteration.
+    // Both ways of the effort cost's h*: read from the geometry, and from g⁻¹ and a constant
+    // cometric (the closed form's is the identity).
     let basis = Basis::new(8, 18);
-    let prob = FixedEnds {
-        geom: &ClosedForm,
-        kind: SplineKind::Effort,
-        basis: &basis,
-        x0: [0.3, -0.2],
-        v0: [0.5, 1.0],
-        x1: [-0.4, 0.6],
-        v1: [1.0, -0.3],
-        duration: 1.2,
-    };
-    let mut ws = Workspace::default();
-    let mut c = vec![0.0; prob.unknowns()];
-    let warm = prob.minimize::<6>(&mut c, &mut ws);
-    c.iter_mut().for_each(|x| *x *= 0.5);
-    let (again, n) = allocations(|| prob.minimize::<6>(&mut c, &mut ws));
-    println!("direct fixed-end solve (warm workspace, Dual<6>): allocations = {n}");
-    failed |= n != 0 || warm.is_err() || again.is_err();
+    let cometric = ConstantCometric::of(&ClosedForm, &[[0.3, -0.2], [-0.4, 0.6]]);
+    failed |= cometric.is_none();
+    for cometric in [None, cometric.as_ref()] {
+        let prob = FixedEnds {
+            geom: &ClosedForm,
+            kind: SplineKind::Effort,
+            basis: &basis,
+            x0: [0.3, -0.2],
+            v0: [0.5, 1.0],
+            x1: [-0.4, 0.6],
+            v1: [1.0, -0.3],
+            duration: 1.2,
+            cometric,
+        };
+        let mut ws = Workspace::default();
+        let mut c = vec![0.0; prob.unknowns()];
+        let warm = prob.minimize::<6>(&mut c, &mut ws);
+        c.iter_mut().for_each(|x| *x *= 0.5);
+        let (again, n) = allocations(|| prob.minimize::<6>(&mut c, &mut ws));
+        println!(
+            "direct fixed-end solve (warm workspace, Dual<6>, constant cometric: {}): allocations = {n}",
+            cometric.is_some()
+        );
+        failed |= n != 0 || warm.is_err() || again.is_err();
+    }
     assert!(!failed, "a hot path failed or allocated");
     println!("core_alloc: all hot paths allocation-free");
 }

@@ -16,6 +16,12 @@
 //! exactly in dual numbers (`⌈N / M⌉` evaluations of the geometry per node for `Dual<M>`);
 //! `r_q` is linear in the acceleration and quadratic in the velocity at a fixed shape, so the
 //! others follow from the real parts of the same evaluation.
+//!
+//! The effort cost needs `h*` but not `∇h*`. When the actuator cometric is the same at every
+//! shape (every spec's is: a constant matrix), `h* = g⁻¹ g̃⁻¹ g⁻¹` follows from `g⁻¹` and the
+//! constant `g̃⁻¹` ([`ConstantCometric`]), so the geometry is evaluated to
+//! [`Level::Christoffel`] only, as for the cubic, instead of [`Level::Induced`], whose `h*` and
+//! `∇h*` stage is 38 % of that level's tape at six links.
 
 use super::basis::Basis;
 use super::gauss_newton::{self, SumOfSquares, Workspace};
@@ -34,6 +40,70 @@ pub enum RitzError {
     /// The cost or a residual was not finite.
     #[error("non-finite cost")]
     NonFinite,
+}
+
+/// The inverse actuator cometric `g̃⁻¹ = g h* g` of a geometry whose cometric is constant over
+/// the shape space (the induced metric is `h = g g̃ g`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConstantCometric<const N: usize> {
+    /// `g̃⁻¹`.
+    pub inverse: [[f64; N]; N],
+}
+
+/// How closely `g h* g` must agree between shapes, relative to its largest entry, to be taken
+/// for a constant: rounding of a swimmer's `g h* g` is about 1e-15 of it; a cometric that
+/// varies with the shape changes it at order one.
+const CONSTANT_TOL: f64 = 1e-10;
+
+impl<const N: usize> ConstantCometric<N> {
+    /// `g h* g` at each of `shapes` (in `f64`, [`Level::Induced`]); `Some` when it is finite and
+    /// the same at all of them to [`CONSTANT_TOL`], `None` when it varies (a geometry whose
+    /// cometric depends on the shape: its effort cost then reads `h*` from the geometry), when
+    /// the geometry fails, or when there are no shapes.
+    pub fn of<G: Geometry<N>>(geom: &G, shapes: &[[f64; N]]) -> Option<Self> {
+        let mut jet = GeometryJet::<f64, N>::default();
+        let mut first: Option<[[f64; N]; N]> = None;
+        for x in shapes {
+            geom.eval(x, Level::Induced, &mut jet).ok()?;
+            let w = mat_mul(&mat_mul(&jet.g, &jet.h_inv), &jet.g);
+            if w.iter().flatten().any(|v| !v.is_finite()) {
+                return None;
+            }
+            match &first {
+                None => first = Some(w),
+                Some(w0) => {
+                    let scale = w0.iter().flatten().fold(0.0_f64, |m, v| m.max(v.abs()));
+                    let same = w0
+                        .iter()
+                        .flatten()
+                        .zip(w.iter().flatten())
+                        .all(|(a, b)| (a - b).abs() <= CONSTANT_TOL * scale);
+                    if !same {
+                        return None;
+                    }
+                }
+            }
+        }
+        first.map(|inverse| Self { inverse })
+    }
+
+    /// `h* = g⁻¹ g̃⁻¹ g⁻¹` from `g⁻¹`.
+    fn induced_inverse<S: Scalar>(&self, g_inv: &[[S; N]; N]) -> [[S; N]; N] {
+        // t = g⁻¹ g̃⁻¹, then t g⁻¹
+        let t: [[S; N]; N] = core::array::from_fn(|i| {
+            core::array::from_fn(|j| {
+                (0..N).fold(S::zero(), |s, k| s + g_inv[i][k].scale(self.inverse[k][j]))
+            })
+        });
+        core::array::from_fn(|i| {
+            core::array::from_fn(|j| (0..N).fold(S::zero(), |s, k| s + t[i][k] * g_inv[k][j]))
+        })
+    }
+}
+
+/// The product of two `N × N` matrices.
+fn mat_mul<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N]) -> [[f64; N]; N] {
+    core::array::from_fn(|i| core::array::from_fn(|j| (0..N).map(|k| a[i][k] * b[k][j]).sum()))
 }
 
 /// The fixed-end problem: boundary data `(x₀, v₀)` at `t = 0` and `(x₁, v₁)` at `t = T`.
@@ -55,6 +125,10 @@ pub struct FixedEnds<'a, G, const N: usize> {
     pub v1: [f64; N],
     /// The duration `T > 0`.
     pub duration: f64,
+    /// The effort cost's constant cometric, if the geometry has one ([`ConstantCometric::of`]):
+    /// then `h*` is computed from `g⁻¹` and the geometry evaluated to [`Level::Christoffel`]
+    /// only. `None` reads `h*` from the geometry ([`Level::Induced`]). Unused by the cubic.
+    pub cometric: Option<&'a ConstantCometric<N>>,
 }
 
 /// A solve stops when an accepted step lowers the cost by less than this, relatively.
@@ -67,9 +141,9 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
     }
 
     fn level(&self) -> Level {
-        match self.kind {
-            SplineKind::Cubic => Level::Christoffel,
-            SplineKind::Effort => Level::Induced,
+        match (self.kind, self.cometric) {
+            (SplineKind::Cubic, _) | (SplineKind::Effort, Some(_)) => Level::Christoffel,
+            (SplineKind::Effort, None) => Level::Induced,
         }
     }
 
@@ -144,6 +218,9 @@ impl<G: Geometry<N>, const N: usize> FixedEnds<'_, G, N> {
         jet: &mut GeometryJet<S, N>,
     ) -> Result<[S; N], GeometryError> {
         self.geom.eval(x, self.level(), jet)?;
+        if let (SplineKind::Effort, Some(c)) = (self.kind, self.cometric) {
+            jet.h_inv = c.induced_inverse(&jet.g_inv);
+        }
         let a = cubic::covariant_acceleration(jet, xd, xdd);
         let f = self.factor(&jet.g, &jet.h_inv)?;
         Ok(self.apply_b(&f, &a))
@@ -353,6 +430,113 @@ impl<G: Geometry<N>, const N: usize> SumOfSquares for FixedEnds<'_, G, N> {
 mod tests {
     use super::*;
     use crate::testgeom::ClosedForm;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// The closed-form metric with the actuator cometric `g̃ = W⁻¹` (constant, or scaled by
+    /// `1 + ½ sin r₀` when `vary`): `h* = g⁻¹ W g⁻¹`. Records the highest level asked for.
+    struct Actuated {
+        w: [[f64; 2]; 2],
+        vary: bool,
+        highest: AtomicUsize,
+    }
+
+    impl Geometry<2> for Actuated {
+        fn info(&self) -> crate::geometry::SystemInfo<2> {
+            ClosedForm.info()
+        }
+
+        fn eval<S: Scalar>(
+            &self,
+            r: &[S; 2],
+            level: Level,
+            out: &mut GeometryJet<S, 2>,
+        ) -> Result<(), GeometryError> {
+            self.highest.fetch_max(level as usize, Ordering::Relaxed);
+            ClosedForm.eval(r, level, out)?;
+            if level.has_induced() {
+                let f = if self.vary {
+                    1.0 + 0.5 * r[0].re().sin()
+                } else {
+                    1.0
+                };
+                let w = self.w.map(|row| row.map(|v| v * f));
+                out.h_inv = ConstantCometric { inverse: w }.induced_inverse(&out.g_inv);
+            }
+            Ok(())
+        }
+
+        fn connection<S: Scalar>(&self, r: &[S; 2]) -> [[S; 2]; 3] {
+            ClosedForm.connection(r)
+        }
+    }
+
+    /// With a constant cometric the effort cost computes `h*` from `g⁻¹` and asks the geometry
+    /// for Γ only, with the same cost and Jacobian as from the geometry's own `h*`; a cometric
+    /// that varies with the shape is not taken for a constant.
+    #[test]
+    fn a_constant_cometric_gives_the_same_effort_cost_from_the_christoffel_level() {
+        let w = [[1.7, -0.4], [-0.4, 0.6]];
+        let geom = Actuated {
+            w,
+            vary: false,
+            highest: AtomicUsize::new(0),
+        };
+        let shapes = [[0.4, -0.3], [1.1, 0.6], [-0.7, 0.2]];
+        let c = ConstantCometric::of(&geom, &shapes).expect("a constant cometric");
+        for (a, b) in c.inverse.iter().flatten().zip(w.iter().flatten()) {
+            assert!((a - b).abs() <= 1e-13, "{a} vs {b}");
+        }
+        let varying = Actuated {
+            w,
+            vary: true,
+            highest: AtomicUsize::new(0),
+        };
+        assert_eq!(ConstantCometric::of(&varying, &shapes), None);
+        assert_eq!(ConstantCometric::of(&geom, &[]), None);
+
+        let basis = Basis::new(5, 12);
+        let prob = |cometric| FixedEnds {
+            geom: &geom,
+            kind: SplineKind::Effort,
+            basis: &basis,
+            x0: [0.4, -0.3],
+            v0: [0.8, 0.5],
+            x1: [1.1, 0.6],
+            v1: [-0.2, 0.9],
+            duration: 1.7,
+            cometric,
+        };
+        let p = prob(None).unknowns();
+        let coeffs: Vec<f64> = (0..p).map(|k| 0.1 * (k as f64 * 0.9).sin()).collect();
+        let (mut read, mut computed) = (Workspace::default(), Workspace::default());
+        prob(None).jacobian::<2>(&coeffs, &mut read).unwrap();
+        assert_eq!(
+            geom.highest.swap(0, Ordering::Relaxed),
+            Level::Induced as usize
+        );
+        prob(Some(&c))
+            .jacobian::<2>(&coeffs, &mut computed)
+            .unwrap();
+        assert_eq!(
+            geom.highest.load(Ordering::Relaxed),
+            Level::Christoffel as usize
+        );
+        let scale = read.jac.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        for (a, b) in read.r.iter().zip(&computed.r) {
+            assert!((a - b).abs() <= 1e-13 * scale, "residual {a} vs {b}");
+        }
+        for (a, b) in read.jac.iter().zip(&computed.jac) {
+            assert!((a - b).abs() <= 1e-13 * scale, "Jacobian {a} vs {b}");
+        }
+        let (j_read, j_computed) = (
+            prob(None).value(&coeffs, &mut read).unwrap(),
+            prob(Some(&c)).value(&coeffs, &mut computed).unwrap(),
+        );
+        assert!(
+            (j_read - j_computed).abs() <= 1e-13 * j_read,
+            "{j_read} vs {j_computed}"
+        );
+    }
 
     /// The Jacobian (the shape in dual lanes, ẋ and ẍ by hand) against central differences of
     /// the residuals, and the same at chunk widths 1 and 3 (two evaluations per node and one),
@@ -370,6 +554,7 @@ mod tests {
                 x1: [1.1, 0.6],
                 v1: [-0.2, 0.9],
                 duration: 1.7,
+                cometric: None,
             };
             let p = prob.unknowns();
             let c: Vec<f64> = (0..p).map(|k| 0.1 * (k as f64 * 0.9).sin()).collect();

@@ -20,7 +20,7 @@ mod geodesic;
 mod quadrature;
 
 pub use basis::{bubble, hermite_weights, Basis};
-pub use fixed_ends::{FixedEnds, RitzError};
+pub use fixed_ends::{ConstantCometric, FixedEnds, RitzError};
 pub use gauss_newton::Workspace;
 pub use geodesic::{end_mode, GeodesicBasis, GeodesicEnds};
 pub use quadrature::gauss_legendre;

@@ -44,10 +44,14 @@ pub struct NewtonOptions {
     pub max_step: Vec<f64>,
     /// Unknowns that must stay positive: a step may shrink each by at most 70 %.
     pub positive: Vec<usize>,
+    /// Stop as [`Outcome::Stalled`] when the residual's max-norm at a Jacobian is above half
+    /// its value this many Jacobians earlier (`None`: never). Newton from a start inside its
+    /// basin at least halves the residual over a few steps; one that does not is wandering.
+    pub stall_window: Option<usize>,
 }
 
 impl NewtonOptions {
-    /// Defaults: tolerance 1e-10, 60 iterations, no caps.
+    /// Defaults: tolerance 1e-10, 60 iterations, no caps, no stall test.
     pub fn new(method: Method) -> Self {
         Self {
             method,
@@ -55,6 +59,7 @@ impl NewtonOptions {
             max_iterations: 60,
             max_step: Vec::new(),
             positive: Vec::new(),
+            stall_window: None,
         }
     }
 }
@@ -70,6 +75,11 @@ pub enum Outcome {
     SingularJacobian,
     /// No step along the search direction reduced the residual.
     LineSearchFailed,
+    /// The residual did not halve over [`NewtonOptions::stall_window`] iterations.
+    Stalled {
+        /// The window.
+        window: usize,
+    },
     /// The residual could not be evaluated at the current point.
     Eval(EvalError),
     /// Not started: the caller's budget of right-hand-side evaluations was spent.
@@ -249,6 +259,8 @@ pub fn solve<Sys: System, const M: usize>(
     let mut mu = 0.0_f64;
     let mut nu = 2.0_f64;
     let mut iterations = 0;
+    // the residual's norm at each Jacobian so far, for the stall test
+    let mut history: Vec<f64> = Vec::new();
     let finish = |z: Vec<f64>, r: &DVector<f64>, iterations, outcome| NewtonReport {
         norm: max_norm(r),
         residual: r.iter().copied().collect(),
@@ -278,6 +290,9 @@ pub fn solve<Sys: System, const M: usize>(
             if iterations >= opts.max_iterations {
                 return Ok(finish(z, &r, iterations, Outcome::IterationLimit));
             }
+            if let Some(window) = stalled(&history, max_norm(&r), opts.stall_window) {
+                return Ok(finish(z, &r, iterations, Outcome::Stalled { window }));
+            }
         }
         let (r, j) = match jacobian::<Sys, M>(sys, &z) {
             Ok(rj) => rj,
@@ -289,6 +304,7 @@ pub fn solve<Sys: System, const M: usize>(
         if iterations >= opts.max_iterations {
             return Ok(finish(z, &r, iterations, Outcome::IterationLimit));
         }
+        history.push(max_norm(&r));
         iterations += 1;
         let f0 = r.norm_squared();
         match opts.method {
@@ -373,9 +389,35 @@ pub fn solve<Sys: System, const M: usize>(
     }
 }
 
+/// The stall test of [`NewtonOptions::stall_window`]: `Some(window)` when `norm`, the
+/// residual's max-norm at the current point, is above half the norm at the Jacobian `window`
+/// iterations back (`history` holds the norms at every Jacobian so far, oldest first).
+fn stalled(history: &[f64], norm: f64, window: Option<usize>) -> Option<usize> {
+    let w = window.filter(|&w| w > 0)?;
+    let back = *history.get(history.len().checked_sub(w)?)?;
+    // a NaN norm is not progress either
+    (norm.is_nan() || norm > 0.5 * back).then_some(w)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::max_abs;
+    use super::{max_abs, stalled};
+
+    #[test]
+    fn a_residual_that_does_not_halve_over_the_window_stalls() {
+        // converging: every norm is below half the one three Jacobians back
+        let conv = [6.4, 1.08, 0.35, 0.29, 0.063, 0.035, 0.023];
+        for k in 0..conv.len() {
+            assert_eq!(stalled(&conv[..k], conv[k], Some(3)), None, "at {k}");
+        }
+        // wandering: 1.16 after 1.2 three Jacobians back
+        let wander = [24.6, 1.2, 1.16, 1.16];
+        assert_eq!(stalled(&wander, 1.16, Some(3)), Some(3));
+        assert_eq!(stalled(&wander[..3], 1.16, Some(3)), None);
+        assert_eq!(stalled(&wander, 1.16, None), None);
+        assert_eq!(stalled(&wander, 1.16, Some(0)), None);
+        assert_eq!(stalled(&wander, f64::NAN, Some(3)), Some(3));
+    }
 
     #[test]
     fn max_abs_propagates_nan() {

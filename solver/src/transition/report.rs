@@ -90,6 +90,12 @@ pub enum FailureReason {
     /// No descent step could be found.
     #[error("no descent step could be found")]
     LineSearchFailed,
+    /// The residual did not halve over `window` Newton iterations.
+    #[error("the residual did not halve over {window} Newton iterations")]
+    Stalled {
+        /// The iterations.
+        window: usize,
+    },
     /// No direct candidate polished, and the fallback searches spent their budget of
     /// right-hand-side evaluations ([`crate::transition::RitzOptions::fallback_rhs_budget`])
     /// without converging.

@@ -15,6 +15,7 @@ pub(crate) fn failure_of(rep: &NewtonReport, tol: f64) -> FailureReason {
         Outcome::IterationLimit => FailureReason::IterationLimit,
         Outcome::SingularJacobian => FailureReason::SingularJacobian,
         Outcome::LineSearchFailed => FailureReason::LineSearchFailed,
+        &Outcome::Stalled { window } => FailureReason::Stalled { window },
         Outcome::Eval(e) => failure_of_eval(e),
         &Outcome::BudgetExhausted { budget } => FailureReason::BudgetExhausted { budget },
     }

@@ -42,6 +42,7 @@ fn polar_problem(basis: &Basis) -> FixedEnds<'_, FlatPolar, 2> {
         x1,
         v1,
         duration: t,
+        cometric: None,
     }
 }
 
@@ -58,6 +59,7 @@ fn flat_cartesian_optimum_is_the_hermite_curve() {
         x1,
         v1,
         duration: t,
+        cometric: None,
     };
     let mut ws = Workspace::default();
     // start away from the optimum: the minimizer must walk back to c = 0

@@ -82,6 +82,7 @@ pub(crate) fn spline_grid<G: Geometry<N>, const N: usize, const M: usize>(
     let ends = Ends {
         sg,
         kind: setup.kind,
+        cometric: setup.cometric.as_ref(),
         x0: setup.x0,
         v0: setup.v0,
         targets: tf

@@ -3,7 +3,7 @@
 //! minimization of a node from its guesses.
 
 use crate::geometry::Geometry;
-use crate::ritz::{Basis, FixedEnds, Workspace};
+use crate::ritz::{Basis, ConstantCometric, FixedEnds, Workspace};
 use crate::shoot::systems::SplineKind;
 use crate::transition::setup::spline::SplineSetup;
 
@@ -12,6 +12,8 @@ use crate::transition::setup::spline::SplineSetup;
 pub(crate) struct Ends<'a, G, const N: usize> {
     pub(crate) sg: &'a G,
     pub(crate) kind: SplineKind,
+    /// The effort cost's constant cometric, if any ([`SplineSetup::cometric`]).
+    pub(crate) cometric: Option<&'a ConstantCometric<N>>,
     pub(crate) x0: [f64; N],
     pub(crate) v0: [f64; N],
     /// `(x₁, v₁)`, the target gait's state at each column's target phase.
@@ -37,7 +39,7 @@ impl<G, const N: usize> Ends<'_, G, N> {
 /// The direct problem at `(tf, t)`.
 pub(crate) fn problem<'a, G: Geometry<N>, const N: usize>(
     sg: &'a G,
-    setup: &SplineSetup<'_, N>,
+    setup: &'a SplineSetup<'_, N>,
     basis: &'a Basis,
     tf: f64,
     t: f64,
@@ -51,6 +53,7 @@ pub(crate) fn problem<'a, G: Geometry<N>, const N: usize>(
         x1: setup.to.eval(tf, 0),
         v1: setup.to.eval(tf, 1),
         duration: t,
+        cometric: setup.cometric.as_ref(),
     }
 }
 
@@ -154,5 +157,6 @@ pub(crate) fn column_problem<'b, G, const N: usize>(
         x1,
         v1,
         duration: t,
+        cometric: ends.cometric,
     }
 }

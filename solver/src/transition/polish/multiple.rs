@@ -22,6 +22,17 @@ const MULTIPLE_ITERATIONS: usize = 15;
 /// start that has not converged by then is refined rather than iterated further.
 const COARSE_ITERATIONS: usize = 6;
 
+/// A multiple shot whose residual has not halved over this many Newton iterations stops
+/// (`NewtonOptions::stall_window`). A start in the basin of a solution converges faster: on
+/// the six-link perfect-fluid torque transition from t₀ = P/4 the converging shot's residual
+/// went 6.4, 1.1, 0.35, 0.29, 0.063 …, while the three that failed sat at 1.16, 1.16, 1.16 … and
+/// 0.32, 0.32, 0.30 … for their remaining 10 iterations and a Levenberg–Marquardt restart
+/// (1.73 M right-hand sides for the transition; 1.17 M with the test). A window of 3 cut one
+/// three-link acceleration-optimal candidate that converged slowly to a local optimum 16 %
+/// above the best (the atlas case t₀ = 0.8425, c = 1); at 4 the whole atlas lists the same
+/// optima as without the test.
+const STALL_WINDOW: usize = 4;
+
 /// Solve the candidate's multiple shot at the loose tolerances (its report; the leading
 /// `2N + 2` unknowns of a converged `z` are the single shot's).
 fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
@@ -46,6 +57,7 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     let z0 = MultipleShooting::<G, N>::unknowns(&cand.z, interior);
     let mut o = setup.nopts.clone();
     o.tol = setup.nopts.tol.max(LOOSE_RESIDUAL);
+    o.stall_window = Some(STALL_WINDOW);
     // Levenberg–Marquardt after a failed Newton only on the finest partition: a coarser one
     // that Newton cannot solve is refined instead
     let rep = if last {

@@ -7,6 +7,7 @@
 use crate::gait::Gait;
 use crate::geometry::{Geometry, Level};
 use crate::problem::wrap::Scaled;
+use crate::ritz::ConstantCometric;
 use crate::shoot::guess::hermite_costates;
 use crate::shoot::newton::{DimensionMismatch, Method, NewtonOptions, NewtonReport, Outcome};
 use crate::shoot::systems::{SplineKind, SplineSystem};
@@ -44,6 +45,11 @@ pub(crate) struct SplineSetup<'a, const N: usize> {
     /// `(evals, budget)`: no shot is started once [`Self::evals`] reaches `evals` (set when
     /// the fallback searches begin, with the budget they were given).
     pub(crate) limit: OnceLock<(usize, usize)>,
+    /// The effort cost's actuator cometric when it is the same at the start and at three
+    /// phases of the target gait (every spec's is constant): the direct problems then evaluate
+    /// the (scaled) geometry to `Level::Christoffel` only ([`ConstantCometric`]). `None` for the
+    /// cubic, or a cometric that varies.
+    pub(crate) cometric: Option<ConstantCometric<N>>,
 }
 
 impl<const N: usize> SplineSetup<'_, N> {
@@ -303,6 +309,21 @@ pub(crate) fn spline_setup<'a, G: Geometry<N>, const N: usize>(
     nopts.max_iterations = opts.max_iterations;
     nopts.max_step = vec![to.period / 8.0];
     nopts.positive = vec![1];
+    // g h* g is invariant under the scaling (g / λ, h* λ²); checked where the direct
+    // problems will be: the start and the target gait
+    let cometric = match kind {
+        SplineKind::Effort => {
+            let p = to.period;
+            let shapes = [
+                x0,
+                to.eval(0.0, 0),
+                to.eval(p / 3.0, 0),
+                to.eval(2.0 * p / 3.0, 0),
+            ];
+            ConstantCometric::of(&sg, &shapes)
+        }
+        SplineKind::Cubic => None,
+    };
     let setup = SplineSetup {
         kind,
         x0,
@@ -316,6 +337,7 @@ pub(crate) fn spline_setup<'a, G: Geometry<N>, const N: usize>(
         x_box: search_box(from, to),
         evals: AtomicUsize::new(0),
         limit: OnceLock::new(),
+        cometric,
     };
     Ok((setup, sg, c_phys, lambda))
 }
