@@ -72,10 +72,25 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     Ok(rep)
 }
 
+/// What a candidate's multiple shots found: the leading `2N + 2` unknowns of the first that
+/// converged, and the segment length (in units of the duration's rescaled time τ times `T`)
+/// of the last partition tried.
+pub(crate) struct Ladder {
+    /// The single shot's start: the converged multiple shot's leading unknowns, or the
+    /// candidate's own where no multiple shot could even be evaluated; `None` when every one
+    /// iterated and failed.
+    pub(crate) start: Option<Vec<f64>>,
+    /// The duration of one segment of the last partition tried (`T / segments`); `None` when
+    /// none was evaluated.
+    pub(crate) segment: Option<f64>,
+}
+
 /// The candidate's multiple shot on [`segments_for`] segments, and where that fails on twice
-/// as many, up to the finest partition its interior states are on. The leading `2N + 2`
-/// unknowns of the first that converges start the single shot; `None` when every one iterated
-/// and failed (their iterations are added to `iterations`).
+/// as many, up to the finest partition its interior states are on. With `longest = Some(ℓ)`
+/// (segments of duration ℓ were needed by an earlier candidate of the same transition, or failed
+/// even there), partitions with longer segments are skipped. The leading `2N + 2` unknowns of
+/// the first that converges start the single shot (their iterations are added to `iterations`
+/// when they fail).
 ///
 /// A longer segment amplifies the error of the direct solution's costates more: on the
 /// six-link perfect-fluid swimmer at a fixed duration of 0.15 P, the two-segment shot from the
@@ -89,30 +104,58 @@ pub(crate) fn refined_multiple_shot<G: Geometry<N>, const N: usize, const M: usi
     setup: &SplineSetup<'_, N>,
     cand: &Candidate,
     states: &[[[f64; N]; 4]],
+    longest: Option<f64>,
     iterations: &mut usize,
-) -> Result<Option<Vec<f64>>, TransitionError> {
+) -> Result<Ladder, TransitionError> {
     let finest = states.len() + 1;
-    let first = segments_for(cand.z[1], setup.to.period).min(finest);
+    let t = cand.z[1];
+    let mut first = segments_for(t, setup.to.period).min(finest);
+    if let Some(l) = longest {
+        // the coarsest doubling whose segments are no longer than ℓ (or the finest)
+        while 2 * first <= finest
+            && finest % (2 * first) == 0
+            && t / first as f64 > l * (1.0 + 1e-9)
+        {
+            first *= 2;
+        }
+    }
     // the first partition and its doublings; each divides the finest (see `finest_segments`)
     let partitions = core::iter::successors(Some(first), |&s| (2 * s <= finest).then_some(2 * s))
         .take_while(|&s| finest % s == 0);
     let mut evaluated = false;
+    let mut segment = None;
     for segments in partitions {
         let stride = finest / segments;
         let interior: Vec<[[f64; N]; 4]> = (1..segments).map(|s| states[s * stride - 1]).collect();
         let rep = multiple_shot::<G, N, M>(sg, setup, cand, &interior, 2 * segments > finest)?;
         match rep.outcome {
-            Outcome::Converged => return Ok(Some(rep.z[..2 * N + 2].to_vec())),
-            Outcome::BudgetExhausted { .. } => return Ok(None),
+            Outcome::Converged => {
+                return Ok(Ladder {
+                    start: Some(rep.z[..2 * N + 2].to_vec()),
+                    segment: Some(t / segments as f64),
+                })
+            }
+            Outcome::BudgetExhausted { .. } => {
+                return Ok(Ladder {
+                    start: None,
+                    segment,
+                })
+            }
             Outcome::Eval(_) if rep.iterations == 0 => {}
-            _ => evaluated = true,
+            _ => {
+                evaluated = true;
+                segment = Some(t / segments as f64);
+            }
         }
         *iterations += rep.iterations;
     }
     // one that iterated and failed: the multiple shot is the better conditioned problem, so a
     // single shot from the same data fails too (the three-link demo's one such candidate took
     // 24 more iterations to say so)
-    Ok((!evaluated).then(|| cand.z.clone()))
+    Ok(Ladder {
+        start: (!evaluated).then(|| cand.z.clone()),
+        segment,
+    })
 }
 
 /// Interior states stored flat (`4N` per state) back as `[x, v, p, q]` blocks.

@@ -15,8 +15,16 @@ use crate::transition::setup::spline::SplineSetup;
 /// Polish the best `count` landscape minima on the free-boundary system (every one with
 /// `TransitionOptions::within_limits`: the best admissible optimum may lie behind any number
 /// of better ones that leave the limits), two at a time on two threads if `parallel` (and no
-/// budget applies yet). Each candidate's polish reads only the set-up and is recorded in `att`
-/// in candidate order, so the result is the same either way.
+/// budget applies yet). Each candidate's polish reads only the set-up and what the candidates
+/// of earlier pairs found, and is recorded in `att` in candidate order, so the result is the
+/// same either way.
+///
+/// What the earlier pairs found is the segment length their multiple shots needed: a later
+/// candidate skips the partitions with longer segments ([`refined_multiple_shot`]). The costates'
+/// instability that makes a long segment fail is the system's and the duration's, not the
+/// candidate's: on the six-link perfect-fluid torque transition from t₀ = P/4 every candidate's
+/// shots on 5 and 10 segments failed (6 Newton iterations each) before its shot on 20 either
+/// converged or stalled.
 pub(crate) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
@@ -31,16 +39,19 @@ pub(crate) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
         count.min(candidates.len())
     };
     let todo = &candidates[..count];
-    let one = |k: usize| polish_one::<G, N, M>(sg, setup, &todo[k], k);
     // a budget check would read the other thread's count: with a budget, one at a time
-    if !(parallel && setup.limit.get().is_none()) {
-        for k in 0..todo.len() {
-            one(k)?.record(att);
+    let two = parallel && setup.limit.get().is_none();
+    let mut longest: Option<f64> = None;
+    for (b, batch) in todo.chunks(if two { 2 } else { 1 }).enumerate() {
+        let first = b * if two { 2 } else { 1 };
+        let one = |k: usize| polish_one::<G, N, M>(sg, setup, &batch[k], first + k, longest);
+        for polished in map_in_order(two, N, batch.len(), one) {
+            let polished = polished?;
+            if let Some(l) = polished.segment {
+                longest = Some(longest.map_or(l, |m: f64| m.min(l)));
+            }
+            polished.record(att);
         }
-        return Ok(());
-    }
-    for polished in map_in_order(true, N, todo.len(), one) {
-        polished?.record(att);
     }
     Ok(())
 }
@@ -49,6 +60,8 @@ pub(crate) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
 struct Polished {
     /// Newton iterations of the multiple shots that failed.
     multiple_iterations: usize,
+    /// The segment duration of the last multiple shot tried (`polish::multiple::Ladder::segment`).
+    segment: Option<f64>,
     /// The single shot's report, its objective if it converged, and how it was found; `None`
     /// when the multiple shots failed and no single shot was started.
     shot: Option<(NewtonReport, Option<f64>, SolveMethod)>,
@@ -64,28 +77,34 @@ impl Polished {
     }
 }
 
-/// Polish candidate `k`: its multiple shot where it carries interior states, then the single
-/// shot at full tolerance.
+/// Polish candidate `k`: its multiple shot where it carries interior states (skipping the
+/// partitions with segments longer than `longest`), then the single shot at full tolerance.
 fn polish_one<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
     cand: &Candidate,
     k: usize,
+    longest: Option<f64>,
 ) -> Result<Polished, TransitionError> {
     let mut multiple_iterations = 0;
+    let mut segment = None;
     let start = match cand.interior.as_deref() {
         Some(interior) if !interior.is_empty() => {
-            match refined_multiple_shot::<G, N, M>(
+            let ladder = refined_multiple_shot::<G, N, M>(
                 sg,
                 setup,
                 cand,
                 &decode::<N>(interior),
+                longest,
                 &mut multiple_iterations,
-            )? {
+            )?;
+            segment = ladder.segment;
+            match ladder.start {
                 Some(z) => z,
                 None => {
                     return Ok(Polished {
                         multiple_iterations,
+                        segment,
                         shot: None,
                     })
                 }
@@ -99,6 +118,7 @@ fn polish_one<G: Geometry<N>, const N: usize, const M: usize>(
         .flatten();
     Ok(Polished {
         multiple_iterations,
+        segment,
         shot: Some((
             rep,
             obj,
