@@ -73,8 +73,7 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
 }
 
 /// What a candidate's multiple shots found: the leading `2N + 2` unknowns of the first that
-/// converged, and the segment length (in units of the duration's rescaled time τ times `T`)
-/// of the last partition tried.
+/// converged, and the duration of one segment of the last partition tried.
 pub(crate) struct Ladder {
     /// The single shot's start: the converged multiple shot's leading unknowns, or the
     /// candidate's own where no multiple shot could even be evaluated; `None` when every one

@@ -16,8 +16,8 @@ use crate::transition::setup::spline::SplineSetup;
 /// `TransitionOptions::within_limits`: the best admissible optimum may lie behind any number
 /// of better ones that leave the limits), two at a time on two threads if `parallel` (and no
 /// budget applies yet). Each candidate's polish reads only the set-up and what the candidates
-/// of earlier pairs found, and is recorded in `att` in candidate order, so the result is the
-/// same either way.
+/// of earlier pairs (0–1, 2–3, …, on one thread or two) found, and is recorded in `att` in
+/// candidate order, so the result is the same either way.
 ///
 /// What the earlier pairs found is the segment length their multiple shots needed: a later
 /// candidate skips the partitions with longer segments ([`refined_multiple_shot`]). The costates'
@@ -39,12 +39,12 @@ pub(crate) fn polish_candidates<G: Geometry<N>, const N: usize, const M: usize>(
         count.min(candidates.len())
     };
     let todo = &candidates[..count];
-    // a budget check would read the other thread's count: with a budget, one at a time
+    // a budget check would read the other thread's count: with a budget, one at a time. The
+    // pairs are the same either way, so is what each candidate learns from earlier pairs.
     let two = parallel && setup.limit.get().is_none();
     let mut longest: Option<f64> = None;
-    for (b, batch) in todo.chunks(if two { 2 } else { 1 }).enumerate() {
-        let first = b * if two { 2 } else { 1 };
-        let one = |k: usize| polish_one::<G, N, M>(sg, setup, &batch[k], first + k, longest);
+    for (b, batch) in todo.chunks(2).enumerate() {
+        let one = |k: usize| polish_one::<G, N, M>(sg, setup, &batch[k], 2 * b + k, longest);
         for polished in map_in_order(two, N, batch.len(), one) {
             let polished = polished?;
             if let Some(l) = polished.segment {
