@@ -57,9 +57,9 @@ const CONSTANT_TOL: f64 = 1e-10;
 
 impl<const N: usize> ConstantCometric<N> {
     /// `g h* g` at each of `shapes` (in `f64`, [`Level::Induced`]); `Some` when it is finite and
-    /// the same at all of them to [`CONSTANT_TOL`], `None` when it varies (a geometry whose
-    /// cometric depends on the shape: its effort cost then reads `h*` from the geometry), when
-    /// the geometry fails, or when there are no shapes.
+    /// the same at all of them to 1e-10 relative to its largest entry, `None` when it varies (a
+    /// geometry whose cometric depends on the shape: its effort cost then reads `h*` from the
+    /// geometry), when the geometry fails, or when there are no shapes.
     pub fn of<G: Geometry<N>>(geom: &G, shapes: &[[f64; N]]) -> Option<Self> {
         let mut jet = GeometryJet::<f64, N>::default();
         let mut first: Option<[[f64; N]; N]> = None;
