@@ -1,6 +1,8 @@
 //! The multiple shot of a polishing candidate that carries interior states: on
 //! [`segments_for`] segments, refined to twice as many where Newton does not solve it, up to the
-//! finest partition its states are on (docs/solver.md §2, "Refinement").
+//! finest partition its states are on (docs/solver.md §2, "Refinement"). On each partition the
+//! fixed-end problem at the candidate's `(t_f, T)` is solved first, and the free-boundary
+//! problem from its solution (docs/solver.md §2, "The fixed-end problem first").
 
 use crate::geometry::Geometry;
 use crate::shoot::multiple::MultipleShooting;
@@ -33,43 +35,81 @@ const COARSE_ITERATIONS: usize = 6;
 /// optima as without the test.
 const STALL_WINDOW: usize = 4;
 
-/// Solve the candidate's multiple shot at the loose tolerances (its report; the leading
-/// `2N + 2` unknowns of a converged `z` are the single shot's).
+/// Which problem a multiple shot solves.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Ends {
+    /// `t_f` and `T` fixed at the start point's: the fixed-end problem that the candidate's
+    /// direct solution approximates (its transversality rows replaced by `t_f − t_f,0` and
+    /// `(T − T₀)/T₀`).
+    Fixed,
+    /// The free-boundary problem (`T` fixed only where the options fix it).
+    Free,
+}
+
+/// Solve a multiple shot on `segments` segments from the unknowns `z0` at the loose tolerances
+/// (its report; the leading `2N + 2` unknowns of a converged `z` are the single shot's).
 fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
-    cand: &Candidate,
-    interior: &[[[f64; N]; 4]],
+    z0: &[f64],
+    segments: usize,
     last: bool,
+    ends: Ends,
 ) -> Result<NewtonReport, TransitionError> {
-    if let Some(rep) = setup.over_budget(&cand.z) {
+    if let Some(rep) = setup.over_budget(&z0[..2 * N + 2]) {
         return Ok(rep);
     }
     let mut sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
+    if ends == Ends::Fixed {
+        sys.fixed_phase = Some(z0[0]);
+        sys.fixed_duration = Some(z0[1]);
+    }
     sys.tol = Stage::Loose.integration(&setup.opts.ode);
     let w = sys.w_v;
     let ms = MultipleShooting {
         single: &sys,
-        segments: interior.len() + 1,
+        segments,
         // x, v, p, q scale like amplitude × ω⁰…³ with ω ~ 1 / w_v
         w_blocks: [sys.w_x, w, w * w, w * w * w],
     };
-    let z0 = MultipleShooting::<G, N>::unknowns(&cand.z, interior);
     let mut o = setup.nopts.clone();
     o.tol = setup.nopts.tol.max(LOOSE_RESIDUAL);
     o.stall_window = Some(STALL_WINDOW);
-    // Levenberg–Marquardt after a failed Newton only on the finest partition: a coarser one
-    // that Newton cannot solve is refined instead
-    let rep = if last {
+    // Levenberg–Marquardt after a failed Newton only for the free problem on the finest
+    // partition: a coarser one that Newton cannot solve is refined instead
+    let rep = if last && ends == Ends::Free {
         o.max_iterations = o.max_iterations.min(MULTIPLE_ITERATIONS);
-        newton_then_lm::<_, M>(&ms, &z0, &o)?.0
+        newton_then_lm::<_, M>(&ms, z0, &o)?.0
     } else {
-        o.max_iterations = o.max_iterations.min(COARSE_ITERATIONS);
+        o.max_iterations = o.max_iterations.min(if last {
+            MULTIPLE_ITERATIONS
+        } else {
+            COARSE_ITERATIONS
+        });
         o.method = Method::Newton;
-        newton::solve::<_, M>(&ms, &z0, &o)?
+        newton::solve::<_, M>(&ms, z0, &o)?
     };
     setup.add_evals(sys.rhs_evals());
     Ok(rep)
+}
+
+/// The multiple shot on `segments` segments from `z0`: the fixed-end problem at `z0`'s
+/// `(t_f, T)`, then the free-boundary problem from its solution (the fixed-end report where
+/// that failed). Newton iterations of a fixed-end shot that converged are added to `iterations`.
+fn fixed_then_free<G: Geometry<N>, const N: usize, const M: usize>(
+    sg: &G,
+    setup: &SplineSetup<'_, N>,
+    z0: &[f64],
+    segments: usize,
+    last: bool,
+    iterations: &mut usize,
+) -> Result<NewtonReport, TransitionError> {
+    let fixed = multiple_shot::<G, N, M>(sg, setup, z0, segments, last, Ends::Fixed)?;
+    if fixed.outcome != Outcome::Converged {
+        return Ok(fixed);
+    }
+    *iterations += fixed.iterations;
+    multiple_shot::<G, N, M>(sg, setup, &fixed.z, segments, last, Ends::Free)
 }
 
 /// What a candidate's multiple shots found: the leading `2N + 2` unknowns of the first that
@@ -90,6 +130,14 @@ pub(crate) struct Ladder {
 /// even there), partitions with longer segments are skipped. The leading `2N + 2` unknowns of
 /// the first that converges start the single shot (their iterations are added to `iterations`
 /// when they fail).
+///
+/// On each partition the fixed-end problem at the candidate's `(t_f, T)` is solved first
+/// ([`fixed_then_free`]): the direct solution approximates that problem, not the free one,
+/// whose transversality rows it can violate by far (on the six-link perfect-fluid torque
+/// transition from t₀ = P/4 the first two candidates' end rows started at 25, their free shots
+/// on 20 segments made no progress, and the fixed-end shot from the same states converged in 9
+/// iterations; the free shot from its solution then converged in 4, to an optimum 0.7 % below
+/// the one found before).
 ///
 /// A longer segment amplifies the error of the direct solution's costates more: on the
 /// six-link perfect-fluid swimmer at a fixed duration of 0.15 P, the two-segment shot from the
@@ -126,7 +174,9 @@ pub(crate) fn refined_multiple_shot<G: Geometry<N>, const N: usize, const M: usi
     for segments in partitions {
         let stride = finest / segments;
         let interior: Vec<[[f64; N]; 4]> = (1..segments).map(|s| states[s * stride - 1]).collect();
-        let rep = multiple_shot::<G, N, M>(sg, setup, cand, &interior, 2 * segments > finest)?;
+        let z0 = MultipleShooting::<G, N>::unknowns(&cand.z, &interior);
+        let last = 2 * segments > finest;
+        let rep = fixed_then_free::<G, N, M>(sg, setup, &z0, segments, last, iterations)?;
         match rep.outcome {
             Outcome::Converged => {
                 return Ok(Ladder {
@@ -162,4 +212,66 @@ pub(crate) fn decode<const N: usize>(flat: &[f64]) -> Vec<[[f64; N]; 4]> {
     flat.chunks_exact(4 * N)
         .map(|c| core::array::from_fn(|b| core::array::from_fn(|k| c[b * N + k])))
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{fixed_then_free, multiple_shot, Ends};
+    use crate::gait::Gait;
+    use crate::shoot::multiple::MultipleShooting;
+    use crate::shoot::newton::Outcome;
+    use crate::shoot::systems::SplineKind;
+    use crate::testgeom::FlatCartesian;
+    use crate::transition::options::{CostKind, TransitionOptions};
+    use crate::transition::setup::spline::spline_setup;
+
+    fn circle(centre: [f64; 2], radius: f64) -> Gait<2> {
+        Gait {
+            name: "circle".into(),
+            period: 1.0,
+            offset: centre,
+            cos: vec![[radius, 0.0]],
+            sin: vec![[0.0, radius]],
+        }
+    }
+
+    /// The fixed-end shot keeps the start's `(t_f, T)`, where the free problem's transversality
+    /// rows are not zero; the free shot from its solution then moves them and converges.
+    #[test]
+    fn the_fixed_end_shot_keeps_tf_and_t_and_the_free_shot_from_it_converges() {
+        let (from, to) = (circle([0.0, 0.0], 1.0), circle([0.3, 0.0], 0.7));
+        let opts = TransitionOptions::new(CostKind::Acceleration);
+        let geom = FlatCartesian::<2>;
+        let (setup, sg, _, _) =
+            spline_setup(&geom, SplineKind::Cubic, &from, 0.1, &to, &opts).expect("set-up");
+        // a start off the optimum: (t_f, T) = (0.4, 0.5), zero costates, one interior state
+        // on the straight line between the ends
+        let (tf, t) = (0.4, 0.5);
+        let (x0, x1) = (from.eval(0.1, 0), to.eval(tf, 0));
+        let mid: [f64; 2] = core::array::from_fn(|k| 0.5 * (x0[k] + x1[k]));
+        let z = [tf, t, 0.0, 0.0, 0.0, 0.0];
+        let z0 = MultipleShooting::<FlatCartesian<2>, 2>::unknowns(
+            &z,
+            &[[mid, [0.0; 2], [0.0; 2], [0.0; 2]]],
+        );
+        let fixed =
+            multiple_shot::<_, 2, 4>(&sg, &setup, &z0, 2, true, Ends::Fixed).expect("fixed");
+        assert_eq!(fixed.outcome, Outcome::Converged, "{fixed:?}");
+        assert!(
+            (fixed.z[0] - tf).abs() < 1e-12 && (fixed.z[1] - t).abs() < 1e-12,
+            "{:?}",
+            &fixed.z[..2]
+        );
+        let mut iterations = 0;
+        let free =
+            fixed_then_free::<_, 2, 4>(&sg, &setup, &z0, 2, true, &mut iterations).expect("free");
+        assert_eq!(free.outcome, Outcome::Converged, "{free:?}");
+        assert_eq!(iterations, fixed.iterations);
+        let moved = (free.z[0] - tf).abs().max((free.z[1] - t).abs());
+        assert!(
+            moved > 1e-3,
+            "the free shot did not move (t_f, T): {:?}",
+            &free.z[..2]
+        );
+    }
 }
