@@ -432,6 +432,26 @@ mod tests {
     use crate::testgeom::ClosedForm;
     use std::sync::atomic::{AtomicUsize, Ordering};
 
+    /// The fixed-end problem of these tests: ends, duration and basis shared, on `geom`.
+    fn fixture<'a, G: Geometry<2>>(
+        geom: &'a G,
+        kind: SplineKind,
+        basis: &'a Basis,
+        cometric: Option<&'a ConstantCometric<2>>,
+    ) -> FixedEnds<'a, G, 2> {
+        FixedEnds {
+            geom,
+            kind,
+            basis,
+            x0: [0.4, -0.3],
+            v0: [0.8, 0.5],
+            x1: [1.1, 0.6],
+            v1: [-0.2, 0.9],
+            duration: 1.7,
+            cometric,
+        }
+    }
+
     /// The closed-form metric with the actuator cometric `g̃ = W⁻¹` (constant, or scaled by
     /// `1 + ½ sin r₀` when `vary`): `h* = g⁻¹ W g⁻¹`. Records the highest level asked for.
     struct Actuated {
@@ -495,17 +515,7 @@ mod tests {
         assert_eq!(ConstantCometric::of(&geom, &[]), None);
 
         let basis = Basis::new(5, 12);
-        let prob = |cometric| FixedEnds {
-            geom: &geom,
-            kind: SplineKind::Effort,
-            basis: &basis,
-            x0: [0.4, -0.3],
-            v0: [0.8, 0.5],
-            x1: [1.1, 0.6],
-            v1: [-0.2, 0.9],
-            duration: 1.7,
-            cometric,
-        };
+        let prob = |cometric| fixture(&geom, SplineKind::Effort, &basis, cometric);
         let p = prob(None).unknowns();
         let coeffs: Vec<f64> = (0..p).map(|k| 0.1 * (k as f64 * 0.9).sin()).collect();
         let (mut read, mut computed) = (Workspace::default(), Workspace::default());
@@ -545,17 +555,7 @@ mod tests {
     fn jacobian_matches_finite_differences_at_every_width() {
         let basis = Basis::new(5, 12);
         for kind in [SplineKind::Cubic, SplineKind::Effort] {
-            let prob = FixedEnds {
-                geom: &ClosedForm,
-                kind,
-                basis: &basis,
-                x0: [0.4, -0.3],
-                v0: [0.8, 0.5],
-                x1: [1.1, 0.6],
-                v1: [-0.2, 0.9],
-                duration: 1.7,
-                cometric: None,
-            };
+            let prob = fixture(&ClosedForm, kind, &basis, None);
             let p = prob.unknowns();
             let c: Vec<f64> = (0..p).map(|k| 0.1 * (k as f64 * 0.9).sin()).collect();
             let (mut one, mut three) = (Workspace::default(), Workspace::default());
