@@ -48,6 +48,11 @@ pub struct NewtonOptions {
     /// its value this many Jacobians earlier (`None`: never). Newton from a start inside its
     /// basin at least halves the residual over a few steps; one that does not is wandering.
     pub stall_window: Option<usize>,
+    /// Stop as [`Outcome::LineSearchFailed`] when the first Newton step is not accepted at full
+    /// length ([`Method::Newton`] only). From a start inside Newton's region of local
+    /// convergence the full step decreases the residual; a caller that can make the problem
+    /// better conditioned (a multiple shot on more segments) does that instead of damping.
+    pub full_first_step: bool,
 }
 
 impl NewtonOptions {
@@ -60,6 +65,7 @@ impl NewtonOptions {
             max_step: Vec::new(),
             positive: Vec::new(),
             stall_window: None,
+            full_first_step: false,
         }
     }
 }
@@ -318,7 +324,12 @@ pub fn solve<Sys: System, const M: usize>(
                 limit_step(&mut step, &z, opts);
                 let mut alpha = 1.0;
                 let mut accepted = false;
-                for _ in 0..12 {
+                let trials = if opts.full_first_step && iterations == 1 {
+                    1
+                } else {
+                    12
+                };
+                for _ in 0..trials {
                     let trial: Vec<f64> = z
                         .iter()
                         .zip(step.iter())
@@ -401,7 +412,40 @@ fn stalled(history: &[f64], norm: f64, window: Option<usize>) -> Option<usize> {
 
 #[cfg(test)]
 mod tests {
-    use super::{max_abs, stalled};
+    use super::{max_abs, solve, stalled, Method, NewtonOptions, Outcome};
+    use crate::scalar::Scalar;
+    use crate::shoot::{EvalError, System};
+
+    /// R(z) = z / √(1 + z²): from z = 1 the full Newton step lands on z = −1, where |R| is the
+    /// same, so only a damped step (α = ½, onto the root) is accepted.
+    struct Overshoot;
+
+    impl System for Overshoot {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn residual<S: Scalar>(&self, z: &[S], out: &mut [S]) -> Result<(), EvalError> {
+            out[0] = z[0] / (S::one() + z[0] * z[0]).sqrt();
+            Ok(())
+        }
+        fn rhs_evals(&self) -> usize {
+            0
+        }
+    }
+
+    #[test]
+    fn a_required_full_first_step_that_is_rejected_stops_the_solve() {
+        let mut o = NewtonOptions::new(Method::Newton);
+        let damped = solve::<_, 1>(&Overshoot, &[1.0], &o).unwrap();
+        assert_eq!(damped.outcome, Outcome::Converged);
+        o.full_first_step = true;
+        let stopped = solve::<_, 1>(&Overshoot, &[1.0], &o).unwrap();
+        assert_eq!(stopped.outcome, Outcome::LineSearchFailed);
+        assert_eq!((stopped.iterations, stopped.z[0]), (1, 1.0));
+        // a start from which the full step is accepted converges as before
+        let near = solve::<_, 1>(&Overshoot, &[0.3], &o).unwrap();
+        assert_eq!(near.outcome, Outcome::Converged);
+    }
 
     #[test]
     fn a_residual_that_does_not_halve_over_the_window_stalls() {

@@ -87,6 +87,8 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
             COARSE_ITERATIONS
         });
         o.method = Method::Newton;
+        // a fixed-end shot whose first step must be damped is refined instead
+        o.full_first_step = ends == Ends::Fixed && !last;
         newton::solve::<_, M>(&ms, z0, &o)?
     };
     setup.add_evals(sys.rhs_evals());
