@@ -75,17 +75,16 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     let mut o = setup.nopts.clone();
     o.tol = setup.nopts.tol.max(LOOSE_RESIDUAL);
     o.stall_window = Some(STALL_WINDOW);
+    o.max_iterations = o.max_iterations.min(if last {
+        MULTIPLE_ITERATIONS
+    } else {
+        COARSE_ITERATIONS
+    });
     // Levenberg–Marquardt after a failed Newton only for the free problem on the finest
     // partition: a coarser one that Newton cannot solve is refined instead
     let rep = if last && ends == Ends::Free {
-        o.max_iterations = o.max_iterations.min(MULTIPLE_ITERATIONS);
         newton_then_lm::<_, M>(&ms, z0, &o)?.0
     } else {
-        o.max_iterations = o.max_iterations.min(if last {
-            MULTIPLE_ITERATIONS
-        } else {
-            COARSE_ITERATIONS
-        });
         o.method = Method::Newton;
         // a fixed-end shot whose first step must be damped is refined instead
         o.full_first_step = ends == Ends::Fixed && !last;
