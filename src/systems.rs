@@ -325,8 +325,8 @@ pub fn visit_bundled<B: Bundled, V: SystemVisitor>(
 
 /// The dual-number widths: the one each bundled geometry is compiled with in
 /// `gaitspline-generated`, and the full shooting widths the command line solves with (served
-/// from it by the chain rule): see [`gaitspline_codegen::emit::lanes`].
-pub use gaitspline_codegen::emit::lanes;
+/// from it by the chain rule): see [`gaitspline_codegen::lanes`].
+pub use gaitspline_codegen::lanes;
 
 #[cfg(test)]
 mod tests {

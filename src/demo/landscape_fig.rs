@@ -17,6 +17,7 @@
 
 use crate::atomic::produce_atomic;
 use crate::demo::figures::{FigureFiles, TOUCH};
+use crate::demo::raster::write_png;
 use crate::error::CliError;
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -103,11 +104,7 @@ pub fn write_landscape(
         draw(&root, pic)?;
         root.present().map_err(e2s)
     })?;
-    produce_atomic(&png, |p| {
-        let root = BitMapBackend::new(p, (w, h)).into_drawing_area();
-        draw(&root, pic)?;
-        root.present().map_err(e2s)
-    })?;
+    write_png(&png, (w, h), |root| draw(root, pic))?;
     Ok(FigureFiles { svg, png })
 }
 

@@ -14,6 +14,7 @@ pub mod figures;
 pub mod landscape_fig;
 pub mod limits;
 pub mod output;
+pub mod raster;
 pub mod scenario;
 pub mod sweep;
 

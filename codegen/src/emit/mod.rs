@@ -6,7 +6,9 @@
 //! straight-line SSA code, split into parts of at most [`EmitOptions::max_instructions_per_fn`]
 //! instructions. The file contains no inner attributes, so it can be `include!`d.
 
-pub mod lanes;
+/// The dual widths by shape dimension (defined outside the emitter, which the command line
+/// does not compile; re-exported here, where it was).
+pub use crate::lanes;
 pub mod literal;
 mod optimize;
 pub mod registry;

@@ -24,6 +24,7 @@
 
 use crate::atomic::produce_atomic;
 use crate::demo::body::{link_frames, BaseFrame};
+use crate::demo::raster::write_png;
 use crate::error::CliError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -242,11 +243,7 @@ pub fn write_overview(
         draw_overview(&root, panels)?;
         root.present().map_err(e2s)
     })?;
-    produce_atomic(&png, |p| {
-        let root = BitMapBackend::new(p, (w, h)).into_drawing_area();
-        draw_overview(&root, panels)?;
-        root.present().map_err(e2s)
-    })?;
+    write_png(&png, (w, h), |root| draw_overview(root, panels))?;
     Ok(FigureFiles { svg, png })
 }
 
@@ -261,11 +258,7 @@ pub fn write_body(dir: &Path, stem: &str, pic: &BodyPicture) -> Result<FigureFil
         draw_body(&root, pic)?;
         root.present().map_err(e2s)
     })?;
-    produce_atomic(&png, |p| {
-        let root = BitMapBackend::new(p, (w, h)).into_drawing_area();
-        draw_body(&root, pic)?;
-        root.present().map_err(e2s)
-    })?;
+    write_png(&png, (w, h), |root| draw_body(root, pic))?;
     Ok(FigureFiles { svg, png })
 }
 

@@ -2,7 +2,7 @@
 //! geometry is compiled for, and the widths the command line solves with.
 //!
 //! `regen` precompiles `f64` and the single dual width [`jacobian`] into
-//! `gaitspline-generated` ([`super::EmitOptions::with_precompiled_lanes`]). Every other dual
+//! `gaitspline-generated` (`EmitOptions::with_precompiled_lanes` of the emitter). Every other dual
 //! width reaches the geometry through its shape Jacobian (`⌈n / jacobian(n)⌉` evaluations in
 //! that width) and the chain rule (`gaitspline_solver::eval_by_jacobian`). So the solver can
 //! take each shooting Jacobian in one pass at its full width ([`geodesic`]: the geodesic's
@@ -40,7 +40,7 @@ pub fn precompiled(n: usize) -> Vec<usize> {
     normalized([jacobian(n)])
 }
 
-/// A list of widths sorted and without repeats (how [`super::EmitOptions`] keeps them).
+/// A list of widths sorted and without repeats (how the emitter's `EmitOptions` keeps them).
 pub fn normalized(widths: impl IntoIterator<Item = usize>) -> Vec<usize> {
     let mut v: Vec<usize> = widths.into_iter().collect();
     v.sort_unstable();
