@@ -3,13 +3,13 @@
 //! described in `docs/gaits.md`).
 //!
 //! ```text
-//! cargo run --release --example serpenoid_search [-- four_link five_link … ten_link]
+//! cargo run --release --features gait-search --example serpenoid_search [-- four_link five_link … ten_link]
 //! cargo run --release --features large-gait-search --example serpenoid_search -- eleven_link twelve_link
 //! ```
 //!
-//! The eleven- and twelve-link searches are behind the feature `large-gait-search`: their
-//! instantiations take about an hour of compile time, which the test suite (it builds the
-//! examples) must not pay.
+//! The program is behind the feature `gait-search`, so that the test command (it builds the
+//! examples) does not compile it; the eleven- and twelve-link searches are behind the feature
+//! `large-gait-search` as well: their instantiations take about an hour of compile time.
 //!
 //! For each swimmer the perfect-fluid spec (`specs/<n>_link_perfect.toml` for four to six links,
 //! `specs/large/<n>_link_perfect.toml` for seven to twelve) is derived at run time into the

@@ -428,7 +428,11 @@ mod tests {
     fn the_command_line_accepts_and_rejects_what_the_front_end_does() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
         let mut paths = Vec::new();
-        for dir in ["codegen/tests/bad_specs", "tests/ui/specs", "specs"] {
+        for dir in [
+            "codegen/tests/bad_specs",
+            "macros/ui-tests/tests/ui/specs",
+            "specs",
+        ] {
             let mut v: Vec<_> = std::fs::read_dir(root.join(dir))
                 .expect(dir)
                 .map(|e| e.expect("entry").path())

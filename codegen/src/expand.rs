@@ -18,8 +18,8 @@ pub const MACRO_SOLVER_PATH: &str = "::gaitspline::solver";
 /// Test hook, compiled only with the cargo feature `test-manifest-dir-override` (off by
 /// default): if this environment variable is set, relative spec paths are resolved against it
 /// instead of `CARGO_MANIFEST_DIR`. Only for trybuild harnesses, which compile the macro's
-/// callers in a scratch crate under `target/` (trybuild issue 202); the root package's
-/// dev-dependencies turn it on for its `macro_ui` test.
+/// callers in a scratch crate under `target/` (trybuild issue 202); the package
+/// `gaitspline-macros-ui` (`macros/ui-tests/`) turns it on for its `ui` test.
 #[cfg(feature = "test-manifest-dir-override")]
 pub const MANIFEST_DIR_OVERRIDE: &str = "GAITSPLINE_MANIFEST_DIR_OVERRIDE";
 

@@ -1,6 +1,6 @@
 //! The three ways in run one front end, so they must accept and reject the same specs with the
 //! same messages. Data-driven over a table of good specs, every file in `tests/bad_specs/`, the
-//! trybuild specs in `../tests/ui/specs/` and a missing file:
+//! trybuild specs in `../macros/ui-tests/tests/ui/specs/` and a missing file:
 //!
 //! - `frontend::generate_from_path`, `Builder::compile` and `expand::swimmer_in` (the body of
 //!   `swimmer!`) agree on accept/reject and on the error message (the macro resolves its
@@ -8,7 +8,7 @@
 //! - accepted specs give the same code: the builder's file is the front end's code byte for
 //!   byte, the macro's expansion is the front end's code (with the macro's solver path) plus the
 //!   `include_bytes!` that tracks the spec;
-//! - each trybuild `.stderr` in `../tests/ui/` is exactly the front end's message for its spec,
+//! - each trybuild `.stderr` in `../macros/ui-tests/tests/ui/` is exactly the front end's message for its spec,
 //!   at the macro's string literal (so the compiled macro agrees too).
 
 use gaitspline_codegen::emit::EmitOptions;
@@ -25,7 +25,7 @@ const GOOD: &[&str] = &[
     "../examples/buildrs-swimmer/specs/four_link_tapered.toml",
 ];
 
-/// Rejected paths besides `tests/bad_specs/*.toml` and `../tests/ui/specs/*.toml`.
+/// Rejected paths besides `tests/bad_specs/*.toml` and `../macros/ui-tests/tests/ui/specs/*.toml`.
 const MISSING: &[&str] = &[
     "tests/bad_specs/does_not_exist.toml",
     "no/such/dir/spec.toml",
@@ -168,7 +168,7 @@ fn check(path: &str, expect_accept: bool, failures: &mut Vec<String>) {
 #[test]
 fn all_ways_in_agree_on_every_spec_in_the_table() {
     let bad = toml_files("tests/bad_specs");
-    let ui = toml_files("../tests/ui/specs");
+    let ui = toml_files("../macros/ui-tests/tests/ui/specs");
     assert!(
         bad.len() >= 40,
         "expected the full bad-spec table, found {}",
@@ -199,7 +199,7 @@ fn all_ways_in_agree_on_every_spec_in_the_table() {
     );
 }
 
-/// The string literal of `gaitspline::swimmer!("…")` in a trybuild case, with its 1-based
+/// The string literal of `gaitspline_macros_ui::swimmer!("…")` in a trybuild case, with its 1-based
 /// line and the 1-based column of its opening quote.
 fn macro_literal(src: &str) -> Option<(String, usize, usize)> {
     for (i, line) in src.lines().enumerate() {
@@ -215,7 +215,12 @@ fn macro_literal(src: &str) -> Option<(String, usize, usize)> {
 
 #[test]
 fn trybuild_stderr_files_hold_the_front_end_message_at_the_literal() {
-    let root = crate_dir().parent().expect("codegen/ has a parent");
+    // the trybuild test is `macros/ui-tests`' own: its cases resolve specs against that package
+    let root = crate_dir()
+        .parent()
+        .expect("codegen/ has a parent")
+        .join("macros/ui-tests");
+    let root = root.as_path();
     let root_prefix = format!("{}/", root.display());
     let ui = root.join("tests/ui");
     let mut cases: Vec<PathBuf> = std::fs::read_dir(&ui)

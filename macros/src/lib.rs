@@ -5,7 +5,7 @@
 //! derive → emit) as the `build.rs` way in (`gaitspline_codegen::Builder`) and the committed
 //! `gaitspline-generated` crate, so all three accept and reject exactly the same specs, with the
 //! same messages (`codegen/tests/frontend_parity.rs` checks this on a table of specs, and
-//! `tests/macro_ui.rs` in the root package checks the compile errors).
+//! `macros/ui-tests/tests/ui.rs` checks the compile errors).
 
 /// Define a swimmer type from a spec file at compile time.
 ///

@@ -3,7 +3,10 @@
 //! `core_*`: the numerical core (gaits, jets, the ODE integrator, SE(2)); `shoot_*`: shooting,
 //! transitions and their oracles; `ritz_*`, `landscape_*`: the direct method and the search.
 //! The allocation count (`core_alloc.rs`) stays a binary of its own: it installs a counting
-//! global allocator and runs without the harness.
+//! global allocator and runs without the harness. So does the seven-dimensional check
+//! (`high_dim.rs`), behind the feature `high-dim-tests`: its one instantiation of the solver at
+//! dimension 7 is a large part of a build, which `.ci/run` pays in a step of its own and the
+//! README's test command does not.
 
 #[path = "../support/reference_gaits.rs"]
 mod reference_gaits;
@@ -16,7 +19,6 @@ mod core_jet;
 mod core_ode;
 mod core_se2;
 mod flat_oracle;
-mod high_dim_flat;
 mod landscape_parallel;
 mod landscape_time_penalty;
 mod landscape_two_basins;

@@ -2,6 +2,9 @@
 //! swimmer's), through the library API with the full shooting widths. In flat `ℝ⁷` the optimal cubic and effort spline are the cubic
 //! polynomial through the boundary data, and the value over the free target phase is checked
 //! against a scan of the closed form that shares no code with the solver.
+//!
+//! Behind the feature `high-dim-tests` (its build is long): `cargo test -p gaitspline-solver
+//! --release --features high-dim-tests --test high_dim`, which `.ci/run` runs.
 
 use gaitspline_solver::testgeom::FlatCartesian;
 use gaitspline_solver::transition::{solve_transition_lanes, CostKind, Status, TransitionOptions};

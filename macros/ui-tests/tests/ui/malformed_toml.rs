@@ -1,0 +1,3 @@
+gaitspline_macros_ui::swimmer!("tests/ui/specs/malformed_toml.toml");
+
+fn main() {}

@@ -1,3 +1,0 @@
-gaitspline::swimmer!("tests/ui/specs/bad_name.toml");
-
-fn main() {}

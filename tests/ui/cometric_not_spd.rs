@@ -1,3 +1,0 @@
-gaitspline::swimmer!("tests/ui/specs/cometric_not_spd.toml");
-
-fn main() {}

@@ -1,3 +1,0 @@
-gaitspline::swimmer!("tests/ui/specs/malformed_toml.toml");
-
-fn main() {}

@@ -1,3 +1,0 @@
-gaitspline::swimmer!("tests/ui/specs/does_not_exist.toml");
-
-fn main() {}

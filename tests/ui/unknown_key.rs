@@ -1,3 +1,0 @@
-gaitspline::swimmer!("tests/ui/specs/unknown_key.toml");
-
-fn main() {}
