@@ -15,9 +15,8 @@
 //!
 //! Works on plain data ([`LandscapePicture`]), so it can be drawn and tested without a solve.
 
-use crate::atomic::produce_atomic;
+use crate::demo::figure_file::{e2s, write_png, write_svg};
 use crate::demo::figures::{FigureFiles, TOUCH};
-use crate::demo::raster::write_png;
 use crate::error::CliError;
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -76,10 +75,6 @@ fn de_grid<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<Vec<f64>>, D::E
         .collect())
 }
 
-fn e2s<E: std::fmt::Debug>(e: E) -> String {
-    format!("{e:?}")
-}
-
 /// Draw `pic` into `dir/stem.svg` and `dir/stem.png` (atomically).
 ///
 /// # Errors
@@ -99,11 +94,7 @@ pub fn write_landscape(
     let svg = dir.join(format!("{stem}.svg"));
     crate::demo::figures::register_fonts(&svg)?;
     let png = dir.join(format!("{stem}.png"));
-    produce_atomic(&svg, |p| {
-        let root = SVGBackend::new(p, (w, h)).into_drawing_area();
-        draw(&root, pic)?;
-        root.present().map_err(e2s)
-    })?;
+    write_svg(&svg, (w, h), |root| draw(root, pic))?;
     write_png(&png, (w, h), |root| draw(root, pic))?;
     Ok(FigureFiles { svg, png })
 }

@@ -10,11 +10,11 @@
 //! principal plane ([`figures::ShapeProjection`]) and a joint-angle panel is added.
 
 pub mod body;
+pub mod figure_file;
 pub mod figures;
 pub mod landscape_fig;
 pub mod limits;
 pub mod output;
-pub mod raster;
 pub mod scenario;
 pub mod sweep;
 

@@ -22,9 +22,8 @@
 //! joint-limit box's section by the plane dashed. A joint-angle panel (one scenario's αⱼ against
 //! time, the transition shaded) is then added below it; panels 2–4 follow unchanged.
 
-use crate::atomic::produce_atomic;
 use crate::demo::body::{link_frames, BaseFrame};
-use crate::demo::raster::write_png;
+use crate::demo::figure_file::{e2s, write_png, write_svg};
 use crate::error::CliError;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -224,10 +223,6 @@ pub fn phase_colour(s: f64) -> RGBColor {
 
 type DrawResult<T> = Result<T, String>;
 
-fn e2s<E: std::fmt::Debug>(e: E) -> String {
-    format!("{e:?}")
-}
-
 /// Draw the overview figure into `dir/stem.svg` and `dir/stem.png` (atomically).
 pub fn write_overview(
     dir: &Path,
@@ -238,11 +233,7 @@ pub fn write_overview(
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
     register_fonts(&svg)?;
-    produce_atomic(&svg, |p| {
-        let root = SVGBackend::new(p, (w, h)).into_drawing_area();
-        draw_overview(&root, panels)?;
-        root.present().map_err(e2s)
-    })?;
+    write_svg(&svg, (w, h), |root| draw_overview(root, panels))?;
     write_png(&png, (w, h), |root| draw_overview(root, panels))?;
     Ok(FigureFiles { svg, png })
 }
@@ -253,11 +244,7 @@ pub fn write_body(dir: &Path, stem: &str, pic: &BodyPicture) -> Result<FigureFil
     let svg = dir.join(format!("{stem}.svg"));
     let png = dir.join(format!("{stem}.png"));
     register_fonts(&svg)?;
-    produce_atomic(&svg, |p| {
-        let root = SVGBackend::new(p, (w, h)).into_drawing_area();
-        draw_body(&root, pic)?;
-        root.present().map_err(e2s)
-    })?;
+    write_svg(&svg, (w, h), |root| draw_body(root, pic))?;
     write_png(&png, (w, h), |root| draw_body(root, pic))?;
     Ok(FigureFiles { svg, png })
 }

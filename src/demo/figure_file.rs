@@ -1,12 +1,31 @@
-//! PNG figures: drawn by plotters into an RGB buffer and encoded with the `png` crate, then
-//! written atomically. plotters' own file output goes through the `image` crate, whose build
-//! (with its JPEG decoder) was the largest of the command line's figure dependencies.
+//! Figure files, each written atomically: SVG through plotters' SVG backend, PNG drawn by
+//! plotters into an RGB buffer and encoded with the `png` crate. plotters' own PNG output goes
+//! through the `image` crate, whose build (with its JPEG decoder) was the largest of the command
+//! line's figure dependencies.
 
-use crate::atomic::write_atomic;
+use crate::atomic::{produce_atomic, write_atomic};
 use crate::error::CliError;
 use plotters::coord::Shift;
-use plotters::prelude::{BitMapBackend, DrawingArea, IntoDrawingArea};
+use plotters::prelude::{BitMapBackend, DrawingArea, IntoDrawingArea, SVGBackend};
 use std::path::Path;
+
+/// A plotters error as the message of a [`CliError::Figure`].
+pub(crate) fn e2s<E: std::fmt::Debug>(e: E) -> String {
+    format!("{e:?}")
+}
+
+/// Draw a `w × h` picture with `draw` and write it to `path` as SVG. A failing `draw` is a
+/// [`CliError::Figure`] naming `path`, and leaves `path` untouched.
+pub fn write_svg<F>(path: &Path, (w, h): (u32, u32), draw: F) -> Result<(), CliError>
+where
+    F: FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+{
+    produce_atomic(path, |p| {
+        let root = SVGBackend::new(p, (w, h)).into_drawing_area();
+        draw(&root)?;
+        root.present().map_err(e2s)
+    })
+}
 
 /// Draw a `w × h` picture with `draw` and write it to `path` as an 8-bit RGB PNG. A failing
 /// `draw` (or encoder) is a [`CliError::Figure`] naming `path`, and leaves `path` untouched.
@@ -22,7 +41,7 @@ where
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         draw(&root).map_err(figure)?;
-        root.present().map_err(|e| figure(format!("{e:?}")))?;
+        root.present().map_err(|e| figure(e2s(e)))?;
     }
     let bytes = encode(&rgb, (w, h)).map_err(|e| figure(e.to_string()))?;
     write_atomic(path, &bytes)
@@ -51,8 +70,8 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
         let path = dir.join("red.png");
         write_png(&path, (4, 3), |root| {
-            root.fill(&WHITE).map_err(|e| format!("{e:?}"))?;
-            root.draw_pixel((1, 2), &RED).map_err(|e| format!("{e:?}"))
+            root.fill(&WHITE).map_err(e2s)?;
+            root.draw_pixel((1, 2), &RED).map_err(e2s)
         })
         .unwrap();
         let decoder = png::Decoder::new(std::fs::File::open(&path).unwrap());
