@@ -6,8 +6,8 @@
 //! width reaches the geometry through its shape Jacobian (`⌈n / jacobian(n)⌉` evaluations in
 //! that width) and the chain rule (`gaitspline_solver::eval_by_jacobian`). So the solver can
 //! take each shooting Jacobian in one pass at its full width ([`geodesic`]: the geodesic's
-//! `n + 1` unknowns, [`spline`]: the splines' `2n + 2`), and the build compiles each geometry,
-//! the longest code of the workspace, for two scalar types only.
+//! `n + 1` unknowns, [`spline`]: a multiple shot's segment's `4n + 1` inputs), and the build
+//! compiles each geometry, the longest code of the workspace, for two scalar types only.
 //!
 //! - `n ≤ 3` (three and four links, 2 600 and 7 400 emitted lines): `Dual<n>`, the whole
 //!   Jacobian in one evaluation.
@@ -30,9 +30,12 @@ pub const fn geodesic(n: usize) -> usize {
     n + 1
 }
 
-/// Lanes of the splines' Jacobian: all `2n + 2` unknowns `(t_f, T, p₀, q₀)` in one pass.
+/// Lanes of the splines' Jacobians: all `4n + 1` inputs of a multiple shot's segment (its
+/// duration and its start state `x, v, p, q`) in one pass, so the geometry's shape Jacobian is
+/// taken once per right-hand side of a segment; the single shot's `2n + 2` unknowns
+/// `(t_f, T, p₀, q₀)` fit too.
 pub const fn spline(n: usize) -> usize {
-    2 * n + 2
+    4 * n + 1
 }
 
 /// The widths to precompile for a shape dimension `n`.
@@ -57,7 +60,7 @@ mod tests {
         for n in 1..=8 {
             assert!((1..=n).contains(&jacobian(n)), "n = {n}");
             assert_eq!(precompiled(n), vec![jacobian(n)]);
-            assert_eq!((geodesic(n), spline(n)), (n + 1, 2 * n + 2));
+            assert_eq!((geodesic(n), spline(n)), (n + 1, 4 * n + 1));
         }
     }
 }

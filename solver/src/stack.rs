@@ -1,10 +1,11 @@
 //! How much stack a thread that runs the solver needs.
 //!
 //! The solver keeps its geometry in fixed-size arrays ([`crate::GeometryJet`]), so one jet of
-//! dual numbers at shape dimension `n` holds about `n⁴` Riemann entries of `2n + 3` numbers
-//! each: 2.9 MB at `n = 11` (twelve links), far beyond a spawned thread's default 2 MiB. Every
-//! thread the solver or the command line starts for it is given [`worker_stack_bytes`], and
-//! `spawn_scoped` is the one way the solver starts one.
+//! dual numbers at shape dimension `n` holds about `n⁴` Riemann entries of `4n + 2` numbers
+//! each (the splines' widest dual, `Dual<4n + 1>`): 6.5 MB at `n = 11` (twelve links), far
+//! beyond a spawned thread's default 2 MiB. Every thread the solver or the command line starts
+//! for it is given [`worker_stack_bytes`], and `spawn_scoped` is the one way the solver starts
+//! one.
 
 use std::thread::{Scope, ScopedJoinHandle};
 
@@ -18,10 +19,10 @@ const FLOOR: usize = 8 << 20;
 const JETS: usize = 40;
 
 /// A stack size, in bytes, for a thread that runs the solver at shape dimension `n`: room for
-/// 40 jets of `Dual<2n + 2>` numbers, at least 8 MiB.
+/// 40 jets of `Dual<4n + 1>` numbers, at least 8 MiB.
 pub fn worker_stack_bytes(n: usize) -> usize {
     let entries = n.pow(4) + 2 * n.pow(3) + 3 * n * n;
-    let per_number = (2 * n + 3) * core::mem::size_of::<f64>();
+    let per_number = (4 * n + 2) * core::mem::size_of::<f64>();
     JETS.saturating_mul(entries)
         .saturating_mul(per_number)
         .max(FLOOR)
@@ -51,10 +52,10 @@ mod tests {
         use crate::{Dual, GeometryJet};
         // the floor for small systems, and growth with the jet's size
         assert_eq!(worker_stack_bytes(2), FLOOR);
-        let jet = core::mem::size_of::<GeometryJet<Dual<24>, 11>>();
+        let jet = core::mem::size_of::<GeometryJet<Dual<45>, 11>>();
         assert!(worker_stack_bytes(11) >= 30 * jet, "{jet}");
         assert!(worker_stack_bytes(11) < 1 << 30);
-        let jet5 = core::mem::size_of::<GeometryJet<Dual<12>, 5>>();
+        let jet5 = core::mem::size_of::<GeometryJet<Dual<21>, 5>>();
         assert!(worker_stack_bytes(5) >= 30 * jet5);
     }
 }

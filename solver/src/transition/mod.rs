@@ -122,7 +122,7 @@ where
 }
 
 /// The shooting widths of [`solve_transition`]: `N + 1` lanes for the geodesic's unknowns and
-/// `2N + 2` for the splines', for every shape dimension `N` from 1 to 16 (the spec format's
+/// `4N + 1` for the splines' (a multiple shot's segment inputs), for every shape dimension `N` from 1 to 16 (the spec format's
 /// largest swimmer). Stable Rust cannot write `{ N + 1 }` as a const argument, so each
 /// dimension's widths are an impl of [`ShootingWidths`]; an impl costs nothing until it is used.
 #[derive(Clone, Copy, Debug)]
@@ -153,7 +153,7 @@ macro_rules! full_widths {
                 to: &Gait<$n>,
                 opts: &TransitionOptions,
             ) -> Result<Transition, TransitionError> {
-                solve_transition_lanes::<G, $n, { $n + 1 }, { 2 * $n + 2 }>(geom, from, t0, to, opts)
+                solve_transition_lanes::<G, $n, { $n + 1 }, { 4 * $n + 1 }>(geom, from, t0, to, opts)
             }
         })*
     };
@@ -161,10 +161,12 @@ macro_rules! full_widths {
 full_widths!(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16);
 
 /// [`solve_transition`] with the dual-number widths given: `MG` derivative lanes for the
-/// geodesic's `N + 1` unknowns `(t_f, v₀)` and `MS` for the splines' `2N + 2` unknowns
-/// `(t_f, T, p₀, q₀)`. Each call instantiates the solver once per problem kind.
+/// geodesic's `N + 1` unknowns `(t_f, v₀)` and `MS` for the splines: their `2N + 2` unknowns
+/// `(t_f, T, p₀, q₀)`, and the `4N + 1` inputs of a multiple shot's segment (its duration and
+/// start state). Each call instantiates the solver once per problem kind.
 ///
-/// The full widths (`MG = N + 1`, `MS = 2N + 2`) give each Jacobian in one pass. Smaller
+/// The full widths (`MG = N + 1`, `MS = 4N + 1`) give each Jacobian in one pass, so a segment's
+/// right-hand sides take the geometry's shape Jacobian once, not once per chunk. Smaller
 /// widths give the same Jacobian by chunked forward mode (`⌈unknowns / width⌉` passes):
 /// `MG = MS = K` evaluates a generic geometry in the single dual type `Dual<K>` (and the
 /// direct searches in `Dual<N>`, which seed the shape only). Emitted geometries with
@@ -190,7 +192,7 @@ pub fn solve_transition_lanes<G: Geometry<N>, const N: usize, const MG: usize, c
             requirement: "one [lo, hi] per shape coordinate (the value is how many were given)",
         });
     }
-    if MG == 0 || MG > N + 1 || MS == 0 || MS > 2 * N + 2 {
+    if MG == 0 || MG > N + 1 || MS == 0 || MS > 4 * N + 1 {
         return Err(TransitionError::UnsupportedDimension(N));
     }
     match (opts.cost, opts.formulation) {

@@ -37,7 +37,7 @@ pub(crate) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     opts: &TransitionOptions,
 ) -> Result<Transition, TransitionError> {
     let kind = spline_kind(opts)?;
-    if M == 0 || M > 2 * N + 2 {
+    if M == 0 || M > 4 * N + 1 {
         return Err(DimensionMismatch {
             m: M,
             unknowns: 2 * N + 2,

@@ -64,7 +64,7 @@ fn widths_outside_one_to_full_are_rejected() {
     let opts = TransitionOptions::new(CostKind::Acceleration);
     for r in [
         solve_transition_lanes::<_, 2, 0, 6>(&ClosedForm, &from, 1.0, &to, &opts),
-        solve_transition_lanes::<_, 2, 3, 7>(&ClosedForm, &from, 1.0, &to, &opts),
+        solve_transition_lanes::<_, 2, 3, 10>(&ClosedForm, &from, 1.0, &to, &opts),
         solve_transition_lanes::<_, 2, 4, 6>(&ClosedForm, &from, 1.0, &to, &opts),
     ] {
         assert!(
