@@ -593,7 +593,7 @@ pub fn run_demo<B: Bundled>(args: &DemoArgs) -> Result<Summary, CliError> {
         samples: 201,
         gait_samples: 100,
         tf_starts: args.tf_starts,
-        parallel_grid: jobs == 1,
+        parallel_grid: true,
         limits: args.limits,
     };
     let preloaded = if args.replot {

@@ -277,9 +277,12 @@ pub struct SweepSettings {
     pub tf_starts: Option<usize>,
     /// Samples per gait period in the scenario series.
     pub gait_samples: usize,
-    /// Solve the two halves of each landscape row on two threads
-    /// ([`RitzOptions::parallel`]; the same answers either way). Off when
-    /// the demo already solves several transitions at once.
+    /// Solve the two halves of each landscape row, and the polish's candidates in pairs, on two
+    /// threads each ([`RitzOptions::parallel`]; the same answers either way). The demo keeps it
+    /// on even when it solves several transitions at once: while every worker is busy the
+    /// extra threads only share the cores, and at the end of a system's sweep, when fewer
+    /// transitions than workers are left, they keep both cores busy (the three-link sweep
+    /// took about 5 % less wall time, BENCHMARKS.md, "The demo's last transitions").
     pub parallel_grid: bool,
     /// The joint limits in force and whether they are respected.
     pub limits: LimitArgs,
