@@ -53,16 +53,6 @@ pub struct NewtonOptions {
     /// convergence the full step decreases the residual; a caller that can make the problem
     /// better conditioned (a multiple shot on more segments) does that instead of damping.
     pub full_first_step: bool,
-    /// After a full Newton step ([`Method::Newton`] only), continue with up to this many
-    /// Broyden steps (the Jacobian updated by rank one from the last step, no new exact
-    /// Jacobian), each kept only when it at least halves the residual's max-norm; the first
-    /// that does not is discarded and the next exact Jacobian is taken where the last kept
-    /// step ended. They stand in for the next exact Jacobians, so they are taken only while
-    /// [`NewtonOptions::max_iterations`] would still allow one, and are not counted in it (nor
-    /// in [`NewtonReport::iterations`]). 0 (the default) is plain Newton. Worth it where a
-    /// Jacobian costs many residuals, as a multiple shot's does (docs/solver.md, "Broyden
-    /// steps").
-    pub broyden_steps: usize,
 }
 
 impl NewtonOptions {
@@ -76,7 +66,6 @@ impl NewtonOptions {
             positive: Vec::new(),
             stall_window: None,
             full_first_step: false,
-            broyden_steps: 0,
         }
     }
 }
@@ -359,15 +348,6 @@ pub fn solve<Sys: System, const M: usize>(
                 if !accepted {
                     return Ok(finish(z, &r, iterations, Outcome::LineSearchFailed));
                 }
-                // Broyden steps stand in for the next exact Jacobians: only while one would
-                // still be allowed
-                if alpha == 1.0 && opts.broyden_steps > 0 && iterations < opts.max_iterations {
-                    if let Some(rn) = known.take() {
-                        let (zb, rb) = broyden(sys, j, step, &r, z, rn, opts);
-                        z = zb;
-                        known = Some(rb);
-                    }
-                }
             }
             Method::LevenbergMarquardt => {
                 let jt = j.transpose();
@@ -418,58 +398,6 @@ pub fn solve<Sys: System, const M: usize>(
             }
         }
     }
-}
-
-/// Broyden steps from `z`, reached from the point of the exact Jacobian `j` (residual `r0`) by
-/// the full step `step`, with residual `r` there: at most [`NewtonOptions::broyden_steps`],
-/// each kept only when its residual's max-norm is at most half the current one (a step that
-/// cannot be evaluated, or is not finite, is discarded too). Returns the last point kept and
-/// its residual.
-fn broyden<Sys: System>(
-    sys: &Sys,
-    mut b: DMatrix<f64>,
-    mut s: DVector<f64>,
-    r0: &DVector<f64>,
-    mut z: Vec<f64>,
-    mut r: DVector<f64>,
-    opts: &NewtonOptions,
-) -> (Vec<f64>, DVector<f64>) {
-    let mut y = &r - r0;
-    for _ in 0..opts.broyden_steps {
-        let norm = max_norm(&r);
-        if norm < opts.tol {
-            break;
-        }
-        // Broyden's ("good") update: B s = y for the last step s
-        let ss = s.norm_squared();
-        if ss <= 0.0 || !ss.is_finite() {
-            break;
-        }
-        let defect = &y - &b * &s;
-        b.ger(1.0 / ss, &defect, &s, 1.0);
-        let Some(mut next) = b.clone().lu().solve(&(-&r)) else {
-            break;
-        };
-        if next.iter().any(|x| !x.is_finite()) {
-            break;
-        }
-        limit_step(&mut next, &z, opts);
-        let trial: Vec<f64> = z.iter().zip(next.iter()).map(|(a, b)| a + b).collect();
-        let Ok(rt) = residual_f64(sys, &trial) else {
-            break;
-        };
-        let nt = max_norm(&rt);
-        // `nt` NaN fails this test too
-        if nt <= 0.5 * norm {
-            y = &rt - &r;
-            s = next;
-            z = trial;
-            r = rt;
-        } else {
-            break;
-        }
-    }
-    (z, r)
 }
 
 /// The stall test of [`NewtonOptions::stall_window`]: `Some(window)` when `norm`, the
@@ -536,47 +464,40 @@ mod tests {
     }
 
     /// R(z) = (z₀² + z₁ − 3, z₀ + z₁² − 5), an intersection of two parabolas with a root at
-    /// (1, 2) where the Jacobian is regular; counts its residual evaluations.
-    struct Parabolas(core::cell::Cell<usize>);
+    /// (1, 2) where the Jacobian is regular.
+    struct Parabolas;
 
     impl System for Parabolas {
         fn dim(&self) -> usize {
             2
         }
         fn residual<S: Scalar>(&self, z: &[S], out: &mut [S]) -> Result<(), EvalError> {
-            self.0.set(self.0.get() + 1);
             out[0] = z[0] * z[0] + z[1] - S::from_f64(3.0);
             out[1] = z[0] + z[1] * z[1] - S::from_f64(5.0);
             Ok(())
         }
         fn rhs_evals(&self) -> usize {
-            self.0.get()
+            0
         }
     }
 
     #[test]
-    fn broyden_steps_reach_the_same_root_with_fewer_jacobians() {
-        let mut o = NewtonOptions::new(Method::Newton);
-        o.tol = 1e-13;
-        let newton = solve::<_, 2>(&Parabolas(Default::default()), &[1.3, 2.4], &o).unwrap();
-        o.broyden_steps = 8;
-        let sys = Parabolas(Default::default());
-        let broyden = solve::<_, 2>(&sys, &[1.3, 2.4], &o).unwrap();
-        for rep in [&newton, &broyden] {
+    fn levenberg_marquardt_damps_every_unknown_whatever_the_dual_width() {
+        // the damping used to run over the first M diagonal entries: past the matrix for a
+        // width above the unknowns (the splines' 4N + 1 lanes on the single shot's 2N + 2),
+        // and over only some unknowns for a narrower one
+        let o = NewtonOptions::new(Method::LevenbergMarquardt);
+        for rep in [
+            solve::<_, 5>(&Parabolas, &[1.3, 2.4], &o).unwrap(),
+            solve::<_, 2>(&Parabolas, &[1.3, 2.4], &o).unwrap(),
+            solve::<_, 1>(&Parabolas, &[1.3, 2.4], &o).unwrap(),
+        ] {
             assert_eq!(rep.outcome, Outcome::Converged);
-            assert!((rep.z[0] - 1.0).abs() < 1e-12 && (rep.z[1] - 2.0).abs() < 1e-12);
-            assert!(rep.norm < 1e-13);
+            assert!(
+                (rep.z[0] - 1.0).abs() < 1e-9 && (rep.z[1] - 2.0).abs() < 1e-9,
+                "{rep:?}"
+            );
         }
-        // Newton takes a Jacobian per step (4 here); after the first, Broyden's updates
-        // converge superlinearly without another one
-        assert!(newton.iterations >= 3, "{newton:?}");
-        assert!(broyden.iterations < newton.iterations, "{broyden:?}");
-        // every Broyden step kept at least halved the residual: more residuals, not a wander
-        assert!(sys.0.get() <= 2 * newton.iterations + 8, "{}", sys.0.get());
-        // the same solve without Broyden steps is plain Newton, bit for bit
-        o.broyden_steps = 0;
-        let plain = solve::<_, 2>(&Parabolas(Default::default()), &[1.3, 2.4], &o).unwrap();
-        assert_eq!(plain, newton);
     }
 
     #[test]

@@ -35,11 +35,6 @@ const COARSE_ITERATIONS: usize = 6;
 /// optima as without the test.
 const STALL_WINDOW: usize = 4;
 
-/// Broyden steps at most after each full Newton step of a multiple shot
-/// (`NewtonOptions::broyden_steps`): its exact Jacobian takes every segment's shot in
-/// `4N + 1` dual lanes, a Broyden step one shot in `f64`.
-const BROYDEN_STEPS: usize = 8;
-
 /// Which problem a multiple shot solves.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Ends {
@@ -80,7 +75,6 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     let mut o = setup.nopts.clone();
     o.tol = setup.nopts.tol.max(LOOSE_RESIDUAL);
     o.stall_window = Some(STALL_WINDOW);
-    o.broyden_steps = BROYDEN_STEPS;
     o.max_iterations = o.max_iterations.min(if last {
         MULTIPLE_ITERATIONS
     } else {
