@@ -122,9 +122,10 @@ where
 }
 
 /// The shooting widths of [`solve_transition`]: `N + 1` lanes for the geodesic's unknowns and
-/// `4N + 1` for the splines' (a multiple shot's segment inputs), for every shape dimension `N` from 1 to 16 (the spec format's
-/// largest swimmer). Stable Rust cannot write `{ N + 1 }` as a const argument, so each
-/// dimension's widths are an impl of [`ShootingWidths`]; an impl costs nothing until it is used.
+/// `4N + 1` for the splines' (a multiple shot's segment inputs), for every shape dimension `N`
+/// from 1 to 16 (the spec format's largest swimmer). Stable Rust cannot write `{ N + 1 }` as a
+/// const argument, so each dimension's widths are an impl of [`ShootingWidths`]; an impl costs
+/// nothing until it is used.
 #[derive(Clone, Copy, Debug)]
 pub enum FullWidths {}
 
