@@ -37,10 +37,11 @@ pub(crate) fn solve_spline<G: Geometry<N>, const N: usize, const M: usize>(
     opts: &TransitionOptions,
 ) -> Result<Transition, TransitionError> {
     let kind = spline_kind(opts)?;
+    // the widest Jacobian the width serves: a multiple shot's segment, 4N + 1 inputs
     if M == 0 || M > 4 * N + 1 {
         return Err(DimensionMismatch {
             m: M,
-            unknowns: 2 * N + 2,
+            unknowns: 4 * N + 1,
         }
         .into());
     }
