@@ -19,7 +19,7 @@ pub enum Command {
     Inspect(InspectArgs),
     /// Solve one optimal gait transition and print the result.
     Transition(TransitionArgs),
-    /// Run the paper's Fig. 3 scenario (three-link swimmers; `--links N` for 4 to 6, to 8 with
+    /// Run the paper's Fig. 3 scenario (three-link swimmers; `--links N` for 4 to 6, to 12 with
     /// the feature `large-systems`) and write results + figures.
     Demo(DemoArgs),
     /// Print the instruction counts of every derived quantity of a spec.
@@ -212,7 +212,7 @@ pub struct LandscapeArgs {
 /// `gaitspline demo [--links 3] [--out DIR] [--points 12] [--formulation …] [--jobs N]`.
 #[derive(Debug, Args)]
 pub struct DemoArgs {
-    /// Number of links of the swimmers (3 to 6; 7 and 8 with the feature `large-systems`): the
+    /// Number of links of the swimmers (3 to 6; 7 to 12 with the feature `large-systems`): the
     /// `<n>_link_viscous` and `<n>_link_perfect` systems with the gaits for that link count. 3 is
     /// the paper's scenario.
     #[arg(long, default_value_t = 3)]

@@ -16,17 +16,17 @@ use std::path::Path;
 
 pub use gaitspline_solver::{BaseFrame, SystemMeta};
 
-/// Largest shape dimension the run-time dispatch instantiates: six links, or eight with the
+/// Largest shape dimension the run-time dispatch instantiates: six links, or twelve with the
 /// feature `large-systems`. The solver is generic over any dimension, and the command line
-/// compiles it once per dimension up to this one. Dimensions 6 and 7 are opt-in because they
-/// cost more build than all of 1 to 5: the binary alone took 70 s wall (130 s CPU) at 1 to 5 and
-/// 194 s (324 s) at 1 to 7. Past 7 the build stops paying its way: with dimensions up to 11 the
-/// binary did not finish compiling in 25 minutes of CPU, nearly all of it in LLVM's stack-move
-/// optimization (`MemCpyOpt`) over the solver's fixed-size jets, which hold ~N⁴ dual numbers of
-/// 2N + 3 lanes (BENCHMARKS.md, "Seven and more links").
+/// compiles it once per dimension up to this one. Dimensions 6 to 11 are opt-in because they
+/// cost more build than all of 1 to 5: the binary alone took 45 s wall (83 s CPU) at 1 to 5 and
+/// 115 s (212 s) at 1 to 11 (BENCHMARKS.md, "Twelve links in the command line"). That became
+/// possible when the geometry jets were zeroed from a constant ([`gaitspline_solver::GeometryJet::ZERO`]):
+/// before, a nested repeat of a run-time zero cost LLVM's stack-move optimization seconds per
+/// use at eight links, and a dispatch up to dimension 11 did not finish compiling in 25 minutes.
 #[cfg(feature = "large-systems")]
-pub const MAX_DIM: usize = 7;
-/// Largest shape dimension the run-time dispatch instantiates: six links, or eight with the
+pub const MAX_DIM: usize = 11;
+/// Largest shape dimension the run-time dispatch instantiates: six links, or twelve with the
 /// feature `large-systems` (see that build's documentation).
 #[cfg(not(feature = "large-systems"))]
 pub const MAX_DIM: usize = 5;
@@ -35,7 +35,7 @@ pub const MAX_DIM: usize = 5;
 #[cfg(feature = "large-systems")]
 macro_rules! dimensions {
     ($m:ident) => {
-        $m!(1, 2, 3, 4, 5, 6, 7)
+        $m!(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11)
     };
 }
 /// Invoke the macro `$m` with the dimensions `1 ..= MAX_DIM` as literals.
@@ -48,8 +48,8 @@ macro_rules! dimensions {
 
 /// What an error says about a dimension above [`MAX_DIM`]: how to get it, if a build can.
 fn dimension_hint(n: usize) -> &'static str {
-    if n <= 7 && MAX_DIM < 7 {
-        "; rebuild with `--features large-systems` for seven and eight links"
+    if n <= 11 && MAX_DIM < 11 {
+        "; rebuild with `--features large-systems` for seven to twelve links"
     } else {
         ""
     }

@@ -176,10 +176,10 @@ fn seven_links_need_the_large_systems_feature() {
 /// Seven joints (feature `large-systems`; `.ci/run` runs this file with it):
 /// `--system eight_link_viscous` (a spec of `specs/large/`, derived at run time) solves a
 /// path-optimal transition whose ends lie on the bundled eight-link gaits, recomputed here from
-/// the gaits file; a nine-link swimmer is refused with its dimension named.
+/// the gaits file.
 #[cfg(feature = "large-systems")]
 #[test]
-fn transition_eight_links_and_the_dimension_limit() {
+fn transition_eight_links() {
     let (out, err, code) = run(&[
         "transition",
         "--system",
@@ -212,17 +212,69 @@ fn transition_eight_links_and_the_dimension_limit() {
     let gap = |a: &[f64], b: [f64; 7]| max_abs(a.iter().zip(b).map(|(x, y)| x - y));
     assert!(gap(&first, from.eval(0.3, 0)) < 1e-9, "start {first:?}");
     assert!(gap(&last, to.eval(t_f, 0)) < 1e-9, "end {last:?}");
+}
 
-    let (_, err, code) = run(&[
+/// Eleven joints (feature `large-systems`): `--system twelve_link_viscous` solves a
+/// path-optimal transition to boundary residuals below 1e-9, recomputed on its returned end
+/// from the bundled twelve-link gaits; a thirteen-link spec is refused with its dimension named.
+#[cfg(feature = "large-systems")]
+#[test]
+fn twelve_links_solve_and_thirteen_are_refused() {
+    let (out, err, code) = run(&[
         "transition",
         "--system",
-        "nine_link_viscous",
+        "twelve_link_viscous",
+        "--cost",
+        "path",
+        "--start-phase",
+        "0.25",
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["status"], "converged");
+    let lib = gaitspline_solver::GaitLibrary::bundled(12).expect("twelve-link gaits");
+    let (from, to) = (
+        lib.get::<11>("forward").unwrap(),
+        lib.get::<11>("turning").unwrap(),
+    );
+    let r = v["samples"]["r"].as_array().unwrap();
+    let shape = |s: &Value| -> Vec<f64> {
+        s.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (first, last) = (shape(&r[0]), shape(r.last().unwrap()));
+    assert_eq!(first.len(), 11);
+    let t_f = v["t_f"].as_f64().unwrap();
+    let gap = |a: &[f64], b: [f64; 11]| max_abs(a.iter().zip(b).map(|(x, y)| x - y));
+    assert!(gap(&first, from.eval(0.25, 0)) < 1e-9, "start {first:?}");
+    assert!(gap(&last, to.eval(t_f, 0)) < 1e-9, "end {last:?}");
+
+    let twelve = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specs/large/twelve_link_viscous.toml"
+    ))
+    .unwrap();
+    let thirteen = twelve
+        .replace("twelve_link_viscous", "thirteen_link_viscous")
+        .replace("links = 12", "links = 13")
+        .replace("link_lengths = [1.0, ", "link_lengths = [1.0, 1.0, ");
+    let path = std::env::temp_dir().join(format!("gaitspline-13-{}.toml", std::process::id()));
+    std::fs::write(&path, thirteen).unwrap();
+    let (_, err, code) = run(&[
+        "transition",
+        "--spec",
+        path.to_str().unwrap(),
         "--cost",
         "path",
     ]);
+    std::fs::remove_file(&path).ok();
     assert_eq!(code, Some(2), "{err}");
     assert!(
-        err.contains("shape dimension 8 is above the supported maximum 7"),
+        err.contains("shape dimension 12 is above the supported maximum 11"),
         "{err}"
     );
 }

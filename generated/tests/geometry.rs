@@ -657,6 +657,7 @@ impl core::ops::Neg for Impostor {
 }
 impl gaitspline_solver::Scalar for Impostor {
     const LANES: usize = 0;
+    const ZERO: Self = Impostor(0.0);
     fn from_f64(x: f64) -> Self {
         Impostor(x)
     }

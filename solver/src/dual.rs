@@ -134,6 +134,10 @@ impl<const M: usize> Neg for Dual<M> {
 
 impl<const M: usize> Scalar for Dual<M> {
     const LANES: usize = M;
+    const ZERO: Self = Self {
+        re: 0.0,
+        du: [0.0; M],
+    };
     #[inline]
     fn from_f64(x: f64) -> Self {
         Self::constant(x)

@@ -367,6 +367,7 @@ mod tests {
             }
         }
         impl Scalar for Plain {
+            const ZERO: Self = Plain(0.0);
             fn from_f64(x: f64) -> Self {
                 Plain(x)
             }

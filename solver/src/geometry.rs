@@ -42,17 +42,22 @@ pub struct GeometryJet<S, const N: usize> {
     pub nabla_h_inv: Tensor3<S, N>,
 }
 
+impl<S: Scalar, const N: usize> GeometryJet<S, N> {
+    /// Every entry zero, as a constant: the compiler materializes it as one fill of zeros,
+    /// where a nested repeat of a run-time zero cost LLVM seconds per use at `N = 8`.
+    pub const ZERO: Self = Self {
+        g: [[S::ZERO; N]; N],
+        g_inv: [[S::ZERO; N]; N],
+        christoffel: [[[S::ZERO; N]; N]; N],
+        riemann: [[[[S::ZERO; N]; N]; N]; N],
+        h_inv: [[S::ZERO; N]; N],
+        nabla_h_inv: [[[S::ZERO; N]; N]; N],
+    };
+}
+
 impl<S: Scalar, const N: usize> Default for GeometryJet<S, N> {
     fn default() -> Self {
-        let z = S::zero();
-        Self {
-            g: [[z; N]; N],
-            g_inv: [[z; N]; N],
-            christoffel: [[[z; N]; N]; N],
-            riemann: [[[[z; N]; N]; N]; N],
-            h_inv: [[z; N]; N],
-            nabla_h_inv: [[[z; N]; N]; N],
-        }
+        Self::ZERO
     }
 }
 

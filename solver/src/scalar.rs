@@ -31,6 +31,8 @@ pub trait Scalar:
     /// function, and the generic code is instantiated only for the other types. A type that
     /// claims a value it does not have gets [`crate::GeometryError::ScalarType`] from them.
     const LANES: usize = usize::MAX;
+    /// Zero, as a constant (what [`Scalar::zero`] returns).
+    const ZERO: Self;
     /// A constant.
     fn from_f64(x: f64) -> Self;
     /// The real part (the value itself for `f64`).
@@ -98,7 +100,7 @@ pub trait Scalar:
     /// Zero.
     #[inline]
     fn zero() -> Self {
-        Self::from_f64(0.0)
+        Self::ZERO
     }
     /// One.
     #[inline]
@@ -109,6 +111,7 @@ pub trait Scalar:
 
 impl Scalar for f64 {
     const LANES: usize = 0;
+    const ZERO: Self = 0.0;
     #[inline]
     fn from_f64(x: f64) -> Self {
         x

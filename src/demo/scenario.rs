@@ -10,7 +10,7 @@ pub const PROBLEMS: [(&str, &[CostKind]); 2] = [
 ];
 
 /// The link counts the demo runs: three to six links on the bundled systems; with the feature
-/// `large-systems` also seven and eight, on the specs of `specs/large/` derived at run time
+/// `large-systems` also seven to twelve, on the specs of `specs/large/` derived at run time
 /// ([`crate::systems::MAX_DIM`]).
 pub const LINKS: std::ops::RangeInclusive<usize> = 3..=crate::systems::MAX_DIM + 1;
 
