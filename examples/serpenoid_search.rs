@@ -4,12 +4,11 @@
 //!
 //! ```text
 //! cargo run --release --features gait-search --example serpenoid_search [-- four_link five_link … ten_link]
-//! cargo run --release --features large-gait-search --example serpenoid_search -- eleven_link twelve_link
+//! cargo run --release --features gait-search --example serpenoid_search -- eleven_link twelve_link
 //! ```
 //!
 //! The program is behind the feature `gait-search`, so that the test command (it builds the
-//! examples) does not compile it; the eleven- and twelve-link searches are behind the feature
-//! `large-gait-search` as well: their instantiations take about an hour of compile time.
+//! examples) does not compile it.
 //!
 //! For each swimmer the perfect-fluid spec (`specs/<n>_link_perfect.toml` for four to six links,
 //! `specs/large/<n>_link_perfect.toml` for seven to twelve) is derived at run time into the
@@ -450,11 +449,8 @@ fn main() {
         "seven_link",
         "eight_link",
         "nine_link",
+        // eleven and twelve links on request only (their searches take longest)
         "ten_link",
-        #[cfg(feature = "large-gait-search")]
-        "eleven_link",
-        #[cfg(feature = "large-gait-search")]
-        "twelve_link",
     ];
     let chosen: Vec<&str> = if args.is_empty() {
         all.to_vec()
@@ -473,11 +469,7 @@ fn main() {
             "eight_link" => run::<7>(root, "specs/large", stem),
             "nine_link" => run::<8>(root, "specs/large", stem),
             "ten_link" => run::<9>(root, "specs/large", stem),
-            // ten and eleven joints take about an hour to compile (LLVM's stack-move pass over
-            // the fixed-size jets), so they are built only on request
-            #[cfg(feature = "large-gait-search")]
             "eleven_link" => run::<10>(root, "specs/large", stem),
-            #[cfg(feature = "large-gait-search")]
             "twelve_link" => run::<11>(root, "specs/large", stem),
             other => {
                 eprintln!("unknown swimmer {other:?}: expected one of {all:?}");
