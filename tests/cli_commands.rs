@@ -173,85 +173,64 @@ fn seven_links_need_the_large_systems_feature() {
     );
 }
 
+/// `transition --system <system> --cost path --start-phase <t0> --json` converges, and its path
+/// starts on the bundled `forward` gait at `t0` and ends on `turning` at its `t_f`, both
+/// recomputed here from the gaits file to 1e-9.
+#[cfg(feature = "large-systems")]
+fn path_ends_on_the_gaits<const N: usize>(system: &str, t0: f64) {
+    let (out, err, code) = run(&[
+        "transition",
+        "--system",
+        system,
+        "--cost",
+        "path",
+        "--start-phase",
+        &t0.to_string(),
+        "--json",
+    ]);
+    assert_eq!(code, Some(0), "{system}: {err}");
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["status"], "converged", "{system}");
+    let lib = gaitspline_solver::GaitLibrary::bundled(N + 1).expect("bundled gaits");
+    let (from, to) = (
+        lib.get::<N>("forward").unwrap(),
+        lib.get::<N>("turning").unwrap(),
+    );
+    let r = v["samples"]["r"].as_array().unwrap();
+    let shape = |s: &Value| -> Vec<f64> {
+        s.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (first, last) = (shape(&r[0]), shape(r.last().unwrap()));
+    assert_eq!(first.len(), N, "{system}");
+    let t_f = v["t_f"].as_f64().unwrap();
+    let gap = |a: &[f64], b: [f64; N]| max_abs(a.iter().zip(b).map(|(x, y)| x - y));
+    assert!(
+        gap(&first, from.eval(t0, 0)) < 1e-9,
+        "{system} start {first:?}"
+    );
+    assert!(gap(&last, to.eval(t_f, 0)) < 1e-9, "{system} end {last:?}");
+}
+
 /// Seven joints (feature `large-systems`; `.ci/run` runs this file with it):
 /// `--system eight_link_viscous` (a spec of `specs/large/`, derived at run time) solves a
-/// path-optimal transition whose ends lie on the bundled eight-link gaits, recomputed here from
-/// the gaits file.
+/// path-optimal transition whose ends lie on the bundled eight-link gaits.
 #[cfg(feature = "large-systems")]
 #[test]
 fn transition_eight_links() {
-    let (out, err, code) = run(&[
-        "transition",
-        "--system",
-        "eight_link_viscous",
-        "--cost",
-        "path",
-        "--start-phase",
-        "0.3",
-        "--json",
-    ]);
-    assert_eq!(code, Some(0), "{err}");
-    let v: Value = serde_json::from_str(&out).unwrap();
-    assert_eq!(v["status"], "converged");
-    let lib = gaitspline_solver::GaitLibrary::bundled(8).expect("eight-link gaits");
-    let (from, to) = (
-        lib.get::<7>("forward").unwrap(),
-        lib.get::<7>("turning").unwrap(),
-    );
-    let r = v["samples"]["r"].as_array().unwrap();
-    let shape = |s: &Value| -> Vec<f64> {
-        s.as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect()
-    };
-    let (first, last) = (shape(&r[0]), shape(r.last().unwrap()));
-    assert_eq!(first.len(), 7);
-    let t_f = v["t_f"].as_f64().unwrap();
-    let gap = |a: &[f64], b: [f64; 7]| max_abs(a.iter().zip(b).map(|(x, y)| x - y));
-    assert!(gap(&first, from.eval(0.3, 0)) < 1e-9, "start {first:?}");
-    assert!(gap(&last, to.eval(t_f, 0)) < 1e-9, "end {last:?}");
+    path_ends_on_the_gaits::<7>("eight_link_viscous", 0.3);
 }
 
 /// Eleven joints (feature `large-systems`): `--system twelve_link_viscous` solves a
-/// path-optimal transition to boundary residuals below 1e-9, recomputed on its returned end
-/// from the bundled twelve-link gaits; a thirteen-link spec is refused with its dimension named.
+/// path-optimal transition whose ends lie on the bundled twelve-link gaits; a thirteen-link spec
+/// is refused with its dimension named.
 #[cfg(feature = "large-systems")]
 #[test]
 fn twelve_links_solve_and_thirteen_are_refused() {
-    let (out, err, code) = run(&[
-        "transition",
-        "--system",
-        "twelve_link_viscous",
-        "--cost",
-        "path",
-        "--start-phase",
-        "0.25",
-        "--json",
-    ]);
-    assert_eq!(code, Some(0), "{err}");
-    let v: Value = serde_json::from_str(&out).unwrap();
-    assert_eq!(v["status"], "converged");
-    let lib = gaitspline_solver::GaitLibrary::bundled(12).expect("twelve-link gaits");
-    let (from, to) = (
-        lib.get::<11>("forward").unwrap(),
-        lib.get::<11>("turning").unwrap(),
-    );
-    let r = v["samples"]["r"].as_array().unwrap();
-    let shape = |s: &Value| -> Vec<f64> {
-        s.as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect()
-    };
-    let (first, last) = (shape(&r[0]), shape(r.last().unwrap()));
-    assert_eq!(first.len(), 11);
-    let t_f = v["t_f"].as_f64().unwrap();
-    let gap = |a: &[f64], b: [f64; 11]| max_abs(a.iter().zip(b).map(|(x, y)| x - y));
-    assert!(gap(&first, from.eval(0.25, 0)) < 1e-9, "start {first:?}");
-    assert!(gap(&last, to.eval(t_f, 0)) < 1e-9, "end {last:?}");
+    path_ends_on_the_gaits::<11>("twelve_link_viscous", 0.25);
 
     let twelve = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
