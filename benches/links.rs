@@ -9,7 +9,7 @@
 //! boundary residual and right-hand-side count once, for the table in BENCHMARKS.md.
 
 use criterion::{criterion_group, Criterion};
-use gaitspline::systems::{derive_spec, load_spec};
+use gaitspline::systems::{derive_spec, load_spec, spec_tapes};
 use gaitspline::tape_geometry::TapeGeometry;
 use gaitspline_codegen::spec::Spec;
 use gaitspline_solver::transition::{solve_transition, CostKind, Status, TransitionOptions};
@@ -26,18 +26,10 @@ fn spec(name: &str, links: usize) -> Spec {
     load_spec(&path).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-/// The run-time geometry of a spec, as `--spec` builds it.
+/// The run-time geometry of a spec, as `--spec` builds it, without joint limits.
 fn tapes<const N: usize>(spec: &Spec) -> TapeGeometry<N> {
-    let meta = spec.meta();
-    TapeGeometry::new(
-        derive_spec(spec).expect("bundled spec derives"),
-        &meta.name,
-        meta.links,
-        meta.fluid,
-        None,
-        &spec.actuation.cometric,
-    )
-    .expect("bundled tapes are well formed")
+    let derived = derive_spec(spec).expect("bundled spec derives");
+    spec_tapes(spec, derived, None).expect("bundled tapes are well formed")
 }
 
 /// The derivation and the transition of the swimmers with `N + 1` links.

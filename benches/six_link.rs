@@ -7,7 +7,7 @@
 //! each, several minutes in all).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use gaitspline::systems::{bundled_spec, derive_spec};
+use gaitspline::systems::{bundled_spec, derive_spec, spec_tapes};
 use gaitspline::tape_geometry::TapeGeometry;
 use gaitspline_solver::transition::{solve_transition, CostKind, Status, TransitionOptions};
 use gaitspline_solver::GaitLibrary;
@@ -16,16 +16,8 @@ use std::hint::black_box;
 /// The run-time geometry of the bundled six-link perfect-fluid spec, as `--system` builds it.
 fn six_link_perfect() -> TapeGeometry<5> {
     let spec = bundled_spec("six_link_perfect").expect("bundled spec");
-    let meta = spec.meta();
-    TapeGeometry::new(
-        derive_spec(&spec).expect("bundled spec derives"),
-        &meta.name,
-        meta.links,
-        meta.fluid,
-        None,
-        &spec.actuation.cometric,
-    )
-    .expect("bundled tapes are well formed")
+    let derived = derive_spec(&spec).expect("bundled spec derives");
+    spec_tapes(&spec, derived, None).expect("bundled tapes are well formed")
 }
 
 fn six_link(c: &mut Criterion) {

@@ -134,6 +134,27 @@ macro_rules! visit_erased {
     };
 }
 
+/// The run-time geometry of `spec` from its derivation, with the joint limits given (the
+/// spec's own, `meta.joint_limits_array()`, or `None` to impose none).
+pub fn spec_tapes<const N: usize>(
+    spec: &Spec,
+    derived: DerivedGeometry,
+    joint_limits: Option<[[f64; 2]; N]>,
+) -> Result<TapeGeometry<N>, CliError> {
+    let meta = spec.meta();
+    TapeGeometry::new(
+        derived,
+        &meta.name,
+        meta.links,
+        meta.fluid,
+        joint_limits,
+        &spec.actuation.cometric,
+    )
+    .map_err(|e| CliError::Spec {
+        message: e.to_string(),
+    })
+}
+
 /// Visit the run-time geometry of a spec file, dispatching its dimension to a constant.
 pub fn visit_spec<V: SystemVisitor>(spec: &Spec, visitor: V) -> Result<V::Output, CliError> {
     let meta = spec.meta();
@@ -142,15 +163,7 @@ pub fn visit_spec<V: SystemVisitor>(spec: &Spec, visitor: V) -> Result<V::Output
         ($($n:literal),*) => {
             match meta.dim() {
                 $($n => {
-                    let g = TapeGeometry::<$n>::new(
-                        derived,
-                        &meta.name,
-                        meta.links,
-                        meta.fluid,
-                        meta.joint_limits_array::<$n>(),
-                        &spec.actuation.cometric,
-                    )
-                    .map_err(|e| CliError::Spec { message: e.to_string() })?;
+                    let g = spec_tapes::<$n>(spec, derived, meta.joint_limits_array::<$n>())?;
                     Ok(visit_erased!(visitor, &meta, &Interpreted(&g), $n))
                 })*
                 n => Err(CliError::Unsupported {
