@@ -211,10 +211,11 @@ fn five_link_constrained_cases_reach_the_reference() {
 /// ±2.5 rad, out of sample: t₀ = 1/3 and 5/12 (one touch of joint 0 each, in the reference as in
 /// the solver) and 2/12, where the solver's answer is an unconstrained optimum inside the limits,
 /// 0.28 % below the reference's best (one touch): a basin its multistart did not find, so it
-/// counts only verified (see `check`). Several minutes each at six links, so not in CI:
-/// `cargo test --release --test constrained -- --ignored six_link`.
+/// counts only verified (see `check`). About 70 s for the three on this project's 2-core
+/// machine (they took several minutes each before the touch homotopy ran on the multiple
+/// shot), so not in CI: `cargo test --release --test constrained -- --ignored six_link`.
 #[test]
-#[ignore = "six-link constrained transitions take minutes each"]
+#[ignore = "six-link constrained transitions take over 20 s each"]
 fn six_link_constrained_cases_reach_the_reference() {
     let cases = reference_cases("six_link.json");
     assert!(cases.iter().all(|c| c["binding"] == true));

@@ -6,7 +6,8 @@
 //! * [`newton`]: damped Newton with backtracking and Levenberg–Marquardt on nalgebra matrices;
 //! * [`guess`]: cubic-Hermite initial data and the multistart grid in (t_f, T);
 //! * [`paper`]: the paper's own (penalty) formulation, for reproduction;
-//! * [`touch`]: the spline system with touch points on the joint limits.
+//! * [`touch`]: the spline system with touch points on the joint limits;
+//! * [`touch_multiple`]: the same shot over several segments per piece.
 
 pub mod guess;
 pub mod multiple;
@@ -14,6 +15,7 @@ pub mod newton;
 pub mod paper;
 pub mod systems;
 pub mod touch;
+pub mod touch_multiple;
 
 use crate::geometry::GeometryError;
 use crate::ode::OdeError;

@@ -167,37 +167,54 @@ impl<G: Geometry<N>, const N: usize> System for MultipleShooting<'_, '_, G, N> {
         let Some((end, d, inputs)) = last else {
             return Err(EvalError::NonFinite);
         };
-        // the end rows in (t_f, T, p₀, q₀, y_end), chained through y_end(T, y_{S−1})
-        let nv = 2 + 2 * N + cubic::BLOCKS * N;
-        let mut vars = Vec::with_capacity(nv);
-        vars.extend_from_slice(&z[..2 + 2 * N]);
-        vars.extend(end.iter().flatten().copied());
-        let rows_end = 2 * N + 2;
-        let (r_end, j_end) = super::newton::chunked::<M, _>(&vars, rows_end, |vd, out| {
-            let (tfd, td, p0d, q0d) = SplineSystem::<G, N>::split(vd);
-            let yd: cubic::State<Dual<M>, N> =
-                core::array::from_fn(|b| core::array::from_fn(|k| vd[2 + 2 * N + b * N + k]));
-            sys.end_rows((tfd, td), (&p0d, &q0d), &yd, out)
-        })?;
-        for i in 0..rows_end {
-            r[i] = r_end[i];
-            for v in 0..2 + 2 * N {
-                jac[(i, v)] += j_end[(i, v)];
-            }
-            for m in 0..cubic::BLOCKS * N {
-                let dv = j_end[(i, 2 + 2 * N + m)];
-                if dv != 0.0 {
-                    for (ii, input) in inputs.iter().enumerate() {
-                        jac[(i, input.col)] += dv * d[(m, ii)];
-                    }
-                }
-            }
-        }
+        let cols: Vec<usize> = inputs.iter().map(|i| i.col).collect();
+        chain_end_rows::<G, N, M>(sys, z, (&end, &d, &cols), &mut r, &mut jac)?;
         if r.iter().any(|v| !v.is_finite()) {
             return Err(EvalError::NonFinite);
         }
         Ok((r, jac))
     }
+}
+
+/// The `2N + 2` end rows of `sys` into the first rows of `r` and `jac`: in `(t_f, T, p₀, q₀)`
+/// directly and in the last segment's end state `end`, chained through its derivatives `d`
+/// (`(BLOCKS N) × cols`, column `i` the derivative in unknown `cols[i]`).
+///
+/// # Errors
+/// [`EvalError`] from the end rows.
+pub(super) fn chain_end_rows<G: Geometry<N>, const N: usize, const M: usize>(
+    sys: &SplineSystem<'_, G, N>,
+    z: &[f64],
+    (end, d, cols): (&cubic::State<f64, N>, &DMatrix<f64>, &[usize]),
+    r: &mut DVector<f64>,
+    jac: &mut DMatrix<f64>,
+) -> Result<(), EvalError> {
+    let nv = 2 + 2 * N + cubic::BLOCKS * N;
+    let mut vars = Vec::with_capacity(nv);
+    vars.extend_from_slice(&z[..2 + 2 * N]);
+    vars.extend(end.iter().flatten().copied());
+    let rows_end = 2 * N + 2;
+    let (r_end, j_end) = super::newton::chunked::<M, _>(&vars, rows_end, |vd, out| {
+        let (tfd, td, p0d, q0d) = SplineSystem::<G, N>::split(vd);
+        let yd: cubic::State<Dual<M>, N> =
+            core::array::from_fn(|b| core::array::from_fn(|k| vd[2 + 2 * N + b * N + k]));
+        sys.end_rows((tfd, td), (&p0d, &q0d), &yd, out)
+    })?;
+    for i in 0..rows_end {
+        r[i] = r_end[i];
+        for v in 0..2 + 2 * N {
+            jac[(i, v)] += j_end[(i, v)];
+        }
+        for m in 0..cubic::BLOCKS * N {
+            let dv = j_end[(i, 2 + 2 * N + m)];
+            if dv != 0.0 {
+                for (ii, &col) in cols.iter().enumerate() {
+                    jac[(i, col)] += dv * d[(m, ii)];
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// One differentiated unknown of a segment's shot: the duration (`slot = None`) or an entry

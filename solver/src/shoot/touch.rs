@@ -121,20 +121,36 @@ impl<G: Geometry<N>, const N: usize> TouchSystem<'_, '_, G, N> {
             let j = touch.joint;
             rows[2 * k] = y[0][j] - S::from_f64(touch.limit);
             rows[2 * k + 1] = y[1][j];
-            let step = mu[k].scale(touch.sign());
-            match sys.kind {
-                SplineKind::Cubic => {
-                    sys.geom.eval(&y[0], Level::Metric, &mut jet)?;
-                    for (i, p) in y[3].iter_mut().enumerate() {
-                        *p -= step * jet.g_inv[i][j];
-                    }
-                }
-                SplineKind::Effort => y[3][j] -= step,
-            }
+            jump(sys, touch, mu[k], &mut y, &mut jet)?;
             prev = end;
         }
         Ok(y)
     }
+}
+
+/// The costate jump of touch `touch` with multiplier `mu` applied to the state `y` at the touch
+/// time: `P⁺ = P⁻ − σ μ dαⱼ` (effort), `j⁺ = j⁻ − σ μ g⁻¹ dαⱼ` (cubic).
+///
+/// # Errors
+/// The geometry's error at the touch shape (cubic).
+pub(super) fn jump<G: Geometry<N>, S: Scalar, const N: usize>(
+    sys: &SplineSystem<'_, G, N>,
+    touch: Touch,
+    mu: S,
+    y: &mut cubic::State<S, N>,
+    jet: &mut GeometryJet<S, N>,
+) -> Result<(), EvalError> {
+    let (j, step) = (touch.joint, mu.scale(touch.sign()));
+    match sys.kind {
+        SplineKind::Cubic => {
+            sys.geom.eval(&y[0], Level::Metric, jet)?;
+            for (i, p) in y[3].iter_mut().enumerate() {
+                *p -= step * jet.g_inv[i][j];
+            }
+        }
+        SplineKind::Effort => y[3][j] -= step,
+    }
+    Ok(())
 }
 
 impl<G: Geometry<N>, const N: usize> TouchSystem<'_, '_, G, N> {

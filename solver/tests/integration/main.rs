@@ -34,4 +34,5 @@ mod shoot_reference;
 mod shoot_scenario;
 mod shoot_stationarity;
 mod shoot_status;
+mod shoot_touch_multiple;
 mod shoot_transversality;

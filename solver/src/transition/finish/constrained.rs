@@ -23,8 +23,10 @@ use crate::problem::{inner, mat_vec};
 use crate::shoot::newton::{self, Method, Outcome};
 use crate::shoot::systems::{SplineKind, SplineSystem};
 use crate::shoot::touch::{Touch, TouchSystem};
+use crate::shoot::touch_multiple::TouchMultiple;
 use crate::shoot::System;
 use crate::transition::attempts::Attempts;
+use crate::transition::candidate::{finest_segments, segments_for};
 use crate::transition::finish::spline::describe;
 use crate::transition::finish::verify::verifying;
 use crate::transition::newton_lm::newton_then_lm;
@@ -171,9 +173,9 @@ fn peak_control<G: Geometry<N>, const N: usize>(
     peak
 }
 
-/// One step of a homotopy: Newton from `z` on `sys`, at most [`STEP_ITERATIONS`] iterations;
-/// the solution when it converged.
-fn homotopy_step<Sys: System, const N: usize, const M: usize>(
+/// Newton from `z` on `sys`, at most [`STEP_ITERATIONS`] iterations (one step of a homotopy,
+/// or the single shot from a multiple shot's solution); the solution when it converged.
+fn capped_newton<Sys: System, const N: usize, const M: usize>(
     sys: &Sys,
     z: &[f64],
     setup: &SplineSetup<'_, N>,
@@ -210,7 +212,7 @@ fn lower_control_bound<G: Geometry<N>, const N: usize, const M: usize>(
             last_cost: Cell::new(f64::NAN),
             ..*sys
         };
-        let solved = homotopy_step::<_, N, M>(&at, &z, setup);
+        let solved = capped_newton::<_, N, M>(&at, &z, setup);
         sys.evals.set(sys.evals.get() + at.rhs_evals());
         match solved {
             Some(next) => {
@@ -349,28 +351,57 @@ fn touch_loop<G: Geometry<N>, const N: usize, const M: usize>(
     out
 }
 
+/// The multiple shot of the touch system of `touches` on `sys` for a duration `t`: the
+/// finest partition of the polish for that duration ([`finest_segments`] of [`segments_for`]),
+/// spread evenly over the pieces (at least one segment each), with the polish's block weights.
+fn touch_multiple<'t, 'a, G: Geometry<N>, const N: usize>(
+    sys: &'t SplineSystem<'a, Scaled<'a, G>, N>,
+    setup: &SplineSetup<'_, N>,
+    touches: Vec<Touch>,
+    t: f64,
+) -> TouchMultiple<'t, 'a, Scaled<'a, G>, N> {
+    let pieces = touches.len() + 1;
+    TouchMultiple {
+        single: sys,
+        touches,
+        segments: finest_segments(segments_for(t, setup.to.period)).div_ceil(pieces),
+        w_blocks: block_weights(sys),
+    }
+}
+
+/// The continuity rows' weights of a multiple shot: `x, v, p, q` scale like amplitude × ω⁰…³
+/// with ω ~ 1 / w_v (as the polish's).
+fn block_weights<G, const N: usize>(sys: &SplineSystem<'_, G, N>) -> [f64; 4] {
+    let w = sys.w_v;
+    [sys.w_x, w, w * w, w * w * w]
+}
+
 /// Solve the touch system with touch `at` on its limit, from `z0` where that touch sits at the
-/// path's `peak` with multiplier 0: the touch's bound moves from the peak to the limit in
-/// adaptive steps (one step when Newton takes it at once), each solve starting from the last.
+/// path's `peak` with multiplier 0: on its multiple shot (its node states sampled on the single
+/// shot of `z0`), the touch's bound moves from the peak to the limit in adaptive steps (one
+/// step when Newton takes it at once), each solve starting from the last. The multiple shot's
+/// unknowns at the limit and its segments per piece.
 fn tighten<G: Geometry<N>, const N: usize, const M: usize>(
     sys: &SplineSystem<'_, Scaled<'_, G>, N>,
     setup: &SplineSetup<'_, N>,
     touches: &[Touch],
     at: usize,
     peak: f64,
-    z0: Vec<f64>,
-) -> Option<Vec<f64>> {
+    z0: &[f64],
+) -> Option<(Vec<f64>, usize)> {
+    let base = touch_multiple(sys, setup, touches.to_vec(), z0[1]);
+    let mut z = base.unknowns_from(z0).ok()?;
     let target = touches[at].limit;
-    let (mut done, mut step, mut z) = (0.0_f64, 1.0_f64, z0);
+    let (mut done, mut step) = (0.0_f64, 1.0_f64);
     while done < 1.0 {
         let theta = (done + step).min(1.0);
         let mut moved = touches.to_vec();
         moved[at].limit = peak + (target - peak) * theta;
-        let ts = TouchSystem {
-            single: sys,
+        let tm = TouchMultiple {
             touches: moved,
+            ..base
         };
-        if let Some(next) = homotopy_step::<_, N, M>(&ts, &z, setup) {
+        if let Some(next) = capped_newton::<_, N, M>(&tm, &z, setup) {
             z = next;
             done = theta;
             step *= 2.0;
@@ -381,7 +412,49 @@ fn tighten<G: Geometry<N>, const N: usize, const M: usize>(
             }
         }
     }
-    Some(z)
+    Some((z, base.segments))
+}
+
+/// Solve the touch system of `touches` from the unknowns `zm` of its multiple shot on
+/// `segments` segments per piece, then its single shot from the solution's head by Newton, on
+/// the default integration and, where its residual's noise stops Newton above the tolerance,
+/// on the fine one. The single shot's unknowns: the reported solution is always the single
+/// shot's, as the check's.
+fn solve_touches<G: Geometry<N>, const N: usize, const M: usize>(
+    sys: &SplineSystem<'_, Scaled<'_, G>, N>,
+    setup: &SplineSetup<'_, N>,
+    touches: &[Touch],
+    zm: &[f64],
+    segments: usize,
+) -> Option<Vec<f64>> {
+    let tm = TouchMultiple {
+        single: sys,
+        touches: touches.to_vec(),
+        segments,
+        w_blocks: block_weights(sys),
+    };
+    let (rep, _) = newton_then_lm::<_, M>(&tm, zm, &setup.nopts).ok()?;
+    if rep.outcome != Outcome::Converged {
+        return None;
+    }
+    let head = &rep.z[..tm.touch_system().dim()];
+    let single = |on: &SplineSystem<'_, Scaled<'_, G>, N>| {
+        let ts = TouchSystem {
+            single: on,
+            touches: touches.to_vec(),
+        };
+        capped_newton::<_, N, M>(&ts, head, setup)
+    };
+    if let Some(z) = single(sys) {
+        return Some(z);
+    }
+    let fine = SplineSystem {
+        control_bound: sys.control_bound,
+        ..setup.fine_system(sys.geom, sys.c, sys.fixed_duration)
+    };
+    let out = single(&fine);
+    setup.add_evals(fine.rhs_evals());
+    out
 }
 
 /// [`touch_loop`] on one system (its right-hand sides are counted once, by the caller).
@@ -424,19 +497,12 @@ fn touch_loop_on<G: Geometry<N>, const N: usize, const M: usize>(
         touches.insert(at, touch);
         let start = TouchSystem::<Scaled<'_, G>, N>::unknowns(&z[..2 * N + 2], &new_times, &new_mu);
         let peak = touch.limit + touch.sign() * excess;
-        let mut z0 = tighten::<G, N, M>(sys, setup, &touches, at, peak, start)?;
+        let (mut zm, mut segments) = tighten::<G, N, M>(sys, setup, &touches, at, peak, &start)?;
         loop {
-            let ts = TouchSystem {
-                single: sys,
-                touches: touches.clone(),
-            };
-            let (rep, _) = newton_then_lm::<_, M>(&ts, &z0, &setup.nopts).ok()?;
-            if rep.outcome != Outcome::Converged {
-                return None;
-            }
+            let zs = solve_touches::<G, N, M>(sys, setup, &touches, &zm, segments)?;
             // a touch whose bound pulls (negative multiplier) is not active: drop the worst
             let k = touches.len();
-            let mu = &rep.z[2 * N + 2 + k..];
+            let mu = &zs[2 * N + 2 + k..];
             let most_negative = mu
                 .iter()
                 .enumerate()
@@ -445,12 +511,12 @@ fn touch_loop_on<G: Geometry<N>, const N: usize, const M: usize>(
                 .map(|(i, _)| i);
             match most_negative {
                 None => {
-                    z = rep.z;
+                    z = zs;
                     break;
                 }
                 Some(i) => {
                     touches.remove(i);
-                    let (times, mu) = (&rep.z[2 * N + 2..2 * N + 2 + k], &rep.z[2 * N + 2 + k..]);
+                    let (times, mu) = (&zs[2 * N + 2..2 * N + 2 + k], &zs[2 * N + 2 + k..]);
                     let keep = |v: &[f64]| -> Vec<f64> {
                         v.iter()
                             .enumerate()
@@ -458,11 +524,14 @@ fn touch_loop_on<G: Geometry<N>, const N: usize, const M: usize>(
                             .map(|(_, x)| *x)
                             .collect()
                     };
-                    z0 = TouchSystem::<Scaled<'_, G>, N>::unknowns(
-                        &rep.z[..2 * N + 2],
+                    let z0 = TouchSystem::<Scaled<'_, G>, N>::unknowns(
+                        &zs[..2 * N + 2],
                         &keep(times),
                         &keep(mu),
                     );
+                    let tm = touch_multiple(sys, setup, touches.clone(), z0[1]);
+                    zm = tm.unknowns_from(&z0).ok()?;
+                    segments = tm.segments;
                     rounds += 1;
                     if rounds > 2 * MAX_TOUCHES {
                         return None;
