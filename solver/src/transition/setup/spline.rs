@@ -9,7 +9,7 @@ use crate::geometry::{Geometry, Level};
 use crate::problem::wrap::Scaled;
 use crate::ritz::ConstantCometric;
 use crate::shoot::guess::hermite_costates;
-use crate::shoot::newton::{DimensionMismatch, Method, NewtonOptions, NewtonReport, Outcome};
+use crate::shoot::newton::{self, DimensionMismatch, Method, NewtonOptions, NewtonReport, Outcome};
 use crate::shoot::systems::{SplineKind, SplineSystem};
 use crate::shoot::System;
 use crate::transition::newton_lm::newton_then_lm;
@@ -157,7 +157,17 @@ impl<const N: usize> SplineSetup<'_, N> {
             } else {
                 &first.z
             };
-            let (mut again, m3) = newton_then_lm::<_, M>(&fine, start, &polish)?;
+            // Newton only: where the fine integration's Newton does not converge either, the
+            // residual's floor is the single shot's own (round-off in the initial costates
+            // times their amplification over a long arc), and Levenberg–Marquardt on the
+            // costliest integration did not get below it (measured: a six-link perfect-fluid
+            // acceleration candidate of duration 1.06 from t₀ = P/3 stalled at 1.6·10⁻⁸ on
+            // both integrations; LM on the fine one spent 1.1 million of the transition's
+            // 1.8 million right-hand sides)
+            let mut o = polish.clone();
+            o.method = Method::Newton;
+            let mut again = newton::solve::<_, M>(&fine, start, &o)?;
+            let m3 = Method::Newton;
             self.add_evals(fine.rhs_evals());
             again.iterations += rep.iterations;
             (rep, m2) = (again, m3);
