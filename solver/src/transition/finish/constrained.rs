@@ -35,6 +35,7 @@ use crate::transition::report::{
     ConstrainedOptimum, ConstrainedStart, FailureReason, Status, TorqueArc, TouchPoint, Trajectory,
 };
 use crate::transition::setup::spline::SplineSetup;
+use crate::transition::tolerances::LOOSE_RESIDUAL;
 use std::cell::Cell;
 
 /// Touch points at most per optimum (the loop adds one per round).
@@ -179,8 +180,10 @@ fn capped_newton<Sys: System, const N: usize, const M: usize>(
     sys: &Sys,
     z: &[f64],
     setup: &SplineSetup<'_, N>,
+    tol: f64,
 ) -> Option<Vec<f64>> {
     let mut o = setup.nopts.clone();
+    o.tol = tol;
     o.method = Method::Newton;
     o.max_iterations = o.max_iterations.min(STEP_ITERATIONS);
     let rep = newton::solve::<Sys, M>(sys, z, &o).ok()?;
@@ -212,7 +215,7 @@ fn lower_control_bound<G: Geometry<N>, const N: usize, const M: usize>(
             last_cost: Cell::new(f64::NAN),
             ..*sys
         };
-        let solved = capped_newton::<_, N, M>(&at, &z, setup);
+        let solved = capped_newton::<_, N, M>(&at, &z, setup, setup.nopts.tol);
         sys.evals.set(sys.evals.get() + at.rhs_evals());
         match solved {
             Some(next) => {
@@ -346,8 +349,12 @@ fn touch_loop<G: Geometry<N>, const N: usize, const M: usize>(
         control_bound: bound,
         ..setup.system(sg, setup.c, setup.opts.fixed_duration)
     };
-    let out = z.and_then(|z| touch_loop_on::<G, N, M>(&sys, setup, limits, &z));
-    setup.add_evals(sys.rhs_evals());
+    let loose = SplineSystem {
+        control_bound: bound,
+        ..setup.loose_system(sg, setup.c, setup.opts.fixed_duration)
+    };
+    let out = z.and_then(|z| touch_loop_on::<G, N, M>((&sys, &loose), setup, limits, &z));
+    setup.add_evals(sys.rhs_evals() + loose.rhs_evals());
     out
 }
 
@@ -369,6 +376,20 @@ fn touch_multiple<'t, 'a, G: Geometry<N>, const N: usize>(
     }
 }
 
+/// The touch loop's two integrations of one system: the options' (the single shot, reported and
+/// checked) and the loose one of every first phase (the multiple shot's homotopy and solve, to
+/// [`loose_tol`]; the single shot then polishes its head).
+type Shots<'s, 'a, G, const N: usize> = (
+    &'s SplineSystem<'a, Scaled<'a, G>, N>,
+    &'s SplineSystem<'a, Scaled<'a, G>, N>,
+);
+
+/// The residual tolerance of the loose multiple shot: the loose first phase's
+/// ([`LOOSE_RESIDUAL`]), or the options' own if that is looser.
+fn loose_tol<const N: usize>(setup: &SplineSetup<'_, N>) -> f64 {
+    setup.nopts.tol.max(LOOSE_RESIDUAL)
+}
+
 /// The continuity rows' weights of a multiple shot: `x, v, p, q` scale like amplitude × ω⁰…³
 /// with ω ~ 1 / w_v (as the polish's).
 fn block_weights<G, const N: usize>(sys: &SplineSystem<'_, G, N>) -> [f64; 4] {
@@ -382,14 +403,14 @@ fn block_weights<G, const N: usize>(sys: &SplineSystem<'_, G, N>) -> [f64; 4] {
 /// step when Newton takes it at once), each solve starting from the last. The multiple shot's
 /// unknowns at the limit and its segments per piece.
 fn tighten<G: Geometry<N>, const N: usize, const M: usize>(
-    sys: &SplineSystem<'_, Scaled<'_, G>, N>,
+    loose: &SplineSystem<'_, Scaled<'_, G>, N>,
     setup: &SplineSetup<'_, N>,
     touches: &[Touch],
     at: usize,
     peak: f64,
     z0: &[f64],
 ) -> Option<(Vec<f64>, usize)> {
-    let base = touch_multiple(sys, setup, touches.to_vec(), z0[1]);
+    let base = touch_multiple(loose, setup, touches.to_vec(), z0[1]);
     let mut z = base.unknowns_from(z0).ok()?;
     let target = touches[at].limit;
     let (mut done, mut step) = (0.0_f64, 1.0_f64);
@@ -401,7 +422,7 @@ fn tighten<G: Geometry<N>, const N: usize, const M: usize>(
             touches: moved,
             ..base
         };
-        if let Some(next) = capped_newton::<_, N, M>(&tm, &z, setup) {
+        if let Some(next) = capped_newton::<_, N, M>(&tm, &z, setup, loose_tol(setup)) {
             z = next;
             done = theta;
             step *= 2.0;
@@ -421,19 +442,21 @@ fn tighten<G: Geometry<N>, const N: usize, const M: usize>(
 /// on the fine one. The single shot's unknowns: the reported solution is always the single
 /// shot's, as the check's.
 fn solve_touches<G: Geometry<N>, const N: usize, const M: usize>(
-    sys: &SplineSystem<'_, Scaled<'_, G>, N>,
+    (sys, loose): Shots<'_, '_, G, N>,
     setup: &SplineSetup<'_, N>,
     touches: &[Touch],
     zm: &[f64],
     segments: usize,
 ) -> Option<Vec<f64>> {
     let tm = TouchMultiple {
-        single: sys,
+        single: loose,
         touches: touches.to_vec(),
         segments,
-        w_blocks: block_weights(sys),
+        w_blocks: block_weights(loose),
     };
-    let (rep, _) = newton_then_lm::<_, M>(&tm, zm, &setup.nopts).ok()?;
+    let mut o = setup.nopts.clone();
+    o.tol = loose_tol(setup);
+    let (rep, _) = newton_then_lm::<_, M>(&tm, zm, &o).ok()?;
     if rep.outcome != Outcome::Converged {
         return None;
     }
@@ -443,7 +466,7 @@ fn solve_touches<G: Geometry<N>, const N: usize, const M: usize>(
             single: on,
             touches: touches.to_vec(),
         };
-        capped_newton::<_, N, M>(&ts, head, setup)
+        capped_newton::<_, N, M>(&ts, head, setup, setup.nopts.tol)
     };
     if let Some(z) = single(sys) {
         return Some(z);
@@ -459,7 +482,7 @@ fn solve_touches<G: Geometry<N>, const N: usize, const M: usize>(
 
 /// [`touch_loop`] on one system (its right-hand sides are counted once, by the caller).
 fn touch_loop_on<G: Geometry<N>, const N: usize, const M: usize>(
-    sys: &SplineSystem<'_, Scaled<'_, G>, N>,
+    (sys, loose): Shots<'_, '_, G, N>,
     setup: &SplineSetup<'_, N>,
     limits: &[[f64; 2]; N],
     z_single: &[f64],
@@ -497,9 +520,9 @@ fn touch_loop_on<G: Geometry<N>, const N: usize, const M: usize>(
         touches.insert(at, touch);
         let start = TouchSystem::<Scaled<'_, G>, N>::unknowns(&z[..2 * N + 2], &new_times, &new_mu);
         let peak = touch.limit + touch.sign() * excess;
-        let (mut zm, mut segments) = tighten::<G, N, M>(sys, setup, &touches, at, peak, &start)?;
+        let (mut zm, mut segments) = tighten::<G, N, M>(loose, setup, &touches, at, peak, &start)?;
         loop {
-            let zs = solve_touches::<G, N, M>(sys, setup, &touches, &zm, segments)?;
+            let zs = solve_touches::<G, N, M>((sys, loose), setup, &touches, &zm, segments)?;
             // a touch whose bound pulls (negative multiplier) is not active: drop the worst
             let k = touches.len();
             let mu = &zs[2 * N + 2 + k..];
@@ -529,7 +552,7 @@ fn touch_loop_on<G: Geometry<N>, const N: usize, const M: usize>(
                         &keep(times),
                         &keep(mu),
                     );
-                    let tm = touch_multiple(sys, setup, touches.clone(), z0[1]);
+                    let tm = touch_multiple(loose, setup, touches.clone(), z0[1]);
                     zm = tm.unknowns_from(&z0).ok()?;
                     segments = tm.segments;
                     rounds += 1;

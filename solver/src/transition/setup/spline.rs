@@ -208,6 +208,16 @@ impl<const N: usize> SplineSetup<'_, N> {
         }
     }
 
+    /// [`Self::system`] at the loose first phase's integration tolerances ([`Stage::Loose`]).
+    pub(crate) fn loose_system<'g, Gm: Geometry<N>>(
+        &'g self,
+        geom: &'g Gm,
+        c: f64,
+        fixed: Option<f64>,
+    ) -> SplineSystem<'g, Gm, N> {
+        self.system_at(Stage::Loose, geom, c, fixed)
+    }
+
     /// [`Self::system`] at the tighter integration tolerances of a polish that stalled at the
     /// options' own ([`Stage::Fine`]).
     pub(crate) fn fine_system<'g, Gm: Geometry<N>>(
