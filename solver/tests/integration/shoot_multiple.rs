@@ -15,7 +15,9 @@ use std::cell::Cell;
 
 use crate::reference_gaits;
 
-fn system<'a>(
+/// The spline system of `kind` on the closed-form metric from a fixed start, toward `target`
+/// (also the touch multiple shot's tests' system).
+pub(crate) fn system<'a>(
     kind: SplineKind,
     target: &'a gaitspline_solver::Gait<2>,
 ) -> SplineSystem<'a, ClosedForm, 2> {

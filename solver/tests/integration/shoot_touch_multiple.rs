@@ -4,41 +4,24 @@
 //! residual; and Newton on the multiple shot from perturbed node states returns to the single
 //! shot's solution.
 
-use gaitspline_solver::ode::Tolerances;
-use gaitspline_solver::problem::RhsFlags;
 use gaitspline_solver::shoot::newton::{dense_jacobian, jacobian};
 use gaitspline_solver::shoot::systems::{SplineKind, SplineSystem};
 use gaitspline_solver::shoot::touch::{Touch, TouchSystem};
 use gaitspline_solver::shoot::touch_multiple::TouchMultiple;
 use gaitspline_solver::shoot::System;
 use gaitspline_solver::testgeom::ClosedForm;
-use std::cell::Cell;
 
 use crate::reference_gaits;
 
-fn system<'a>(
+/// The multiple-shooting tests' system, with a velocity weight other than 1 so the touch rows'
+/// weights are exercised.
+fn system(
     kind: SplineKind,
-    target: &'a gaitspline_solver::Gait<2>,
-) -> SplineSystem<'a, ClosedForm, 2> {
+    target: &gaitspline_solver::Gait<2>,
+) -> SplineSystem<'_, ClosedForm, 2> {
     SplineSystem {
-        geom: &ClosedForm,
-        control_bound: None,
-        kind,
-        flags: RhsFlags::default(),
-        x0: [0.4, -0.3],
-        v0: [0.8, 0.5],
-        target,
-        c: 1.0,
-        fixed_duration: None,
-        fixed_phase: None,
-        tol: Tolerances::default(),
-        x_box: [[-20.0, 20.0]; 2],
-        w_x: 1.0,
         w_v: 0.7,
-        w_h: 1.0,
-        t_max: 100.0,
-        evals: Cell::new(0),
-        last_cost: Cell::new(f64::NAN),
+        ..crate::shoot_multiple::system(kind, target)
     }
 }
 
