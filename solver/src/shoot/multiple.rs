@@ -125,9 +125,8 @@ impl<G: Geometry<N>, const N: usize> System for MultipleShooting<'_, '_, G, N> {
         let mut r = DVector::zeros(n);
         let mut jac = DMatrix::zeros(n, n);
         let mut cost = 0.0;
-        let mut row = 2 * N + 2;
-        // the last segment's end state, its derivatives in its inputs, and those inputs
-        let mut last: Option<(cubic::State<f64, N>, DMatrix<f64>, Vec<Input>)> = None;
+        // the last segment's end state, its derivatives in its inputs, and their columns
+        let mut last: Option<(cubic::State<f64, N>, DMatrix<f64>, Vec<usize>)> = None;
         for s in 0..n_seg {
             let span = (s as f64 / n_seg as f64, (s + 1) as f64 / n_seg as f64);
             let (y0, inputs) = if s == 0 {
@@ -145,34 +144,52 @@ impl<G: Geometry<N>, const N: usize> System for MultipleShooting<'_, '_, G, N> {
             };
             let (end, d) = self.shoot_differentiated::<M>(t, &y0, &inputs, span)?;
             cost += end[4][0];
+            let cols: Vec<usize> = inputs.iter().map(|i| i.col).collect();
             if s + 1 == n_seg {
-                last = Some((end, d, inputs));
+                last = Some((end, d, cols));
                 break;
             }
-            let next = Self::interior(z, s + 1);
+            // node s + 1: its state's unknowns and its continuity rows start at the same index
             let next_base = 2 * N + 2 + 4 * N * s;
-            for b in 0..4 {
-                let w = self.w_blocks[b];
-                for k in 0..N {
-                    r[row] = (end[b][k] - next[b][k]) * w;
-                    for (i, input) in inputs.iter().enumerate() {
-                        jac[(row, input.col)] += w * d[(b * N + k, i)];
-                    }
-                    jac[(row, next_base + b * N + k)] -= w;
-                    row += 1;
-                }
-            }
+            continuity_rows(
+                &end,
+                (&d, &cols),
+                z,
+                (next_base, &self.w_blocks),
+                (&mut r, &mut jac),
+            );
         }
         sys.last_cost.set(cost);
-        let Some((end, d, inputs)) = last else {
+        let Some((end, d, cols)) = last else {
             return Err(EvalError::NonFinite);
         };
-        let cols: Vec<usize> = inputs.iter().map(|i| i.col).collect();
         chain_end_rows::<G, N, M>(sys, z, (&end, &d, &cols), &mut r, &mut jac)?;
         if r.iter().any(|v| !v.is_finite()) {
             return Err(EvalError::NonFinite);
         }
         Ok((r, jac))
+    }
+}
+
+/// The `4N` continuity rows `w_b (y(end of a segment) − y_node)` of the node whose state's
+/// unknowns, and rows, start at `base`, with their Jacobian: the segment's end-state derivatives
+/// `d` in the unknowns `cols`, and `−w_b` at the node's own unknowns.
+pub(super) fn continuity_rows<const N: usize>(
+    end: &cubic::State<f64, N>,
+    (d, cols): (&DMatrix<f64>, &[usize]),
+    z: &[f64],
+    (base, w_blocks): (usize, &[f64; 4]),
+    (r, jac): (&mut DVector<f64>, &mut DMatrix<f64>),
+) {
+    for (b, &w) in w_blocks.iter().enumerate() {
+        for k in 0..N {
+            let row = base + b * N + k;
+            r[row] = (end[b][k] - z[row]) * w;
+            for (i, &c) in cols.iter().enumerate() {
+                jac[(row, c)] += w * d[(b * N + k, i)];
+            }
+            jac[(row, row)] -= w;
+        }
     }
 }
 

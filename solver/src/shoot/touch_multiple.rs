@@ -25,7 +25,7 @@
 //! `Dual<M>` with lanes for its own unknowns only (`T`, its piece's touch times, its start state
 //! and its jump's multiplier), about `⌈(4N + 4) / M⌉` shots of the whole arc.
 
-use super::multiple::chain_end_rows;
+use super::multiple::{chain_end_rows, continuity_rows};
 use super::systems::SplineSystem;
 use super::touch::{jump, Touch, TouchSystem};
 use super::{EvalError, System};
@@ -314,17 +314,13 @@ impl<G: Geometry<N>, const N: usize> System for TouchMultiple<'_, '_, G, N> {
             }
             let node = g + 1;
             let base = self.node_base(node);
-            for b in 0..4 {
-                let w = self.w_blocks[b];
-                for k in 0..N {
-                    let row = base + b * N + k;
-                    r[row] = (end[b][k] - z[row]) * w;
-                    for (i, &c) in cols.iter().enumerate() {
-                        jac[(row, c)] += w * d[(b * N + k, i)];
-                    }
-                    jac[(row, row)] -= w;
-                }
-            }
+            continuity_rows(
+                &end,
+                (&d, &cols),
+                z,
+                (base, &self.w_blocks),
+                (&mut r, &mut jac),
+            );
             if let Some(k) = self.touch_at(node) {
                 let touch = self.touches[k];
                 let (row, j) = (2 * N + 2 + 2 * k, touch.joint);
