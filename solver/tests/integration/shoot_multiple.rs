@@ -72,11 +72,7 @@ fn multiple_shot_agrees_with_the_single_shot() {
         let mut single = [0.0; 6];
         sys.residual(&z, &mut single).unwrap();
         for segments in [2, 3, 5] {
-            let ms = MultipleShooting {
-                single: &sys,
-                segments,
-                w_blocks: [1.0, 1.0, 1.0, 1.0],
-            };
+            let ms = MultipleShooting::new(&sys, segments, [1.0, 1.0, 1.0, 1.0]);
             let states = interior(&sys, &z, segments);
             let zm = MultipleShooting::<ClosedForm, 2>::unknowns(&z, &states);
             assert_eq!(zm.len(), ms.dim());
@@ -128,11 +124,7 @@ fn newton_on_the_multiple_shot_recovers_the_single_shot_solution() {
     sys.residual(&z, &mut r0).unwrap();
     assert!(end[0].iter().all(|x| x.is_finite()));
     let segments = 4;
-    let ms = MultipleShooting {
-        single: &sys,
-        segments,
-        w_blocks: [1.0, 1.0, 1.0, 1.0],
-    };
+    let ms = MultipleShooting::new(&sys, segments, [1.0, 1.0, 1.0, 1.0]);
     let states = interior(&sys, &z, segments);
     let exact = MultipleShooting::<ClosedForm, 2>::unknowns(&z, &states);
     // perturb the costates and every interior state; Newton must return to the single shot's
@@ -151,6 +143,100 @@ fn newton_on_the_multiple_shot_recovers_the_single_shot_solution() {
     assert_eq!(rep.outcome, Outcome::Converged, "{rep:?}");
     for (a, b) in rep.z.iter().zip(&exact) {
         assert!((a - b).abs() < 1e-8 * (1.0 + b.abs()), "{a} vs {b}");
+    }
+}
+
+/// With the Jacobian's shots integrated at a looser tolerance (`with_derivative_tol`), the
+/// rows that `residual_and_jacobian` returns are the residual's own, bit for bit, whether the
+/// last `f64` residual was at the same point or not; the Jacobian is near the exact one but not
+/// equal to it; and Newton from perturbed states still converges to the exact solution.
+#[test]
+fn a_jacobian_from_a_looser_integration_keeps_the_rows_and_the_solution() {
+    let (_, target) = reference_gaits::reference_gaits();
+    for kind in [SplineKind::Cubic, SplineKind::Effort] {
+        let mut sys = system(kind, &target);
+        let z = [1.3, 1.7, 0.2, -0.4, 0.3, 0.1];
+        sys.fixed_duration = Some(z[1]);
+        sys.fixed_phase = Some(z[0]);
+        let mut r0 = [0.0; 6];
+        sys.residual(&z, &mut r0).unwrap();
+        let segments = 4;
+        let loose = Tolerances::default().with_tolerances(1e-5, 1e-7);
+        let exact_ms = MultipleShooting::new(&sys, segments, [1.0, 1.0, 1.0, 1.0]);
+        let ms =
+            MultipleShooting::new(&sys, segments, [1.0, 1.0, 1.0, 1.0]).with_derivative_tol(loose);
+        let states = interior(&sys, &z, segments);
+        let exact = MultipleShooting::<ClosedForm, 2>::unknowns(&z, &states);
+        let mut z0 = exact.clone();
+        for (k, v) in z0.iter_mut().enumerate().skip(2) {
+            *v += 1e-2 * ((k as f64) * 0.7).sin();
+        }
+        let mut own = vec![0.0; ms.dim()];
+        ms.residual(&z0, &mut own).unwrap();
+        // cold (another point's residual cached) and warm (this point's)
+        let mut other = vec![0.0; ms.dim()];
+        ms.residual(&exact, &mut other).unwrap();
+        let (cold, j) = ms.residual_and_jacobian::<9>(&z0).unwrap();
+        let (warm, _) = ms.residual_and_jacobian::<9>(&z0).unwrap();
+        assert_eq!(cold.as_slice(), own.as_slice(), "{kind:?}: cold rows");
+        assert_eq!(warm.as_slice(), own.as_slice(), "{kind:?}: warm rows");
+        let (_, je) = exact_ms.residual_and_jacobian::<9>(&z0).unwrap();
+        let rel = (&j - &je).abs().max() / je.abs().max();
+        assert!(
+            rel > 0.0 && rel < 1e-3,
+            "{kind:?}: Jacobian differs from the exact one by {rel:e}"
+        );
+        let shifted = ShiftedBlocks {
+            inner: &ms,
+            offset: r0,
+        };
+        let mut o = NewtonOptions::new(Method::Newton);
+        o.tol = 1e-11;
+        let rep = newton::solve::<_, 9>(&shifted, &z0, &o).unwrap();
+        assert_eq!(rep.outcome, Outcome::Converged, "{kind:?}: {rep:?}");
+        for (a, b) in rep.z.iter().zip(&exact) {
+            assert!(
+                (a - b).abs() < 1e-8 * (1.0 + b.abs()),
+                "{kind:?}: {a} vs {b}"
+            );
+        }
+    }
+}
+
+/// [`Shifted`] over the inner system's own (block-structured) Jacobian.
+struct ShiftedBlocks<'a, S> {
+    inner: &'a S,
+    offset: [f64; 6],
+}
+
+impl<S: System> System for ShiftedBlocks<'_, S> {
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+    fn residual<T: gaitspline_solver::Scalar>(
+        &self,
+        z: &[T],
+        out: &mut [T],
+    ) -> Result<(), gaitspline_solver::shoot::EvalError> {
+        self.inner.residual(z, out)?;
+        for (o, c) in out.iter_mut().zip(self.offset) {
+            *o = o.add_f64(-c);
+        }
+        Ok(())
+    }
+    fn residual_and_jacobian<const M: usize>(
+        &self,
+        z: &[f64],
+    ) -> Result<(nalgebra::DVector<f64>, nalgebra::DMatrix<f64>), gaitspline_solver::shoot::EvalError>
+    {
+        let (mut r, j) = self.inner.residual_and_jacobian::<M>(z)?;
+        for (o, c) in r.iter_mut().zip(self.offset) {
+            *o -= c;
+        }
+        Ok((r, j))
+    }
+    fn rhs_evals(&self) -> usize {
+        self.inner.rhs_evals()
     }
 }
 
@@ -196,11 +282,7 @@ fn block_jacobian_equals_the_dense_jacobian() {
                 sys.fixed_phase = Some(1.2);
             }
             for segments in [1, 2, 3, 5] {
-                let ms = MultipleShooting {
-                    single: &sys,
-                    segments,
-                    w_blocks: [1.0, 0.7, 0.5, 0.3],
-                };
+                let ms = MultipleShooting::new(&sys, segments, [1.0, 0.7, 0.5, 0.3]);
                 // interior states off the trajectory: nonzero continuity rows
                 let mut states = interior(&sys, &z, segments);
                 for (s, y) in states.iter_mut().enumerate() {

@@ -66,12 +66,12 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     }
     sys.tol = Stage::Loose.integration(&setup.opts.ode);
     let w = sys.w_v;
-    let ms = MultipleShooting {
-        single: &sys,
-        segments,
-        // x, v, p, q scale like amplitude × ω⁰…³ with ω ~ 1 / w_v
-        w_blocks: [sys.w_x, w, w * w, w * w * w],
-    };
+    // x, v, p, q scale like amplitude × ω⁰…³ with ω ~ 1 / w_v. The Jacobian's dual shots
+    // run at the shot landscape's node tolerances (rtol 1e-6), the rows at the loose ones
+    // (1e-8): the six-link demo's multiple shots took the same Newton iterations, shot for
+    // shot, and 9 % less CPU (docs/solver.md §2, "The Jacobian's integration")
+    let ms = MultipleShooting::new(&sys, segments, [sys.w_x, w, w * w, w * w * w])
+        .with_derivative_tol(Stage::Node.integration(&setup.opts.ode));
     let mut o = setup.nopts.clone();
     o.tol = setup.nopts.tol.max(LOOSE_RESIDUAL);
     o.stall_window = Some(STALL_WINDOW);
