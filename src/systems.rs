@@ -6,7 +6,7 @@
 //! shape dimension `N` as a constant.
 
 use crate::error::CliError;
-use crate::tape_geometry::{Interpreted, TapeGeometry};
+use crate::tape_geometry::{EmittedF64, Interpreted, TapeGeometry};
 use gaitspline_codegen::frontend::{self, CodegenError};
 use gaitspline_codegen::geometry::DerivedGeometry;
 use gaitspline_codegen::spec::{Spec, SpecError};
@@ -252,19 +252,23 @@ pub trait Bundled {
     fn visit<V: SystemVisitor>(name: &str, visitor: V) -> Option<Result<V::Output, CliError>>;
 }
 
-/// Largest shape dimension whose bundled systems the command line runs on their emitted code;
-/// the larger ones run on the run-time tapes of their bundled specs ([`TapeGeometry`]).
+/// Largest shape dimension whose bundled systems the command line runs wholly on their emitted
+/// code; the larger ones run their `f64` evaluations on the emitted code and their dual numbers
+/// on the run-time tapes of their bundled specs ([`EmittedF64`]).
 ///
-/// Measured (BENCHMARKS.md, "Which systems the binary links"): end to end the tapes are 7 %
-/// slower than the emitted code at five links and 25 % faster at six (one `Dual<N>` pass
-/// against two or three `Dual<2>` passes of the emitted straight-line code), while the five- and
-/// six-link modules were most of the generated crate's build. The generated crate compiles those modules only with
-/// its feature `all-systems`, which the command line does not ask for.
+/// Measured (BENCHMARKS.md, "Which systems the binary links" and "Emitted f64, tape duals"):
+/// for the shape Jacobian the tape's one `Dual<N>` pass beats the emitted code's two or three
+/// `Dual<2>` passes at five and six links, while the emitted `f64` evaluation is three times
+/// faster than the interpreter's; the six-link torque transition from t₀ = ¼ took 25–30 % less
+/// wall time on the pair than on the tapes alone. The generated crate compiles those modules'
+/// `f64` code with its feature `large-f64`, which the command line asks for, and their dual
+/// width only with `all-systems`, which it does not (26.6 s against 60.8 s of wall time for the
+/// generated crate).
 pub const EMITTED_MAX_DIM: usize = gaitspline_codegen::frontend::ALWAYS_COMPILED_MAX_DIM;
 
 /// The bundled swimmers of `gaitspline-generated` (one per spec in `specs/`): those of at most
-/// [`EMITTED_MAX_DIM`] joint angles on their emitted code, the others on the run-time tapes of
-/// their bundled specs.
+/// [`EMITTED_MAX_DIM`] joint angles on their emitted code, the others on their emitted `f64`
+/// code and the run-time tapes of their bundled specs for the dual numbers ([`EmittedF64`]).
 ///
 /// Each geometry runs its emitted `f64` and `Dual<J>` code (see [`lanes`]) or its tape behind a
 /// trait object, so the solver is instantiated once per shape dimension, not once per system,
@@ -274,11 +278,23 @@ pub enum Generated {}
 impl Bundled for Generated {
     fn visit<V: SystemVisitor>(name: &str, visitor: V) -> Option<Result<V::Output, CliError>> {
         let meta = registry::meta(name)?;
-        if meta.dim() > EMITTED_MAX_DIM {
-            return Some(bundled_spec(name).and_then(|spec| visit_spec(&spec, visitor)));
+        // above EMITTED_MAX_DIM: the emitted `f64` code (feature `large-f64`) with the tapes of
+        // the bundled spec for the duals
+        macro_rules! hybrid {
+            ($ty:path, $n:literal) => {
+                bundled_spec(name).and_then(|spec| {
+                    let derived = derive_spec(&spec)?;
+                    let g = spec_tapes::<$n>(&spec, derived, meta.joint_limits_array::<$n>())?;
+                    let h = EmittedF64 {
+                        emitted: &$ty,
+                        tape: &g,
+                    };
+                    Ok(visit_erased!(visitor, &meta, &h, $n))
+                })
+            };
         }
-        // the arms name only the dimensions the binary runs emitted (their modules are always
-        // compiled); the larger systems' paths are never expanded
+        // the arms name only the dimensions of the bundled systems (1 to 3 wholly emitted, 4 and
+        // 5 the pair); a path of another dimension is never expanded
         macro_rules! run {
             ($ty:path, 1) => {
                 Ok(visit_erased!(visitor, &meta, &$ty, 1))
@@ -288,6 +304,12 @@ impl Bundled for Generated {
             };
             ($ty:path, 3) => {
                 Ok(visit_erased!(visitor, &meta, &$ty, 3))
+            };
+            ($ty:path, 4) => {
+                hybrid!($ty, 4)
+            };
+            ($ty:path, 5) => {
+                hybrid!($ty, 5)
             };
             ($ty:path, $n:literal) => {
                 Err(CliError::Unsupported {

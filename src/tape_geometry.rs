@@ -33,7 +33,7 @@ use std::collections::HashMap;
 use std::marker::PhantomData;
 
 mod compiled;
-pub use compiled::Interpreted;
+pub use compiled::{EmittedF64, Interpreted};
 
 /// The `f64` register file of the branch-free interpreter, with the id of the program whose
 /// constants it holds.

@@ -132,16 +132,24 @@ pub fn bundled_specs(workspace_root: &Path) -> Result<Vec<PathBuf>, CodegenError
     Ok(v)
 }
 
-/// Largest shape dimension whose emitted module the generated crate always compiles. The larger
-/// systems' modules are compiled only with its feature [`ALL_SYSTEMS_FEATURE`] (on by default):
-/// the command line runs them on the run-time tapes, which were measured as fast or faster there
-/// (BENCHMARKS.md, "Which systems the binary links"), so a first build of the command line does not
-/// compile code it never calls. `build.rs` and `swimmer!` users are unaffected: they emit their own.
+/// Largest shape dimension whose emitted module the generated crate always compiles whole. The
+/// larger systems' modules are compiled with its feature [`LARGE_F64_FEATURE`] (their `f64`
+/// evaluation only) and [`ALL_SYSTEMS_FEATURE`] (on by default; also their precompiled dual
+/// width): the command line evaluates their dual numbers on the run-time tapes, whose one
+/// `Dual<N>` pass was measured faster there than the emitted code's `Dual<2>` passes, and their
+/// `f64` on the emitted code, three times faster than the interpreter (BENCHMARKS.md, "Which
+/// systems the binary links", "Emitted f64, tape duals"); so a first build of the command line
+/// does not compile code it never calls. `build.rs` and `swimmer!` users are unaffected: they
+/// emit their own.
 pub const ALWAYS_COMPILED_MAX_DIM: usize = 3;
 
-/// The generated crate's feature that compiles every bundled module (see
-/// [`ALWAYS_COMPILED_MAX_DIM`]).
+/// The generated crate's feature that compiles every bundled module whole (see
+/// [`ALWAYS_COMPILED_MAX_DIM`]); it implies [`LARGE_F64_FEATURE`].
 pub const ALL_SYSTEMS_FEATURE: &str = "all-systems";
+
+/// The generated crate's feature that compiles the larger bundled modules with their `f64`
+/// evaluation only (see [`ALWAYS_COMPILED_MAX_DIM`]): what the command line asks for.
+pub const LARGE_F64_FEATURE: &str = "large-f64";
 
 /// Module names that the generated crate uses for files of its own.
 pub const RESERVED_MODULES: [&str; 2] = ["lib", "registry"];

@@ -173,3 +173,40 @@ fn precompiled_lanes_add_concrete_entry_points_and_reject_zero() {
     let zero = EmitOptions::default().with_precompiled_lanes([0, 2]);
     assert_eq!(code(&zero), Err(EmitError::Lanes { lanes: 0 }));
 }
+
+/// With a dual feature, the precompiled dual entry points and the dispatch that calls them are
+/// compiled only with that feature; `eval_f64` always; without the feature every other scalar
+/// takes the generic code.
+#[test]
+fn a_dual_feature_gates_the_dual_entry_points_only() {
+    let plain = code(&EmitOptions::default().with_precompiled_lanes([2])).expect("emits");
+    assert!(!plain.contains("#[cfg(feature"));
+    let opts = EmitOptions::default()
+        .with_precompiled_lanes([2])
+        .with_dual_feature("all-systems");
+    let gated = code(&opts).expect("emits");
+    syn::parse_file(&gated).expect("emitted code parses");
+    let f64_at = gated.find("pub fn eval_f64(").expect("eval_f64");
+    let dual_at = gated.find("pub fn eval_dual2(").expect("eval_dual2");
+    let gate = "#[cfg(feature = \"all-systems\")]";
+    // the gate sits right above the dual entry point, not above eval_f64
+    assert!(
+        gated[..dual_at].trim_end().ends_with(gate),
+        "dual entry point not gated"
+    );
+    assert!(
+        !gated[..f64_at].trim_end().ends_with(gate),
+        "eval_f64 gated"
+    );
+    for needle in [
+        "#[cfg(feature = \"all-systems\")]\n        let done = if S::LANES == 0 {",
+        "#[cfg(not(feature = \"all-systems\"))]\n        let done = if S::LANES == 0 {",
+    ] {
+        assert!(gated.contains(needle), "missing `{needle}`");
+    }
+    // without the feature, no branch names the dual entry point
+    let ungated = &gated[gated.find("#[cfg(not(feature").expect("ungated dispatch")..];
+    let end = ungated.find("done\n").expect("dispatch ends");
+    assert!(!ungated[..end].contains("eval_dual2"));
+    assert_eq!(code(&opts).expect("emits"), gated, "deterministic");
+}

@@ -14666,6 +14666,7 @@ impl FiveLinkViscous {
         Self::eval_generic(r, level, jet)
     }
     /// `Geometry::eval` in `Dual<2>`, compiled once in the crate that holds this code.
+    #[cfg(feature = "all-systems")]
     pub fn eval_dual2(
         r: &[::gaitspline_solver::Dual<2>; 4],
         level: ::gaitspline_solver::Level,
@@ -14695,7 +14696,8 @@ impl ::gaitspline_solver::Geometry<4> for FiveLinkViscous {
         level: ::gaitspline_solver::Level,
         jet: &mut ::gaitspline_solver::GeometryJet<S, 4>,
     ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
-        if S::LANES == 0 {
+        #[cfg(feature = "all-systems")]
+        let done = if S::LANES == 0 {
             ::gaitspline_solver::eval_precompiled::<
                 S,
                 f64,
@@ -14725,7 +14727,23 @@ impl ::gaitspline_solver::Geometry<4> for FiveLinkViscous {
             >(r, level, jet, Self::eval_dual2)
         } else {
             Self::eval_generic(r, level, jet)
-        }
+        };
+        #[cfg(not(feature = "all-systems"))]
+        let done = if S::LANES == 0 {
+            ::gaitspline_solver::eval_precompiled::<
+                S,
+                f64,
+                4,
+            >(r, level, jet, Self::eval_f64)
+                .unwrap_or(
+                    ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
+                        lanes: S::LANES,
+                    }),
+                )
+        } else {
+            Self::eval_generic(r, level, jet)
+        };
+        done
     }
     fn connection<S: ::gaitspline_solver::Scalar>(&self, r: &[S; 4]) -> [[S; 4]; 3] {
         let mut a = [[S::zero(); 4]; 3];

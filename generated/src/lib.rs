@@ -7,17 +7,18 @@
 //! changing, adding or removing a spec, or changing the generator.
 //!
 //! The modules of systems with more than 3 joint angles are compiled only with the
-//! feature `all-systems` (default); without it, [`registry`] still lists every system and its spec.
+//! feature `large-f64` (their `f64` evaluation) or `all-systems` (default; also their
+//! precompiled dual width); without either, [`registry`] still lists every system and its spec.
 
 #[rustfmt::skip] // written by regen, guarded by the drift test
 pub mod registry;
 
 /// `five_link_perfect`: 5 links, perfect fluid, 4 joint angles (from `specs/five_link_perfect.toml`).
-#[cfg(feature = "all-systems")]
+#[cfg(feature = "large-f64")]
 #[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod five_link_perfect;
 /// `five_link_viscous`: 5 links, viscous fluid, 4 joint angles (from `specs/five_link_viscous.toml`).
-#[cfg(feature = "all-systems")]
+#[cfg(feature = "large-f64")]
 #[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod five_link_viscous;
 /// `four_link_perfect`: 4 links, perfect fluid, 3 joint angles (from `specs/four_link_perfect.toml`).
@@ -27,11 +28,11 @@ pub mod four_link_perfect;
 #[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod four_link_viscous;
 /// `six_link_perfect`: 6 links, perfect fluid, 5 joint angles (from `specs/six_link_perfect.toml`).
-#[cfg(feature = "all-systems")]
+#[cfg(feature = "large-f64")]
 #[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod six_link_perfect;
 /// `six_link_viscous`: 6 links, viscous fluid, 5 joint angles (from `specs/six_link_viscous.toml`).
-#[cfg(feature = "all-systems")]
+#[cfg(feature = "large-f64")]
 #[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod six_link_viscous;
 /// `three_link_perfect`: 3 links, perfect fluid, 2 joint angles (from `specs/three_link_perfect.toml`).
@@ -41,15 +42,15 @@ pub mod three_link_perfect;
 #[rustfmt::skip] // prettyplease output, guarded by the drift test
 pub mod three_link_viscous;
 
-#[cfg(feature = "all-systems")]
+#[cfg(feature = "large-f64")]
 pub use five_link_perfect::FiveLinkPerfect;
-#[cfg(feature = "all-systems")]
+#[cfg(feature = "large-f64")]
 pub use five_link_viscous::FiveLinkViscous;
 pub use four_link_perfect::FourLinkPerfect;
 pub use four_link_viscous::FourLinkViscous;
-#[cfg(feature = "all-systems")]
+#[cfg(feature = "large-f64")]
 pub use six_link_perfect::SixLinkPerfect;
-#[cfg(feature = "all-systems")]
+#[cfg(feature = "large-f64")]
 pub use six_link_viscous::SixLinkViscous;
 pub use three_link_perfect::ThreeLinkPerfect;
 pub use three_link_viscous::ThreeLinkViscous;

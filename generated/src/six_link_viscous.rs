@@ -32941,6 +32941,7 @@ impl SixLinkViscous {
         Self::eval_generic(r, level, jet)
     }
     /// `Geometry::eval` in `Dual<2>`, compiled once in the crate that holds this code.
+    #[cfg(feature = "all-systems")]
     pub fn eval_dual2(
         r: &[::gaitspline_solver::Dual<2>; 5],
         level: ::gaitspline_solver::Level,
@@ -32971,7 +32972,8 @@ impl ::gaitspline_solver::Geometry<5> for SixLinkViscous {
         level: ::gaitspline_solver::Level,
         jet: &mut ::gaitspline_solver::GeometryJet<S, 5>,
     ) -> ::core::result::Result<(), ::gaitspline_solver::GeometryError> {
-        if S::LANES == 0 {
+        #[cfg(feature = "all-systems")]
+        let done = if S::LANES == 0 {
             ::gaitspline_solver::eval_precompiled::<
                 S,
                 f64,
@@ -33001,7 +33003,23 @@ impl ::gaitspline_solver::Geometry<5> for SixLinkViscous {
             >(r, level, jet, Self::eval_dual2)
         } else {
             Self::eval_generic(r, level, jet)
-        }
+        };
+        #[cfg(not(feature = "all-systems"))]
+        let done = if S::LANES == 0 {
+            ::gaitspline_solver::eval_precompiled::<
+                S,
+                f64,
+                5,
+            >(r, level, jet, Self::eval_f64)
+                .unwrap_or(
+                    ::core::result::Result::Err(::gaitspline_solver::GeometryError::ScalarType {
+                        lanes: S::LANES,
+                    }),
+                )
+        } else {
+            Self::eval_generic(r, level, jet)
+        };
+        done
     }
     fn connection<S: ::gaitspline_solver::Scalar>(&self, r: &[S; 5]) -> [[S; 5]; 3] {
         let mut a = [[S::zero(); 5]; 3];

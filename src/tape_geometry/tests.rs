@@ -230,3 +230,73 @@ fn every_level_has_its_own_plan_with_the_contracts_stages() {
         assert_eq!(stages, level.stages(), "{level:?}");
     }
 }
+
+/// A bundled system's emitted `f64` code paired with its tape ([`EmittedF64`], what the command
+/// line runs above three joint angles), behind the trait object: `f64` evaluations are the
+/// emitted code's own, bit for bit, and agree with the tape's to rounding; every dual
+/// evaluation is the tape's, bit for bit.
+#[test]
+fn the_emitted_f64_and_tape_pair_takes_each_scalar_from_its_own_side() {
+    use gaitspline_solver::Erased;
+    let spec = crate::systems::bundled_spec("six_link_perfect").expect("bundled spec");
+    let derived = crate::systems::derive_spec(&spec).expect("derives");
+    let limits = spec.meta().joint_limits_array::<5>();
+    let tape = crate::systems::spec_tapes::<5>(&spec, derived, limits).expect("tapes");
+    let emitted = gaitspline_generated::SixLinkPerfect;
+    let pair = EmittedF64 {
+        emitted: &emitted,
+        tape: &tape,
+    };
+    let (erased, interpreted) = (Erased::<5, 2>(&pair), Erased::<5, 2>(&Interpreted(&tape)));
+    let r = [0.4, -0.3, 0.2, 0.5, -0.6];
+    let flat = |j: &GeometryJet<f64, 5>| -> Vec<f64> {
+        let mut v = j.g.as_flattened().to_vec();
+        v.extend(j.g_inv.as_flattened());
+        v.extend(j.christoffel.as_flattened().as_flattened());
+        v.extend(j.riemann.as_flattened().as_flattened().as_flattened());
+        v.extend(j.h_inv.as_flattened());
+        v.extend(j.nabla_h_inv.as_flattened().as_flattened());
+        v
+    };
+    for level in [
+        Level::Metric,
+        Level::Christoffel,
+        Level::Curvature,
+        Level::Effort,
+    ] {
+        let (mut a, mut b, mut c) = (
+            GeometryJet::default(),
+            GeometryJet::default(),
+            GeometryJet::default(),
+        );
+        erased.eval(&r, level, &mut a).unwrap();
+        emitted.eval(&r, level, &mut b).unwrap();
+        tape.eval(&r, level, &mut c).unwrap();
+        assert_eq!(
+            format!("{a:?}"),
+            format!("{b:?}"),
+            "{level:?}: not the emitted f64"
+        );
+        let scale = flat(&c).iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        for (x, y) in flat(&a).iter().zip(flat(&c)) {
+            assert!((x - y).abs() <= 1e-12 * scale, "{level:?}: {x} vs tape {y}");
+        }
+        let seeded: [Dual<11>; 5] = core::array::from_fn(|i| Dual {
+            re: r[i],
+            du: core::array::from_fn(|k| ((i + 3 * k) % 7) as f64 * 0.2 - 0.5),
+        });
+        let (mut d, mut e) = (GeometryJet::default(), GeometryJet::default());
+        erased.eval(&seeded, level, &mut d).unwrap();
+        interpreted.eval(&seeded, level, &mut e).unwrap();
+        assert_eq!(
+            format!("{d:?}"),
+            format!("{e:?}"),
+            "{level:?}: not the tape's duals"
+        );
+    }
+    assert_eq!(
+        erased.connection(&r),
+        emitted.connection(&r),
+        "connection in f64"
+    );
+}

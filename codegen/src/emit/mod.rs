@@ -45,6 +45,12 @@ pub struct EmitOptions {
     /// link `gaitspline-generated` do not compile the evaluation again, whatever dual widths
     /// they solve with.
     pub precompiled_lanes: Option<Vec<usize>>,
+    /// A cargo feature of the crate that holds the emitted code, without which the precompiled
+    /// dual widths are not compiled: `eval_f64` always is, and without the feature
+    /// `Geometry::eval` takes every other scalar to the generic code. `regen` gates the larger
+    /// bundled swimmers' duals behind `all-systems`, so that the command line, which evaluates
+    /// their duals on the run-time tapes, compiles only their `f64` code. `None`: no gate.
+    pub dual_feature: Option<String>,
 }
 
 impl Default for EmitOptions {
@@ -54,6 +60,7 @@ impl Default for EmitOptions {
             max_instructions_per_fn: 1500,
             spec_label: None,
             precompiled_lanes: None,
+            dual_feature: None,
         }
     }
 }
@@ -78,6 +85,14 @@ impl EmitOptions {
     /// (see [`EmitOptions::precompiled_lanes`]); the widths are sorted and deduplicated.
     pub fn with_precompiled_lanes(mut self, lanes: impl IntoIterator<Item = usize>) -> Self {
         self.precompiled_lanes = Some(lanes::normalized(lanes));
+        self
+    }
+
+    /// The same with the precompiled dual widths compiled only with the cargo feature `feature`
+    /// ([`EmitOptions::dual_feature`]).
+    #[must_use]
+    pub fn with_dual_feature(mut self, feature: impl Into<String>) -> Self {
+        self.dual_feature = Some(feature.into());
         self
     }
 }
@@ -258,8 +273,13 @@ pub fn emit_system(
     }
     let docs: Vec<TokenStream> = docs.iter().map(|d| quote!(#[doc = #d])).collect();
 
-    let (dispatch, precompiled) =
-        precompiled_eval(opts.precompiled_lanes.as_deref(), &solver, n, &nl)?;
+    let (dispatch, precompiled) = precompiled_eval(
+        opts.precompiled_lanes.as_deref(),
+        opts.dual_feature.as_deref(),
+        &solver,
+        n,
+        &nl,
+    )?;
 
     let file = quote! {
         #(#docs)*
@@ -457,6 +477,7 @@ fn jet_values(f: Field) -> TokenStream {
 /// A scalar that is not the type it claims gets `GeometryError::ScalarType`.
 fn precompiled_eval(
     lanes: Option<&[usize]>,
+    dual_feature: Option<&str>,
     solver: &TokenStream,
     n: usize,
     nl: &Literal,
@@ -486,12 +507,24 @@ fn precompiled_eval(
     .collect();
     let mut fns = Vec::new();
     let mut branches = Vec::new();
+    // the outer attribute of a dual entry point: its feature gate, if any
+    let gate = match dual_feature {
+        Some(f) => quote!(#[cfg(feature = #f)]),
+        None => TokenStream::new(),
+    };
+    let mut f64_branch = TokenStream::new();
     for (m, ty, name, label) in &scalars {
         let doc = format!(
             " `Geometry::eval` in {label}, compiled once in the crate that holds this code."
         );
+        let gated = if *m == 0 {
+            TokenStream::new()
+        } else {
+            gate.clone()
+        };
         fns.push(quote! {
             #[doc = #doc]
+            #gated
             pub fn #name(
                 r: &[#ty; #nl],
                 level: #solver::Level,
@@ -501,13 +534,17 @@ fn precompiled_eval(
             }
         });
         let ml = Literal::usize_unsuffixed(*m);
-        branches.push(quote! {
+        let branch = quote! {
             if S::LANES == #ml {
                 #solver::eval_precompiled::<S, #ty, #nl>(r, level, jet, Self::#name).unwrap_or(
                     ::core::result::Result::Err(#solver::GeometryError::ScalarType { lanes: S::LANES }),
                 )
             }
-        });
+        };
+        if *m == 0 {
+            f64_branch = branch.clone();
+        }
+        branches.push(branch);
     }
     // Any other dual width: the shape Jacobian in the precompiled width that covers the
     // shape's `n` directions in the fewest evaluations (the widest up to `n`; the narrowest
@@ -529,8 +566,19 @@ fn precompiled_eval(
         pub const PRECOMPILED_LANES: [usize; #count] = [#(#list),*];
         #(#fns)*
     };
-    let dispatch = quote! {
-        #(#branches else)* { #generic }
+    let dispatch = match dual_feature {
+        None => quote! {
+            #(#branches else)* { #generic }
+        },
+        // without the feature only `f64` is precompiled; every other scalar takes the generic
+        // code (instantiated only by a crate that evaluates it)
+        Some(f) => quote! {
+            #[cfg(feature = #f)]
+            let done = #(#branches else)* { #generic };
+            #[cfg(not(feature = #f))]
+            let done = #f64_branch else { #generic };
+            done
+        },
     };
     Ok((dispatch, fns))
 }

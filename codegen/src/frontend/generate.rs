@@ -4,7 +4,7 @@
 
 use super::{
     bundled_specs, derive, load, CodegenError, ALL_SYSTEMS_FEATURE, ALWAYS_COMPILED_MAX_DIM,
-    RESERVED_MODULES,
+    LARGE_F64_FEATURE, RESERVED_MODULES,
 };
 use crate::cas::TapeStats;
 use crate::emit::registry::{emit_registry, RegistryEntry};
@@ -107,7 +107,7 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
     lib.push_str("//! all. Never edit these files: run `cargo run -p gaitspline-codegen --bin regen` after\n");
     lib.push_str("//! changing, adding or removing a spec, or changing the generator.\n//!\n");
     lib.push_str(&format!(
-        "//! The modules of systems with more than {ALWAYS_COMPILED_MAX_DIM} joint angles are compiled only with the\n//! feature `{ALL_SYSTEMS_FEATURE}` (default); without it, [`registry`] still lists every system and its spec.\n\n"
+        "//! The modules of systems with more than {ALWAYS_COMPILED_MAX_DIM} joint angles are compiled only with the\n//! feature `{LARGE_F64_FEATURE}` (their `f64` evaluation) or `{ALL_SYSTEMS_FEATURE}` (default; also their\n//! precompiled dual width); without either, [`registry`] still lists every system and its spec.\n\n"
     ));
     lib.push_str(
         "#[rustfmt::skip] // written by regen, guarded by the drift test\npub mod registry;\n\n",
@@ -132,12 +132,16 @@ pub fn bundle(workspace_root: &Path) -> Result<Vec<BundleFile>, CodegenError> {
                 other,
             });
         }
-        let opts = opts
+        let large = spec.shape_dim() > ALWAYS_COMPILED_MAX_DIM;
+        let mut opts = opts
             .clone()
             .with_precompiled_lanes(emit::lanes::precompiled(spec.shape_dim()));
+        if large {
+            opts = opts.with_dual_feature(ALL_SYSTEMS_FEATURE);
+        }
         let g = generate_labelled(&spec, &opts, spec_path.clone())?;
-        let gate = if spec.shape_dim() > ALWAYS_COMPILED_MAX_DIM {
-            format!("#[cfg(feature = \"{ALL_SYSTEMS_FEATURE}\")]\n")
+        let gate = if large {
+            format!("#[cfg(feature = \"{LARGE_F64_FEATURE}\")]\n")
         } else {
             String::new()
         };
