@@ -300,12 +300,21 @@ pub fn solve<Sys: System, const M: usize>(
                 return Ok(finish(z, &r, iterations, Outcome::Stalled { window }));
             }
         }
-        let (r, j) = match jacobian::<Sys, M>(sys, &z) {
+        let (mut r, j) = match jacobian::<Sys, M>(sys, &z) {
             Ok(rj) => rj,
             Err(e) => return Ok(unevaluated(z, iterations, e)),
         };
         if max_norm(&r) < opts.tol {
-            return Ok(finish(z, &r, iterations, Outcome::Converged));
+            // converged only on the `f64` residual, the one a caller recomputes: the dual
+            // evaluation's values can differ from it in the last bits. Where they do, the step
+            // is taken on the `f64` residual.
+            match residual_f64(sys, &z) {
+                Ok(rf) if max_norm(&rf) < opts.tol => {
+                    return Ok(finish(z, &rf, iterations, Outcome::Converged));
+                }
+                Ok(rf) => r = rf,
+                Err(e) => return Ok(unevaluated(z, iterations, e)),
+            }
         }
         if iterations >= opts.max_iterations {
             return Ok(finish(z, &r, iterations, Outcome::IterationLimit));
@@ -415,6 +424,44 @@ mod tests {
     use super::{max_abs, solve, stalled, Method, NewtonOptions, Outcome};
     use crate::scalar::Scalar;
     use crate::shoot::{EvalError, System};
+
+    /// R(z) = z − 1, plus `offset` in `f64` only: a residual whose dual evaluation's values
+    /// differ from the `f64` one (as a Jacobian of another integration's may).
+    struct DualDiffers {
+        offset: f64,
+    }
+
+    impl System for DualDiffers {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn residual<S: Scalar>(&self, z: &[S], out: &mut [S]) -> Result<(), EvalError> {
+            let extra = if S::LANES == 0 { self.offset } else { 0.0 };
+            out[0] = z[0].add_f64(extra - 1.0);
+            Ok(())
+        }
+        fn rhs_evals(&self) -> usize {
+            0
+        }
+    }
+
+    /// Convergence is decided on the `f64` residual: a point where only the dual evaluation is
+    /// below the tolerance is not reported converged, and the step from it is the `f64`
+    /// residual's.
+    #[test]
+    fn convergence_is_judged_on_the_f64_residual() {
+        let o = NewtonOptions::new(Method::Newton);
+        // at z = 1 the dual residual is 0 and the f64 one 3e-10: not converged there, the step
+        // is taken on the f64 residual and lands on its root
+        let rep = solve::<_, 1>(&DualDiffers { offset: 3e-10 }, &[1.0], &o).unwrap();
+        assert_eq!(rep.outcome, Outcome::Converged, "{rep:?}");
+        assert!((rep.z[0] - (1.0 - 3e-10)).abs() < 1e-15, "{rep:?}");
+        assert!(rep.norm < 1e-15, "{rep:?}");
+        // an offset below the tolerance converges at once, on the f64 residual
+        let rep = solve::<_, 1>(&DualDiffers { offset: 3e-11 }, &[1.0], &o).unwrap();
+        assert_eq!(rep.outcome, Outcome::Converged, "{rep:?}");
+        assert!((rep.norm - 3e-11).abs() < 1e-15, "{rep:?}");
+    }
 
     /// R(z) = z / √(1 + z²): from z = 1 the full Newton step lands on z = −1, where |R| is the
     /// same, so only a damped step (α = ½, onto the root) is accepted.

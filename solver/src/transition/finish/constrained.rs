@@ -210,7 +210,12 @@ fn lower_control_bound<G: Geometry<N>, const N: usize, const M: usize>(
     while done < 1.0 {
         let theta = (done + step).min(1.0);
         let at = SplineSystem {
-            control_bound: Some(peak + (bound - peak) * theta),
+            // the last step lands on `bound` itself, not on a rounding of it
+            control_bound: Some(if theta >= 1.0 {
+                bound
+            } else {
+                peak + (bound - peak) * theta
+            }),
             evals: Cell::new(0),
             last_cost: Cell::new(f64::NAN),
             ..*sys
