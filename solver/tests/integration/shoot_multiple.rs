@@ -136,6 +136,7 @@ fn newton_on_the_multiple_shot_recovers_the_single_shot_solution() {
     let shifted = Shifted {
         inner: &ms,
         offset: r0,
+        blocks: false,
     };
     let mut o = NewtonOptions::new(Method::Newton);
     o.tol = 1e-11;
@@ -186,9 +187,10 @@ fn a_jacobian_from_a_looser_integration_keeps_the_rows_and_the_solution() {
             rel > 0.0 && rel < 1e-3,
             "{kind:?}: Jacobian differs from the exact one by {rel:e}"
         );
-        let shifted = ShiftedBlocks {
+        let shifted = Shifted {
             inner: &ms,
             offset: r0,
+            blocks: true,
         };
         let mut o = NewtonOptions::new(Method::Newton);
         o.tol = 1e-11;
@@ -203,13 +205,15 @@ fn a_jacobian_from_a_looser_integration_keeps_the_rows_and_the_solution() {
     }
 }
 
-/// [`Shifted`] over the inner system's own (block-structured) Jacobian.
-struct ShiftedBlocks<'a, S> {
+/// A system minus constant end-row offsets, its Jacobian the inner system's own (block-structured
+/// for a multiple shot) with `blocks`, else the dense chunked one of the shifted residual.
+struct Shifted<'a, S> {
     inner: &'a S,
     offset: [f64; 6],
+    blocks: bool,
 }
 
-impl<S: System> System for ShiftedBlocks<'_, S> {
+impl<S: System> System for Shifted<'_, S> {
     fn dim(&self) -> usize {
         self.inner.dim()
     }
@@ -229,37 +233,14 @@ impl<S: System> System for ShiftedBlocks<'_, S> {
         z: &[f64],
     ) -> Result<(nalgebra::DVector<f64>, nalgebra::DMatrix<f64>), gaitspline_solver::shoot::EvalError>
     {
+        if !self.blocks {
+            return newton::dense_jacobian::<Self, M>(self, z);
+        }
         let (mut r, j) = self.inner.residual_and_jacobian::<M>(z)?;
         for (o, c) in r.iter_mut().zip(self.offset) {
             *o -= c;
         }
         Ok((r, j))
-    }
-    fn rhs_evals(&self) -> usize {
-        self.inner.rhs_evals()
-    }
-}
-
-/// A system minus constant end-row offsets.
-struct Shifted<'a, S> {
-    inner: &'a S,
-    offset: [f64; 6],
-}
-
-impl<S: System> System for Shifted<'_, S> {
-    fn dim(&self) -> usize {
-        self.inner.dim()
-    }
-    fn residual<T: gaitspline_solver::Scalar>(
-        &self,
-        z: &[T],
-        out: &mut [T],
-    ) -> Result<(), gaitspline_solver::shoot::EvalError> {
-        self.inner.residual(z, out)?;
-        for (o, c) in out.iter_mut().zip(self.offset) {
-            *o = o.add_f64(-c);
-        }
-        Ok(())
     }
     fn rhs_evals(&self) -> usize {
         self.inner.rhs_evals()
