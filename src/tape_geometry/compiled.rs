@@ -81,22 +81,23 @@ impl<E: Geometry<N> + Sync, const N: usize, const J: usize> CompiledGeometry<N, 
     ) -> Result<(), GeometryError> {
         self.emitted.eval(r, level, jet)
     }
+    fn connection_f64(&self, r: &[f64; N]) -> [[f64; N]; 3] {
+        self.emitted.connection(r)
+    }
+    // every dual evaluation exactly as the tape alone serves it ([`Interpreted`])
     fn eval_dual(
         &self,
         r: &[Dual<J>; N],
         level: Level,
         jet: &mut GeometryJet<Dual<J>, N>,
     ) -> Result<(), GeometryError> {
-        self.tape.eval(r, level, jet)
-    }
-    fn connection_f64(&self, r: &[f64; N]) -> [[f64; N]; 3] {
-        self.emitted.connection(r)
+        CompiledGeometry::<N, J>::eval_dual(&Interpreted(self.tape), r, level, jet)
     }
     fn connection_dual(&self, r: &[Dual<J>; N]) -> [[Dual<J>; N]; 3] {
-        self.tape.connection(r)
+        CompiledGeometry::<N, J>::connection_dual(&Interpreted(self.tape), r)
     }
     fn full_width(&self) -> bool {
-        true
+        CompiledGeometry::<N, J>::full_width(&Interpreted(self.tape))
     }
     fn eval_full(
         &self,
@@ -104,6 +105,6 @@ impl<E: Geometry<N> + Sync, const N: usize, const J: usize> CompiledGeometry<N, 
         level: Level,
         jet: &mut GeometryJet<Dual<N>, N>,
     ) -> Result<(), GeometryError> {
-        self.tape.eval(r, level, jet)
+        CompiledGeometry::<N, J>::eval_full(&Interpreted(self.tape), r, level, jet)
     }
 }

@@ -213,9 +213,10 @@ impl<G: Geometry<N>, const N: usize> System for MultipleShooting<'_, '_, G, N> {
             // the rows (and cost) of the residual's own integration, not the derivative's
             let cached = self
                 .value_cache
-                .borrow()
-                .as_ref()
-                .and_then(|v| (v.z.as_slice() == z).then(|| (v.rows.clone(), v.cost)));
+                .borrow_mut()
+                .take()
+                .filter(|v| v.z.as_slice() == z)
+                .map(|v| (v.rows, v.cost));
             let (rows, c) = match cached {
                 Some(v) => v,
                 None => {
