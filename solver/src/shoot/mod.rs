@@ -6,10 +6,12 @@
 //! * [`newton`]: damped Newton with backtracking and Levenberg–Marquardt on nalgebra matrices;
 //! * [`guess`]: cubic-Hermite initial data and the multistart grid in (t_f, T);
 //! * [`paper`]: the paper's own (penalty) formulation, for reproduction;
+//! * [`inexact`]: one system's rows with another's (cheaper) Jacobian;
 //! * [`touch`]: the spline system with touch points on the joint limits;
 //! * [`touch_multiple`]: the same shot over several segments per piece.
 
 pub mod guess;
+pub mod inexact;
 pub mod multiple;
 pub mod newton;
 pub mod paper;

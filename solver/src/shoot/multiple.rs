@@ -19,10 +19,9 @@ use super::systems::SplineSystem;
 use super::{EvalError, System};
 use crate::dual::Dual;
 use crate::geometry::Geometry;
-use crate::ode::{Step, Tolerances};
+use crate::ode::Step;
 use crate::problem::cubic;
 use crate::scalar::Scalar;
-use core::cell::RefCell;
 use nalgebra::{DMatrix, DVector};
 
 /// The spline system shot over `segments` segments.
@@ -34,20 +33,6 @@ pub struct MultipleShooting<'s, 'a, G, const N: usize> {
     pub segments: usize,
     /// Weights of the continuity rows of the `x, v, p, q` blocks.
     pub w_blocks: [f64; 4],
-    /// Integration tolerances of the Jacobian's dual shots when they differ from the system's
-    /// (`None`: the system's own, the exact Jacobian of the residual).
-    derivative_tol: Option<Tolerances>,
-    /// The last `f64` residual `(z, rows, cost)`, kept when `derivative_tol` is set: the
-    /// Jacobian at an accepted trial point takes its rows from there.
-    value_cache: RefCell<Option<Value>>,
-}
-
-/// An `f64` residual of [`MultipleShooting`]: the point, its rows and the arc's cost.
-#[derive(Debug)]
-struct Value {
-    z: Vec<f64>,
-    rows: Vec<f64>,
-    cost: f64,
 }
 
 impl<'s, 'a, G: Geometry<N>, const N: usize> MultipleShooting<'s, 'a, G, N> {
@@ -58,20 +43,7 @@ impl<'s, 'a, G: Geometry<N>, const N: usize> MultipleShooting<'s, 'a, G, N> {
             single,
             segments,
             w_blocks,
-            derivative_tol: None,
-            value_cache: RefCell::new(None),
         }
-    }
-
-    /// The same with the Jacobian's dual shots integrated at `tol` (for example looser than the
-    /// residual's): the Jacobian of a nearby discretization, the rows still the residual's own
-    /// ([`System::residual_and_jacobian`] takes them from the last `f64` residual at the same
-    /// point, or evaluates it). Newton then converges linearly, at a rate set by the difference
-    /// of the two integrations; docs/solver.md §2 says where the polish uses it.
-    #[must_use]
-    pub fn with_derivative_tol(mut self, tol: Tolerances) -> Self {
-        self.derivative_tol = Some(tol);
-        self
     }
 
     /// The interior state `y_s` (s = 1 … S − 1) in `z`.
@@ -140,13 +112,6 @@ impl<G: Geometry<N>, const N: usize> System for MultipleShooting<'_, '_, G, N> {
         if out.iter().any(|r| !r.re().is_finite()) {
             return Err(EvalError::NonFinite);
         }
-        if S::LANES == 0 && self.derivative_tol.is_some() {
-            *self.value_cache.borrow_mut() = Some(Value {
-                z: z.iter().map(|x| x.re()).collect(),
-                rows: out.iter().map(|x| x.re()).collect(),
-                cost: cost.re(),
-            });
-        }
         Ok(())
     }
 
@@ -209,25 +174,6 @@ impl<G: Geometry<N>, const N: usize> System for MultipleShooting<'_, '_, G, N> {
             return Err(EvalError::NonFinite);
         };
         chain_end_rows::<G, N, M>(sys, z, (&end, &d, &cols), &mut r, &mut jac)?;
-        if self.derivative_tol.is_some() {
-            // the rows (and cost) of the residual's own integration, not the derivative's
-            let cached = self
-                .value_cache
-                .borrow_mut()
-                .take()
-                .filter(|v| v.z.as_slice() == z)
-                .map(|v| (v.rows, v.cost));
-            let (rows, c) = match cached {
-                Some(v) => v,
-                None => {
-                    let mut out = vec![0.0; n];
-                    self.residual(z, &mut out)?;
-                    (out, sys.last_cost.get())
-                }
-            };
-            r = DVector::from_vec(rows);
-            sys.last_cost.set(c);
-        }
         if r.iter().any(|v| !v.is_finite()) {
             return Err(EvalError::NonFinite);
         }
@@ -347,9 +293,7 @@ impl<G: Geometry<N>, const N: usize> MultipleShooting<'_, '_, G, N> {
                     Some((b, k)) => yd[b][k] = Dual::variable(y0[b][k], lane),
                 }
             }
-            let tol = self.derivative_tol.as_ref().unwrap_or(&self.single.tol);
-            let (e, _) = self.single.shoot_segment_at(
-                tol,
+            let (e, _) = self.single.shoot_segment(
                 td,
                 yd,
                 span,

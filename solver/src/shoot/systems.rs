@@ -233,21 +233,6 @@ impl<G: Geometry<N>, const N: usize> SplineSystem<'_, G, N> {
         span: (f64, f64),
         observer: O,
     ) -> Result<(cubic::State<S, N>, OdeStats), EvalError> {
-        self.shoot_segment_at(&self.tol, t_scale, y0, span, observer)
-    }
-
-    /// [`Self::shoot_segment`] at the integration tolerances `tol` instead of the system's.
-    ///
-    /// # Errors
-    /// As [`Self::shoot_segment`].
-    pub fn shoot_segment_at<S: Scalar, O: FnMut(&Step<'_, cubic::State<S, N>>)>(
-        &self,
-        tol: &Tolerances,
-        t_scale: S,
-        y0: cubic::State<S, N>,
-        span: (f64, f64),
-        observer: O,
-    ) -> Result<(cubic::State<S, N>, OdeStats), EvalError> {
         let mut jet = GeometryJet::<S, N>::default();
         let (kind, flags, bound) = (self.kind, self.flags, self.control_bound);
         let out = integrate(
@@ -266,7 +251,7 @@ impl<G: Geometry<N>, const N: usize> SplineSystem<'_, G, N> {
             span.0,
             span.1,
             y0,
-            tol,
+            &self.tol,
             observer,
         );
         let (y, stats) = out?;

@@ -28,6 +28,7 @@ mod shoot_budget;
 mod shoot_chunked;
 mod shoot_errors;
 mod shoot_flat;
+mod shoot_inexact;
 mod shoot_multiple;
 mod shoot_paper;
 mod shoot_reference;

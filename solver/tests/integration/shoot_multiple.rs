@@ -6,6 +6,7 @@
 
 use gaitspline_solver::ode::{Step, Tolerances};
 use gaitspline_solver::problem::{cubic, RhsFlags};
+use gaitspline_solver::shoot::inexact::InexactJacobian;
 use gaitspline_solver::shoot::multiple::MultipleShooting;
 use gaitspline_solver::shoot::newton::{self, Method, NewtonOptions, Outcome};
 use gaitspline_solver::shoot::systems::{SplineKind, SplineSystem};
@@ -147,10 +148,11 @@ fn newton_on_the_multiple_shot_recovers_the_single_shot_solution() {
     }
 }
 
-/// With the Jacobian's shots integrated at a looser tolerance (`with_derivative_tol`), the
-/// rows that `residual_and_jacobian` returns are the residual's own, bit for bit, whether the
-/// last `f64` residual was at the same point or not; the Jacobian is near the exact one but not
-/// equal to it; and Newton from perturbed states still converges to the exact solution.
+/// A multiple shot with the Jacobian of the same shot at a looser tolerance (`InexactJacobian`,
+/// the polish's): the rows that `residual_and_jacobian` returns are the tight shot's own, bit for
+/// bit, whether the last `f64` residual was at the same point or not; the Jacobian is near the
+/// exact one but not equal to it; and Newton from perturbed states still converges to the exact
+/// solution.
 #[test]
 fn a_jacobian_from_a_looser_integration_keeps_the_rows_and_the_solution() {
     let (_, target) = reference_gaits::reference_gaits();
@@ -162,10 +164,13 @@ fn a_jacobian_from_a_looser_integration_keeps_the_rows_and_the_solution() {
         let mut r0 = [0.0; 6];
         sys.residual(&z, &mut r0).unwrap();
         let segments = 4;
-        let loose = Tolerances::default().with_tolerances(1e-5, 1e-7);
+        let mut loose_sys = system(kind, &target);
+        loose_sys.fixed_duration = Some(z[1]);
+        loose_sys.fixed_phase = Some(z[0]);
+        loose_sys.tol = Tolerances::default().with_tolerances(1e-5, 1e-7);
         let exact_ms = MultipleShooting::new(&sys, segments, [1.0, 1.0, 1.0, 1.0]);
-        let ms =
-            MultipleShooting::new(&sys, segments, [1.0, 1.0, 1.0, 1.0]).with_derivative_tol(loose);
+        let loose_ms = MultipleShooting::new(&loose_sys, segments, [1.0, 1.0, 1.0, 1.0]);
+        let ms = InexactJacobian::new(&exact_ms, &loose_ms).expect("one dimension");
         let states = interior(&sys, &z, segments);
         let exact = MultipleShooting::<ClosedForm, 2>::unknowns(&z, &states);
         let mut z0 = exact.clone();
@@ -173,11 +178,12 @@ fn a_jacobian_from_a_looser_integration_keeps_the_rows_and_the_solution() {
             *v += 1e-2 * ((k as f64) * 0.7).sin();
         }
         let mut own = vec![0.0; ms.dim()];
-        ms.residual(&z0, &mut own).unwrap();
+        exact_ms.residual(&z0, &mut own).unwrap();
         // cold (another point's residual cached) and warm (this point's)
         let mut other = vec![0.0; ms.dim()];
         ms.residual(&exact, &mut other).unwrap();
         let (cold, j) = ms.residual_and_jacobian::<9>(&z0).unwrap();
+        ms.residual(&z0, &mut other).unwrap();
         let (warm, _) = ms.residual_and_jacobian::<9>(&z0).unwrap();
         assert_eq!(cold.as_slice(), own.as_slice(), "{kind:?}: cold rows");
         assert_eq!(warm.as_slice(), own.as_slice(), "{kind:?}: warm rows");
@@ -206,11 +212,11 @@ fn a_jacobian_from_a_looser_integration_keeps_the_rows_and_the_solution() {
 }
 
 /// A system minus constant end-row offsets, its Jacobian the inner system's own (block-structured
-/// for a multiple shot) with `blocks`, else the dense chunked one of the shifted residual.
-struct Shifted<'a, S> {
-    inner: &'a S,
-    offset: [f64; 6],
-    blocks: bool,
+/// for a multiple shot, or another integration's: `shoot_inexact.rs`) with `blocks`, else the dense chunked one of the shifted residual.
+pub(crate) struct Shifted<'a, S> {
+    pub(crate) inner: &'a S,
+    pub(crate) offset: [f64; 6],
+    pub(crate) blocks: bool,
 }
 
 impl<S: System> System for Shifted<'_, S> {

@@ -20,6 +20,7 @@
 use crate::geometry::{Geometry, GeometryJet, Level};
 use crate::problem::wrap::Scaled;
 use crate::problem::{inner, mat_vec};
+use crate::shoot::inexact::InexactJacobian;
 use crate::shoot::newton::{self, Method, Outcome};
 use crate::shoot::systems::{SplineKind, SplineSystem};
 use crate::shoot::touch::{Touch, TouchSystem};
@@ -473,7 +474,20 @@ fn solve_touches<G: Geometry<N>, const N: usize, const M: usize>(
         };
         capped_newton::<_, N, M>(&ts, head, setup, setup.nopts.tol)
     };
-    if let Some(z) = single(sys) {
+    // on the options' integration with the loose one's Jacobian (as the polish's single
+    // shot, docs/solver.md §2, "The Jacobian's integration")
+    let (rows, derivative) = (
+        TouchSystem {
+            single: sys,
+            touches: touches.to_vec(),
+        },
+        TouchSystem {
+            single: loose,
+            touches: touches.to_vec(),
+        },
+    );
+    let inexact = InexactJacobian::new(&rows, &derivative)?;
+    if let Some(z) = capped_newton::<_, N, M>(&inexact, head, setup, setup.nopts.tol) {
         return Some(z);
     }
     let fine = SplineSystem {

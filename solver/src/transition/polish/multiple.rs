@@ -5,8 +5,9 @@
 //! problem from its solution (docs/solver.md §2, "The fixed-end problem first").
 
 use crate::geometry::Geometry;
+use crate::shoot::inexact::InexactJacobian;
 use crate::shoot::multiple::MultipleShooting;
-use crate::shoot::newton::{self, Method, NewtonReport, Outcome};
+use crate::shoot::newton::{self, DimensionMismatch, Method, NewtonReport, Outcome};
 use crate::shoot::System;
 use crate::transition::candidate::{segments_for, Candidate};
 use crate::transition::newton_lm::newton_then_lm;
@@ -35,6 +36,11 @@ const COARSE_ITERATIONS: usize = 6;
 /// optima as without the test.
 const STALL_WINDOW: usize = 4;
 
+/// The residual above which a multiple shot's rows are integrated at the node tolerances
+/// (rtol 1e-6) rather than the loose ones (1e-8): a hundred times their noise
+/// (`NODE_RESIDUAL`), so that Newton there never stalls on it.
+const COARSE_ROWS_RESIDUAL: f64 = 1e-3;
+
 /// Which problem a multiple shot solves.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Ends {
@@ -48,6 +54,12 @@ enum Ends {
 
 /// Solve a multiple shot on `segments` segments from the unknowns `z0` at the loose tolerances
 /// (its report; the leading `2N + 2` unknowns of a converged `z` are the single shot's).
+///
+/// Its rows are integrated at the node tolerances (`Stage::Node`, rtol 1e-6) until the residual
+/// is below [`COARSE_ROWS_RESIDUAL`], then at the loose ones (1e-8) to the loose residual; the
+/// Jacobian always at the node tolerances ([`InexactJacobian`]; docs/solver.md §2, "The
+/// Jacobian's integration"): the six-link demo's multiple shots took the same Newton iterations
+/// with the exact Jacobian, for 9 % less CPU.
 fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     sg: &G,
     setup: &SplineSetup<'_, N>,
@@ -59,19 +71,31 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     if let Some(rep) = setup.over_budget(&z0[..2 * N + 2]) {
         return Ok(rep);
     }
-    let mut sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
-    if ends == Ends::Fixed {
-        sys.fixed_phase = Some(z0[0]);
-        sys.fixed_duration = Some(z0[1]);
-    }
-    sys.tol = Stage::Loose.integration(&setup.opts.ode);
+    let at = |stage: Stage| {
+        let mut sys = setup.system(sg, setup.c, setup.opts.fixed_duration);
+        if ends == Ends::Fixed {
+            sys.fixed_phase = Some(z0[0]);
+            sys.fixed_duration = Some(z0[1]);
+        }
+        sys.tol = stage.integration(&setup.opts.ode);
+        sys
+    };
+    let (node, sys) = (at(Stage::Node), at(Stage::Loose));
     let w = sys.w_v;
-    // x, v, p, q scale like amplitude × ω⁰…³ with ω ~ 1 / w_v. The Jacobian's dual shots
-    // run at the shot landscape's node tolerances (rtol 1e-6), the rows at the loose ones
-    // (1e-8): the six-link demo's multiple shots took the same Newton iterations, shot for
-    // shot, and 9 % less CPU (docs/solver.md §2, "The Jacobian's integration")
-    let ms = MultipleShooting::new(&sys, segments, [sys.w_x, w, w * w, w * w * w])
-        .with_derivative_tol(Stage::Node.integration(&setup.opts.ode));
+    // x, v, p, q scale like amplitude × ω⁰…³ with ω ~ 1 / w_v
+    let weights = [sys.w_x, w, w * w, w * w * w];
+    let (ms_node, ms) = (
+        MultipleShooting::new(&node, segments, weights),
+        MultipleShooting::new(&sys, segments, weights),
+    );
+    let Some(shot) = InexactJacobian::new(&ms, &ms_node) else {
+        return Err(DimensionMismatch {
+            m: M,
+            unknowns: ms.dim(),
+        }
+        .into());
+    };
+    let shot = shot.with_coarse_rows(COARSE_ROWS_RESIDUAL);
     let mut o = setup.nopts.clone();
     o.tol = setup.nopts.tol.max(LOOSE_RESIDUAL);
     o.stall_window = Some(STALL_WINDOW);
@@ -83,14 +107,14 @@ fn multiple_shot<G: Geometry<N>, const N: usize, const M: usize>(
     // Levenberg–Marquardt after a failed Newton only for the free problem on the finest
     // partition: a coarser one that Newton cannot solve is refined instead
     let rep = if last && ends == Ends::Free {
-        newton_then_lm::<_, M>(&ms, z0, &o)?.0
+        newton_then_lm::<_, M>(&shot, z0, &o)?.0
     } else {
         o.method = Method::Newton;
         // a fixed-end shot whose first step must be damped is refined instead
         o.full_first_step = ends == Ends::Fixed && !last;
-        newton::solve::<_, M>(&ms, z0, &o)?
+        newton::solve::<_, M>(&shot, z0, &o)?
     };
-    setup.add_evals(sys.rhs_evals());
+    setup.add_evals(shot.rhs_evals());
     Ok(rep)
 }
 

@@ -9,6 +9,7 @@ use crate::geometry::{Geometry, Level};
 use crate::problem::wrap::Scaled;
 use crate::ritz::ConstantCometric;
 use crate::shoot::guess::hermite_costates;
+use crate::shoot::inexact::InexactJacobian;
 use crate::shoot::newton::{self, DimensionMismatch, Method, NewtonOptions, NewtonReport, Outcome};
 use crate::shoot::systems::{SplineKind, SplineSystem};
 use crate::shoot::System;
@@ -143,7 +144,16 @@ impl<const N: usize> SplineSetup<'_, N> {
         if !polish || first.outcome != Outcome::Converged || loose.tol <= self.nopts.tol {
             return Ok((first, method));
         }
-        let sys = self.system(geom, c, fixed);
+        let rows = self.system(geom, c, fixed);
+        let deriv = self.system_at(Stage::Loose, geom, c, fixed);
+        // the rows at the options' tolerances, the Jacobian at the loose phase's (docs/solver.md
+        // §2, "The Jacobian's integration")
+        let Some(sys) = InexactJacobian::new(&rows, &deriv) else {
+            return Err(DimensionMismatch {
+                m: M,
+                unknowns: rows.dim(),
+            });
+        };
         let polish = self.polish_options();
         let (mut rep, mut m2) = newton_then_lm::<_, M>(&sys, &first.z, &polish)?;
         self.add_evals(sys.rhs_evals());
