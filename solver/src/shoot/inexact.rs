@@ -81,6 +81,7 @@ impl<A: System, B: System> System for InexactJacobian<'_, A, B> {
         }
         let result = self.rows.residual(z, out);
         if S::LANES == 0 {
+            // a failed evaluation leaves no rows to reuse
             *self.cache.borrow_mut() = None;
             if result.is_ok() {
                 self.remember(z, out);

@@ -11,7 +11,7 @@ use gaitspline_solver::shoot::systems::SplineKind;
 use gaitspline_solver::shoot::System;
 
 use crate::reference_gaits;
-use crate::shoot_multiple::{system, Shifted};
+use crate::shoot_multiple::{assert_near_but_not_exact, converged_shifted, system, Shifted};
 
 #[test]
 fn a_single_shot_with_a_looser_jacobian_keeps_the_rows_and_the_solution() {
@@ -47,20 +47,8 @@ fn a_single_shot_with_a_looser_jacobian_keeps_the_rows_and_the_solution() {
         assert_eq!(cold.as_slice(), own.as_slice(), "{kind:?}: cold rows");
         assert_eq!(warm.as_slice(), own.as_slice(), "{kind:?}: warm rows");
         let (_, je) = newton::dense_jacobian::<_, 6>(&tight, &z0).unwrap();
-        let rel = (&j - &je).abs().max() / je.abs().max();
-        assert!(
-            rel > 0.0 && rel < 1e-3,
-            "{kind:?}: Jacobian differs from the exact one by {rel:e}"
-        );
-        let shifted = Shifted {
-            inner: &sys,
-            offset: r0,
-            blocks: true,
-        };
-        let mut o = NewtonOptions::new(Method::Newton);
-        o.tol = 1e-11;
-        let rep = newton::solve::<_, 6>(&shifted, &z0, &o).unwrap();
-        assert_eq!(rep.outcome, Outcome::Converged, "{kind:?}: {rep:?}");
+        assert_near_but_not_exact(&j, &je, &format!("{kind:?}"));
+        let rep = converged_shifted::<_, 6>(&sys, r0, &z0, &format!("{kind:?}"));
         for (a, b) in rep.z.iter().zip(&z) {
             assert!(
                 (a - b).abs() < 1e-9 * (1.0 + b.abs()),

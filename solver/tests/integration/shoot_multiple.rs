@@ -188,20 +188,8 @@ fn a_jacobian_from_a_looser_integration_keeps_the_rows_and_the_solution() {
         assert_eq!(cold.as_slice(), own.as_slice(), "{kind:?}: cold rows");
         assert_eq!(warm.as_slice(), own.as_slice(), "{kind:?}: warm rows");
         let (_, je) = exact_ms.residual_and_jacobian::<9>(&z0).unwrap();
-        let rel = (&j - &je).abs().max() / je.abs().max();
-        assert!(
-            rel > 0.0 && rel < 1e-3,
-            "{kind:?}: Jacobian differs from the exact one by {rel:e}"
-        );
-        let shifted = Shifted {
-            inner: &ms,
-            offset: r0,
-            blocks: true,
-        };
-        let mut o = NewtonOptions::new(Method::Newton);
-        o.tol = 1e-11;
-        let rep = newton::solve::<_, 9>(&shifted, &z0, &o).unwrap();
-        assert_eq!(rep.outcome, Outcome::Converged, "{kind:?}: {rep:?}");
+        assert_near_but_not_exact(&j, &je, &format!("{kind:?}"));
+        let rep = converged_shifted::<_, 9>(&ms, r0, &z0, &format!("{kind:?}"));
         for (a, b) in rep.z.iter().zip(&exact) {
             assert!(
                 (a - b).abs() < 1e-8 * (1.0 + b.abs()),
@@ -209,6 +197,40 @@ fn a_jacobian_from_a_looser_integration_keeps_the_rows_and_the_solution() {
             );
         }
     }
+}
+
+/// A Jacobian from a looser integration: near the exact one `je` (less than 1e-3 relative)
+/// but not equal to it.
+pub(crate) fn assert_near_but_not_exact(
+    j: &nalgebra::DMatrix<f64>,
+    je: &nalgebra::DMatrix<f64>,
+    what: &str,
+) {
+    let rel = (j - je).abs().max() / je.abs().max();
+    assert!(
+        rel > 0.0 && rel < 1e-3,
+        "{what}: Jacobian differs from the exact one by {rel:e}"
+    );
+}
+
+/// Newton (to 1e-11) on `inner` minus the end-row offsets `offset`, with `inner`'s own
+/// Jacobian, from `z0`: asserted converged.
+pub(crate) fn converged_shifted<S: System, const M: usize>(
+    inner: &S,
+    offset: [f64; 6],
+    z0: &[f64],
+    what: &str,
+) -> newton::NewtonReport {
+    let shifted = Shifted {
+        inner,
+        offset,
+        blocks: true,
+    };
+    let mut o = NewtonOptions::new(Method::Newton);
+    o.tol = 1e-11;
+    let rep = newton::solve::<_, M>(&shifted, z0, &o).unwrap();
+    assert_eq!(rep.outcome, Outcome::Converged, "{what}: {rep:?}");
+    rep
 }
 
 /// A system minus constant end-row offsets, its Jacobian the inner system's own (block-structured
